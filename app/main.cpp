@@ -1,0 +1,41 @@
+// crowdsim: command-line entry point. The subcommands live in run.cpp and bench.cpp.
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "app/commands.h"
+
+namespace {
+
+void usage(FILE* out) {
+    std::fprintf(out,
+                 "usage:\n"
+                 "  crowdsim run SCENARIO [--frames N] [--seed S] [--out DIR] [--threads T]\n"
+                 "                        [--every N] [--quiet]\n"
+                 "  crowdsim validate SCENARIO\n"
+                 "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
+                 "  crowdsim --help\n"
+                 "\n"
+                 "run writes scenario.json, trajectories.csv, metrics.csv and summary.json\n"
+                 "into DIR (default: out/<scenario file name>).\n");
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    const std::string cmd = argv[1];
+    if (cmd == "run") return crowd::app::runCommand(argc - 2, argv + 2);
+    if (cmd == "validate") return crowd::app::validateCommand(argc - 2, argv + 2);
+    if (cmd == "bench") return crowd::app::benchCommand(argc - 2, argv + 2);
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+        usage(stdout);
+        return 0;
+    }
+    std::fprintf(stderr, "crowdsim: unknown command '%s'\n\n", cmd.c_str());
+    usage(stderr);
+    return 2;
+}

@@ -1,0 +1,250 @@
+// crowdsim run / validate: headless runs that write the output files of DESIGN §13.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "app/args.h"
+#include "app/commands.h"
+#include "sim/world.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+using namespace crowd::sim;
+
+namespace {
+
+std::atomic<bool> gInterrupted{false};
+extern "C" void onSigint(int) { gInterrupted.store(true); }
+
+int printLoadErrors(const ScenarioLoad& load) {
+    for (const ScenarioError& e : load.errors) std::fprintf(stderr, "%s\n", e.text().c_str());
+    std::fprintf(stderr, "%zu error%s\n", load.errors.size(), load.errors.size() == 1 ? "" : "s");
+    return 1;
+}
+
+/// Terminal progress bar on stderr, redrawn at most 10 times a second.
+class Progress {
+public:
+    explicit Progress(bool enabled) : mEnabled(enabled && isatty(STDERR_FILENO)) {}
+    void update(int64_t frame, int64_t total) {
+        if (!mEnabled) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (frame != total && now - mLast < std::chrono::milliseconds(100)) return;
+        mLast = now;
+        const int width = 40;
+        const int filled = total > 0 ? int(width * frame / total) : width;
+        std::fprintf(stderr, "\r[%.*s%*s] %3d%% frame %lld/%lld", filled,
+                     "########################################", width - filled, "",
+                     total > 0 ? int(100 * frame / total) : 100, (long long)frame,
+                     (long long)total);
+        std::fflush(stderr);
+    }
+    void finish() {
+        if (mEnabled) std::fprintf(stderr, "\n");
+    }
+
+private:
+    bool mEnabled;
+    std::chrono::steady_clock::time_point mLast{};
+};
+
+} // namespace
+
+int validateCommand(int argc, char** argv) {
+    if (argc != 1) {
+        std::fprintf(stderr, "usage: crowdsim validate SCENARIO\n");
+        return 2;
+    }
+    const ScenarioLoad load = loadScenarioFile(argv[0]);
+    if (!load.ok) return printLoadErrors(load);
+    std::printf("%s: ok (%zu agents, %zu locations, %zu walls, %zu obstacles)\n", argv[0],
+                load.scenario.agents.size(), load.scenario.locations.size(),
+                load.scenario.walls.size(), load.scenario.obstacles.size());
+    return 0;
+}
+
+int runCommand(int argc, char** argv) {
+    Args args(argc, argv);
+    std::string scenarioPath, outDir;
+    int64_t frames = 3000, seed = -1, every = 1;
+    int threads = 1;
+    bool quiet = false;
+    while (args.ok() && !args.done()) {
+        if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
+        else if (args.flag("--seed")) seed = args.integer("--seed", 0, INT64_MAX);
+        else if (args.flag("--out")) outDir = args.value("--out");
+        else if (args.flag("--threads")) threads = int(args.integer("--threads", 1, 64));
+        else if (args.flag("--every")) every = args.integer("--every", 1, 1000000);
+        else if (args.flag("--quiet")) quiet = true;
+        else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
+        else if (scenarioPath.empty()) scenarioPath = args.next();
+        else args.fail("unexpected argument " + args.peek());
+    }
+    if (args.ok() && scenarioPath.empty()) args.fail("missing SCENARIO");
+    if (!args.ok()) {
+        std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
+                             "[--seed S] [--out DIR] [--threads T] [--every N] [--quiet]\n",
+                     args.error().c_str());
+        return 2;
+    }
+
+    ScenarioLoad load = loadScenarioFile(scenarioPath, seed);
+    if (!load.ok) return printLoadErrors(load);
+    auto scenario = std::make_shared<const Scenario>(std::move(load.scenario));
+    const Scenario& sc = *scenario;
+
+    if (outDir.empty()) outDir = (fs::path("out") / fs::path(scenarioPath).stem()).string();
+    std::error_code ec;
+    fs::create_directories(outDir, ec);
+    if (ec) {
+        std::fprintf(stderr, "crowdsim run: cannot create output folder '%s': %s\n",
+                     outDir.c_str(), ec.message().c_str());
+        return 1;
+    }
+    const fs::path dir(outDir);
+    std::ofstream scenarioOut(dir / "scenario.json"), traj(dir / "trajectories.csv"),
+        metricsOut(dir / "metrics.csv");
+    if (!scenarioOut || !traj || !metricsOut) {
+        std::fprintf(stderr, "crowdsim run: cannot write into '%s' (is it writable?)\n",
+                     outDir.c_str());
+        return 1;
+    }
+
+    std::string error;
+    const auto wallStart = std::chrono::steady_clock::now();
+    auto world = World::create(scenario, &error, WorldOptions{threads});
+    if (!world) {
+        std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+        return 1;
+    }
+    scenarioOut << scenarioToJson(sc);
+    scenarioOut.close();
+
+    const double dt = 1.0 / sc.params.fps;
+    traj << "frame,time,agent,x,y,vx,vy,goal\n";
+    metricsOut << "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm\n";
+    double speedSum = 0;    // over agent-frames of active mobile agents
+    int64_t speedCount = 0;
+    auto writeFrame = [&](const SimState& s) {
+        char line[256];
+        const double t = double(s.frame) * dt;
+        int active = 0, arrived = 0, moving = 0;
+        double frameSpeed = 0;
+        for (size_t i = 0; i < s.size(); ++i) {
+            if (!s.active[i]) continue;
+            ++active;
+            arrived += s.arrived[i];
+            if (sc.agents[i].mobile) {
+                ++moving;
+                frameSpeed += std::sqrt(double(s.vel[i].x) * s.vel[i].x + double(s.vel[i].y) * s.vel[i].y);
+            }
+            if (s.frame % every != 0) continue;
+            const int g = s.goal[i];
+            std::snprintf(line, sizeof line, "%lld,%.3f,%d,%.4f,%.4f,%.4f,%.4f,%s\n",
+                          (long long)s.frame, t, sc.agents[i].id, s.pos[i].x, s.pos[i].y,
+                          s.vel[i].x, s.vel[i].y, g >= 0 ? sc.locations[g].name.c_str() : "");
+            traj << line;
+        }
+        std::snprintf(line, sizeof line, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld\n", (long long)s.frame,
+                      t, active, arrived, moving, moving ? frameSpeed / moving : 0.0,
+                      world->stuckNow(), (long long)s.counters.overlapEvents);
+        metricsOut << line;
+        speedSum += frameSpeed;
+        speedCount += moving;
+    };
+
+    gInterrupted = false;
+    auto previous = std::signal(SIGINT, onSigint);
+    Progress progress(!quiet);
+    writeFrame(world->state());
+    int64_t done = 0;
+    for (; done < frames && !gInterrupted.load(); ++done) {
+        world->step();
+        writeFrame(world->state());
+        progress.update(done + 1, frames);
+    }
+    progress.finish();
+    std::signal(SIGINT, previous);
+    const double wallSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+
+    const SimState& s = world->state();
+    int arrived = 0, active = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+        active += s.active[i];
+        arrived += s.active[i] && s.arrived[i];
+    }
+    nlohmann::ordered_json summary;
+    summary["scenario"] = sc.name;
+    summary["scenario_file"] = scenarioPath;
+    summary["seed"] = sc.params.seed;
+    summary["agents"] = sc.agents.size();
+    summary["frames"] = s.frame;
+    summary["frames_requested"] = frames;
+    summary["interrupted"] = gInterrupted.load();
+    summary["simulated_seconds"] = double(s.frame) * dt;
+    summary["wall_seconds"] = wallSeconds;
+    summary["threads"] = threads;
+    summary["overlaps_deeper_than_5cm"] = s.counters.overlapEvents;
+    summary["max_overlap_m"] = s.counters.maxOverlap;
+    summary["stuck_agents"] = world->stuckNow();
+    summary["stuck_episodes"] = s.counters.stuckEpisodes;
+    summary["mean_speed_mps"] = speedCount ? speedSum / double(speedCount) : 0.0;
+    summary["arrived_agents"] = arrived;
+    summary["active_agents"] = active;
+    summary["exited_agents"] = s.counters.exited;
+    summary["replans"] = s.counters.replans;
+    summary["stray_replans"] = s.counters.strayReplans;
+    summary["path_failures"] = s.counters.pathFailures;
+    summary["numeric_resets"] = s.counters.numericResets;
+    summary["navmesh_build_ms"] = world->navMesh().info().buildMs;
+    summary["navmesh_polygons"] = world->navMesh().info().polygons;
+    char hash[32];
+    std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)world->hash());
+    summary["state_hash"] = hash;
+    nlohmann::ordered_json times;
+    for (int k = 0; k < SystemTimes::Count; ++k)
+        times[SystemTimes::name(k)] = world->times().total[k];
+    summary["system_ms"] = times;
+
+    traj.close();
+    metricsOut.close();
+    // summary.json last and atomically: its presence means the other files are complete.
+    const fs::path tmp = dir / "summary.json.tmp";
+    {
+        std::ofstream out(tmp);
+        out << summary.dump(2) << "\n";
+        if (!out) {
+            std::fprintf(stderr, "crowdsim run: failed writing %s\n", tmp.c_str());
+            return 1;
+        }
+    }
+    fs::rename(tmp, dir / "summary.json", ec);
+    if (ec || !traj || !metricsOut) {
+        std::fprintf(stderr, "crowdsim run: failed writing into '%s' (disk full?)\n",
+                     outDir.c_str());
+        return 1;
+    }
+    std::printf("%s: %lld frames (%.1f s simulated) in %.2f s%s; %zu agents, %d arrived, "
+                "%lld exited, %d stuck, %lld overlaps > 5 cm\n",
+                sc.name.c_str(), (long long)s.frame, double(s.frame) * dt, wallSeconds,
+                gInterrupted.load() ? " (interrupted)" : "", sc.agents.size(), arrived,
+                (long long)s.counters.exited, world->stuckNow(),
+                (long long)s.counters.overlapEvents);
+    std::printf("output: %s/ (scenario.json, trajectories.csv, metrics.csv, summary.json)\n",
+                fs::absolute(dir).lexically_normal().string().c_str());
+    return gInterrupted.load() ? 130 : 0;
+}
+
+} // namespace crowd::app

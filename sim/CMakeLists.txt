@@ -1,0 +1,10 @@
+add_library(crowd_sim STATIC
+  scenario.cpp
+  navmesh.cpp
+  steering.cpp
+  world.cpp
+)
+target_include_directories(crowd_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(crowd_sim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})
+target_link_libraries(crowd_sim PRIVATE nlohmann_json::nlohmann_json ${DETOUR_LIB} ${RECAST_LIB} PUBLIC Threads::Threads)
+crowd_warnings(crowd_sim)

@@ -1,0 +1,164 @@
+// Scenario: the static model of a run, compiled once from a JSON file.
+// Names are resolved to indices at load time; nothing here changes while a run steps.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace crowd::sim {
+
+/// 2D point or vector on the floor plane. x east, y north. [m]
+struct Vec2 {
+    float x = 0.0f;
+    float y = 0.0f;
+};
+
+/// Axis-aligned rectangle on the floor plane. [m]
+struct Rect {
+    Vec2 min; ///< Lower corner [m].
+    Vec2 max; ///< Upper corner [m]. [Limit: max > min on both axes]
+};
+
+/// The paper's per-agent steering parameter set d = {γ, φ, κ, α, ρ, f_max, v_max}
+/// (κⁿ, the cohesion neighbours, lives beside it as a list of agent indices).
+/// These are exactly the numbers the movement planner sets. Forces are accelerations
+/// (unit mass) in m/s².
+struct SteeringParams {
+    float pathFollowing = 1.0f; ///< γ, path-following weight. [Limit: 0..5]
+    float avoidance = 2.0f;     ///< φ, PAM avoidance weight. [Limit: 0..5]
+    float cohesion = 0.0f;      ///< κ, pull toward the cohesion neighbours [1/s²]. [Limit: 0..5]
+    float alignment = 0.0f;     ///< α, match the neighbours' mean velocity. [Limit: 0..5]
+    float separation = 1.0f;    ///< ρ, push away from bodies closer than ρ_r. [Limit: 0..5]
+    float maxForce = 5.0f;      ///< f_max, clamp on the total steering force [m/s²]. [Limit: 0.1..20]
+    float maxSpeed = 1.8f;      ///< v_max, clamp on speed [m/s]. [Limit: 0..3]
+};
+
+/// Body and walking habits of one agent; not changed by the planner.
+struct BodyParams {
+    float radius = 0.25f;        ///< Body radius [m]. [Limit: 0.1..0.5]
+    float preferredSpeed = 1.3f; ///< Comfortable walking speed [m/s]. [Limit: 0..3]
+};
+
+/// A thick polyline wall. Collision uses the exact geometry; the navmesh is cut around it.
+struct Wall {
+    std::string name;         ///< Optional label.
+    std::vector<Vec2> points; ///< Polyline vertices [m]. [Limit: >= 2 points]
+    float thickness = 0.2f;   ///< Full thickness [m]. [Limit: 0.01..5]
+    float height = 2.5f;      ///< Height [m] (rendering, line of sight). [Limit: 0.1..20]
+};
+
+/// A box obstacle standing on the floor, optionally rotated about the vertical axis.
+struct Obstacle {
+    std::string name;     ///< Unique among obstacles.
+    Vec2 center;          ///< Centre [m].
+    Vec2 size;            ///< Full extent along its local x and y [m]. [Limit: > 0]
+    float rotation = 0;   ///< Counter-clockwise rotation [degrees].
+    float height = 1.0f;  ///< Height [m]. [Limit: 0.05..20]
+};
+
+/// A named place: the paper's "locations and possible goals".
+struct Location {
+    std::string name;        ///< Unique; goals refer to it.
+    Vec2 position;           ///< Centre [m].
+    float radius = 1.0f;     ///< Arrival radius [m]. [Limit: 0.1..50]
+    std::string description; ///< One line for the minds.
+    bool exit = false;       ///< Agents that arrive here leave the simulation.
+};
+
+/// MBTI type as four letters; index 0..15 in kMbtiTypes.
+inline constexpr std::array<const char*, 16> kMbtiTypes = {
+    "ISTJ", "ISFJ", "INFJ", "INTJ", "ISTP", "ISFP", "INFP", "INTP",
+    "ESTP", "ESFP", "ENFP", "ENTP", "ESTJ", "ESFJ", "ENFJ", "ENTJ"};
+
+/// Index in kMbtiTypes of a four-letter type ("INTJ"; case-sensitive), or -1.
+int findMbti(std::string_view type);
+
+/// Largest |coordinate| accepted in a scenario file [m]; keeps float precision near 1 cm.
+inline constexpr double kCoordinateLimit = 100000.0;
+/// Most agents a scenario may hold after spawn groups are expanded.
+inline constexpr int kMaxAgents = 1000000;
+
+/// One agent's profile, after spawn groups are expanded.
+struct AgentDef {
+    int id = 0;                  ///< User-facing id, unique, as in the paper's a_36. [Limit: >= 0]
+    std::string name;            ///< Display name.
+    std::string role;            ///< Free text, e.g. "visitor", "staff".
+    bool mobile = true;          ///< Static agents (staff) never move.
+    int mbti = 0;                ///< Index into kMbtiTypes.
+    std::vector<int> friends;    ///< Directed friendships, as agent indices (not ids).
+    int goal = -1;               ///< Initial goal, location index, or -1 for none.
+    Vec2 position;               ///< Spawn position [m].
+    SteeringParams steering;     ///< Initial steering parameters.
+    std::vector<int> cohesionNeighbours; ///< Initial κⁿ, as agent indices.
+    BodyParams body;
+};
+
+/// Scenario-wide simulation parameters.
+struct Parameters {
+    int fps = 50;              ///< Frames per simulated second; dt = 1/fps. [Limit: 10..240]
+    int decisionInterval = 100; ///< k: frames between decision ticks. [Limit: 1..100000]
+    int historyLength = 50;    ///< Events kept per agent. [Limit: 1..1000]
+    float dialogRadius = 1.5f; ///< Agents closer than this can talk [m]. [Limit: 0.1..10]
+    int groupMax = 6;          ///< g_max: most agents in one dialog group. [Limit: 2..32]
+    uint64_t seed = 1;         ///< Seeds every random choice of the run.
+    int pathBudget = 128;      ///< Path plans per frame. [Limit: 1..100000]
+};
+
+/// The static model of a run.
+struct Scenario {
+    int version = 1;
+    std::string name;
+    std::string description;    ///< What the scene is about (for people).
+    std::string sourcePath;     ///< File it was loaded from (empty if built in code).
+
+    // Environment.
+    std::string environmentText; ///< Free-text description given to the minds.
+    Rect bounds;                 ///< Outer walls of the world [m].
+    std::vector<Rect> floor;     ///< Walkable floor rectangles; empty means all of bounds.
+    std::vector<Wall> walls;
+    std::vector<Obstacle> obstacles;
+    std::vector<Location> locations;
+
+    Parameters params;
+    SteeringParams steeringDefaults;
+    BodyParams bodyDefaults;
+    std::vector<AgentDef> agents; ///< Spawn groups already expanded, ordered by id.
+
+    /// Index of the location with this name, or -1.
+    int findLocation(const std::string& name) const;
+    /// Index of the agent with this user id, or -1.
+    int findAgent(int id) const;
+};
+
+/// One problem found while loading a scenario.
+struct ScenarioError {
+    std::string file;    ///< File name as given.
+    std::string pointer; ///< JSON pointer to the offending value, e.g. "/agents/3/friends/0".
+    std::string message; ///< What was expected, and how to fix it.
+    /// "file: /pointer: message"
+    std::string text() const;
+};
+
+/// Result of loading: either a scenario or every error found (never a half-loaded scene).
+struct ScenarioLoad {
+    bool ok = false;
+    Scenario scenario;
+    std::vector<ScenarioError> errors;
+};
+
+/// Loads and validates a scenario file. All errors are collected, not only the first.
+/// `seedOverride` >= 0 replaces parameters.seed before spawn groups are expanded.
+ScenarioLoad loadScenarioFile(const std::string& path, int64_t seedOverride = -1);
+
+/// Same, from JSON text; `fileName` is used in error messages.
+ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileName,
+                              int64_t seedOverride = -1);
+
+/// Serialises a scenario (spawn groups expanded) in the file format; loading the result
+/// gives an identical scenario.
+std::string scenarioToJson(const Scenario& scenario);
+
+} // namespace crowd::sim

@@ -1,0 +1,77 @@
+// SimState: everything that changes during a run (DESIGN §2). Owned by the sim thread.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/scenario.h"
+
+namespace crowd::sim {
+
+/// Small, fast, portable PRNG (splitmix64); its sequence is the same on every platform,
+/// which std::*_distribution does not promise.
+struct Rng {
+    uint64_t s = 0x9E3779B97F4A7C15ull;
+    uint64_t next() {
+        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [0, 1).
+    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+/// An agent's path corridor: the string-pulled waypoints toward its goal.
+struct AgentPath {
+    std::vector<Vec2> points; ///< Waypoints, the last one is the goal (or nearest reachable).
+    int next = 0;             ///< Index of the waypoint being walked to.
+    Vec2 from;                ///< Where the path started [m].
+    int goal = -1;            ///< Location the path was planned for; -1 if none.
+};
+
+/// Counters of things that went wrong or are worth watching; shown by the UI and summaries.
+struct Counters {
+    int64_t replans = 0;         ///< Paths planned (initial plans included).
+    int64_t pathFailures = 0;    ///< Plans that found no path.
+    int64_t strayReplans = 0;    ///< Replans because an agent left its corridor.
+    int64_t stuckEpisodes = 0;   ///< Times an agent made no progress for kStuckSeconds.
+    int64_t numericResets = 0;   ///< Agents reset after a non-finite position or velocity.
+    int64_t overlapEvents = 0;   ///< Pair-frames with bodies overlapping deeper than 5 cm.
+    float maxOverlap = 0;        ///< Deepest body overlap seen [m].
+    int64_t exited = 0;          ///< Agents that left through an exit location.
+};
+
+/// Per-agent arrays (structure of arrays), indexed like Scenario::agents.
+struct SimState {
+    int64_t frame = 0;
+    std::vector<Vec2> pos;             ///< Position [m].
+    std::vector<Vec2> vel;             ///< Velocity [m/s].
+    std::vector<Vec2> force;           ///< Last total steering force [m/s²].
+    std::vector<SteeringParams> steer; ///< Current steering parameters d.
+    std::vector<std::vector<int>> cohesion; ///< κⁿ, agent indices.
+    std::vector<int> goal;             ///< Goal location index, -1 none.
+    std::vector<uint8_t> active;       ///< 0 once an agent has exited.
+    std::vector<uint8_t> arrived;      ///< Standing at its goal.
+    std::vector<int64_t> arrivedFrame; ///< Frame it arrived at the goal (dwell starts).
+    std::vector<uint8_t> needPath;     ///< A (re)plan is queued or wanted.
+    std::vector<uint8_t> strayed;      ///< Left its corridor this frame.
+    std::vector<AgentPath> path;
+    std::vector<Vec2> stuckAnchor;     ///< Position progress is measured from [m].
+    std::vector<int64_t> stuckSince;   ///< Frame of the anchor.
+    std::vector<uint8_t> stuck;        ///< Currently counted as stuck.
+    std::vector<float> overlap;        ///< Deepest overlap with a higher-index agent this frame [m].
+    std::vector<uint8_t> overlapPairs; ///< Pairs (with higher index) deeper than 5 cm this frame.
+    std::vector<uint8_t> numericFault; ///< Set by integrate when it had to reset the agent.
+    std::vector<int> pathQueue;        ///< Agents waiting for a plan, FIFO.
+    Rng rng;
+    Counters counters;
+
+    size_t size() const { return pos.size(); }
+};
+
+/// 64-bit FNV-1a hash of the state that determines the future (positions, velocities,
+/// goals, paths, flags, RNG). Equal hashes ⇒ equal runs from here on.
+uint64_t stateHash(const SimState& s);
+
+} // namespace crowd::sim

@@ -1,0 +1,265 @@
+#include "sim/world.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <thread>
+#include <vector>
+
+namespace crowd::sim {
+
+namespace {
+
+constexpr float kStuckSeconds = 5.0f;   // no progress for this long counts as stuck [s]
+constexpr float kStuckDistance = 0.3f;  // progress smaller than this is none [m]
+
+struct ScopedTimer {
+    SystemTimes& t;
+    int system;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    ~ScopedTimer() {
+        const double ms = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - start)
+                              .count();
+        t.last[system] = ms;
+        t.total[system] += ms;
+    }
+};
+
+} // namespace
+
+const char* SystemTimes::name(int system) {
+    static const char* names[Count] = {"commands",    "events",    "decisions", "tactical",
+                                       "operational", "integrate", "metrics"};
+    return system >= 0 && system < Count ? names[system] : "?";
+}
+
+SteeringParams clampSteering(const SteeringParams& p) {
+    SteeringParams c;
+    c.pathFollowing = std::clamp(p.pathFollowing, 0.0f, 5.0f);
+    c.avoidance = std::clamp(p.avoidance, 0.0f, 5.0f);
+    c.cohesion = std::clamp(p.cohesion, 0.0f, 5.0f);
+    c.alignment = std::clamp(p.alignment, 0.0f, 5.0f);
+    c.separation = std::clamp(p.separation, 0.0f, 5.0f);
+    c.maxForce = std::clamp(p.maxForce, 0.1f, 20.0f);
+    c.maxSpeed = std::clamp(p.maxSpeed, 0.0f, 3.0f);
+    return c;
+}
+
+uint64_t stateHash(const SimState& s) {
+    uint64_t h = 1469598103934665603ull;
+    auto mix = [&h](const void* data, size_t n) {
+        const auto* b = static_cast<const unsigned char*>(data);
+        for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    };
+    mix(&s.frame, sizeof s.frame);
+    mix(&s.rng.s, sizeof s.rng.s);
+    const size_t n = s.size();
+    for (size_t i = 0; i < n; ++i) {
+        mix(&s.pos[i], sizeof(Vec2));
+        mix(&s.vel[i], sizeof(Vec2));
+        mix(&s.goal[i], sizeof(int));
+        mix(&s.path[i].next, sizeof(int));
+        const uint8_t flags[3] = {s.active[i], s.arrived[i], s.stuck[i]};
+        mix(flags, sizeof flags);
+        mix(&s.steer[i], sizeof(SteeringParams));
+    }
+    return h;
+}
+
+std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, std::string* error,
+                                     WorldOptions options) {
+    std::unique_ptr<World> w(new World());
+    w->mScenario = std::move(scenario);
+    w->mOptions = options;
+    w->mOptions.threads = std::clamp(options.threads, 1, 64);
+    const Scenario& sc = *w->mScenario;
+
+    float radius = sc.bodyDefaults.radius;
+    for (const AgentDef& a : sc.agents) radius = std::max(radius, a.body.radius);
+    w->mNav = NavMesh::build(sc, radius, error);
+    if (!w->mNav) return nullptr;
+    w->mWalls.build(sc);
+
+    SimState& s = w->mState;
+    const size_t n = sc.agents.size();
+    s.pos.resize(n);
+    s.vel.assign(n, {0, 0});
+    s.force.assign(n, {0, 0});
+    s.steer.resize(n);
+    s.cohesion.resize(n);
+    s.goal.resize(n);
+    s.active.assign(n, 1);
+    s.arrived.assign(n, 0);
+    s.arrivedFrame.assign(n, -1);
+    s.needPath.assign(n, 0);
+    s.strayed.assign(n, 0);
+    s.path.resize(n);
+    s.stuckAnchor.resize(n);
+    s.stuckSince.assign(n, 0);
+    s.stuck.assign(n, 0);
+    s.overlap.assign(n, 0);
+    s.overlapPairs.assign(n, 0);
+    s.numericFault.assign(n, 0);
+    s.rng.s = sc.params.seed * 0x2545F4914F6CDD1Dull + 0x1234567ull;
+    for (size_t i = 0; i < n; ++i) {
+        const AgentDef& a = sc.agents[i];
+        s.pos[i] = a.position;
+        s.stuckAnchor[i] = a.position;
+        s.steer[i] = clampSteering(a.steering);
+        s.cohesion[i] = a.cohesionNeighbours;
+        s.goal[i] = a.goal;
+        if (a.mobile && a.goal >= 0) {
+            s.needPath[i] = 1;
+            s.pathQueue.push_back(int(i));
+        }
+    }
+    return w;
+}
+
+World::~World() = default;
+
+template <class F> void World::parallelFor(F&& f) {
+    const int n = int(mState.size());
+    const int t = std::min(mOptions.threads, std::max(1, n / 256));
+    if (t <= 1) {
+        f(0, n);
+        return;
+    }
+    // Contiguous chunks; each agent's slots are written by exactly one thread.
+    std::vector<std::thread> pool;
+    pool.reserve(t - 1);
+    const int chunk = (n + t - 1) / t;
+    for (int k = 1; k < t; ++k) {
+        const int b = k * chunk, e = std::min(n, b + chunk);
+        if (b < e) pool.emplace_back([&f, b, e] { f(b, e); });
+    }
+    f(0, std::min(n, chunk));
+    for (auto& th : pool) th.join();
+}
+
+void World::setGoal(int agent, int location) {
+    SimState& s = mState;
+    if (agent < 0 || agent >= int(s.size())) return;
+    s.goal[agent] = location;
+    s.arrived[agent] = 0;
+    s.stuck[agent] = 0;
+    s.stuckAnchor[agent] = s.pos[agent];
+    s.stuckSince[agent] = s.frame;
+    s.path[agent] = AgentPath{};
+    if (location >= 0 && mScenario->agents[agent].mobile && !s.needPath[agent]) {
+        s.needPath[agent] = 1;
+        s.pathQueue.push_back(agent);
+    }
+}
+
+void World::setPosition(int agent, Vec2 position) {
+    if (agent < 0 || agent >= int(mState.size())) return;
+    mState.pos[agent] = position;
+    mState.stuckAnchor[agent] = position;
+    mState.stuckSince[agent] = mState.frame;
+}
+
+void World::setSteering(int agent, const SteeringParams& params) {
+    if (agent >= 0 && agent < int(mState.size())) mState.steer[agent] = clampSteering(params);
+}
+
+void World::tactical() {
+    SimState& s = mState;
+    const Scenario& sc = *mScenario;
+    // Agents that left their corridor queue for a new plan.
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s.strayed[i] && !s.needPath[i]) {
+            s.needPath[i] = 1;
+            s.pathQueue.push_back(int(i));
+            ++s.counters.strayReplans;
+        }
+    }
+    int budget = sc.params.pathBudget;
+    size_t head = 0;
+    for (; head < s.pathQueue.size() && budget > 0; ++head) {
+        const int i = s.pathQueue[head];
+        s.needPath[i] = 0;
+        const int g = s.goal[i];
+        if (g < 0 || !s.active[i]) continue;
+        --budget;
+        AgentPath& p = s.path[i];
+        p.from = s.pos[i];
+        p.next = 0;
+        p.goal = g;
+        ++s.counters.replans;
+        if (!mNav->findPath(s.pos[i], sc.locations[g].position, p.points)) {
+            // No path: walk straight at the goal; the wall constraint keeps bodies out
+            // of walls, and the stuck detector will report it.
+            ++s.counters.pathFailures;
+            p.points.assign(1, sc.locations[g].position);
+        }
+    }
+    s.pathQueue.erase(s.pathQueue.begin(), s.pathQueue.begin() + long(head));
+}
+
+void World::metrics() {
+    SimState& s = mState;
+    const Scenario& sc = *mScenario;
+    const int64_t stuckFrames = int64_t(kStuckSeconds * float(sc.params.fps));
+    for (size_t i = 0; i < s.size(); ++i) {
+        s.counters.overlapEvents += s.overlapPairs[i];
+        s.counters.maxOverlap = std::max(s.counters.maxOverlap, s.overlap[i]);
+        s.counters.numericResets += s.numericFault[i];
+        if (!s.active[i]) continue;
+        const int g = s.goal[i];
+        if (s.arrived[i] && g >= 0 && sc.locations[g].exit) {
+            s.active[i] = 0;
+            s.vel[i] = {0, 0};
+            ++s.counters.exited;
+            continue;
+        }
+        // Stuck: wants to move (mobile, has a goal, not there) but has not made
+        // kStuckDistance of progress for kStuckSeconds.
+        const bool wantsToMove = sc.agents[i].mobile && g >= 0 && !s.arrived[i];
+        const float dx = s.pos[i].x - s.stuckAnchor[i].x, dy = s.pos[i].y - s.stuckAnchor[i].y;
+        if (!wantsToMove || dx * dx + dy * dy > kStuckDistance * kStuckDistance) {
+            s.stuckAnchor[i] = s.pos[i];
+            s.stuckSince[i] = s.frame;
+            s.stuck[i] = 0;
+        } else if (!s.stuck[i] && s.frame - s.stuckSince[i] >= stuckFrames) {
+            s.stuck[i] = 1;
+            ++s.counters.stuckEpisodes;
+            if (!s.needPath[i]) { // a fresh plan may find a way around
+                s.needPath[i] = 1;
+                s.pathQueue.push_back(int(i));
+            }
+        }
+    }
+}
+
+int World::stuckNow() const {
+    int c = 0;
+    for (uint8_t f : mState.stuck) c += f;
+    return c;
+}
+
+void World::step() {
+    const Scenario& sc = *mScenario;
+    {
+        ScopedTimer t{mTimes, SystemTimes::Tactical};
+        tactical();
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Operational};
+        mGrid.build(sc, mState);
+        parallelFor([&](int b, int e) { computeForces(sc, mWalls, mGrid, mState, b, e); });
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Integrate};
+        parallelFor([&](int b, int e) { integrate(sc, mWalls, mState, b, e); });
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Metrics};
+        ++mState.frame;
+        metrics();
+    }
+}
+
+} // namespace crowd::sim

@@ -1,0 +1,163 @@
+// app: the crowdsim executable as users and scripts call it (DESIGN §13).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int code;
+    std::string out;
+};
+
+// Runs the binary through the shell, capturing stdout and stderr together.
+Result sh(const std::string& args) {
+    const std::string cmd = std::string(CROWDSIM_EXE) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p);
+    std::string out;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    const int status = pclose(p);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string scenario(const std::string& rel) {
+    return std::string(CROWD_SOURCE_DIR) + "/scenarios/" + rel;
+}
+
+fs::path tempDir(const std::string& name) {
+    fs::path d = fs::temp_directory_path() / ("crowdsim-test-" + name + "-" + std::to_string(getpid()));
+    fs::remove_all(d);
+    return d;
+}
+
+std::string readAll(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+} // namespace
+
+TEST_SUITE("app") {
+
+TEST_CASE("run writes the output files with the documented columns and summary") {
+    const fs::path out = tempDir("run");
+    const Result r = sh("run " + scenario("tests/rimea_06_corner.json") + " --frames 120 --out " + out.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("output: ") != std::string::npos);
+    for (const char* f : {"scenario.json", "trajectories.csv", "metrics.csv", "summary.json"})
+        CHECK(fs::exists(out / f));
+    const std::string traj = readAll(out / "trajectories.csv");
+    CHECK(traj.rfind("frame,time,agent,x,y,vx,vy,goal\n", 0) == 0);
+    // 121 frames (0..120) × 20 agents + header.
+    CHECK(std::count(traj.begin(), traj.end(), '\n') == 1 + 121 * 20);
+    const auto summary = nlohmann::json::parse(readAll(out / "summary.json"));
+    CHECK(summary["agents"] == 20);
+    CHECK(summary["frames"] == 120);
+    CHECK(summary["simulated_seconds"].get<double>() == doctest::Approx(2.4));
+    for (const char* k : {"wall_seconds", "overlaps_deeper_than_5cm", "stuck_agents",
+                          "mean_speed_mps", "navmesh_build_ms", "state_hash"})
+        CHECK(summary.contains(k));
+    CHECK(summary["mean_speed_mps"].get<double>() > 0.3);
+    // The resolved scenario validates and reloads.
+    const Result v = sh("validate " + (out / "scenario.json").string());
+    INFO(v.out);
+    CHECK(v.code == 0);
+    fs::remove_all(out);
+}
+
+TEST_CASE("same seed, same trajectories; the seed flag is applied") {
+    const fs::path a = tempDir("seed-a"), b = tempDir("seed-b");
+    REQUIRE(sh("run " + scenario("tests/antipodal_circle.json") + " --frames 200 --seed 9 --out " + a.string()).code == 0);
+    REQUIRE(sh("run " + scenario("tests/antipodal_circle.json") + " --frames 200 --seed 9 --threads 2 --out " + b.string()).code == 0);
+    CHECK(readAll(a / "trajectories.csv") == readAll(b / "trajectories.csv"));
+    CHECK(nlohmann::json::parse(readAll(a / "summary.json"))["seed"] == 9);
+    fs::remove_all(a);
+    fs::remove_all(b);
+}
+
+TEST_CASE("bad input is a clear error and a non-zero exit") {
+    const Result missing = sh("run /nonexistent/scene.json --frames 10");
+    CHECK(missing.code != 0);
+    CHECK(missing.out.find("/nonexistent/scene.json") != std::string::npos);
+
+    const Result unwritable = sh("run " + scenario("tests/arrival.json") + " --frames 10 --out /proc/crowdsim-out");
+    CHECK(unwritable.code != 0);
+    CHECK(unwritable.out.find("/proc/crowdsim-out") != std::string::npos);
+
+    const Result flag = sh("run " + scenario("tests/arrival.json") + " --frames lots");
+    CHECK(flag.code == 2);
+    CHECK(flag.out.find("--frames expects an integer") != std::string::npos);
+
+    const fs::path bad = tempDir("bad") ;
+    fs::create_directories(bad);
+    std::ofstream(bad / "bad.json") << R"({"version": 1, "name": "bad", "environment": {"bounds": {"min": [0,0], "max": [5,5]}, "locatons": []},
+      "agents": [{"id": 1, "position": [1, 1], "friends": [57]}]})";
+    const Result v = sh("validate " + (bad / "bad.json").string());
+    INFO(v.out);
+    CHECK(v.code == 1);
+    CHECK(v.out.find("/environment/locatons") != std::string::npos);
+    CHECK(v.out.find("/agents/0/friends/0") != std::string::npos);
+    fs::remove_all(bad);
+}
+
+TEST_CASE("Ctrl-C stops cleanly with complete files") {
+    const fs::path out = tempDir("sigint");
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        const std::string sc = scenario("tests/bidirectional_corridor.json");
+        const std::string dir = out.string();
+        execl(CROWDSIM_EXE, CROWDSIM_EXE, "run", sc.c_str(), "--frames", "100000000", "--out",
+              dir.c_str(), "--quiet", (char*)nullptr);
+        _exit(127);
+    }
+    // Wait until the run is under way (trajectories being written), then interrupt it.
+    for (int i = 0; i < 2000; ++i) {
+        std::error_code ec;
+        if (fs::exists(out / "trajectories.csv") && fs::file_size(out / "trajectories.csv", ec) > 100000) break;
+        usleep(10000);
+    }
+    kill(pid, SIGINT);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);
+    const auto summary = nlohmann::json::parse(readAll(out / "summary.json"));
+    CHECK(summary["interrupted"] == true);
+    const std::string traj = readAll(out / "trajectories.csv");
+    REQUIRE(!traj.empty());
+    CHECK(traj.back() == '\n');
+    // Every line written is whole, and the last frame written is the summary's.
+    std::istringstream lines(traj);
+    std::string line, last;
+    int bad = 0;
+    while (std::getline(lines, line)) {
+        bad += std::count(line.begin(), line.end(), ',') != 7;
+        last = line;
+    }
+    CHECK(bad == 0);
+    CHECK(std::stol(last.substr(0, last.find(','))) == summary["frames"].get<long>());
+    fs::remove_all(out);
+}
+
+} // TEST_SUITE

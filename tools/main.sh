@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The main job: set up, build, and run crowdsim's best scene headless, printing where the
+# output went. Extra arguments go to `crowdsim run` (e.g. --frames 6000 --seed 7).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools/setup.sh
+cmake --preset release >/dev/null
+cmake --build --preset release
+exec build/bin/crowdsim run scenarios/tests/bidirectional_corridor.json --frames 5000 --out out/main "$@"

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds the release binaries and runs the whole test suite under AddressSanitizer and
+# UndefinedBehaviorSanitizer. Ends with ctest's summary; exit status is ctest's.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools/setup.sh
+# Layering (DESIGN §1): sim/ outside sim/llm/ includes no GL, windowing, UI or HTTP header.
+if grep -rnE '#[[:space:]]*include[[:space:]]*[<"](GL/|GLFW/|glad/|imgui|backends/imgui|curl/|osmesa|tiny_gltf)' \
+     sim --include='*.h' --include='*.cpp' | grep -v '^sim/llm/'; then
+  echo "layering: sim/ must not include GL, glad, GLFW, ImGui, curl or tinygltf headers" >&2
+  exit 1
+fi
+cmake --preset release >/dev/null
+cmake --build --preset release
+cmake --preset asan >/dev/null
+cmake --build --preset asan
+ctest --preset asan
