@@ -246,20 +246,22 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         int overlapPairs = 0;
         const float sepReach = ri + 0.5f + kSeparationRange; // 0.5: largest body radius
         const float sepReach2 = sepReach * sepReach;
-        constexpr float kNever = 1e30f;
         const float fovCos2 = hasHeading ? kPamFovCos * kPamFovCos : 0.0f;
         const float horizon = def.mobile ? kPamHorizon : -1.0f; // static agents never evade
         const int* ag = grid.agent();
         const float *gx = grid.x(), *gy = grid.y(), *gvx = grid.vx(), *gvy = grid.vy(),
                     *gr = grid.radius();
-        float tc[64], d2s[64];
+        float tc[64], d2s[64]; // per slot: 1 if a threat; squared distance
         grid.forEachRun(x, kPamRange, [&](int b0, int e0) {
             for (int b = b0; b < e0; b += 64) {
                 const int m = std::min(64, e0 - b);
-                // Dense pass, branch-free (bitwise &, no short circuits) so it vectorises: time to collision of the desired
-                // velocity against each slot's velocity (ray against a disc of radius
-                // r_i + r_j + personal space), or kNever when out of range, behind the field
-                // of view, moving apart or later than the horizon. t = 0 inside the disc.
+                // Dense pass, branch-free (chained float selects, which GCC if-converts) so it
+                // vectorises: is each slot a PAM threat? A ray–disc test of the desired
+                // velocity against the slot's velocity, disc radius r_i + r_j + personal
+                // space. It collides before the horizon H iff it is inside the disc already
+                // (c ≤ 0), or it approaches (b < 0) with a real root t = (−b − √disc)/2a < H,
+                // i.e. √disc > −b − 2aH: no square root or division needed here; the sparse
+                // pass computes t for the few threats.
                 for (int k = 0; k < m; ++k) {
                     const float px = x.x - gx[b + k], py = x.y - gy[b + k];
                     const float d2 = px * px + py * py;
@@ -271,21 +273,21 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                     const float bq = 2.0f * (px * wx + py * wy);
                     const float c = d2 - R * R;
                     const float disc = bq * bq - 4.0f * a * c;
-                    float tk = (-bq - std::sqrt(std::max(disc, 0.0f))) / (2.0f * std::max(a, 1e-8f));
-                    // Chained float selects (no bool arithmetic) are what GCC if-converts.
-                    tk = bq < 0.0f ? tk : kNever;
-                    tk = a > 1e-8f ? tk : kNever;
-                    tk = disc > 0.0f ? tk : kNever;
-                    tk = c <= 0.0f ? 0.0f : tk;
-                    tk = tk < horizon ? tk : kNever;
-                    tk = d2 <= kPamRange * kPamRange ? tk : kNever;
-                    tk = ahead < 0.0f ? (behind > 0.0f ? kNever : tk) : tk;
-                    tc[k] = tk;
+                    const float rhs = -bq - 2.0f * a * horizon;
+                    float hit = rhs < 0.0f ? 1.0f : (disc > rhs * rhs ? 1.0f : 0.0f);
+                    hit = bq < 0.0f ? hit : 0.0f;
+                    hit = a > 1e-8f ? hit : 0.0f;
+                    hit = disc > 0.0f ? hit : 0.0f;
+                    hit = c <= 0.0f ? 1.0f : hit;
+                    hit = horizon > 0.0f ? hit : 0.0f;
+                    hit = d2 <= kPamRange * kPamRange ? hit : 0.0f;
+                    hit = ahead < 0.0f ? (behind > 0.0f ? 0.0f : hit) : hit;
+                    tc[k] = hit;
                     d2s[k] = d2;
                 }
                 // Sparse pass: the few slots that are threats or close enough to separate.
                 for (int k = 0; k < m; ++k) {
-                    if (tc[k] == kNever && d2s[k] >= sepReach2) continue;
+                    if (tc[k] == 0.0f && d2s[k] >= sepReach2) continue;
                     const int j = ag[b + k];
                     if (j == i) continue;
                     const Vec2 xj = {gx[b + k], gy[b + k]};
@@ -306,8 +308,16 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                             fSep += n * (std::exp((kSeparationRange - gap) / kSeparationScale) - 1.0f);
                         }
                     }
-                    if (tc[k] == kNever) continue;
-                    Threat th{tc[k], xj, {gvx[b + k], gvy[b + k]}, rj, d2 < rr * rr};
+                    if (tc[k] == 0.0f) continue;
+                    Threat th{0.0f, xj, {gvx[b + k], gvy[b + k]}, rj, d2 < rr * rr};
+                    {
+                        const float px = x.x - xj.x, py = x.y - xj.y;
+                        const float R = rr + kPamPersonalSpace;
+                        const float wx = vDes.x - th.vj.x, wy = vDes.y - th.vj.y;
+                        const float a = wx * wx + wy * wy, bq = 2.0f * (px * wx + py * wy);
+                        const float c = d2 - R * R;
+                        if (c > 0) th.t = (-bq - std::sqrt(bq * bq - 4.0f * a * c)) / (2.0f * a);
+                    }
                     // Keep the kPamMaxThreats most imminent (insertion into a sorted array;
                     // ties keep scan order, which the grid fixes).
                     int q = nThreats < kPamMaxThreats ? nThreats++ : kPamMaxThreats;

@@ -33,7 +33,7 @@ inline constexpr float kCohesionReach = 3.0f;   ///< Each neighbour's pull satur
 inline constexpr float kWaypointReach = 0.4f;   ///< A waypoint this close counts as reached [m].
 inline constexpr float kStrayDistance = 1.5f;   ///< Farther than this from the path: replan [m].
 inline constexpr float kOverlapReport = 0.05f;  ///< Overlaps deeper than this are counted [m].
-inline constexpr float kGridCell = 2.5f;        ///< Neighbour grid cell size [m].
+inline constexpr float kGridCell = 5.0f;        ///< Neighbour grid cell size [m].
 } // namespace steer
 
 /// Uniform grid of agents, rebuilt every frame by counting sort (O(n), no allocation once
