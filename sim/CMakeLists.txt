@@ -3,6 +3,7 @@ add_library(crowd_sim STATIC
   navmesh.cpp
   steering.cpp
   world.cpp
+  perception.cpp grouping.cpp
 )
 target_include_directories(crowd_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(crowd_sim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})
