@@ -21,30 +21,43 @@ namespace crowd::sim {
 
 int findMbti(std::string_view type) {
     for (size_t i = 0; i < kMbtiTypes.size(); ++i)
-        if (type == kMbtiTypes[i]) return static_cast<int>(i);
+        if (type == kMbtiTypes[i])
+            return static_cast<int>(i);
     return -1;
 }
 
 int Scenario::findLocation(const std::string& locationName) const {
     for (size_t i = 0; i < locations.size(); ++i)
-        if (locations[i].name == locationName) return static_cast<int>(i);
+        if (locations[i].name == locationName)
+            return static_cast<int>(i);
     return -1;
 }
 
 int Scenario::findAgent(int id) const {
-    // Loaded scenarios are ordered by id; a scene built in code may not be, so verify.
-    auto it = std::lower_bound(agents.begin(), agents.end(), id,
-                               [](const AgentDef& a, int v) { return a.id < v; });
-    if (it != agents.end() && it->id == id) return static_cast<int>(it - agents.begin());
+    // Loaded scenarios are ordered by id: bisect. A scene built in code may not be, so a
+    // miss falls back to a scan (a hand-written bisection, as std::lower_bound requires order).
+    size_t lo = 0, hi = agents.size();
+    while (lo < hi) {
+        const size_t mid = lo + (hi - lo) / 2;
+        if (agents[mid].id < id)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < agents.size() && agents[lo].id == id)
+        return static_cast<int>(lo);
     for (size_t i = 0; i < agents.size(); ++i)
-        if (agents[i].id == id) return static_cast<int>(i);
+        if (agents[i].id == id)
+            return static_cast<int>(i);
     return -1;
 }
 
 std::string ScenarioError::text() const {
     std::string out;
-    if (!file.empty()) out += file + ": ";
-    if (!pointer.empty()) out += pointer + ": ";
+    if (!file.empty())
+        out += file + ": ";
+    if (!pointer.empty())
+        out += pointer + ": ";
     return out + message;
 }
 
@@ -62,9 +75,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 std::string escapeToken(std::string_view token) {
     std::string out;
     for (char c : token) {
-        if (c == '~') out += "~0";
-        else if (c == '/') out += "~1";
-        else out += c;
+        if (c == '~')
+            out += "~0";
+        else if (c == '/')
+            out += "~1";
+        else
+            out += c;
     }
     return out;
 }
@@ -87,53 +103,85 @@ std::string formatNumber(double v) {
     return std::string(buf, r.ptr);
 }
 
-std::string formatVec2(Vec2 v) {
-    return "[" + formatNumber(v.x) + ", " + formatNumber(v.y) + "]";
+/// Same for a stored float: 0.1f prints as 0.1, not as its double expansion.
+std::string formatFloat(float v) {
+    char buf[64];
+    const float a = std::fabs(v);
+    const bool fixed = v == 0.0f || (a >= 1e-6f && a < 1e16f);
+    auto r = fixed ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
+                   : std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
 }
 
-std::string formatRect(const Rect& r) { return formatVec2(r.min) + ".." + formatVec2(r.max); }
+std::string formatVec2(Vec2 v) {
+    return "[" + formatFloat(v.x) + ", " + formatFloat(v.y) + "]";
+}
+
+std::string formatRect(const Rect& r) {
+    return formatVec2(r.min) + ".." + formatVec2(r.max);
+}
 
 /// JSON string literal; invalid UTF-8 (possible in names set from code) is replaced, not thrown.
 std::string quote(std::string_view s) {
     return Json(std::string(s)).dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-/// A value as it appears in the file, short enough for an error message.
-std::string describe(const Json& v) {
+/// A value as it appears in the file, short enough for an error message. `markFloat` shows
+/// an integral float as 1.0, for messages that expect an integer.
+std::string describe(const Json& v, bool markFloat = false) {
     switch (v.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::boolean: return v.get<bool>() ? "true" : "false";
+    case Json::value_t::null:
+        return "null";
+    case Json::value_t::boolean:
+        return v.get<bool>() ? "true" : "false";
     case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned: return v.dump();
-    case Json::value_t::number_float: return formatNumber(v.get<double>());
+    case Json::value_t::number_unsigned:
+        return v.dump();
+    case Json::value_t::number_float: {
+        std::string text = formatNumber(v.get<double>());
+        if (markFloat && text.find_first_of(".e") == std::string::npos)
+            text += ".0";
+        return text;
+    }
     case Json::value_t::string: {
         std::string s = v.get<std::string>();
         constexpr size_t kMax = 40;
-        if (s.size() <= kMax) return quote(s);
+        if (s.size() <= kMax)
+            return quote(s);
         size_t cut = kMax;
-        while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut; // whole UTF-8 chars
+        while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80)
+            --cut; // whole UTF-8 chars
         return quote(s.substr(0, cut) + "...");
     }
     case Json::value_t::array:
-        if (v.empty()) return "an empty array";
-        return "an array of " + std::to_string(v.size()) + (v.size() == 1 ? " element" : " elements");
-    case Json::value_t::object: return "an object";
-    default: return "an unsupported value";
+        if (v.empty())
+            return "an empty array";
+        return "an array of " + std::to_string(v.size()) +
+               (v.size() == 1 ? " element" : " elements");
+    case Json::value_t::object:
+        return "an object";
+    default:
+        return "an unsupported value";
     }
 }
 
 // Optimal string alignment distance (a transposition counts as one edit), case-insensitive.
 size_t editDistance(std::string_view a, std::string_view b) {
-    auto lower = [](char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; };
+    auto lower = [](char c) {
+        return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+    };
     const size_t n = a.size(), m = b.size();
     std::vector<std::vector<size_t>> d(n + 1, std::vector<size_t>(m + 1));
-    for (size_t i = 0; i <= n; ++i) d[i][0] = i;
-    for (size_t j = 0; j <= m; ++j) d[0][j] = j;
+    for (size_t i = 0; i <= n; ++i)
+        d[i][0] = i;
+    for (size_t j = 0; j <= m; ++j)
+        d[0][j] = j;
     for (size_t i = 1; i <= n; ++i) {
         for (size_t j = 1; j <= m; ++j) {
             const size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
             d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-            if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1]))
+            if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+                lower(a[i - 2]) == lower(b[j - 1]))
                 d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
         }
     }
@@ -148,6 +196,8 @@ std::optional<std::string> closest(std::string_view word, const Range& candidate
     for (const auto& c : candidates) {
         const std::string_view cand(c);
         const size_t limit = std::max<size_t>(1, cand.size() / 3);
+        if (word.size() > cand.size() + limit || cand.size() > word.size() + limit)
+            continue;
         const size_t dist = editDistance(word, cand);
         if (dist <= limit && dist < bestDistance) {
             best = std::string(cand);
@@ -157,11 +207,11 @@ std::optional<std::string> closest(std::string_view word, const Range& candidate
     return best;
 }
 
-template <class Range>
-std::string quotedList(const Range& items) {
+template <class Range> std::string quotedList(const Range& items) {
     std::string out;
     for (const auto& item : items) {
-        if (!out.empty()) out += ", ";
+        if (!out.empty())
+            out += ", ";
         out += quote(std::string_view(item));
     }
     return out;
@@ -188,7 +238,7 @@ uint64_t mix64(uint64_t z) {
 
 /// splitmix64 (Steele, Lea, Flood 2014).
 class SplitMix64 {
-public:
+  public:
     explicit SplitMix64(uint64_t seed) : mState(seed) {}
     uint64_t next() {
         mState += 0x9e3779b97f4a7c15ull;
@@ -199,7 +249,7 @@ public:
     /// Uniform in 0..n-1 (n < 2^32), by multiply-shift.
     uint32_t below(uint32_t n) { return static_cast<uint32_t>(((next() >> 32) * n) >> 32); }
 
-private:
+  private:
     uint64_t mState;
 };
 
@@ -225,10 +275,14 @@ struct Limit {
     }
     std::string text() const {
         const bool hasLo = lo > -kInf, hasHi = hi < kInf;
-        if (hasLo && hasHi && !loOpen) return " in " + formatNumber(lo) + ".." + formatNumber(hi);
-        if (hasLo && hasHi) return " > " + formatNumber(lo) + " and <= " + formatNumber(hi);
-        if (hasLo) return (loOpen ? " > " : " >= ") + formatNumber(lo);
-        if (hasHi) return " <= " + formatNumber(hi);
+        if (hasLo && hasHi && !loOpen)
+            return " in " + formatNumber(lo) + ".." + formatNumber(hi);
+        if (hasLo && hasHi)
+            return " > " + formatNumber(lo) + " and <= " + formatNumber(hi);
+        if (hasLo)
+            return (loOpen ? " > " : " >= ") + formatNumber(lo);
+        if (hasHi)
+            return " <= " + formatNumber(hi);
         return "";
     }
 };
@@ -236,8 +290,9 @@ struct Limit {
 constexpr Limit kCoordinate{-kCoordinateLimit, kCoordinateLimit};
 
 class Reader {
-public:
-    Reader(const std::string& file, std::vector<ScenarioError>& errors) : mFile(file), mErrors(errors) {}
+  public:
+    Reader(const std::string& file, std::vector<ScenarioError>& errors)
+        : mFile(file), mErrors(errors) {}
 
     void error(std::string pointer, std::string message) {
         mErrors.push_back({mFile, std::move(pointer), std::move(message)});
@@ -245,14 +300,16 @@ public:
     size_t errorCount() const { return mErrors.size(); }
 
     /// Checks that `v` is an object with only `allowed` keys; false if it is not an object.
-    bool object(const Json& v, const std::string& pointer, const std::vector<std::string_view>& allowed) {
+    bool object(const Json& v, const std::string& pointer,
+                const std::vector<std::string_view>& allowed) {
         if (!v.is_object()) {
             error(pointer, "expected an object, got " + describe(v));
             return false;
         }
         for (auto it = v.begin(); it != v.end(); ++it) {
             const std::string& key = it.key();
-            if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+            if (std::find(allowed.begin(), allowed.end(), key) != allowed.end())
+                continue;
             if (auto guess = closest(key, allowed))
                 error(at(pointer, key), "unknown key; did you mean " + quote(*guess) + "?");
             else
@@ -263,7 +320,8 @@ public:
 
     /// Checks that `v` is an array; reports otherwise.
     bool array(const Json& v, const std::string& pointer, std::string_view what = "an array") {
-        if (v.is_array()) return true;
+        if (v.is_array())
+            return true;
         error(pointer, "expected " + std::string(what) + ", got " + describe(v));
         return false;
     }
@@ -275,35 +333,41 @@ public:
 
     const Json* require(const Json& obj, const std::string& pointer, std::string_view key) {
         const Json* v = find(obj, key);
-        if (!v) error(pointer, "missing required key " + quote(key));
+        if (!v)
+            error(pointer, "missing required key " + quote(key));
         return v;
     }
 
-    std::optional<int64_t> integer(const Json& v, const std::string& pointer, int64_t lo, int64_t hi,
-                                   std::string_view what = "an integer") {
-        const std::string expected = std::string(what) + " in " + std::to_string(lo) + ".." + std::to_string(hi);
+    std::optional<int64_t> integer(const Json& v, const std::string& pointer, int64_t lo,
+                                   int64_t hi, std::string_view what = "an integer") {
+        const std::string expected =
+            std::string(what) + " in " + std::to_string(lo) + ".." + std::to_string(hi);
         if (v.is_number_unsigned()) {
             const uint64_t u = v.get<uint64_t>();
-            if (lo <= 0 ? u <= static_cast<uint64_t>(hi) : (u >= static_cast<uint64_t>(lo) && u <= static_cast<uint64_t>(hi)))
+            // hi >= 0 for every caller; an unsigned value is >= 0 >= lo when lo <= 0.
+            if (u <= static_cast<uint64_t>(hi) && (lo <= 0 || u >= static_cast<uint64_t>(lo)))
                 return static_cast<int64_t>(u);
         } else if (v.is_number_integer()) {
             const int64_t i = v.get<int64_t>();
-            if (i >= lo && i <= hi) return i;
+            if (i >= lo && i <= hi)
+                return i;
         }
-        error(pointer, "expected " + expected + ", got " + describe(v));
+        error(pointer, "expected " + expected + ", got " + describe(v, true));
         return std::nullopt;
     }
 
     std::optional<double> number(const Json& v, const std::string& pointer, Limit limit) {
         if (v.is_number()) {
             const double d = v.get<double>();
-            if (limit.contains(d)) return d;
+            if (limit.contains(d))
+                return d;
         }
         error(pointer, "expected a number" + limit.text() + ", got " + describe(v));
         return std::nullopt;
     }
 
-    std::optional<std::string> string(const Json& v, const std::string& pointer, bool nonEmpty = false) {
+    std::optional<std::string> string(const Json& v, const std::string& pointer,
+                                      bool nonEmpty = false) {
         if (v.is_string() && !(nonEmpty && v.get_ref<const std::string&>().empty()))
             return v.get<std::string>();
         error(pointer, std::string(nonEmpty ? "expected a non-empty string" : "expected a string") +
@@ -312,7 +376,8 @@ public:
     }
 
     std::optional<bool> boolean(const Json& v, const std::string& pointer) {
-        if (v.is_boolean()) return v.get<bool>();
+        if (v.is_boolean())
+            return v.get<bool>();
         error(pointer, "expected true or false, got " + describe(v));
         return std::nullopt;
     }
@@ -324,47 +389,58 @@ public:
         }
         auto x = number(v[0], at(pointer, 0), limit);
         auto y = number(v[1], at(pointer, 1), limit);
-        if (!x || !y) return std::nullopt;
+        if (!x || !y)
+            return std::nullopt;
         return Vec2{static_cast<float>(*x), static_cast<float>(*y)};
     }
 
     std::optional<Rect> rect(const Json& v, const std::string& pointer) {
-        if (!object(v, pointer, {"min", "max"})) return std::nullopt;
+        if (!object(v, pointer, {"min", "max"}))
+            return std::nullopt;
         const Json* jmin = require(v, pointer, "min");
         const Json* jmax = require(v, pointer, "max");
         std::optional<Vec2> lo, hi;
-        if (jmin) lo = vec2(*jmin, at(pointer, "min"));
-        if (jmax) hi = vec2(*jmax, at(pointer, "max"));
-        if (!lo || !hi) return std::nullopt;
+        if (jmin)
+            lo = vec2(*jmin, at(pointer, "min"));
+        if (jmax)
+            hi = vec2(*jmax, at(pointer, "max"));
+        if (!lo || !hi)
+            return std::nullopt;
         // Compared as stored (float), so a file we write reads back the same.
         if (!(hi->x > lo->x && hi->y > lo->y)) {
-            error(pointer, "expected max > min on both axes, got min " + formatVec2(*lo) + ", max " +
-                               formatVec2(*hi));
+            error(pointer, "expected max > min on both axes, got min " + formatVec2(*lo) +
+                               ", max " + formatVec2(*hi));
             return std::nullopt;
         }
         return Rect{*lo, *hi};
     }
 
     // Optional fields: read when present, keep the default otherwise.
-    void intField(const Json& obj, const std::string& pointer, std::string_view key, int64_t lo, int64_t hi,
-                  int& out) {
+    void intField(const Json& obj, const std::string& pointer, std::string_view key, int64_t lo,
+                  int64_t hi, int& out) {
         if (const Json* v = find(obj, key))
-            if (auto r = integer(*v, at(pointer, key), lo, hi)) out = static_cast<int>(*r);
+            if (auto r = integer(*v, at(pointer, key), lo, hi))
+                out = static_cast<int>(*r);
     }
-    void floatField(const Json& obj, const std::string& pointer, std::string_view key, Limit limit, float& out) {
+    void floatField(const Json& obj, const std::string& pointer, std::string_view key, Limit limit,
+                    float& out) {
         if (const Json* v = find(obj, key))
-            if (auto r = number(*v, at(pointer, key), limit)) out = static_cast<float>(*r);
+            if (auto r = number(*v, at(pointer, key), limit))
+                out = static_cast<float>(*r);
     }
     void boolField(const Json& obj, const std::string& pointer, std::string_view key, bool& out) {
         if (const Json* v = find(obj, key))
-            if (auto r = boolean(*v, at(pointer, key))) out = *r;
+            if (auto r = boolean(*v, at(pointer, key)))
+                out = *r;
     }
-    void stringField(const Json& obj, const std::string& pointer, std::string_view key, std::string& out) {
+    void stringField(const Json& obj, const std::string& pointer, std::string_view key,
+                     std::string& out) {
         if (const Json* v = find(obj, key))
-            if (auto r = string(*v, at(pointer, key))) out = std::move(*r);
+            if (auto r = string(*v, at(pointer, key)))
+                out = std::move(*r);
     }
 
-private:
+  private:
     const std::string& mFile;
     std::vector<ScenarioError>& mErrors;
 };
@@ -373,14 +449,17 @@ bool inside(const Rect& bounds, Vec2 p) {
     return p.x >= bounds.min.x && p.x <= bounds.max.x && p.y >= bounds.min.y && p.y <= bounds.max.y;
 }
 
-bool inside(const Rect& bounds, const Rect& r) { return inside(bounds, r.min) && inside(bounds, r.max); }
+bool inside(const Rect& bounds, const Rect& r) {
+    return inside(bounds, r.min) && inside(bounds, r.max);
+}
 
 // ---------------------------------------------------------------------------------------
 // The sections of the file.
 
 void readSteering(Reader& rd, const Json& v, const std::string& p, SteeringParams& out) {
-    if (!rd.object(v, p, {"path_following", "avoidance", "cohesion", "alignment", "separation", "max_force",
-                          "max_speed"}))
+    if (!rd.object(v, p,
+                   {"path_following", "avoidance", "cohesion", "alignment", "separation",
+                    "max_force", "max_speed"}))
         return;
     rd.floatField(v, p, "path_following", {0, 5}, out.pathFollowing);
     rd.floatField(v, p, "avoidance", {0, 5}, out.avoidance);
@@ -392,14 +471,16 @@ void readSteering(Reader& rd, const Json& v, const std::string& p, SteeringParam
 }
 
 void readBody(Reader& rd, const Json& v, const std::string& p, BodyParams& out) {
-    if (!rd.object(v, p, {"radius", "preferred_speed"})) return;
+    if (!rd.object(v, p, {"radius", "preferred_speed"}))
+        return;
     rd.floatField(v, p, "radius", {0.1, 0.5}, out.radius);
     rd.floatField(v, p, "preferred_speed", {0, 3}, out.preferredSpeed);
 }
 
 void readParameters(Reader& rd, const Json& v, const std::string& p, Parameters& out) {
-    if (!rd.object(v, p, {"fps", "decision_interval", "history_length", "dialog_radius", "group_max", "seed",
-                          "path_budget"}))
+    if (!rd.object(v, p,
+                   {"fps", "decision_interval", "history_length", "dialog_radius", "group_max",
+                    "seed", "path_budget"}))
         return;
     rd.intField(v, p, "fps", 10, 240, out.fps);
     rd.intField(v, p, "decision_interval", 1, 100000, out.decisionInterval);
@@ -415,14 +496,15 @@ void readParameters(Reader& rd, const Json& v, const std::string& p, Parameters&
 
 /// Names seen so far in one list, to report duplicates where the second one stands.
 class UniqueNames {
-public:
+  public:
     explicit UniqueNames(std::string what) : mWhat(std::move(what)) {}
     void add(Reader& rd, const std::string& name, const std::string& pointer) {
         auto [it, fresh] = mSeen.emplace(name, pointer);
-        if (!fresh) rd.error(pointer, mWhat + " " + quote(name) + " is already defined at " + it->second);
+        if (!fresh)
+            rd.error(pointer, mWhat + " " + quote(name) + " is already defined at " + it->second);
     }
 
-private:
+  private:
     std::string mWhat;
     std::map<std::string, std::string> mSeen;
 };
@@ -432,8 +514,10 @@ struct EnvironmentInfo {
     std::vector<std::string> locationNames; ///< Every syntactically valid name, in file order.
 };
 
-void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& s, EnvironmentInfo& info) {
-    if (!rd.object(v, p, {"description", "bounds", "floor", "walls", "obstacles", "locations"})) return;
+void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& s,
+                     EnvironmentInfo& info) {
+    if (!rd.object(v, p, {"description", "bounds", "floor", "walls", "obstacles", "locations"}))
+        return;
     rd.stringField(v, p, "description", s.environmentText);
     if (const Json* b = rd.require(v, p, "bounds")) {
         if (auto r = rd.rect(*b, at(p, "bounds"))) {
@@ -444,7 +528,8 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
     const std::string boundsText = formatRect(s.bounds);
     auto checkInside = [&](Vec2 point, const std::string& pointer, std::string_view what) {
         if (info.boundsOk && !inside(s.bounds, point))
-            rd.error(pointer, std::string(what) + " " + formatVec2(point) + " is outside bounds " + boundsText);
+            rd.error(pointer, std::string(what) + " " + formatVec2(point) + " is outside bounds " +
+                                  boundsText);
     };
 
     if (const Json* floor = Reader::find(v, "floor"); floor && rd.array(*floor, at(p, "floor"))) {
@@ -462,13 +547,15 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
         for (size_t i = 0; i < walls->size(); ++i) {
             const Json& w = (*walls)[i];
             const std::string wp = at(at(p, "walls"), i);
-            if (!rd.object(w, wp, {"name", "points", "thickness", "height"})) continue;
+            if (!rd.object(w, wp, {"name", "points", "thickness", "height"}))
+                continue;
             Wall wall;
             rd.stringField(w, wp, "name", wall.name);
             if (const Json* pts = rd.require(w, wp, "points")) {
                 const std::string pp = at(wp, "points");
                 if (!pts->is_array() || pts->size() < 2) {
-                    rd.error(pp, "expected an array of at least 2 points [x, y], got " + describe(*pts));
+                    rd.error(pp, "expected an array of at least 2 points [x, y], got " +
+                                     describe(*pts));
                 } else {
                     for (size_t k = 0; k < pts->size(); ++k) {
                         if (auto pt = rd.vec2((*pts)[k], at(pp, k))) {
@@ -489,7 +576,8 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
         for (size_t i = 0; i < obs->size(); ++i) {
             const Json& o = (*obs)[i];
             const std::string op = at(at(p, "obstacles"), i);
-            if (!rd.object(o, op, {"name", "center", "size", "rotation", "height"})) continue;
+            if (!rd.object(o, op, {"name", "center", "size", "rotation", "height"}))
+                continue;
             Obstacle ob;
             if (const Json* n = rd.require(o, op, "name"))
                 if (auto name = rd.string(*n, at(op, "name"), true)) {
@@ -502,19 +590,22 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
                     ob.center = *center;
                 }
             if (const Json* sz = rd.require(o, op, "size"))
-                if (auto size = rd.vec2(*sz, at(op, "size"), Limit{0, kCoordinateLimit, true})) ob.size = *size;
+                if (auto size = rd.vec2(*sz, at(op, "size"), Limit{0, kCoordinateLimit, true}))
+                    ob.size = *size;
             rd.floatField(o, op, "rotation", {-360, 360}, ob.rotation);
             rd.floatField(o, op, "height", {0.05, 20}, ob.height);
             s.obstacles.push_back(std::move(ob));
         }
     }
 
-    if (const Json* locs = Reader::find(v, "locations"); locs && rd.array(*locs, at(p, "locations"))) {
+    if (const Json* locs = Reader::find(v, "locations");
+        locs && rd.array(*locs, at(p, "locations"))) {
         UniqueNames names("location");
         for (size_t i = 0; i < locs->size(); ++i) {
             const Json& l = (*locs)[i];
             const std::string lp = at(at(p, "locations"), i);
-            if (!rd.object(l, lp, {"name", "position", "radius", "description", "exit"})) continue;
+            if (!rd.object(l, lp, {"name", "position", "radius", "description", "exit"}))
+                continue;
             Location loc;
             if (const Json* n = rd.require(l, lp, "name"))
                 if (auto name = rd.string(*n, at(lp, "name"), true)) {
@@ -536,8 +627,7 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
 }
 
 /// A reference to an agent id or location name, resolved once everything has been read.
-template <class T>
-struct Ref {
+template <class T> struct Ref {
     T value;
     std::string pointer;
 };
@@ -569,11 +659,13 @@ struct PendingGroup {
 
 constexpr std::string_view kAgentIdText = "an agent id, an integer";
 
-std::vector<Ref<int>> readIdList(Reader& rd, const Json& obj, const std::string& p, std::string_view key) {
+std::vector<Ref<int>> readIdList(Reader& rd, const Json& obj, const std::string& p,
+                                 std::string_view key) {
     std::vector<Ref<int>> out;
     const Json* list = Reader::find(obj, key);
     const std::string lp = at(p, key);
-    if (!list || !rd.array(*list, lp, "an array of agent ids")) return out;
+    if (!list || !rd.array(*list, lp, "an array of agent ids"))
+        return out;
     for (size_t i = 0; i < list->size(); ++i)
         if (auto id = rd.integer((*list)[i], at(lp, i), 0, kIntMax, kAgentIdText))
             out.push_back({static_cast<int>(*id), at(lp, i)});
@@ -583,25 +675,28 @@ std::vector<Ref<int>> readIdList(Reader& rd, const Json& obj, const std::string&
 std::optional<int> readMbtiName(Reader& rd, const Json& v, const std::string& p) {
     if (v.is_string()) {
         const int m = findMbti(v.get_ref<const std::string&>());
-        if (m >= 0) return m;
+        if (m >= 0)
+            return m;
         if (auto guess = closest(v.get_ref<const std::string&>(), kMbtiTypes)) {
-            rd.error(p, "expected one of the 16 MBTI types, got " + describe(v) + "; did you mean " + quote(*guess) +
-                            "?");
+            rd.error(p, "expected one of the 16 MBTI types, got " + describe(v) +
+                            "; did you mean " + quote(*guess) + "?");
             return std::nullopt;
         }
     }
-    rd.error(p, "expected one of the 16 MBTI types (" + quotedList(kMbtiTypes) + "), got " + describe(v));
+    rd.error(p, "expected one of the 16 MBTI types (" + quotedList(kMbtiTypes) + "), got " +
+                    describe(v));
     return std::nullopt;
 }
 
-void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& s, const EnvironmentInfo& env,
-               PendingAgent& out) {
+void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& s,
+               const EnvironmentInfo& env, PendingAgent& out) {
     out.pointer = p;
     out.def.role = "visitor";
     out.def.steering = s.steeringDefaults;
     out.def.body = s.bodyDefaults;
-    if (!rd.object(a, p, {"id", "name", "role", "mobile", "mbti", "friends", "goal", "position", "steering",
-                          "cohesion_neighbours", "body"}))
+    if (!rd.object(a, p,
+                   {"id", "name", "role", "mobile", "mbti", "friends", "goal", "position",
+                    "steering", "cohesion_neighbours", "body"}))
         return;
     if (const Json* id = rd.require(a, p, "id"))
         if (auto v = rd.integer(*id, at(p, "id"), 0, kIntMax)) {
@@ -620,35 +715,44 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     }
     out.friends = readIdList(rd, a, p, "friends");
     if (const Json* g = Reader::find(a, "goal"); g && !g->is_null()) {
-        if (g->is_string()) out.goal = Ref<std::string>{g->get<std::string>(), at(p, "goal")};
-        else rd.error(at(p, "goal"), "expected a location name or null, got " + describe(*g));
+        if (g->is_string())
+            out.goal = Ref<std::string>{g->get<std::string>(), at(p, "goal")};
+        else
+            rd.error(at(p, "goal"), "expected a location name or null, got " + describe(*g));
     }
     if (const Json* pos = rd.require(a, p, "position"))
         if (auto v = rd.vec2(*pos, at(p, "position"))) {
             if (env.boundsOk && !inside(s.bounds, *v))
-                rd.error(at(p, "position"), "position " + formatVec2(*v) + " is outside bounds " + formatRect(s.bounds));
+                rd.error(at(p, "position"), "position " + formatVec2(*v) + " is outside bounds " +
+                                                formatRect(s.bounds));
             out.def.position = *v;
         }
-    if (const Json* st = Reader::find(a, "steering")) readSteering(rd, *st, at(p, "steering"), out.def.steering);
+    if (const Json* st = Reader::find(a, "steering"))
+        readSteering(rd, *st, at(p, "steering"), out.def.steering);
     out.cohesion = readIdList(rd, a, p, "cohesion_neighbours");
-    if (const Json* b = Reader::find(a, "body")) readBody(rd, *b, at(p, "body"), out.def.body);
+    if (const Json* b = Reader::find(a, "body"))
+        readBody(rd, *b, at(p, "body"), out.def.body);
 }
 
-void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s, const EnvironmentInfo& env,
-                    PendingGroup& out) {
+void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
+                    const EnvironmentInfo& env, PendingGroup& out) {
     out.pointer = p;
     out.steering = s.steeringDefaults;
     out.body = s.bodyDefaults;
     out.mbtiWeights.fill(1.0);
-    if (!rd.object(g, p, {"count", "first_id", "name_prefix", "role", "mobile", "area", "mbti", "goals", "steering",
-                          "body"}))
+    if (!rd.object(g, p,
+                   {"count", "first_id", "name_prefix", "role", "mobile", "area", "mbti", "goals",
+                    "steering", "body"}))
         return;
     std::optional<int64_t> count, first;
-    if (const Json* c = rd.require(g, p, "count")) count = rd.integer(*c, at(p, "count"), 1, 100000);
-    if (const Json* f = rd.require(g, p, "first_id")) first = rd.integer(*f, at(p, "first_id"), 0, kIntMax);
+    if (const Json* c = rd.require(g, p, "count"))
+        count = rd.integer(*c, at(p, "count"), 1, 100000);
+    if (const Json* f = rd.require(g, p, "first_id"))
+        first = rd.integer(*f, at(p, "first_id"), 0, kIntMax);
     if (count && first) {
         if (*first + *count - 1 > kIntMax) {
-            rd.error(at(p, "first_id"), "ids " + std::to_string(*first) + ".." + std::to_string(*first + *count - 1) +
+            rd.error(at(p, "first_id"), "ids " + std::to_string(*first) + ".." +
+                                            std::to_string(*first + *count - 1) +
                                             " go past the largest id " + std::to_string(kIntMax));
         } else {
             out.count = static_cast<int>(*count);
@@ -662,7 +766,8 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
     if (const Json* a = rd.require(g, p, "area"))
         if (auto r = rd.rect(*a, at(p, "area"))) {
             if (env.boundsOk && !inside(s.bounds, *r))
-                rd.error(at(p, "area"), "rect " + formatRect(*r) + " is not inside bounds " + formatRect(s.bounds));
+                rd.error(at(p, "area"), "rect " + formatRect(*r) + " is not inside bounds " +
+                                            formatRect(s.bounds));
             out.area = *r;
         }
     if (const Json* m = Reader::find(g, "mbti")) {
@@ -674,7 +779,8 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
             double total = 0.0;
             for (auto it = m->begin(); it != m->end(); ++it) {
                 const int type = findMbti(it.key());
-                if (type < 0) continue;
+                if (type < 0)
+                    continue;
                 if (auto w = rd.number(it.value(), at(mp, it.key()), Limit{0, 1e9})) {
                     out.mbtiWeights[static_cast<size_t>(type)] = *w;
                     total += *w;
@@ -683,16 +789,20 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
             if (rd.errorCount() == before && !(total > 0.0))
                 rd.error(mp, "expected at least one MBTI weight > 0");
         } else if (!(m->is_string() && m->get_ref<const std::string&>() == "uniform")) {
-            rd.error(mp, "expected \"uniform\" or an object of MBTI type weights, got " + describe(*m));
+            rd.error(mp,
+                     "expected \"uniform\" or an object of MBTI type weights, got " + describe(*m));
         }
     }
-    if (const Json* gl = Reader::find(g, "goals"); gl && rd.array(*gl, at(p, "goals"), "an array of location names")) {
+    if (const Json* gl = Reader::find(g, "goals");
+        gl && rd.array(*gl, at(p, "goals"), "an array of location names")) {
         for (size_t i = 0; i < gl->size(); ++i)
             if (auto name = rd.string((*gl)[i], at(at(p, "goals"), i)))
                 out.goals.push_back({*name, at(at(p, "goals"), i)});
     }
-    if (const Json* st = Reader::find(g, "steering")) readSteering(rd, *st, at(p, "steering"), out.steering);
-    if (const Json* b = Reader::find(g, "body")) readBody(rd, *b, at(p, "body"), out.body);
+    if (const Json* st = Reader::find(g, "steering"))
+        readSteering(rd, *st, at(p, "steering"), out.steering);
+    if (const Json* b = Reader::find(g, "body"))
+        readBody(rd, *b, at(p, "body"), out.body);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -711,7 +821,8 @@ struct IdSource {
 std::vector<int> checkIds(Reader& rd, const std::vector<IdSource>& sources) {
     std::vector<std::pair<int, size_t>> ids; // (id, source index)
     for (size_t s = 0; s < sources.size(); ++s)
-        for (int k = 0; k < sources[s].count; ++k) ids.emplace_back(sources[s].first + k, s);
+        for (int k = 0; k < sources[s].count; ++k)
+            ids.emplace_back(sources[s].first + k, s);
     std::sort(ids.begin(), ids.end());
     std::set<std::pair<size_t, size_t>> reported;
     std::vector<int> distinct;
@@ -727,10 +838,12 @@ std::vector<int> checkIds(Reader& rd, const std::vector<IdSource>& sources) {
                 const std::string id = std::to_string(ids[i].first);
                 if (me.group)
                     rd.error(me.pointer, "ids " + std::to_string(me.first) + ".." +
-                                             std::to_string(me.first + me.count - 1) + " include id " + id +
-                                             ", already used by " + sources[owner].label);
+                                             std::to_string(me.first + me.count - 1) +
+                                             " include id " + id + ", already used by " +
+                                             sources[owner].label);
                 else
-                    rd.error(me.pointer, "id " + id + " is already used by " + sources[owner].label);
+                    rd.error(me.pointer,
+                             "id " + id + " is already used by " + sources[owner].label);
             }
             ++j;
         }
@@ -740,8 +853,8 @@ std::vector<int> checkIds(Reader& rd, const std::vector<IdSource>& sources) {
     return distinct;
 }
 
-void checkIdRefs(Reader& rd, const std::vector<Ref<int>>& refs, const std::vector<int>& ids, const PendingAgent& a,
-                 std::string_view selfText) {
+void checkIdRefs(Reader& rd, const std::vector<Ref<int>>& refs, const std::vector<int>& ids,
+                 const PendingAgent& a, std::string_view selfText) {
     std::map<int, std::string> seen;
     for (const Ref<int>& r : refs) {
         if (!std::binary_search(ids.begin(), ids.end(), r.value))
@@ -749,35 +862,44 @@ void checkIdRefs(Reader& rd, const std::vector<Ref<int>>& refs, const std::vecto
         else if (a.idOk && r.value == a.def.id)
             rd.error(r.pointer, std::string(selfText));
         else if (auto [it, fresh] = seen.emplace(r.value, r.pointer); !fresh)
-            rd.error(r.pointer, "agent " + std::to_string(r.value) + " is already listed at " + it->second);
+            rd.error(r.pointer,
+                     "agent " + std::to_string(r.value) + " is already listed at " + it->second);
     }
 }
 
 /// Location index for a goal name, reporting unknown names.
-int resolveLocation(Reader& rd, const Ref<std::string>& ref, const Scenario& s, const EnvironmentInfo& env) {
+int resolveLocation(Reader& rd, const Ref<std::string>& ref, const Scenario& s,
+                    const EnvironmentInfo& env) {
     const int index = s.findLocation(ref.value);
-    if (index >= 0) return index;
+    if (index >= 0)
+        return index;
     // A name may be valid while its location entry had other errors; that is reported there.
-    if (std::find(env.locationNames.begin(), env.locationNames.end(), ref.value) != env.locationNames.end())
+    if (std::find(env.locationNames.begin(), env.locationNames.end(), ref.value) !=
+        env.locationNames.end())
         return -1;
     std::string msg = "location " + quote(ref.value) + " does not exist";
-    if (auto guess = closest(ref.value, env.locationNames)) msg += "; did you mean " + quote(*guess) + "?";
-    else if (env.locationNames.empty()) msg += "; the scenario defines no locations";
+    if (auto guess = closest(ref.value, env.locationNames))
+        msg += "; did you mean " + quote(*guess) + "?";
+    else if (env.locationNames.empty())
+        msg += "; the scenario defines no locations";
     rd.error(ref.pointer, msg);
     return -1;
 }
 
 int drawMbti(SplitMix64& rng, const std::array<double, 16>& weights) {
     double total = 0.0;
-    for (double w : weights) total += w;
+    for (double w : weights)
+        total += w;
     const double target = rng.unit() * total;
     double sum = 0.0;
     int last = 0;
     for (size_t i = 0; i < weights.size(); ++i) {
-        if (weights[i] <= 0.0) continue;
+        if (weights[i] <= 0.0)
+            continue;
         sum += weights[i];
         last = static_cast<int>(i);
-        if (target < sum) return last;
+        if (target < sum)
+            return last;
     }
     return last; // only reached through rounding at the very top
 }
@@ -799,76 +921,101 @@ std::pair<size_t, size_t> lineColumn(const std::string& text, size_t offset) {
     return {line, column};
 }
 
-std::string atLineColumn(const std::string& text, size_t offset) {
-    auto [line, column] = lineColumn(text, offset);
-    return "line " + std::to_string(line) + ", column " + std::to_string(column);
-}
+/// First pass over the text: syntax errors with line and column, and duplicate keys (which
+/// the DOM parser would silently merge). SAX, because nlohmann's callback parser is slow on
+/// large arrays.
+class SyntaxChecker {
+  public:
+    SyntaxChecker(const std::string& text, Reader& rd) : mText(text), mRd(rd) {}
 
-/// Parses, reporting syntax errors and duplicate keys (which nlohmann would silently merge).
-std::optional<Json> parseJson(const std::string& text, Reader& rd) {
+    bool null() { return element(); }
+    bool boolean(bool) { return element(); }
+    bool number_integer(Json::number_integer_t) { return element(); }
+    bool number_unsigned(Json::number_unsigned_t) { return element(); }
+    bool number_float(Json::number_float_t, const std::string&) { return element(); }
+    bool string(std::string&) { return element(); }
+    bool binary(Json::binary_t&) { return element(); }
+    bool start_object(std::size_t) { return open(false); }
+    bool start_array(std::size_t) { return open(true); }
+    bool end_object() { return close(); }
+    bool end_array() { return close(); }
+    bool key(std::string& key) {
+        Frame& f = mStack.back();
+        f.token = escapeToken(key);
+        if (!f.keys.insert(key).second)
+            mRd.error(pointer(), "duplicate key; each key may appear only once in an object");
+        return true;
+    }
+    bool parse_error(std::size_t position, const std::string&,
+                     const nlohmann::detail::exception& e) {
+        // what() is "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error
+        // while parsing value - <detail>" or "[json.exception.out_of_range.406] <detail>"; keep
+        // the detail and compute the position ourselves. position counts the characters read.
+        std::string detail = e.what();
+        if (auto c = detail.find(" - "); c != std::string::npos)
+            detail = detail.substr(c + 3);
+        else if (auto d = detail.find("] "); d != std::string::npos)
+            detail = detail.substr(d + 2);
+        auto [line, column] = lineColumn(mText, position > 0 ? position - 1 : 0);
+        mRd.error("", std::string(e.id == 406 ? "invalid number" : "syntax error") + " at line " +
+                          std::to_string(line) + ", column " + std::to_string(column) + ": " +
+                          detail);
+        return false;
+    }
+
+  private:
     struct Frame {
         bool isArray = false;
         size_t next = 0;
         std::string token;
         std::set<std::string> keys;
     };
-    std::vector<Frame> stack;
-    auto enterElement = [&] {
-        if (!stack.empty() && stack.back().isArray) stack.back().token = std::to_string(stack.back().next++);
-    };
-    auto pointer = [&] {
-        std::string p;
-        for (const Frame& f : stack) p += "/" + f.token;
-        return p;
-    };
-    auto callback = [&](int, Json::parse_event_t event, Json& parsed) {
-        switch (event) {
-        case Json::parse_event_t::object_start:
-        case Json::parse_event_t::array_start:
-            enterElement();
-            stack.push_back({event == Json::parse_event_t::array_start, 0, {}, {}});
-            break;
-        case Json::parse_event_t::key: {
-            Frame& f = stack.back();
-            const std::string& key = parsed.get_ref<const std::string&>();
-            f.token = escapeToken(key);
-            if (!f.keys.insert(key).second)
-                rd.error(pointer(), "duplicate key; each key may appear only once in an object");
-            break;
-        }
-        case Json::parse_event_t::value: enterElement(); break;
-        case Json::parse_event_t::object_end:
-        case Json::parse_event_t::array_end: stack.pop_back(); break;
-        }
+
+    bool element() {
+        if (!mStack.empty() && mStack.back().isArray)
+            mStack.back().token = std::to_string(mStack.back().next++);
         return true;
-    };
-    try {
-        return Json::parse(text, callback, true, false);
-    } catch (const Json::parse_error& e) {
-        // what() is "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error
-        // while parsing value - <detail>"; keep the detail, compute the position ourselves.
-        std::string detail = e.what();
-        if (auto c = detail.find(" - "); c != std::string::npos) detail = detail.substr(c + 3);
-        else if (auto d = detail.rfind(": "); d != std::string::npos) detail = detail.substr(d + 2);
-        const size_t offset = e.byte > 0 ? e.byte - 1 : 0; // byte is 1-based: the last character read
-        rd.error("", "syntax error at " + atLineColumn(text, offset) + ": " + detail);
-    } catch (const Json::exception& e) {
-        // E.g. "number overflow parsing '1e400'" carries no position; find the literal.
-        std::string detail = e.what();
-        if (auto c = detail.find("] "); c != std::string::npos) detail = detail.substr(c + 2);
-        std::string where;
-        if (auto q1 = detail.find('\''), q2 = detail.rfind('\''); q1 != std::string::npos && q2 > q1)
-            if (auto pos = text.find(detail.substr(q1 + 1, q2 - q1 - 1)); pos != std::string::npos)
-                where = " at " + atLineColumn(text, pos);
-        rd.error("", "invalid JSON" + where + ": " + detail);
     }
-    return std::nullopt;
+    bool open(bool isArray) {
+        element();
+        mStack.push_back({isArray, 0, {}, {}});
+        return true;
+    }
+    bool close() {
+        mStack.pop_back();
+        return true;
+    }
+    std::string pointer() const {
+        std::string p;
+        for (const Frame& f : mStack)
+            p += "/" + f.token;
+        return p;
+    }
+
+    const std::string& mText;
+    Reader& mRd;
+    std::vector<Frame> mStack;
+};
+
+std::optional<Json> parseJson(const std::string& text, Reader& rd) {
+    SyntaxChecker checker(text, rd);
+    if (!Json::sax_parse(text, &checker, Json::input_format_t::json, true, false))
+        return std::nullopt;
+    try {
+        return Json::parse(text);
+    } catch (const Json::exception& e) {
+        rd.error("",
+                 std::string("invalid JSON: ") + e.what()); // the SAX pass should have caught it
+        return std::nullopt;
+    }
 }
 
 /// Pretty printer with 2-space indent that keeps short arrays of scalars ([x, y], friend
 /// lists) on one line, which nlohmann's dump cannot.
 void writePretty(const Json& v, std::string& out, int indent) {
-    auto scalar = [](const Json& x) { return x.dump(-1, ' ', false, Json::error_handler_t::replace); };
+    auto scalar = [](const Json& x) {
+        return x.dump(-1, ' ', false, Json::error_handler_t::replace);
+    };
     const std::string pad(static_cast<size_t>(indent + 2), ' ');
     const std::string closePad(static_cast<size_t>(indent), ' ');
     if (v.is_object()) {
@@ -879,17 +1026,20 @@ void writePretty(const Json& v, std::string& out, int indent) {
         out += "{\n";
         bool first = true;
         for (auto it = v.begin(); it != v.end(); ++it) {
-            if (!first) out += ",\n";
+            if (!first)
+                out += ",\n";
             first = false;
             out += pad + quote(it.key()) + ": ";
             writePretty(it.value(), out, indent + 2);
         }
         out += "\n" + closePad + "}";
     } else if (v.is_array()) {
-        const bool flat = std::none_of(v.begin(), v.end(), [](const Json& x) { return x.is_structured(); });
+        const bool flat =
+            std::none_of(v.begin(), v.end(), [](const Json& x) { return x.is_structured(); });
         std::string line;
         if (flat) {
-            for (const Json& x : v) line += (line.empty() ? "" : ", ") + scalar(x);
+            for (const Json& x : v)
+                line += (line.empty() ? "" : ", ") + scalar(x);
             if (line.size() <= 72) {
                 out += "[" + line + "]";
                 return;
@@ -897,7 +1047,8 @@ void writePretty(const Json& v, std::string& out, int indent) {
         }
         out += "[\n";
         for (size_t i = 0; i < v.size(); ++i) {
-            if (i > 0) out += ",\n";
+            if (i > 0)
+                out += ",\n";
             out += pad;
             writePretty(v[i], out, indent + 2);
         }
@@ -907,9 +1058,13 @@ void writePretty(const Json& v, std::string& out, int indent) {
     }
 }
 
-Json vec2Json(Vec2 v) { return Json::array({floatToJson(v.x), floatToJson(v.y)}); }
+Json vec2Json(Vec2 v) {
+    return Json::array({floatToJson(v.x), floatToJson(v.y)});
+}
 
-Json rectJson(const Rect& r) { return Json{{"min", vec2Json(r.min)}, {"max", vec2Json(r.max)}}; }
+Json rectJson(const Rect& r) {
+    return Json{{"min", vec2Json(r.min)}, {"max", vec2Json(r.max)}};
+}
 
 Json steeringJson(const SteeringParams& s) {
     return Json{{"path_following", floatToJson(s.pathFollowing)},
@@ -922,12 +1077,14 @@ Json steeringJson(const SteeringParams& s) {
 }
 
 Json bodyJson(const BodyParams& b) {
-    return Json{{"radius", floatToJson(b.radius)}, {"preferred_speed", floatToJson(b.preferredSpeed)}};
+    return Json{{"radius", floatToJson(b.radius)},
+                {"preferred_speed", floatToJson(b.preferredSpeed)}};
 }
 
 } // namespace
 
-ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileName, int64_t seedOverride) {
+ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileName,
+                              int64_t seedOverride) {
     ScenarioLoad result;
     Reader rd(fileName, result.errors);
     auto fail = [&]() {
@@ -937,7 +1094,8 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     };
 
     std::optional<Json> parsed = parseJson(text, rd);
-    if (!parsed) return fail();
+    if (!parsed)
+        return fail();
     const Json& root = *parsed;
     if (!root.is_object()) {
         rd.error("", "expected a JSON object at the top level, got " + describe(root));
@@ -945,32 +1103,42 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     }
 
     Scenario s;
-    rd.object(root, "", {"$schema", "version", "name", "description", "environment", "parameters",
-                         "steering_defaults", "body_defaults", "agents", "spawn_groups"});
-    if (const Json* sc = Reader::find(root, "$schema")) rd.string(*sc, "/$schema");
+    rd.object(root, "",
+              {"$schema", "version", "name", "description", "environment", "parameters",
+               "steering_defaults", "body_defaults", "agents", "spawn_groups"});
+    if (const Json* sc = Reader::find(root, "$schema"))
+        rd.string(*sc, "/$schema");
     if (const Json* v = rd.require(root, "", "version")) {
         if (!v->is_number_integer() || v->get<int64_t>() != 1)
-            rd.error("/version", "expected 1 (the only version this program reads), got " + describe(*v));
+            rd.error("/version",
+                     "expected 1 (the only version this program reads), got " + describe(*v, true));
     }
     if (const Json* n = rd.require(root, "", "name"))
-        if (auto name = rd.string(*n, "/name")) s.name = *name;
+        if (auto name = rd.string(*n, "/name"))
+            s.name = *name;
     rd.stringField(root, "", "description", s.description);
 
     EnvironmentInfo env;
-    if (const Json* e = rd.require(root, "", "environment")) readEnvironment(rd, *e, "/environment", s, env);
-    if (const Json* p = Reader::find(root, "parameters")) readParameters(rd, *p, "/parameters", s.params);
-    if (seedOverride >= 0) s.params.seed = static_cast<uint64_t>(seedOverride);
+    if (const Json* e = rd.require(root, "", "environment"))
+        readEnvironment(rd, *e, "/environment", s, env);
+    if (const Json* p = Reader::find(root, "parameters"))
+        readParameters(rd, *p, "/parameters", s.params);
+    if (seedOverride >= 0)
+        s.params.seed = static_cast<uint64_t>(seedOverride);
     if (const Json* st = Reader::find(root, "steering_defaults"))
         readSteering(rd, *st, "/steering_defaults", s.steeringDefaults);
-    if (const Json* b = Reader::find(root, "body_defaults")) readBody(rd, *b, "/body_defaults", s.bodyDefaults);
+    if (const Json* b = Reader::find(root, "body_defaults"))
+        readBody(rd, *b, "/body_defaults", s.bodyDefaults);
 
     std::vector<PendingAgent> agents;
     if (const Json* list = Reader::find(root, "agents"); list && rd.array(*list, "/agents")) {
         agents.resize(list->size());
-        for (size_t i = 0; i < list->size(); ++i) readAgent(rd, (*list)[i], at("/agents", i), s, env, agents[i]);
+        for (size_t i = 0; i < list->size(); ++i)
+            readAgent(rd, (*list)[i], at("/agents", i), s, env, agents[i]);
     }
     std::vector<PendingGroup> groups;
-    if (const Json* list = Reader::find(root, "spawn_groups"); list && rd.array(*list, "/spawn_groups")) {
+    if (const Json* list = Reader::find(root, "spawn_groups");
+        list && rd.array(*list, "/spawn_groups")) {
         groups.resize(list->size());
         for (size_t i = 0; i < list->size(); ++i)
             readSpawnGroup(rd, (*list)[i], at("/spawn_groups", i), s, env, groups[i]);
@@ -978,36 +1146,42 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
 
     // Total first: checking collisions enumerates every id.
     int64_t total = static_cast<int64_t>(agents.size());
-    for (const PendingGroup& g : groups) total += g.count;
+    for (const PendingGroup& g : groups)
+        total += g.count;
     if (total > kMaxAgents) {
         rd.error(groups.empty() ? "/agents" : "/spawn_groups",
-                 "the scenario has " + std::to_string(total) + " agents; at most " + std::to_string(kMaxAgents) +
-                     " are supported");
+                 "the scenario has " + std::to_string(total) + " agents; at most " +
+                     std::to_string(kMaxAgents) + " are supported");
         return fail();
     }
 
     std::vector<IdSource> sources;
     for (const PendingAgent& a : agents)
-        if (a.idOk) sources.push_back({a.pointer + "/id", a.pointer, false, a.def.id, 1});
+        if (a.idOk)
+            sources.push_back({a.pointer + "/id", a.pointer, false, a.def.id, 1});
     for (const PendingGroup& g : groups)
         if (g.idsOk)
             sources.push_back({g.pointer + "/first_id",
-                               "spawn group " + g.pointer + " (ids " + std::to_string(g.firstId) + ".." +
-                                   std::to_string(g.firstId + g.count - 1) + ")",
+                               "spawn group " + g.pointer + " (ids " + std::to_string(g.firstId) +
+                                   ".." + std::to_string(g.firstId + g.count - 1) + ")",
                                true, g.firstId, g.count});
     const std::vector<int> ids = checkIds(rd, sources);
 
     std::vector<int> goals(agents.size(), -1);
     for (size_t i = 0; i < agents.size(); ++i) {
         checkIdRefs(rd, agents[i].friends, ids, agents[i], "an agent cannot be its own friend");
-        checkIdRefs(rd, agents[i].cohesion, ids, agents[i], "an agent cannot be its own cohesion neighbour");
-        if (agents[i].goal) goals[i] = resolveLocation(rd, *agents[i].goal, s, env);
+        checkIdRefs(rd, agents[i].cohesion, ids, agents[i],
+                    "an agent cannot be its own cohesion neighbour");
+        if (agents[i].goal)
+            goals[i] = resolveLocation(rd, *agents[i].goal, s, env);
     }
     std::vector<std::vector<int>> groupGoals(groups.size());
     for (size_t g = 0; g < groups.size(); ++g)
-        for (const Ref<std::string>& ref : groups[g].goals) groupGoals[g].push_back(resolveLocation(rd, ref, s, env));
+        for (const Ref<std::string>& ref : groups[g].goals)
+            groupGoals[g].push_back(resolveLocation(rd, ref, s, env));
 
-    if (!result.errors.empty()) return fail();
+    if (!result.errors.empty())
+        return fail();
 
     // Everything is valid: build the agent list. Friends hold ids until the final order is known.
     struct Built {
@@ -1019,12 +1193,15 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     for (size_t i = 0; i < agents.size(); ++i) {
         Built b{agents[i].def, {}, {}};
         if (!agents[i].mbtiGiven) {
-            SplitMix64 rng(streamSeed(s.params.seed, kStreamAgentMbti, static_cast<uint64_t>(b.def.id)));
+            SplitMix64 rng(
+                streamSeed(s.params.seed, kStreamAgentMbti, static_cast<uint64_t>(b.def.id)));
             b.def.mbti = static_cast<int>(rng.below(16));
         }
         b.def.goal = goals[i];
-        for (const Ref<int>& r : agents[i].friends) b.friendIds.push_back(r.value);
-        for (const Ref<int>& r : agents[i].cohesion) b.cohesionIds.push_back(r.value);
+        for (const Ref<int>& r : agents[i].friends)
+            b.friendIds.push_back(r.value);
+        for (const Ref<int>& r : agents[i].cohesion)
+            b.cohesionIds.push_back(r.value);
         built.push_back(std::move(b));
     }
     for (size_t g = 0; g < groups.size(); ++g) {
@@ -1037,10 +1214,13 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
             b.def.name = grp.namePrefix + " " + std::to_string(b.def.id);
             b.def.role = grp.role;
             b.def.mobile = grp.mobile;
-            // Fixed draw order per agent: x, y, mbti, goal. Clamp: float rounding may reach past max.
+            // Fixed draw order per agent: x, y, mbti, goal. Clamp: float rounding may reach past
+            // max.
             const double ux = rng.unit(), uy = rng.unit();
-            b.def.position.x = std::clamp(static_cast<float>(r.min.x + ux * (double(r.max.x) - r.min.x)), r.min.x, r.max.x);
-            b.def.position.y = std::clamp(static_cast<float>(r.min.y + uy * (double(r.max.y) - r.min.y)), r.min.y, r.max.y);
+            b.def.position.x = std::clamp(
+                static_cast<float>(r.min.x + ux * (double(r.max.x) - r.min.x)), r.min.x, r.max.x);
+            b.def.position.y = std::clamp(
+                static_cast<float>(r.min.y + uy * (double(r.max.y) - r.min.y)), r.min.y, r.max.y);
             b.def.mbti = drawMbti(rng, grp.mbtiWeights);
             if (!groupGoals[g].empty())
                 b.def.goal = groupGoals[g][rng.below(static_cast<uint32_t>(groupGoals[g].size()))];
@@ -1049,12 +1229,16 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
             built.push_back(std::move(b));
         }
     }
-    std::sort(built.begin(), built.end(), [](const Built& a, const Built& b) { return a.def.id < b.def.id; });
+    std::sort(built.begin(), built.end(),
+              [](const Built& a, const Built& b) { return a.def.id < b.def.id; });
     s.agents.reserve(built.size());
-    for (Built& b : built) s.agents.push_back(std::move(b.def));
+    for (Built& b : built)
+        s.agents.push_back(std::move(b.def));
     for (size_t i = 0; i < built.size(); ++i) {
-        for (int id : built[i].friendIds) s.agents[i].friends.push_back(s.findAgent(id));
-        for (int id : built[i].cohesionIds) s.agents[i].cohesionNeighbours.push_back(s.findAgent(id));
+        for (int id : built[i].friendIds)
+            s.agents[i].friends.push_back(s.findAgent(id));
+        for (int id : built[i].cohesionIds)
+            s.agents[i].cohesionNeighbours.push_back(s.findAgent(id));
     }
 
     result.ok = true;
@@ -1070,15 +1254,20 @@ ScenarioLoad loadScenarioFile(const std::string& path, int64_t seedOverride) {
         r.errors.push_back({path, "", std::move(message)});
         return r;
     };
-    if (!fs::exists(path, ec)) return failWith("file not found");
-    if (fs::is_directory(path, ec)) return failWith("is a directory, not a scenario file");
+    if (!fs::exists(path, ec))
+        return failWith("file not found");
+    if (fs::is_directory(path, ec))
+        return failWith("is a directory, not a scenario file");
     std::ifstream in(path, std::ios::binary);
-    if (!in) return failWith("cannot open file for reading");
+    if (!in)
+        return failWith("cannot open file for reading");
     std::ostringstream text;
     text << in.rdbuf();
-    if (in.bad()) return failWith("error while reading the file");
+    if (in.bad())
+        return failWith("error while reading the file");
     ScenarioLoad r = loadScenarioText(text.str(), path, seedOverride);
-    if (r.ok) r.scenario.sourcePath = path;
+    if (r.ok)
+        r.scenario.sourcePath = path;
     return r;
 }
 
@@ -1087,11 +1276,13 @@ std::string scenarioToJson(const Scenario& s) {
     env["description"] = s.environmentText;
     env["bounds"] = rectJson(s.bounds);
     env["floor"] = Json::array();
-    for (const Rect& r : s.floor) env["floor"].push_back(rectJson(r));
+    for (const Rect& r : s.floor)
+        env["floor"].push_back(rectJson(r));
     env["walls"] = Json::array();
     for (const Wall& w : s.walls) {
         Json pts = Json::array();
-        for (Vec2 p : w.points) pts.push_back(vec2Json(p));
+        for (Vec2 p : w.points)
+            pts.push_back(vec2Json(p));
         env["walls"].push_back(Json{{"name", w.name},
                                     {"points", pts},
                                     {"thickness", floatToJson(w.thickness)},
@@ -1124,7 +1315,8 @@ std::string scenarioToJson(const Scenario& s) {
     auto agentIds = [&](const std::vector<int>& indices) {
         Json out = Json::array();
         for (int i : indices) {
-            assert(i >= 0 && static_cast<size_t>(i) < s.agents.size() && "agent index out of range; store indices, not ids");
+            assert(i >= 0 && static_cast<size_t>(i) < s.agents.size() &&
+                   "agent index out of range; store indices, not ids");
             out.push_back(s.agents[static_cast<size_t>(i)].id);
         }
         return out;
@@ -1132,7 +1324,8 @@ std::string scenarioToJson(const Scenario& s) {
     Json agents = Json::array();
     for (const AgentDef& a : s.agents) {
         assert(a.mbti >= 0 && a.mbti < 16 && "AgentDef::mbti must index kMbtiTypes");
-        assert(a.goal < static_cast<int>(s.locations.size()) && "AgentDef::goal must be -1 or a location index");
+        assert(a.goal < static_cast<int>(s.locations.size()) &&
+               "AgentDef::goal must be -1 or a location index");
         Json j;
         j["id"] = a.id;
         j["name"] = a.name;
@@ -1140,7 +1333,8 @@ std::string scenarioToJson(const Scenario& s) {
         j["mobile"] = a.mobile;
         j["mbti"] = kMbtiTypes[static_cast<size_t>(a.mbti)];
         j["friends"] = agentIds(a.friends);
-        j["goal"] = a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name) : Json(nullptr);
+        j["goal"] =
+            a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name) : Json(nullptr);
         j["position"] = vec2Json(a.position);
         j["steering"] = steeringJson(a.steering);
         j["cohesion_neighbours"] = agentIds(a.cohesionNeighbours);

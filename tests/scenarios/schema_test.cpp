@@ -5,10 +5,12 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
-// valijson uses <regex>, which trips a false -Wmaybe-uninitialized in g++ 12's libstdc++
-// (inside std::function, with optimisation); silence it for these headers only.
+// g++ 12 reports false -Wmaybe-uninitialized (std::regex, used by valijson) and -Wrestrict
+// (std::string::replace inlined into valijson's JSON pointer code) at -O2/-O3; silence them
+// for these headers only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wrestrict"
 #include <regex>
 #include <valijson/adapters/nlohmann_json_adapter.hpp>
 #include <valijson/schema.hpp>
@@ -57,12 +59,14 @@ std::string schemaErrors(const nlohmann::json& doc) {
     valijson::Validator validator(valijson::Validator::kStrongTypes);
     valijson::ValidationResults results;
     valijson::adapters::NlohmannJsonAdapter adapter(doc);
-    if (validator.validate(schema(), adapter, &results)) return "";
+    if (validator.validate(schema(), adapter, &results))
+        return "";
     std::string out;
     valijson::ValidationResults::Error error;
     while (results.popError(error)) {
         std::string where;
-        for (const std::string& c : error.context) where += c;
+        for (const std::string& c : error.context)
+            where += c;
         out += "  " + where + ": " + error.description + "\n";
     }
     return out.empty() ? "  (invalid, no details)\n" : out;
@@ -70,16 +74,20 @@ std::string schemaErrors(const nlohmann::json& doc) {
 
 std::string loaderErrors(const ScenarioLoad& r) {
     std::string out;
-    for (const ScenarioError& e : r.errors) out += "  " + e.text() + "\n";
+    for (const ScenarioError& e : r.errors)
+        out += "  " + e.text() + "\n";
     return out;
 }
 
 std::vector<fs::path> scenarioFiles() {
     std::vector<fs::path> files;
-    if (!fs::is_directory(kScenarioDir)) return files;
+    if (!fs::is_directory(kScenarioDir))
+        return files;
     for (const auto& entry : fs::recursive_directory_iterator(kScenarioDir)) {
-        if (!entry.is_regular_file() || entry.path().extension() != ".json") continue;
-        if (fs::equivalent(entry.path(), kSchemaPath)) continue;
+        if (!entry.is_regular_file() || entry.path().extension() != ".json")
+            continue;
+        if (fs::equivalent(entry.path(), kSchemaPath))
+            continue;
         files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
@@ -100,91 +108,100 @@ std::string withMember(const std::string& member) {
 
 TEST_SUITE("scenarios") {
 
-TEST_CASE("the schema itself is a valid draft-07 schema that valijson accepts") {
-    REQUIRE(fs::exists(kSchemaPath));
-    CHECK_NOTHROW(schema());
-}
+    TEST_CASE("the schema itself is a valid draft-07 schema that valijson accepts") {
+        REQUIRE(fs::exists(kSchemaPath));
+        CHECK_NOTHROW(schema());
+    }
 
-TEST_CASE("every scenario file validates against the schema and loads") {
-    const std::vector<fs::path> files = scenarioFiles();
-    REQUIRE_MESSAGE(!files.empty(), "no *.json scenario found under " << kScenarioDir.string());
-    for (const fs::path& file : files) {
-        const std::string name = fs::relative(file, kScenarioDir).string();
-        INFO("scenario file: ", name);
-        nlohmann::json doc;
-        try {
-            doc = nlohmann::json::parse(readText(file));
-        } catch (const nlohmann::json::exception& e) {
-            FAIL_CHECK(name << " is not JSON: " << e.what());
-            continue;
-        }
-        const std::string bySchema = schemaErrors(doc);
-        CHECK_MESSAGE(bySchema.empty(), name << " does not match schema.json:\n" << bySchema);
-        const ScenarioLoad r = loadScenarioFile(file.string());
-        CHECK_MESSAGE(r.ok, name << " does not load:\n" << loaderErrors(r));
-        CHECK_MESSAGE(r.errors.empty(), name << " has errors:\n" << loaderErrors(r));
-        if (r.ok) {
-            // What we write is in the format too.
-            const std::string bySchemaOut = schemaErrors(nlohmann::json::parse(scenarioToJson(r.scenario)));
-            CHECK_MESSAGE(bySchemaOut.empty(), "scenarioToJson(" << name << ") does not match schema.json:\n"
-                                                                 << bySchemaOut);
+    TEST_CASE("every scenario file validates against the schema and loads") {
+        const std::vector<fs::path> files = scenarioFiles();
+        REQUIRE_MESSAGE(!files.empty(), "no *.json scenario found under " << kScenarioDir.string());
+        for (const fs::path& file : files) {
+            const std::string name = fs::relative(file, kScenarioDir).string();
+            INFO("scenario file: ", name);
+            nlohmann::json doc;
+            try {
+                doc = nlohmann::json::parse(readText(file));
+            } catch (const nlohmann::json::exception& e) {
+                FAIL_CHECK(name << " is not JSON: " << e.what());
+                continue;
+            }
+            const std::string bySchema = schemaErrors(doc);
+            CHECK_MESSAGE(bySchema.empty(), name << " does not match schema.json:\n" << bySchema);
+            const ScenarioLoad r = loadScenarioFile(file.string());
+            CHECK_MESSAGE(r.ok, name << " does not load:\n" << loaderErrors(r));
+            CHECK_MESSAGE(r.errors.empty(), name << " has errors:\n" << loaderErrors(r));
+            if (r.ok) {
+                // What we write is in the format too.
+                const std::string bySchemaOut =
+                    schemaErrors(nlohmann::json::parse(scenarioToJson(r.scenario)));
+                CHECK_MESSAGE(bySchemaOut.empty(), "scenarioToJson("
+                                                       << name << ") does not match schema.json:\n"
+                                                       << bySchemaOut);
+            }
         }
     }
-}
 
-TEST_CASE("schema and loader accept the same valid documents") {
-    const std::vector<std::string> valid = {
-        kBase,
-        withMember(R"("$schema": "../schema.json")"),
-        withMember(R"("parameters": {"fps": 10, "seed": 9223372036854775807, "dialog_radius": 0.1})"),
-        withMember(R"("agents": [{"id": 0, "position": [0, 10], "goal": null, "mbti": "ENTJ"},
+    TEST_CASE("schema and loader accept the same valid documents") {
+        const std::vector<std::string> valid = {
+            kBase,
+            withMember(R"("$schema": "../schema.json")"),
+            withMember(
+                R"("parameters": {"fps": 10, "seed": 9223372036854775807, "dialog_radius": 0.1})"),
+            withMember(R"("agents": [{"id": 0, "position": [0, 10], "goal": null, "mbti": "ENTJ"},
                                  {"id": 1, "position": [5, 5], "goal": "door", "friends": [0], "cohesion_neighbours": [0],
                                   "steering": {"max_speed": 0}, "body": {"radius": 0.5}}])"),
-        withMember(R"("spawn_groups": [{"count": 3, "first_id": 5, "area": {"min": [1, 1], "max": [2, 2]},
+            withMember(
+                R"("spawn_groups": [{"count": 3, "first_id": 5, "area": {"min": [1, 1], "max": [2, 2]},
                                         "mbti": {"INTJ": 0.5}, "goals": ["door"]},
                                        {"count": 1, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "mbti": "uniform"}])"),
-    };
-    for (const std::string& text : valid) {
-        INFO("document: ", text);
-        CHECK_MESSAGE(schemaErrors(nlohmann::json::parse(text)).empty(), schemaErrors(nlohmann::json::parse(text)));
-        const ScenarioLoad r = loadScenarioText(text, "inline.json");
-        CHECK_MESSAGE(r.ok, loaderErrors(r));
+        };
+        for (const std::string& text : valid) {
+            INFO("document: ", text);
+            CHECK_MESSAGE(schemaErrors(nlohmann::json::parse(text)).empty(),
+                          schemaErrors(nlohmann::json::parse(text)));
+            const ScenarioLoad r = loadScenarioText(text, "inline.json");
+            CHECK_MESSAGE(r.ok, loaderErrors(r));
+        }
     }
-}
 
-TEST_CASE("schema and loader reject the same structural mistakes") {
-    const std::vector<std::string> invalid = {
-        R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}, "locatons": []}})",
-        withMember(R"("parameters": {"fps": 500})"),
-        withMember(R"("parameters": {"fps": 50.5})"),
-        withMember(R"("parameters": {"seed": -1})"),
-        withMember(R"("parameters": {"seed": 9223372036854775808})"),
-        withMember(R"("steering_defaults": {"max_speed": 3.5})"),
-        withMember(R"("body_defaults": {"radius": 0.05})"),
-        withMember(R"("agents": [{"id": 0, "position": [1, 1], "mbti": "intj"}])"),
-        withMember(R"("agents": [{"id": 0, "position": [1, 1, 1]}])"),
-        withMember(R"("agents": [{"id": 0}])"),
-        withMember(R"("agents": [{"id": -4, "position": [1, 1]}])"),
-        withMember(R"("agents": [{"id": 0, "position": [1, 1], "friends": [1, 1]}, {"id": 1, "position": [1, 1]}])"),
-        withMember(R"("spawn_groups": [{"count": 0, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}}])"),
-        withMember(R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "mbti": {"XXXX": 1}}])"),
-        withMember(R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "mbti": "random"}])"),
-        R"({"version": 2, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})",
-        R"({"version": 1, "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})",
-        R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+    TEST_CASE("schema and loader reject the same structural mistakes") {
+        const std::vector<std::string> invalid = {
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}, "locatons": []}})",
+            withMember(R"("parameters": {"fps": 500})"),
+            withMember(R"("parameters": {"fps": 50.5})"),
+            withMember(R"("parameters": {"seed": -1})"),
+            withMember(R"("parameters": {"seed": 9223372036854775808})"),
+            withMember(R"("steering_defaults": {"max_speed": 3.5})"),
+            withMember(R"("body_defaults": {"radius": 0.05})"),
+            withMember(R"("agents": [{"id": 0, "position": [1, 1], "mbti": "intj"}])"),
+            withMember(R"("agents": [{"id": 0, "position": [1, 1, 1]}])"),
+            withMember(R"("agents": [{"id": 0}])"),
+            withMember(R"("agents": [{"id": -4, "position": [1, 1]}])"),
+            withMember(
+                R"("agents": [{"id": 0, "position": [1, 1], "friends": [1, 1]}, {"id": 1, "position": [1, 1]}])"),
+            withMember(
+                R"("spawn_groups": [{"count": 0, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}}])"),
+            withMember(
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "mbti": {"XXXX": 1}}])"),
+            withMember(
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "mbti": "random"}])"),
+            R"({"version": 2, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})",
+            R"({"version": 1, "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})",
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
             "walls": [{"points": [[1, 1]]}]}})",
-        R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
             "obstacles": [{"name": "box", "center": [1, 1], "size": [0, 1]}]}})",
-        R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
             "locations": [{"name": "", "position": [1, 1]}]}})",
-    };
-    for (const std::string& text : invalid) {
-        INFO("document: ", text);
-        CHECK_FALSE(schemaErrors(nlohmann::json::parse(text)).empty());
-        const ScenarioLoad r = loadScenarioText(text, "inline.json");
-        CHECK_FALSE(r.ok);
-        CHECK_FALSE(r.errors.empty());
+        };
+        for (const std::string& text : invalid) {
+            INFO("document: ", text);
+            CHECK_FALSE(schemaErrors(nlohmann::json::parse(text)).empty());
+            const ScenarioLoad r = loadScenarioText(text, "inline.json");
+            CHECK_FALSE(r.ok);
+            CHECK_FALSE(r.errors.empty());
+        }
     }
-}
 
 } // TEST_SUITE

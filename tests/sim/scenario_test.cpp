@@ -21,16 +21,19 @@ ScenarioLoad load(const std::string& text, int64_t seedOverride = -1) {
 
 std::string allErrors(const ScenarioLoad& r) {
     std::string out;
-    for (const ScenarioError& e : r.errors) out += "  " + e.text() + "\n";
+    for (const ScenarioError& e : r.errors)
+        out += "  " + e.text() + "\n";
     return out;
 }
 
 /// True when one of the errors reads exactly `text`.
 bool hasError(const ScenarioLoad& r, const std::string& text) {
-    return std::any_of(r.errors.begin(), r.errors.end(), [&](const ScenarioError& e) { return e.text() == text; });
+    return std::any_of(r.errors.begin(), r.errors.end(),
+                       [&](const ScenarioError& e) { return e.text() == text; });
 }
 
-#define CHECK_ERROR(result, expected) CHECK_MESSAGE(hasError(result, expected), "errors were:\n" << allErrors(result))
+#define CHECK_ERROR(result, expected)                                                              \
+    CHECK_MESSAGE(hasError(result, expected), "errors were:\n" << allErrors(result))
 
 /// Requires exactly one error, with this text; and that nothing was half-loaded.
 void checkOnlyError(const ScenarioLoad& r, const std::string& expected) {
@@ -53,20 +56,25 @@ std::string scene(const std::string& agents, const std::string& extra = "") {
            R"(, "agents": )" + agents + "}";
 }
 
-bool same(Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; }
-bool same(const Rect& a, const Rect& b) { return same(a.min, b.min) && same(a.max, b.max); }
+bool same(Vec2 a, Vec2 b) {
+    return a.x == b.x && a.y == b.y;
+}
+bool same(const Rect& a, const Rect& b) {
+    return same(a.min, b.min) && same(a.max, b.max);
+}
 bool same(const SteeringParams& a, const SteeringParams& b) {
-    return a.pathFollowing == b.pathFollowing && a.avoidance == b.avoidance && a.cohesion == b.cohesion &&
-           a.alignment == b.alignment && a.separation == b.separation && a.maxForce == b.maxForce &&
-           a.maxSpeed == b.maxSpeed;
+    return a.pathFollowing == b.pathFollowing && a.avoidance == b.avoidance &&
+           a.cohesion == b.cohesion && a.alignment == b.alignment && a.separation == b.separation &&
+           a.maxForce == b.maxForce && a.maxSpeed == b.maxSpeed;
 }
 bool same(const BodyParams& a, const BodyParams& b) {
     return a.radius == b.radius && a.preferredSpeed == b.preferredSpeed;
 }
 bool same(const AgentDef& a, const AgentDef& b) {
-    return a.id == b.id && a.name == b.name && a.role == b.role && a.mobile == b.mobile && a.mbti == b.mbti &&
-           a.friends == b.friends && a.goal == b.goal && same(a.position, b.position) &&
-           same(a.steering, b.steering) && a.cohesionNeighbours == b.cohesionNeighbours && same(a.body, b.body);
+    return a.id == b.id && a.name == b.name && a.role == b.role && a.mobile == b.mobile &&
+           a.mbti == b.mbti && a.friends == b.friends && a.goal == b.goal &&
+           same(a.position, b.position) && same(a.steering, b.steering) &&
+           a.cohesionNeighbours == b.cohesionNeighbours && same(a.body, b.body);
 }
 
 /// Field-by-field equality of everything a scenario file holds (not sourcePath).
@@ -77,13 +85,15 @@ void checkSameScenario(const Scenario& a, const Scenario& b) {
     CHECK(a.environmentText == b.environmentText);
     CHECK(same(a.bounds, b.bounds));
     REQUIRE(a.floor.size() == b.floor.size());
-    for (size_t i = 0; i < a.floor.size(); ++i) CHECK(same(a.floor[i], b.floor[i]));
+    for (size_t i = 0; i < a.floor.size(); ++i)
+        CHECK(same(a.floor[i], b.floor[i]));
     REQUIRE(a.walls.size() == b.walls.size());
     for (size_t i = 0; i < a.walls.size(); ++i) {
         const Wall &wa = a.walls[i], &wb = b.walls[i];
         CHECK(wa.name == wb.name);
         REQUIRE(wa.points.size() == wb.points.size());
-        for (size_t k = 0; k < wa.points.size(); ++k) CHECK(same(wa.points[k], wb.points[k]));
+        for (size_t k = 0; k < wa.points.size(); ++k)
+            CHECK(same(wa.points[k], wb.points[k]));
         CHECK(wa.thickness == wb.thickness);
         CHECK(wa.height == wb.height);
     }
@@ -115,7 +125,8 @@ void checkSameScenario(const Scenario& a, const Scenario& b) {
     CHECK(same(a.steeringDefaults, b.steeringDefaults));
     CHECK(same(a.bodyDefaults, b.bodyDefaults));
     REQUIRE(a.agents.size() == b.agents.size());
-    for (size_t i = 0; i < a.agents.size(); ++i) CHECK_MESSAGE(same(a.agents[i], b.agents[i]), "agent index " << i);
+    for (size_t i = 0; i < a.agents.size(); ++i)
+        CHECK_MESSAGE(same(a.agents[i], b.agents[i]), "agent index " << i);
 }
 
 const char* kFullScene = R"({
@@ -162,503 +173,595 @@ const char* kFullScene = R"({
 
 TEST_SUITE("scenario") {
 
-TEST_CASE("a valid scene loads with the values given and the documented defaults") {
-    ScenarioLoad r = load(kFullScene);
-    REQUIRE_MESSAGE(r.ok, allErrors(r));
-    CHECK(r.errors.empty());
-    const Scenario& s = r.scenario;
-    CHECK(s.version == 1);
-    CHECK(s.name == "Club fair");
-    CHECK(s.description == "Stands in a hall.");
-    CHECK(s.sourcePath.empty());
-    CHECK(s.environmentText == "A hall with stands.");
-    CHECK(same(s.bounds, Rect{{-5, -2.5f}, {20, 12.75f}}));
-    REQUIRE(s.floor.size() == 2);
-    CHECK(same(s.floor[1], Rect{{10, 0}, {20, 5}}));
+    TEST_CASE("a valid scene loads with the values given and the documented defaults") {
+        ScenarioLoad r = load(kFullScene);
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        CHECK(r.errors.empty());
+        const Scenario& s = r.scenario;
+        CHECK(s.version == 1);
+        CHECK(s.name == "Club fair");
+        CHECK(s.description == "Stands in a hall.");
+        CHECK(s.sourcePath.empty());
+        CHECK(s.environmentText == "A hall with stands.");
+        CHECK(same(s.bounds, Rect{{-5, -2.5f}, {20, 12.75f}}));
+        REQUIRE(s.floor.size() == 2);
+        CHECK(same(s.floor[1], Rect{{10, 0}, {20, 5}}));
 
-    REQUIRE(s.walls.size() == 2);
-    CHECK(s.walls[0].name == "north");
-    CHECK(s.walls[0].thickness == 0.3f);
-    CHECK(s.walls[0].height == 3.0f);
-    CHECK(s.walls[1].name.empty());
-    REQUIRE(s.walls[1].points.size() == 3);
-    CHECK(same(s.walls[1].points[1], Vec2{0.1f, 0.7f}));
-    CHECK(s.walls[1].thickness == 0.2f); // defaults
-    CHECK(s.walls[1].height == 2.5f);
+        REQUIRE(s.walls.size() == 2);
+        CHECK(s.walls[0].name == "north");
+        CHECK(s.walls[0].thickness == 0.3f);
+        CHECK(s.walls[0].height == 3.0f);
+        CHECK(s.walls[1].name.empty());
+        REQUIRE(s.walls[1].points.size() == 3);
+        CHECK(same(s.walls[1].points[1], Vec2{0.1f, 0.7f}));
+        CHECK(s.walls[1].thickness == 0.2f); // defaults
+        CHECK(s.walls[1].height == 2.5f);
 
-    REQUIRE(s.obstacles.size() == 2);
-    CHECK(s.obstacles[0].rotation == 45.5f);
-    CHECK(s.obstacles[0].height == 1.1f);
-    CHECK(same(s.obstacles[1].size, Vec2{0.3f, 0.01f}));
-    CHECK(s.obstacles[1].rotation == 0.0f);
-    CHECK(s.obstacles[1].height == 1.0f);
+        REQUIRE(s.obstacles.size() == 2);
+        CHECK(s.obstacles[0].rotation == 45.5f);
+        CHECK(s.obstacles[0].height == 1.1f);
+        CHECK(same(s.obstacles[1].size, Vec2{0.3f, 0.01f}));
+        CHECK(s.obstacles[1].rotation == 0.0f);
+        CHECK(s.obstacles[1].height == 1.0f);
 
-    REQUIRE(s.locations.size() == 3);
-    CHECK(s.locations[0].exit);
-    CHECK(s.locations[0].radius == 2.0f);
-    CHECK(s.locations[0].description == "Main door.");
-    CHECK_FALSE(s.locations[1].exit);
-    CHECK(s.locations[1].radius == 1.0f);
-    CHECK(s.findLocation("robotics") == 2);
-    CHECK(s.findLocation("nowhere") == -1);
+        REQUIRE(s.locations.size() == 3);
+        CHECK(s.locations[0].exit);
+        CHECK(s.locations[0].radius == 2.0f);
+        CHECK(s.locations[0].description == "Main door.");
+        CHECK_FALSE(s.locations[1].exit);
+        CHECK(s.locations[1].radius == 1.0f);
+        CHECK(s.findLocation("robotics") == 2);
+        CHECK(s.findLocation("nowhere") == -1);
 
-    CHECK(s.params.fps == 60);
-    CHECK(s.params.decisionInterval == 120);
-    CHECK(s.params.historyLength == 20);
-    CHECK(s.params.dialogRadius == 2.25f);
-    CHECK(s.params.groupMax == 4);
-    CHECK(s.params.seed == 9223372036854775807ull);
-    CHECK(s.params.pathBudget == 64);
+        CHECK(s.params.fps == 60);
+        CHECK(s.params.decisionInterval == 120);
+        CHECK(s.params.historyLength == 20);
+        CHECK(s.params.dialogRadius == 2.25f);
+        CHECK(s.params.groupMax == 4);
+        CHECK(s.params.seed == 9223372036854775807ull);
+        CHECK(s.params.pathBudget == 64);
 
-    // Scenario defaults override the built-in ones field by field.
-    CHECK(s.steeringDefaults.avoidance == 3.5f);
-    CHECK(s.steeringDefaults.maxSpeed == 1.1f);
-    CHECK(s.steeringDefaults.pathFollowing == 1.0f);
-    CHECK(s.bodyDefaults.radius == 0.3f);
-    CHECK(s.bodyDefaults.preferredSpeed == 1.3f);
+        // Scenario defaults override the built-in ones field by field.
+        CHECK(s.steeringDefaults.avoidance == 3.5f);
+        CHECK(s.steeringDefaults.maxSpeed == 1.1f);
+        CHECK(s.steeringDefaults.pathFollowing == 1.0f);
+        CHECK(s.bodyDefaults.radius == 0.3f);
+        CHECK(s.bodyDefaults.preferredSpeed == 1.3f);
 
-    // 2 explicit + 5 + 3 spawned, ordered by id.
-    REQUIRE(s.agents.size() == 10);
-    for (size_t i = 1; i < s.agents.size(); ++i) CHECK(s.agents[i - 1].id < s.agents[i].id);
-    const int alice = s.findAgent(36);
-    const int seven = s.findAgent(7);
-    REQUIRE(alice >= 0);
-    REQUIRE(seven >= 0);
-    CHECK(s.findAgent(99) == -1);
-    const AgentDef& a = s.agents[static_cast<size_t>(alice)];
-    CHECK(a.name == "Alice");
-    CHECK(a.role == "staff");
-    CHECK_FALSE(a.mobile);
-    CHECK(a.mbti == findMbti("ENFJ"));
-    CHECK(a.friends == std::vector<int>{seven, s.findAgent(100)});
-    CHECK(a.cohesionNeighbours == std::vector<int>{seven});
-    CHECK(a.goal == 1);
-    CHECK(same(a.position, Vec2{2.5f, 5.0f}));
-    CHECK(a.steering.cohesion == 0.7f);
-    CHECK(a.steering.maxForce == 0.1f);
-    CHECK(a.steering.avoidance == 3.5f); // from steering_defaults
-    CHECK(a.body.radius == 0.3f);        // from body_defaults
-    CHECK(a.body.preferredSpeed == 0.9f);
+        // 2 explicit + 5 + 3 spawned, ordered by id.
+        REQUIRE(s.agents.size() == 10);
+        for (size_t i = 1; i < s.agents.size(); ++i)
+            CHECK(s.agents[i - 1].id < s.agents[i].id);
+        const int alice = s.findAgent(36);
+        const int seven = s.findAgent(7);
+        REQUIRE(alice >= 0);
+        REQUIRE(seven >= 0);
+        CHECK(s.findAgent(99) == -1);
+        const AgentDef& a = s.agents[static_cast<size_t>(alice)];
+        CHECK(a.name == "Alice");
+        CHECK(a.role == "staff");
+        CHECK_FALSE(a.mobile);
+        CHECK(a.mbti == findMbti("ENFJ"));
+        CHECK(a.friends == std::vector<int>{seven, s.findAgent(100)});
+        CHECK(a.cohesionNeighbours == std::vector<int>{seven});
+        CHECK(a.goal == 1);
+        CHECK(same(a.position, Vec2{2.5f, 5.0f}));
+        CHECK(a.steering.cohesion == 0.7f);
+        CHECK(a.steering.maxForce == 0.1f);
+        CHECK(a.steering.avoidance == 3.5f); // from steering_defaults
+        CHECK(a.body.radius == 0.3f);        // from body_defaults
+        CHECK(a.body.preferredSpeed == 0.9f);
 
-    const AgentDef& b = s.agents[static_cast<size_t>(seven)];
-    CHECK(b.name == "Agent 7");
-    CHECK(b.role == "visitor");
-    CHECK(b.mobile);
-    CHECK(b.goal == -1);
-    CHECK(b.mbti >= 0);
-    CHECK(b.mbti < 16);
-    CHECK(b.friends.empty());
-    CHECK(same(b.steering, s.steeringDefaults));
-    CHECK(same(b.body, s.bodyDefaults));
+        const AgentDef& b = s.agents[static_cast<size_t>(seven)];
+        CHECK(b.name == "Agent 7");
+        CHECK(b.role == "visitor");
+        CHECK(b.mobile);
+        CHECK(b.goal == -1);
+        CHECK(b.mbti >= 0);
+        CHECK(b.mbti < 16);
+        CHECK(b.friends.empty());
+        CHECK(same(b.steering, s.steeringDefaults));
+        CHECK(same(b.body, s.bodyDefaults));
 
-    const AgentDef& st = s.agents[static_cast<size_t>(s.findAgent(102))];
-    CHECK(st.name == "Student 102");
-    CHECK(st.role == "student");
-    CHECK(st.mobile);
-    CHECK(st.steering.separation == 2.0f);
-    CHECK(st.steering.avoidance == 3.5f);
-    CHECK(st.body.radius == 0.2f);
-    CHECK((st.goal == 1 || st.goal == 2));
-    CHECK((st.mbti == findMbti("INTP") || st.mbti == findMbti("ESFJ")));
+        const AgentDef& st = s.agents[static_cast<size_t>(s.findAgent(102))];
+        CHECK(st.name == "Student 102");
+        CHECK(st.role == "student");
+        CHECK(st.mobile);
+        CHECK(st.steering.separation == 2.0f);
+        CHECK(st.steering.avoidance == 3.5f);
+        CHECK(st.body.radius == 0.2f);
+        CHECK((st.goal == 1 || st.goal == 2));
+        CHECK((st.mbti == findMbti("INTP") || st.mbti == findMbti("ESFJ")));
 
-    const AgentDef& g0 = s.agents[0];
-    CHECK(g0.id == 0);
-    CHECK(g0.name == "Agent 0");
-    CHECK_FALSE(g0.mobile);
-    CHECK(g0.goal == -1);
-}
+        const AgentDef& g0 = s.agents[0];
+        CHECK(g0.id == 0);
+        CHECK(g0.name == "Agent 0");
+        CHECK_FALSE(g0.mobile);
+        CHECK(g0.goal == -1);
+    }
 
-TEST_CASE("built-in defaults when the scene gives none") {
-    ScenarioLoad r = load(R"({"version": 1, "name": "empty", "environment": {"bounds": {"min": [0, 0], "max": [1, 1]}}})");
-    REQUIRE_MESSAGE(r.ok, allErrors(r));
-    const Scenario& s = r.scenario;
-    CHECK(s.agents.empty()); // empty scenes are fine
-    CHECK(s.floor.empty());
-    CHECK(s.description.empty());
-    const Parameters def;
-    CHECK(s.params.fps == 50);
-    CHECK(s.params.decisionInterval == 100);
-    CHECK(s.params.historyLength == 50);
-    CHECK(s.params.dialogRadius == 1.5f);
-    CHECK(s.params.groupMax == 6);
-    CHECK(s.params.seed == 1);
-    CHECK(s.params.pathBudget == 128);
-    CHECK(same(s.steeringDefaults, SteeringParams{}));
-    CHECK(same(s.bodyDefaults, BodyParams{}));
-}
+    TEST_CASE("built-in defaults when the scene gives none") {
+        ScenarioLoad r = load(
+            R"({"version": 1, "name": "empty", "environment": {"bounds": {"min": [0, 0], "max": [1, 1]}}})");
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        const Scenario& s = r.scenario;
+        CHECK(s.agents.empty()); // empty scenes are fine
+        CHECK(s.floor.empty());
+        CHECK(s.description.empty());
+        const Parameters def;
+        CHECK(s.params.fps == 50);
+        CHECK(s.params.decisionInterval == 100);
+        CHECK(s.params.historyLength == 50);
+        CHECK(s.params.dialogRadius == 1.5f);
+        CHECK(s.params.groupMax == 6);
+        CHECK(s.params.seed == 1);
+        CHECK(s.params.pathBudget == 128);
+        CHECK(same(s.steeringDefaults, SteeringParams{}));
+        CHECK(same(s.bodyDefaults, BodyParams{}));
+    }
 
-TEST_CASE("a default MBTI is drawn from the seed, the same every time") {
-    const std::string text = scene(R"([{"id": 1, "position": [1, 1]}, {"id": 2, "position": [2, 2]}])");
-    ScenarioLoad a = load(text), b = load(text);
-    REQUIRE(a.ok);
-    REQUIRE(b.ok);
-    CHECK(a.scenario.agents[0].mbti == b.scenario.agents[0].mbti);
-    CHECK(a.scenario.agents[1].mbti == b.scenario.agents[1].mbti);
-    // Over many seeds the draw covers the types.
-    std::set<int> seen;
-    for (int seed = 0; seed < 200; ++seed) seen.insert(load(text, seed).scenario.agents[0].mbti);
-    CHECK(seen.size() == 16);
-}
+    TEST_CASE("a default MBTI is drawn from the seed, the same every time") {
+        const std::string text =
+            scene(R"([{"id": 1, "position": [1, 1]}, {"id": 2, "position": [2, 2]}])");
+        ScenarioLoad a = load(text), b = load(text);
+        REQUIRE(a.ok);
+        REQUIRE(b.ok);
+        CHECK(a.scenario.agents[0].mbti == b.scenario.agents[0].mbti);
+        CHECK(a.scenario.agents[1].mbti == b.scenario.agents[1].mbti);
+        // Over many seeds the draw covers the types.
+        std::set<int> seen;
+        for (int seed = 0; seed < 200; ++seed)
+            seen.insert(load(text, seed).scenario.agents[0].mbti);
+        CHECK(seen.size() == 16);
+    }
 
-TEST_CASE("unknown keys suggest the closest allowed key or list them") {
-    ScenarioLoad r = load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+    TEST_CASE("unknown keys suggest the closest allowed key or list them") {
+        ScenarioLoad r = load(
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                               "locatons": []}, "parameters": {"FPS": 30, "velocity": 2}})");
-    CHECK_FALSE(r.ok);
-    CHECK(r.errors.size() == 3);
-    CHECK_ERROR(r, R"(x.json: /environment/locatons: unknown key; did you mean "locations"?)");
-    CHECK_ERROR(r, R"(x.json: /parameters/FPS: unknown key; did you mean "fps"?)");
-    CHECK_ERROR(r, R"(x.json: /parameters/velocity: unknown key; allowed keys are "fps", "decision_interval", )"
-                   R"("history_length", "dialog_radius", "group_max", "seed", "path_budget")");
-}
+        CHECK_FALSE(r.ok);
+        CHECK(r.errors.size() == 3);
+        CHECK_ERROR(r, R"(x.json: /environment/locatons: unknown key; did you mean "locations"?)");
+        CHECK_ERROR(r, R"(x.json: /parameters/FPS: unknown key; did you mean "fps"?)");
+        CHECK_ERROR(
+            r,
+            R"(x.json: /parameters/velocity: unknown key; allowed keys are "fps", "decision_interval", )"
+            R"("history_length", "dialog_radius", "group_max", "seed", "path_budget")");
+    }
 
-TEST_CASE("pointers escape ~ and / (RFC 6901)") {
-    ScenarioLoad r = load(scene("[]", R"("a/b~c": 1)"));
-    CHECK_ERROR(r, R"(x.json: /a~1b~0c: unknown key; allowed keys are "$schema", "version", "name", )"
-                   R"("description", "environment", "parameters", "steering_defaults", "body_defaults", )"
-                   R"("agents", "spawn_groups")");
-}
+    TEST_CASE("pointers escape ~ and / (RFC 6901)") {
+        ScenarioLoad r = load(scene("[]", R"("a/b~c": 1)"));
+        CHECK_ERROR(
+            r,
+            R"(x.json: /a~1b~0c: unknown key; allowed keys are "$schema", "version", "name", )"
+            R"("description", "environment", "parameters", "steering_defaults", "body_defaults", )"
+            R"("agents", "spawn_groups")");
+    }
 
-TEST_CASE("wrong types say what was expected and what was found") {
-    ScenarioLoad r = load(R"({"version": 1, "name": 5, "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+    TEST_CASE("wrong types say what was expected and what was found") {
+        ScenarioLoad r = load(
+            R"({"version": 1, "name": 5, "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
         "walls": {}, "obstacles": [7]},
         "parameters": {"fps": "fast", "decision_interval": 2.5, "dialog_radius": true, "seed": -3},
         "agents": [{"id": "a", "position": [1, "2"], "mobile": "yes", "goal": 3, "friends": 4,
                     "cohesion_neighbours": [1.5], "mbti": 16, "steering": [], "body": null}]})");
-    CHECK_FALSE(r.ok);
-    CHECK_ERROR(r, "x.json: /name: expected a string, got 5");
-    CHECK_ERROR(r, "x.json: /environment/walls: expected an array, got an object");
-    CHECK_ERROR(r, "x.json: /environment/obstacles/0: expected an object, got 7");
-    CHECK_ERROR(r, R"(x.json: /parameters/fps: expected an integer in 10..240, got "fast")");
-    CHECK_ERROR(r, "x.json: /parameters/decision_interval: expected an integer in 1..100000, got 2.5");
-    CHECK_ERROR(r, "x.json: /parameters/dialog_radius: expected a number in 0.1..10, got true");
-    CHECK_ERROR(r, "x.json: /parameters/seed: expected an integer in 0..9223372036854775807, got -3");
-    CHECK_ERROR(r, R"(x.json: /agents/0/id: expected an integer in 0..2147483647, got "a")");
-    CHECK_ERROR(r, R"(x.json: /agents/0/position/1: expected a number in -100000..100000, got "2")");
-    CHECK_ERROR(r, R"(x.json: /agents/0/mobile: expected true or false, got "yes")");
-    CHECK_ERROR(r, "x.json: /agents/0/goal: expected a location name or null, got 3");
-    CHECK_ERROR(r, "x.json: /agents/0/friends: expected an array of agent ids, got 4");
-    CHECK_ERROR(r, "x.json: /agents/0/cohesion_neighbours/0: expected an agent id, an integer in 0..2147483647, got 1.5");
-    CHECK_ERROR(r, R"(x.json: /agents/0/mbti: expected one of the 16 MBTI types ("ISTJ", "ISFJ", "INFJ", "INTJ", )"
-                   R"("ISTP", "ISFP", "INFP", "INTP", "ESTP", "ESFP", "ENFP", "ENTP", "ESTJ", "ESFJ", "ENFJ", "ENTJ"), got 16)");
-    CHECK_ERROR(r, "x.json: /agents/0/steering: expected an object, got an empty array");
-    CHECK_ERROR(r, "x.json: /agents/0/body: expected an object, got null");
-    CHECK(r.errors.size() == 16);
-}
+        CHECK_FALSE(r.ok);
+        CHECK_ERROR(r, "x.json: /name: expected a string, got 5");
+        CHECK_ERROR(r, "x.json: /environment/walls: expected an array, got an object");
+        CHECK_ERROR(r, "x.json: /environment/obstacles/0: expected an object, got 7");
+        CHECK_ERROR(r, R"(x.json: /parameters/fps: expected an integer in 10..240, got "fast")");
+        CHECK_ERROR(
+            r, "x.json: /parameters/decision_interval: expected an integer in 1..100000, got 2.5");
+        CHECK_ERROR(r, "x.json: /parameters/dialog_radius: expected a number in 0.1..10, got true");
+        CHECK_ERROR(
+            r, "x.json: /parameters/seed: expected an integer in 0..9223372036854775807, got -3");
+        CHECK_ERROR(r, R"(x.json: /agents/0/id: expected an integer in 0..2147483647, got "a")");
+        CHECK_ERROR(
+            r, R"(x.json: /agents/0/position/1: expected a number in -100000..100000, got "2")");
+        CHECK_ERROR(r, R"(x.json: /agents/0/mobile: expected true or false, got "yes")");
+        CHECK_ERROR(r, "x.json: /agents/0/goal: expected a location name or null, got 3");
+        CHECK_ERROR(r, "x.json: /agents/0/friends: expected an array of agent ids, got 4");
+        CHECK_ERROR(r, "x.json: /agents/0/cohesion_neighbours/0: expected an agent id, an integer "
+                       "in 0..2147483647, got 1.5");
+        CHECK_ERROR(
+            r,
+            R"(x.json: /agents/0/mbti: expected one of the 16 MBTI types ("ISTJ", "ISFJ", "INFJ", "INTJ", )"
+            R"("ISTP", "ISFP", "INFP", "INTP", "ESTP", "ESFP", "ENFP", "ENTP", "ESTJ", "ESFJ", "ENFJ", "ENTJ"), got 16)");
+        CHECK_ERROR(r, "x.json: /agents/0/steering: expected an object, got an empty array");
+        CHECK_ERROR(r, "x.json: /agents/0/body: expected an object, got null");
+        CHECK(r.errors.size() == 16);
+    }
 
-TEST_CASE("values out of range") {
-    checkOnlyError(load(scene("[]", R"("parameters": {"fps": 500})")),
-                   "x.json: /parameters/fps: expected an integer in 10..240, got 500");
-    checkOnlyError(load(scene("[]", R"("body_defaults": {"radius": 0.8})")),
-                   "x.json: /body_defaults/radius: expected a number in 0.1..0.5, got 0.8");
-    checkOnlyError(load(scene("[]", R"("steering_defaults": {"max_force": 0.05})")),
-                   "x.json: /steering_defaults/max_force: expected a number in 0.1..20, got 0.05");
-    checkOnlyError(load(scene(R"([{"id": -1, "position": [1, 1]}])")),
-                   "x.json: /agents/0/id: expected an integer in 0..2147483647, got -1");
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1e6]}])")),
-                   "x.json: /agents/0/position/1: expected a number in -100000..100000, got 1000000");
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 2, 3]}])")),
-                   "x.json: /agents/0/position: expected [x, y], an array of 2 numbers, got an array of 3 elements");
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [12, 3]}])")),
-                   "x.json: /agents/0/position: position [12, 3] is outside bounds [0, 0]..[10, 10]");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 0]}}})"),
-                   "x.json: /environment/bounds: expected max > min on both axes, got min [0, 0], max [10, 0]");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+    TEST_CASE("values out of range") {
+        checkOnlyError(load(scene("[]", R"("parameters": {"fps": 500})")),
+                       "x.json: /parameters/fps: expected an integer in 10..240, got 500");
+        checkOnlyError(load(scene("[]", R"("body_defaults": {"radius": 0.8})")),
+                       "x.json: /body_defaults/radius: expected a number in 0.1..0.5, got 0.8");
+        checkOnlyError(
+            load(scene("[]", R"("steering_defaults": {"max_force": 0.05})")),
+            "x.json: /steering_defaults/max_force: expected a number in 0.1..20, got 0.05");
+        checkOnlyError(load(scene(R"([{"id": -1, "position": [1, 1]}])")),
+                       "x.json: /agents/0/id: expected an integer in 0..2147483647, got -1");
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [1, 1e6]}])")),
+            "x.json: /agents/0/position/1: expected a number in -100000..100000, got 1000000");
+        checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 2, 3]}])")),
+                       "x.json: /agents/0/position: expected [x, y], an array of 2 numbers, got an "
+                       "array of 3 elements");
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [12, 3]}])")),
+            "x.json: /agents/0/position: position [12, 3] is outside bounds [0, 0]..[10, 10]");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 0]}}})"),
+            "x.json: /environment/bounds: expected max > min on both axes, got min [0, 0], max "
+            "[10, 0]");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                              "floor": [{"min": [5, 5], "max": [11, 6]}]}})"),
-                   "x.json: /environment/floor/0: rect [5, 5]..[11, 6] is not inside bounds [0, 0]..[10, 10]");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "x.json: /environment/floor/0: rect [5, 5]..[11, 6] is not inside bounds [0, 0]..[10, "
+            "10]");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                              "obstacles": [{"name": "box", "center": [5, 5], "size": [0, 1]}]}})"),
-                   "x.json: /environment/obstacles/0/size/0: expected a number > 0 and <= 100000, got 0");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "x.json: /environment/obstacles/0/size/0: expected a number > 0 and <= 100000, got 0");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                              "walls": [{"points": [[0, 0]]}]}})"),
-                   "x.json: /environment/walls/0/points: expected an array of at least 2 points [x, y], got an array of 1 element");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "x.json: /environment/walls/0/points: expected an array of at least 2 points [x, y], "
+            "got an array of 1 element");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                              "locations": [{"name": "far", "position": [5, 5], "radius": 60}]}})"),
-                   "x.json: /environment/locations/0/radius: expected a number in 0.1..50, got 60");
-    checkOnlyError(load(R"({"version": 2, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})"),
-                   "x.json: /version: expected 1 (the only version this program reads), got 2");
-}
+            "x.json: /environment/locations/0/radius: expected a number in 0.1..50, got 60");
+        checkOnlyError(
+            load(
+                R"({"version": 1.0, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})"),
+            "x.json: /version: expected 1 (the only version this program reads), got 1.0");
+        checkOnlyError(load(scene("[]", R"("parameters": {"fps": 3e1})")),
+                       "x.json: /parameters/fps: expected an integer in 10..240, got 30.0");
+        checkOnlyError(
+            load(
+                R"({"version": 2, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})"),
+            "x.json: /version: expected 1 (the only version this program reads), got 2");
+    }
 
-TEST_CASE("missing required keys are reported at the object that lacks them") {
-    ScenarioLoad r = load(R"({"environment": {"locations": [{"position": [1, 1]}]},
+    TEST_CASE("missing required keys are reported at the object that lacks them") {
+        ScenarioLoad r = load(R"({"environment": {"locations": [{"position": [1, 1]}]},
                               "agents": [{"name": "nobody"}]})");
-    CHECK_ERROR(r, R"(x.json: missing required key "version")");
-    CHECK_ERROR(r, R"(x.json: missing required key "name")");
-    CHECK_ERROR(r, R"(x.json: /environment: missing required key "bounds")");
-    CHECK_ERROR(r, R"(x.json: /environment/locations/0: missing required key "name")");
-    CHECK_ERROR(r, R"(x.json: /agents/0: missing required key "id")");
-    CHECK_ERROR(r, R"(x.json: /agents/0: missing required key "position")");
-    CHECK(r.errors.size() == 6);
-}
+        CHECK_ERROR(r, R"(x.json: missing required key "version")");
+        CHECK_ERROR(r, R"(x.json: missing required key "name")");
+        CHECK_ERROR(r, R"(x.json: /environment: missing required key "bounds")");
+        CHECK_ERROR(r, R"(x.json: /environment/locations/0: missing required key "name")");
+        CHECK_ERROR(r, R"(x.json: /agents/0: missing required key "id")");
+        CHECK_ERROR(r, R"(x.json: /agents/0: missing required key "position")");
+        CHECK(r.errors.size() == 6);
+    }
 
-TEST_CASE("friend and neighbour ids must exist, not be the agent itself, and not repeat") {
-    ScenarioLoad r = load(scene(R"([{"id": 1, "position": [1, 1]},
+    TEST_CASE("friend and neighbour ids must exist, not be the agent itself, and not repeat") {
+        ScenarioLoad r = load(scene(R"([{"id": 1, "position": [1, 1]},
                                    {"id": 2, "position": [2, 2], "friends": [57, 2, 1, 1], "cohesion_neighbours": [2, 9]}])"));
-    CHECK_FALSE(r.ok);
-    CHECK_ERROR(r, "x.json: /agents/1/friends/0: agent 57 does not exist");
-    CHECK_ERROR(r, "x.json: /agents/1/friends/1: an agent cannot be its own friend");
-    CHECK_ERROR(r, "x.json: /agents/1/friends/3: agent 1 is already listed at /agents/1/friends/2");
-    CHECK_ERROR(r, "x.json: /agents/1/cohesion_neighbours/0: an agent cannot be its own cohesion neighbour");
-    CHECK_ERROR(r, "x.json: /agents/1/cohesion_neighbours/1: agent 9 does not exist");
-    CHECK(r.errors.size() == 5);
-}
+        CHECK_FALSE(r.ok);
+        CHECK_ERROR(r, "x.json: /agents/1/friends/0: agent 57 does not exist");
+        CHECK_ERROR(r, "x.json: /agents/1/friends/1: an agent cannot be its own friend");
+        CHECK_ERROR(
+            r, "x.json: /agents/1/friends/3: agent 1 is already listed at /agents/1/friends/2");
+        CHECK_ERROR(r, "x.json: /agents/1/cohesion_neighbours/0: an agent cannot be its own "
+                       "cohesion neighbour");
+        CHECK_ERROR(r, "x.json: /agents/1/cohesion_neighbours/1: agent 9 does not exist");
+        CHECK(r.errors.size() == 5);
+    }
 
-TEST_CASE("duplicate ids and names") {
-    checkOnlyError(load(scene(R"([{"id": 4, "position": [1, 1]}, {"id": 4, "position": [2, 2]}])")),
-                   "x.json: /agents/1/id: id 4 is already used by /agents/0");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+    TEST_CASE("duplicate ids and names") {
+        checkOnlyError(
+            load(scene(R"([{"id": 4, "position": [1, 1]}, {"id": 4, "position": [2, 2]}])")),
+            "x.json: /agents/1/id: id 4 is already used by /agents/0");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                              "locations": [{"name": "a", "position": [1, 1]}, {"name": "a", "position": [2, 2]}]}})"),
-                   R"(x.json: /environment/locations/1/name: location "a" is already defined at /environment/locations/0/name)");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            R"(x.json: /environment/locations/1/name: location "a" is already defined at /environment/locations/0/name)");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
                              "obstacles": [{"name": "t", "center": [1, 1], "size": [1, 1]},
                                            {"name": "t", "center": [2, 2], "size": [1, 1]}]}})"),
-                   R"(x.json: /environment/obstacles/1/name: obstacle "t" is already defined at /environment/obstacles/0/name)");
-    // Spawn-group collisions point at the group, whichever side came first in the file.
-    checkOnlyError(load(scene(R"([{"id": 12, "position": [1, 1]}])",
-                              R"("spawn_groups": [{"count": 5, "first_id": 10, "area": {"min": [0, 0], "max": [1, 1]}}])")),
-                   "x.json: /spawn_groups/0/first_id: ids 10..14 include id 12, already used by /agents/0");
-    checkOnlyError(load(scene("[]", R"("spawn_groups": [{"count": 5, "first_id": 10, "area": {"min": [0, 0], "max": [1, 1]}},
+            R"(x.json: /environment/obstacles/1/name: obstacle "t" is already defined at /environment/obstacles/0/name)");
+        // Spawn-group collisions point at the group, whichever side came first in the file.
+        checkOnlyError(
+            load(scene(
+                R"([{"id": 12, "position": [1, 1]}])",
+                R"("spawn_groups": [{"count": 5, "first_id": 10, "area": {"min": [0, 0], "max": [1, 1]}}])")),
+            "x.json: /spawn_groups/0/first_id: ids 10..14 include id 12, already used by "
+            "/agents/0");
+        checkOnlyError(
+            load(scene(
+                "[]",
+                R"("spawn_groups": [{"count": 5, "first_id": 10, "area": {"min": [0, 0], "max": [1, 1]}},
                                                         {"count": 5, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]}},
                                                         {"count": 5, "first_id": 14, "area": {"min": [0, 0], "max": [1, 1]}}])")),
-                   "x.json: /spawn_groups/2/first_id: ids 14..18 include id 14, already used by spawn group "
-                   "/spawn_groups/0 (ids 10..14)");
-}
+            "x.json: /spawn_groups/2/first_id: ids 14..18 include id 14, already used by spawn "
+            "group "
+            "/spawn_groups/0 (ids 10..14)");
+    }
 
-TEST_CASE("duplicate JSON keys are errors rather than silently merged") {
-    checkOnlyError(load(R"({"version": 1, "name": "a", "name": "b",
+    TEST_CASE("duplicate JSON keys are errors rather than silently merged") {
+        checkOnlyError(load(R"({"version": 1, "name": "a", "name": "b",
                             "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}}})"),
-                   "x.json: /name: duplicate key; each key may appear only once in an object");
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1]}, {"id": 2, "position": [1, 1], "position": [2, 2]}])")),
-                   "x.json: /agents/1/position: duplicate key; each key may appear only once in an object");
-}
+                       "x.json: /name: duplicate key; each key may appear only once in an object");
+        checkOnlyError(
+            load(scene(
+                R"([{"id": 1, "position": [1, 1]}, {"id": 2, "position": [1, 1], "position": [2, 2]}])")),
+            "x.json: /agents/1/position: duplicate key; each key may appear only once in an "
+            "object");
+    }
 
-TEST_CASE("goals must name a location") {
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1], "goal": "windw"}])")),
-                   R"(x.json: /agents/0/goal: location "windw" does not exist; did you mean "window"?)");
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1], "goal": "kitchen"}])")),
-                   R"(x.json: /agents/0/goal: location "kitchen" does not exist)");
-    checkOnlyError(load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}},
+    TEST_CASE("goals must name a location") {
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [1, 1], "goal": "windw"}])")),
+            R"(x.json: /agents/0/goal: location "windw" does not exist; did you mean "window"?)");
+        checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1], "goal": "kitchen"}])")),
+                       R"(x.json: /agents/0/goal: location "kitchen" does not exist)");
+        checkOnlyError(
+            load(
+                R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}},
                             "agents": [{"id": 1, "position": [1, 1], "goal": "door"}]})"),
-                   R"(x.json: /agents/0/goal: location "door" does not exist; the scenario defines no locations)");
-    checkOnlyError(load(scene("[]", R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
+            R"(x.json: /agents/0/goal: location "door" does not exist; the scenario defines no locations)");
+        checkOnlyError(
+            load(scene(
+                "[]",
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
                                                         "goals": ["door", "Door2"]}])")),
-                   R"(x.json: /spawn_groups/0/goals/1: location "Door2" does not exist; did you mean "door"?)");
-}
+            R"(x.json: /spawn_groups/0/goals/1: location "Door2" does not exist; did you mean "door"?)");
+    }
 
-TEST_CASE("MBTI types are case-sensitive four-letter codes") {
-    checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1], "mbti": "intj"}])")),
-                   R"(x.json: /agents/0/mbti: expected one of the 16 MBTI types, got "intj"; did you mean "INTJ"?)");
-    checkOnlyError(load(scene("[]", R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
+    TEST_CASE("MBTI types are case-sensitive four-letter codes") {
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [1, 1], "mbti": "intj"}])")),
+            R"(x.json: /agents/0/mbti: expected one of the 16 MBTI types, got "intj"; did you mean "INTJ"?)");
+        checkOnlyError(
+            load(scene(
+                "[]",
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
                                                         "mbti": {"INTJ": 1, "ITNP": 2}}])")),
-                   R"(x.json: /spawn_groups/0/mbti/ITNP: unknown key; did you mean "INTP"?)");
-    checkOnlyError(load(scene("[]", R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
+            R"(x.json: /spawn_groups/0/mbti/ITNP: unknown key; did you mean "INTP"?)");
+        checkOnlyError(
+            load(scene(
+                "[]",
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
                                                         "mbti": {"INTJ": 0}}])")),
-                   "x.json: /spawn_groups/0/mbti: expected at least one MBTI weight > 0");
-    checkOnlyError(load(scene("[]", R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
+            "x.json: /spawn_groups/0/mbti: expected at least one MBTI weight > 0");
+        checkOnlyError(
+            load(scene(
+                "[]",
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [0, 0], "max": [1, 1]},
                                                         "mbti": "random"}])")),
-                   R"(x.json: /spawn_groups/0/mbti: expected "uniform" or an object of MBTI type weights, got "random")");
-}
+            R"(x.json: /spawn_groups/0/mbti: expected "uniform" or an object of MBTI type weights, got "random")");
+    }
 
-TEST_CASE("syntax errors give line and column") {
-    checkOnlyError(load("{\n  \"version\": 1,\n  }"),
-                   "x.json: syntax error at line 3, column 3: unexpected '}'; expected string literal");
-    checkOnlyError(load("{\"version\": tru}"),
-                   R"(x.json: syntax error at line 1, column 16: invalid literal; last read: '"version": tru}')");
-    checkOnlyError(load(""), "x.json: syntax error at line 1, column 1: unexpected end of input; expected '[', '{', or a literal");
-    // Columns count characters, not bytes.
-    checkOnlyError(load("{\"name\": \"é\" \"x\"}"),
-                   "x.json: syntax error at line 1, column 16: unexpected string literal; expected '}'");
-    checkOnlyError(load("{\n\"version\": 1e400}"),
-                   "x.json: invalid JSON at line 2, column 12: number overflow parsing '1e400'");
-    checkOnlyError(load("[1, 2]"), "x.json: expected a JSON object at the top level, got an array of 2 elements");
-}
+    TEST_CASE("syntax errors give line and column") {
+        checkOnlyError(
+            load("{\n  \"version\": 1,\n  }"),
+            "x.json: syntax error at line 3, column 3: unexpected '}'; expected string literal");
+        checkOnlyError(
+            load("{\"version\": tru}"),
+            R"(x.json: syntax error at line 1, column 16: invalid literal; last read: '"version": tru}')");
+        checkOnlyError(load(""), "x.json: syntax error at line 1, column 1: unexpected end of "
+                                 "input; expected '[', '{', or a literal");
+        // Columns count characters, not bytes.
+        checkOnlyError(
+            load("{\"name\": \"é\" \"x\"}"),
+            "x.json: syntax error at line 1, column 16: unexpected string literal; expected '}'");
+        checkOnlyError(
+            load("{\n\"version\": 1e400}"),
+            "x.json: invalid number at line 2, column 16: number overflow parsing '1e400'");
+        checkOnlyError(
+            load("[1, 2]"),
+            "x.json: expected a JSON object at the top level, got an array of 2 elements");
+    }
 
-TEST_CASE("a missing file says so; a file loads with its path") {
-    checkOnlyError(loadScenarioFile("/nonexistent/club_fair.json"), "/nonexistent/club_fair.json: file not found");
-    const std::string path = std::string(CROWD_SOURCE_DIR) + "/scenarios/tests/minimal.json";
-    ScenarioLoad r = loadScenarioFile(path);
-    REQUIRE_MESSAGE(r.ok, allErrors(r));
-    CHECK(r.scenario.sourcePath == path);
-}
+    TEST_CASE("a missing file says so; a file loads with its path") {
+        checkOnlyError(loadScenarioFile("/nonexistent/club_fair.json"),
+                       "/nonexistent/club_fair.json: file not found");
+        const std::string path = std::string(CROWD_SOURCE_DIR) + "/scenarios/tests/minimal.json";
+        ScenarioLoad r = loadScenarioFile(path);
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        CHECK(r.scenario.sourcePath == path);
+    }
 
-TEST_CASE("every error in a file is reported, and nothing is half-loaded") {
-    ScenarioLoad r = load(R"({"version": 1, "name": "club fair",
+    TEST_CASE("every error in a file is reported, and nothing is half-loaded") {
+        ScenarioLoad r = load(R"({"version": 1, "name": "club fair",
       "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}, "locatons": [],
                       "locations": [{"name": "stand", "position": [5, 5], "radius": 0}]},
       "parameters": {"fps": 500},
       "agents": [{"id": 1, "position": [1, 1]},
                  {"id": 3, "position": [20, 1], "friends": [57], "goal": "stnad"},
                  {"id": 1, "position": [2, 2]}]})");
-    CHECK_FALSE(r.ok);
-    CHECK(r.scenario.name.empty());
-    CHECK(r.scenario.agents.empty());
-    CHECK(r.scenario.locations.empty());
-    const std::vector<std::string> expected = {
-        R"(x.json: /environment/locatons: unknown key; did you mean "locations"?)",
-        "x.json: /environment/locations/0/radius: expected a number in 0.1..50, got 0",
-        "x.json: /parameters/fps: expected an integer in 10..240, got 500",
-        "x.json: /agents/1/position: position [20, 1] is outside bounds [0, 0]..[10, 10]",
-        "x.json: /agents/2/id: id 1 is already used by /agents/0",
-        "x.json: /agents/1/friends/0: agent 57 does not exist",
-        R"(x.json: /agents/1/goal: location "stnad" does not exist; did you mean "stand"?)",
-    };
-    std::vector<std::string> got;
-    for (const ScenarioError& e : r.errors) got.push_back(e.text());
-    CHECK(got == expected);
-    // Each error carries its parts separately too.
-    REQUIRE(r.errors.size() >= 6);
-    CHECK(r.errors[5].file == "x.json");
-    CHECK(r.errors[5].pointer == "/agents/1/friends/0");
-    CHECK(r.errors[5].message == "agent 57 does not exist");
-}
+        CHECK_FALSE(r.ok);
+        CHECK(r.scenario.name.empty());
+        CHECK(r.scenario.agents.empty());
+        CHECK(r.scenario.locations.empty());
+        const std::vector<std::string> expected = {
+            R"(x.json: /environment/locatons: unknown key; did you mean "locations"?)",
+            "x.json: /environment/locations/0/radius: expected a number in 0.1..50, got 0",
+            "x.json: /parameters/fps: expected an integer in 10..240, got 500",
+            "x.json: /agents/1/position: position [20, 1] is outside bounds [0, 0]..[10, 10]",
+            "x.json: /agents/2/id: id 1 is already used by /agents/0",
+            "x.json: /agents/1/friends/0: agent 57 does not exist",
+            R"(x.json: /agents/1/goal: location "stnad" does not exist; did you mean "stand"?)",
+        };
+        std::vector<std::string> got;
+        for (const ScenarioError& e : r.errors)
+            got.push_back(e.text());
+        CHECK(got == expected);
+        // Each error carries its parts separately too.
+        REQUIRE(r.errors.size() >= 6);
+        CHECK(r.errors[5].file == "x.json");
+        CHECK(r.errors[5].pointer == "/agents/1/friends/0");
+        CHECK(r.errors[5].message == "agent 57 does not exist");
+    }
 
-TEST_CASE("ScenarioError::text leaves out an empty pointer") {
-    CHECK(ScenarioError{"a.json", "/agents/3", "m"}.text() == "a.json: /agents/3: m");
-    CHECK(ScenarioError{"a.json", "", "m"}.text() == "a.json: m");
-}
+    TEST_CASE("ScenarioError::text leaves out an empty pointer") {
+        CHECK(ScenarioError{"a.json", "/agents/3", "m"}.text() == "a.json: /agents/3: m");
+        CHECK(ScenarioError{"a.json", "", "m"}.text() == "a.json: m");
+    }
 
-TEST_CASE("spawn groups expand deterministically from the seed") {
-    const std::string groups = R"("spawn_groups": [
+    TEST_CASE("spawn groups expand deterministically from the seed") {
+        const std::string groups = R"("spawn_groups": [
         {"count": 50, "first_id": 1000, "area": {"min": [2, 3], "max": [4, 8]}, "goals": ["door", "window"]},
         {"count": 20, "first_id": 10, "name_prefix": "Guard", "area": {"min": [0, 0], "max": [10, 10]}}])";
-    const std::string text = scene(R"([{"id": 500, "position": [5, 5], "friends": [1000, 10]}])",
-                                   R"("parameters": {"seed": 42}, )" + groups);
-    ScenarioLoad a = load(text), b = load(text);
-    REQUIRE_MESSAGE(a.ok, allErrors(a));
-    REQUIRE(b.ok);
-    checkSameScenario(a.scenario, b.scenario);
+        const std::string text =
+            scene(R"([{"id": 500, "position": [5, 5], "friends": [1000, 10]}])",
+                  R"("parameters": {"seed": 42}, )" + groups);
+        ScenarioLoad a = load(text), b = load(text);
+        REQUIRE_MESSAGE(a.ok, allErrors(a));
+        REQUIRE(b.ok);
+        checkSameScenario(a.scenario, b.scenario);
 
-    const Scenario& s = a.scenario;
-    REQUIRE(s.agents.size() == 71);
-    CHECK(s.agents[0].id == 10);
-    CHECK(s.agents[0].name == "Guard 10");
-    CHECK(s.agents[20].id == 500);
-    CHECK(s.agents[21].id == 1000);
-    CHECK(s.agents[70].id == 1049);
-    CHECK(s.agents[70].name == "Agent 1049");
-    CHECK(s.agents[20].friends == std::vector<int>{21, 0}); // indices, in the order given
-    std::set<int> goals;
-    for (size_t i = 21; i < 71; ++i) {
-        const AgentDef& g = s.agents[i];
-        CHECK(g.position.x >= 2.0f);
-        CHECK(g.position.x <= 4.0f);
-        CHECK(g.position.y >= 3.0f);
-        CHECK(g.position.y <= 8.0f);
-        goals.insert(g.goal);
+        const Scenario& s = a.scenario;
+        REQUIRE(s.agents.size() == 71);
+        CHECK(s.agents[0].id == 10);
+        CHECK(s.agents[0].name == "Guard 10");
+        CHECK(s.agents[20].id == 500);
+        CHECK(s.agents[21].id == 1000);
+        CHECK(s.agents[70].id == 1049);
+        CHECK(s.agents[70].name == "Agent 1049");
+        CHECK(s.agents[20].friends == std::vector<int>{21, 0}); // indices, in the order given
+        std::set<int> goals;
+        for (size_t i = 21; i < 71; ++i) {
+            const AgentDef& g = s.agents[i];
+            CHECK(g.position.x >= 2.0f);
+            CHECK(g.position.x <= 4.0f);
+            CHECK(g.position.y >= 3.0f);
+            CHECK(g.position.y <= 8.0f);
+            goals.insert(g.goal);
+        }
+        CHECK(goals == std::set<int>{0, 1});
+        for (size_t i = 0; i < 20; ++i)
+            CHECK(s.agents[i].goal == -1);
+
+        // Another seed moves the crowd.
+        ScenarioLoad c = load(text, 43);
+        REQUIRE(c.ok);
+        int moved = 0;
+        for (size_t i = 0; i < s.agents.size(); ++i)
+            if (!same(s.agents[i].position, c.scenario.agents[i].position))
+                ++moved;
+        CHECK(moved == 70); // every spawned agent; the explicit one stays
     }
-    CHECK(goals == std::set<int>{0, 1});
-    for (size_t i = 0; i < 20; ++i) CHECK(s.agents[i].goal == -1);
 
-    // Another seed moves the crowd.
-    ScenarioLoad c = load(text, 43);
-    REQUIRE(c.ok);
-    int moved = 0;
-    for (size_t i = 0; i < s.agents.size(); ++i)
-        if (!same(s.agents[i].position, c.scenario.agents[i].position)) ++moved;
-    CHECK(moved == 70); // every spawned agent; the explicit one stays
-}
-
-TEST_CASE("spawn-group expansion is pinned across platforms") {
-    // Golden values: a change here changes every scene's crowd; do it on purpose only.
-    ScenarioLoad r = load(scene("[]", R"("spawn_groups": [{"count": 3, "first_id": 0,
+    TEST_CASE("spawn-group expansion is pinned across platforms") {
+        // Golden values: a change here changes every scene's crowd; do it on purpose only.
+        ScenarioLoad r = load(scene("[]", R"("spawn_groups": [{"count": 3, "first_id": 0,
                                                           "area": {"min": [0, 0], "max": [10, 10]}}])"));
-    REQUIRE(r.ok);
-    const auto& ag = r.scenario.agents;
-    REQUIRE(ag.size() == 3);
-    // Exact: the generator is integer arithmetic and one double multiply-add per coordinate.
-    CHECK(same(ag[0].position, Vec2{8.81529427f, 2.34529424f}));
-    CHECK(same(ag[1].position, Vec2{3.26775026f, 7.29351425f}));
-    CHECK(same(ag[2].position, Vec2{4.04793167f, 1.47532153f}));
-    CHECK(ag[0].mbti == 15);
-    CHECK(ag[1].mbti == 9);
-    CHECK(ag[2].mbti == 8);
-}
+        REQUIRE(r.ok);
+        const auto& ag = r.scenario.agents;
+        REQUIRE(ag.size() == 3);
+        // Exact: the generator is integer arithmetic and one double multiply-add per coordinate.
+        CHECK(same(ag[0].position, Vec2{8.81529427f, 2.34529424f}));
+        CHECK(same(ag[1].position, Vec2{3.26775026f, 7.29351425f}));
+        CHECK(same(ag[2].position, Vec2{4.04793167f, 1.47532153f}));
+        CHECK(ag[0].mbti == 15);
+        CHECK(ag[1].mbti == 9);
+        CHECK(ag[2].mbti == 8);
+    }
 
-TEST_CASE("MBTI weights are respected") {
-    const std::string text = scene("[]", R"("spawn_groups": [{"count": 4000, "first_id": 0,
+    TEST_CASE("MBTI weights are respected") {
+        const std::string text = scene("[]", R"("spawn_groups": [{"count": 4000, "first_id": 0,
         "area": {"min": [0, 0], "max": [10, 10]}, "mbti": {"INTJ": 1, "ESFP": 3, "ENTP": 0}}])");
-    ScenarioLoad r = load(text);
-    REQUIRE_MESSAGE(r.ok, allErrors(r));
-    std::map<int, int> counts;
-    for (const AgentDef& a : r.scenario.agents) ++counts[a.mbti];
-    CHECK(counts.size() == 2); // zero and absent weights never drawn
-    const int intj = counts[findMbti("INTJ")], esfp = counts[findMbti("ESFP")];
-    CHECK(intj + esfp == 4000);
-    CHECK(intj > 850); // expected 1000, sd about 27
-    CHECK(intj < 1150);
+        ScenarioLoad r = load(text);
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        std::map<int, int> counts;
+        for (const AgentDef& a : r.scenario.agents)
+            ++counts[a.mbti];
+        CHECK(counts.size() == 2); // zero and absent weights never drawn
+        const int intj = counts[findMbti("INTJ")], esfp = counts[findMbti("ESFP")];
+        CHECK(intj + esfp == 4000);
+        CHECK(intj > 850); // expected 1000, sd about 27
+        CHECK(intj < 1150);
 
-    // Uniform covers all 16 types.
-    ScenarioLoad u = load(scene("[]", R"("spawn_groups": [{"count": 800, "first_id": 0, "mbti": "uniform",
+        // Uniform covers all 16 types.
+        ScenarioLoad u =
+            load(scene("[]", R"("spawn_groups": [{"count": 800, "first_id": 0, "mbti": "uniform",
                                                           "area": {"min": [0, 0], "max": [10, 10]}}])"));
-    REQUIRE(u.ok);
-    std::set<int> types;
-    for (const AgentDef& a : u.scenario.agents) types.insert(a.mbti);
-    CHECK(types.size() == 16);
-}
+        REQUIRE(u.ok);
+        std::set<int> types;
+        for (const AgentDef& a : u.scenario.agents)
+            types.insert(a.mbti);
+        CHECK(types.size() == 16);
+    }
 
-TEST_CASE("round trip: load -> scenarioToJson -> load gives the same scenario") {
-    ScenarioLoad a = load(kFullScene);
-    REQUIRE_MESSAGE(a.ok, allErrors(a));
-    const std::string json = scenarioToJson(a.scenario);
-    ScenarioLoad b = load(json);
-    REQUIRE_MESSAGE(b.ok, allErrors(b) << json);
-    checkSameScenario(a.scenario, b.scenario);
-    CHECK(scenarioToJson(b.scenario) == json);
-    // Expanded, explicit, readable.
-    CHECK(json.find("spawn_groups") == std::string::npos);
-    CHECK(json.find("sourcePath") == std::string::npos);
-    CHECK(json.find("\"name\": \"Student 104\"") != std::string::npos);
-    CHECK(json.find("\"max_force\": 0.1,") != std::string::npos); // the float's shortest decimal
-    CHECK(json.find("\n  \"version\": 1,\n") != std::string::npos);
-}
+    TEST_CASE("round trip: load -> scenarioToJson -> load gives the same scenario") {
+        ScenarioLoad a = load(kFullScene);
+        REQUIRE_MESSAGE(a.ok, allErrors(a));
+        const std::string json = scenarioToJson(a.scenario);
+        ScenarioLoad b = load(json);
+        REQUIRE_MESSAGE(b.ok, allErrors(b) << json);
+        checkSameScenario(a.scenario, b.scenario);
+        CHECK(scenarioToJson(b.scenario) == json);
+        // Expanded, explicit, readable.
+        CHECK(json.find("spawn_groups") == std::string::npos);
+        CHECK(json.find("sourcePath") == std::string::npos);
+        CHECK(json.find("\"name\": \"Student 104\"") != std::string::npos);
+        CHECK(json.find("\"max_force\": 0.1,") !=
+              std::string::npos); // the float's shortest decimal
+        CHECK(json.find("\n  \"version\": 1,\n") != std::string::npos);
+    }
 
-TEST_CASE("round trip keeps awkward floats and values set in code") {
-    Scenario s;
-    s.name = "code";
-    s.bounds = {{-1.0f / 3.0f, 0.1f}, {99999.99f, 7.7777777f}};
-    s.locations.push_back({"a/b ~ \"c\"", {0.3f, 0.2f}, 0.1f, "dé", false});
-    s.walls.push_back({"", {{0.0f, 0.1f}, {1e-7f, 0.2f}}, 0.01f, 0.1f});
-    s.obstacles.push_back({"o", {1.0f / 7.0f, 3.0f}, {1e-3f, 0.5f}, -359.9f, 0.05f});
-    s.params.seed = 9223372036854775807ull;
-    s.params.dialogRadius = 0.1f;
-    AgentDef a;
-    a.id = 2147483647;
-    a.name = "";
-    a.role = "";
-    a.mbti = 15;
-    a.goal = 0;
-    a.position = {0.1f, 0.3f};
-    a.steering = {0.1f, 0.2f, 0.3f, 4.9999995f, 5.0f, 19.999998f, 2.9999998f};
-    a.body = {0.1f, 0.0f};
-    AgentDef b;
-    b.id = 0;
-    b.position = {5.0f, 5.0f};
-    s.agents = {b, a};
-    s.agents[0].friends = {1};
-    s.agents[1].friends = {0};
-    s.agents[1].cohesionNeighbours = {0};
-    ScenarioLoad r = load(scenarioToJson(s));
-    REQUIRE_MESSAGE(r.ok, allErrors(r) << scenarioToJson(s));
-    checkSameScenario(s, r.scenario);
-}
+    TEST_CASE("round trip keeps awkward floats and values set in code") {
+        Scenario s;
+        s.name = "code";
+        s.bounds = {{-1.0f / 3.0f, 0.1f}, {99999.99f, 7.7777777f}};
+        s.locations.push_back({"a/b ~ \"c\"", {0.3f, 0.2f}, 0.1f, "dé", false});
+        s.walls.push_back({"", {{0.0f, 0.1f}, {1e-7f, 0.2f}}, 0.01f, 0.1f});
+        s.obstacles.push_back({"o", {1.0f / 7.0f, 3.0f}, {1e-3f, 0.5f}, -359.9f, 0.05f});
+        s.params.seed = 9223372036854775807ull;
+        s.params.dialogRadius = 0.1f;
+        AgentDef a;
+        a.id = 2147483647;
+        a.name = "";
+        a.role = "";
+        a.mbti = 15;
+        a.goal = 0;
+        a.position = {0.1f, 0.3f};
+        a.steering = {0.1f, 0.2f, 0.3f, 4.9999995f, 5.0f, 19.999998f, 2.9999998f};
+        a.body = {0.1f, 0.0f};
+        AgentDef b;
+        b.id = 0;
+        b.position = {5.0f, 5.0f};
+        s.agents = {b, a};
+        s.agents[0].friends = {1};
+        s.agents[1].friends = {0};
+        s.agents[1].cohesionNeighbours = {0};
+        ScenarioLoad r = load(scenarioToJson(s));
+        REQUIRE_MESSAGE(r.ok, allErrors(r) << scenarioToJson(s));
+        checkSameScenario(s, r.scenario);
+    }
 
-TEST_CASE("seedOverride replaces the file's seed before expansion") {
-    const std::string groups = R"("spawn_groups": [{"count": 10, "first_id": 0, "area": {"min": [0, 0], "max": [10, 10]}}])";
-    ScenarioLoad withSeed9 = load(scene("[]", R"("parameters": {"seed": 9}, )" + groups));
-    ScenarioLoad overridden = load(scene("[]", R"("parameters": {"seed": 3}, )" + groups), 9);
-    REQUIRE(withSeed9.ok);
-    REQUIRE(overridden.ok);
-    CHECK(overridden.scenario.params.seed == 9);
-    checkSameScenario(withSeed9.scenario, overridden.scenario);
-    ScenarioLoad plain = load(scene("[]", R"("parameters": {"seed": 3}, )" + groups));
-    CHECK(plain.scenario.params.seed == 3);
-    CHECK_FALSE(same(plain.scenario.agents[0].position, overridden.scenario.agents[0].position));
-}
+    TEST_CASE("seedOverride replaces the file's seed before expansion") {
+        const std::string groups =
+            R"("spawn_groups": [{"count": 10, "first_id": 0, "area": {"min": [0, 0], "max": [10, 10]}}])";
+        ScenarioLoad withSeed9 = load(scene("[]", R"("parameters": {"seed": 9}, )" + groups));
+        ScenarioLoad overridden = load(scene("[]", R"("parameters": {"seed": 3}, )" + groups), 9);
+        REQUIRE(withSeed9.ok);
+        REQUIRE(overridden.ok);
+        CHECK(overridden.scenario.params.seed == 9);
+        checkSameScenario(withSeed9.scenario, overridden.scenario);
+        ScenarioLoad plain = load(scene("[]", R"("parameters": {"seed": 3}, )" + groups));
+        CHECK(plain.scenario.params.seed == 3);
+        CHECK_FALSE(
+            same(plain.scenario.agents[0].position, overridden.scenario.agents[0].position));
+    }
 
-TEST_CASE("findMbti") {
-    CHECK(findMbti("ISTJ") == 0);
-    CHECK(findMbti("ENTJ") == 15);
-    CHECK(findMbti("entj") == -1);
-    CHECK(findMbti("") == -1);
-}
+    TEST_CASE("findMbti") {
+        CHECK(findMbti("ISTJ") == 0);
+        CHECK(findMbti("ENTJ") == 15);
+        CHECK(findMbti("entj") == -1);
+        CHECK(findMbti("") == -1);
+    }
 
 } // TEST_SUITE
