@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 namespace crowd::sim {
@@ -29,6 +30,20 @@ int findMbti(std::string_view type) {
 int Scenario::findLocation(const std::string& locationName) const {
     for (size_t i = 0; i < locations.size(); ++i)
         if (locations[i].name == locationName)
+            return static_cast<int>(i);
+    return -1;
+}
+
+int Scenario::findObject(const std::string& objectName) const {
+    for (size_t i = 0; i < objects.size(); ++i)
+        if (objects[i].name == objectName)
+            return static_cast<int>(i);
+    return -1;
+}
+
+int Scenario::findFact(const std::string& factKey) const {
+    for (size_t i = 0; i < facts.size(); ++i)
+        if (facts[i].key == factKey)
             return static_cast<int>(i);
     return -1;
 }
@@ -288,6 +303,9 @@ struct Limit {
 };
 
 constexpr Limit kCoordinate{-kCoordinateLimit, kCoordinateLimit};
+constexpr Limit kObjectSize{0.01, 20};     ///< Each side of an object [m].
+constexpr Limit kElevation{0, 20};         ///< Height of an object's centre above the floor [m].
+constexpr Limit kHearingRadius{0.1, 1000}; ///< Announcement range [m].
 
 class Reader {
   public:
@@ -512,11 +530,13 @@ class UniqueNames {
 struct EnvironmentInfo {
     bool boundsOk = false;
     std::vector<std::string> locationNames; ///< Every syntactically valid name, in file order.
+    std::vector<std::string> objectNames;   ///< Same for objects.
 };
 
 void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& s,
                      EnvironmentInfo& info) {
-    if (!rd.object(v, p, {"description", "bounds", "floor", "walls", "obstacles", "locations"}))
+    if (!rd.object(
+            v, p, {"description", "bounds", "floor", "walls", "obstacles", "locations", "objects"}))
         return;
     rd.stringField(v, p, "description", s.environmentText);
     if (const Json* b = rd.require(v, p, "bounds")) {
@@ -624,6 +644,40 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
             s.locations.push_back(std::move(loc));
         }
     }
+
+    if (const Json* objs = Reader::find(v, "objects"); objs && rd.array(*objs, at(p, "objects"))) {
+        UniqueNames names("object");
+        for (size_t i = 0; i < objs->size(); ++i) {
+            const Json& o = (*objs)[i];
+            const std::string op = at(at(p, "objects"), i);
+            if (!rd.object(o, op,
+                           {"name", "kind", "position", "size", "elevation", "facing", "state",
+                            "description"}))
+                continue;
+            SceneObject obj;
+            obj.kind = "object";
+            if (const Json* n = rd.require(o, op, "name"))
+                if (auto name = rd.string(*n, at(op, "name"), true)) {
+                    names.add(rd, *name, at(op, "name"));
+                    obj.name = *name;
+                    info.objectNames.push_back(*name);
+                }
+            rd.stringField(o, op, "kind", obj.kind);
+            if (const Json* pos = rd.require(o, op, "position"))
+                if (auto position = rd.vec2(*pos, at(op, "position"))) {
+                    checkInside(*position, at(op, "position"), "position");
+                    obj.position = *position;
+                }
+            if (const Json* sz = Reader::find(o, "size"))
+                if (auto size = rd.vec2(*sz, at(op, "size"), kObjectSize))
+                    obj.size = *size;
+            rd.floatField(o, op, "elevation", kElevation, obj.elevation);
+            rd.floatField(o, op, "facing", {-360, 360}, obj.facing);
+            rd.stringField(o, op, "state", obj.state);
+            rd.stringField(o, op, "description", obj.description);
+            s.objects.push_back(std::move(obj));
+        }
+    }
 }
 
 /// A reference to an agent id or location name, resolved once everything has been read.
@@ -640,6 +694,7 @@ struct PendingAgent {
     std::vector<Ref<int>> friends;
     std::vector<Ref<int>> cohesion;
     std::optional<Ref<std::string>> goal;
+    std::vector<Ref<std::string>> knows; ///< Fact ids.
 };
 
 struct PendingGroup {
@@ -653,6 +708,8 @@ struct PendingGroup {
     Rect area;
     std::array<double, 16> mbtiWeights{};
     std::vector<Ref<std::string>> goals;
+    std::vector<std::string> preferences;
+    std::vector<Ref<std::string>> knows; ///< Fact ids.
     SteeringParams steering;
     BodyParams body;
 };
@@ -669,6 +726,20 @@ std::vector<Ref<int>> readIdList(Reader& rd, const Json& obj, const std::string&
     for (size_t i = 0; i < list->size(); ++i)
         if (auto id = rd.integer((*list)[i], at(lp, i), 0, kIntMax, kAgentIdText))
             out.push_back({static_cast<int>(*id), at(lp, i)});
+    return out;
+}
+
+/// An array of strings under `key` (fact ids, location names, preferences), with pointers.
+std::vector<Ref<std::string>> readNameList(Reader& rd, const Json& obj, const std::string& p,
+                                           std::string_view key, std::string_view what) {
+    std::vector<Ref<std::string>> out;
+    const Json* list = Reader::find(obj, key);
+    const std::string lp = at(p, key);
+    if (!list || !rd.array(*list, lp, what))
+        return out;
+    for (size_t i = 0; i < list->size(); ++i)
+        if (auto name = rd.string((*list)[i], at(lp, i)))
+            out.push_back({*name, at(lp, i)});
     return out;
 }
 
@@ -695,8 +766,8 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.def.steering = s.steeringDefaults;
     out.def.body = s.bodyDefaults;
     if (!rd.object(a, p,
-                   {"id", "name", "role", "mobile", "mbti", "friends", "goal", "position",
-                    "steering", "cohesion_neighbours", "body"}))
+                   {"id", "name", "role", "mobile", "mbti", "preferences", "friends", "knows",
+                    "goal", "position", "steering", "cohesion_neighbours", "body"}))
         return;
     if (const Json* id = rd.require(a, p, "id"))
         if (auto v = rd.integer(*id, at(p, "id"), 0, kIntMax)) {
@@ -713,7 +784,9 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
             out.mbtiGiven = true;
         }
     }
+    rd.stringField(a, p, "preferences", out.def.preferences);
     out.friends = readIdList(rd, a, p, "friends");
+    out.knows = readNameList(rd, a, p, "knows", "an array of fact ids");
     if (const Json* g = Reader::find(a, "goal"); g && !g->is_null()) {
         if (g->is_string())
             out.goal = Ref<std::string>{g->get<std::string>(), at(p, "goal")};
@@ -742,7 +815,7 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
     out.mbtiWeights.fill(1.0);
     if (!rd.object(g, p,
                    {"count", "first_id", "name_prefix", "role", "mobile", "area", "mbti", "goals",
-                    "steering", "body"}))
+                    "preferences", "knows", "steering", "body"}))
         return;
     std::optional<int64_t> count, first;
     if (const Json* c = rd.require(g, p, "count"))
@@ -793,16 +866,200 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
                      "expected \"uniform\" or an object of MBTI type weights, got " + describe(*m));
         }
     }
-    if (const Json* gl = Reader::find(g, "goals");
-        gl && rd.array(*gl, at(p, "goals"), "an array of location names")) {
-        for (size_t i = 0; i < gl->size(); ++i)
-            if (auto name = rd.string((*gl)[i], at(at(p, "goals"), i)))
-                out.goals.push_back({*name, at(at(p, "goals"), i)});
-    }
+    out.goals = readNameList(rd, g, p, "goals", "an array of location names");
+    for (Ref<std::string>& pref : readNameList(rd, g, p, "preferences", "an array of strings"))
+        out.preferences.push_back(std::move(pref.value));
+    out.knows = readNameList(rd, g, p, "knows", "an array of fact ids");
     if (const Json* st = Reader::find(g, "steering"))
         readSteering(rd, *st, at(p, "steering"), out.steering);
     if (const Json* b = Reader::find(g, "body"))
         readBody(rd, *b, at(p, "body"), out.body);
+}
+
+struct PendingFact {
+    std::optional<Ref<std::string>> location;
+    std::vector<Ref<int>> knownBy;
+};
+
+bool isFactKey(std::string_view key) {
+    return !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+    });
+}
+
+void readFact(Reader& rd, const Json& v, const std::string& p, UniqueNames& keys,
+              std::vector<std::string>& keyNames, Fact& fact, PendingFact& out) {
+    if (!rd.object(v, p, {"id", "text", "location", "known_by"}))
+        return;
+    if (const Json* id = rd.require(v, p, "id")) {
+        if (id->is_string() && isFactKey(id->get_ref<const std::string&>())) {
+            fact.key = id->get<std::string>();
+            keys.add(rd, fact.key, at(p, "id"));
+            keyNames.push_back(fact.key);
+        } else {
+            rd.error(at(p, "id"), "expected a fact id of lower-case letters, digits and _ (like "
+                                  "\"free_tshirts\"), got " +
+                                      describe(*id));
+        }
+    }
+    if (const Json* t = rd.require(v, p, "text"))
+        if (auto text = rd.string(*t, at(p, "text"), true))
+            fact.text = std::move(*text);
+    if (const Json* l = Reader::find(v, "location"); l && !l->is_null()) {
+        if (l->is_string())
+            out.location = Ref<std::string>{l->get<std::string>(), at(p, "location")};
+        else
+            rd.error(at(p, "location"), "expected a location name or null, got " + describe(*l));
+    }
+    out.knownBy = readIdList(rd, v, p, "known_by");
+}
+
+// Event kinds as written in the file, in EventType order, with the keys each one takes.
+constexpr std::array<std::string_view, 4> kEventKinds = {"environment", "object_state",
+                                                         "announcement", "location"};
+constexpr std::array<std::string_view, 4> kEventArticles = {"an", "an", "an", "a"};
+static_assert(static_cast<size_t>(EventType::LocationState) + 1 == kEventKinds.size(),
+              "kEventKinds lists one name per EventType, in order");
+
+const std::vector<std::string_view>& eventKeys(size_t kind) {
+    static const std::array<std::vector<std::string_view>, 4> keys = {{
+        {"frame", "kind", "text"},
+        {"frame", "kind", "object", "state", "position", "elevation", "description"},
+        {"frame", "kind", "text", "position", "radius", "speaker"},
+        {"frame", "kind", "location", "open"},
+    }};
+    return keys[kind];
+}
+
+/// Every key of some event kind, for events whose kind is missing or wrong.
+const std::vector<std::string_view>& allEventKeys() {
+    static const std::vector<std::string_view> keys = [] {
+        std::vector<std::string_view> all;
+        for (size_t k = 0; k < kEventKinds.size(); ++k)
+            for (std::string_view key : eventKeys(k))
+                if (std::find(all.begin(), all.end(), key) == all.end())
+                    all.push_back(key);
+        return all;
+    }();
+    return keys;
+}
+
+struct PendingEvent {
+    ScheduledEvent event;
+    std::optional<Ref<std::string>> object;
+    std::optional<Ref<std::string>> location;
+    std::optional<Ref<int>> speaker;
+};
+
+/// Unknown keys of an event of a known kind; a key of another kind says so.
+void checkEventKeys(Reader& rd, const Json& v, const std::string& p, size_t kind) {
+    const std::vector<std::string_view>& keys = eventKeys(kind);
+    for (auto it = v.begin(); it != v.end(); ++it) {
+        const std::string& key = it.key();
+        if (std::find(keys.begin(), keys.end(), key) != keys.end())
+            continue;
+        const std::vector<std::string_view>& all = allEventKeys();
+        if (std::find(all.begin(), all.end(), key) != all.end())
+            rd.error(at(p, key), "not a key of " + std::string(kEventArticles[kind]) + " " +
+                                     quote(kEventKinds[kind]) + " event; its keys are " +
+                                     quotedList(keys));
+        else if (auto guess = closest(key, keys))
+            rd.error(at(p, key), "unknown key; did you mean " + quote(*guess) + "?");
+        else
+            rd.error(at(p, key), "unknown key; allowed keys are " + quotedList(keys));
+    }
+}
+
+void readEvent(Reader& rd, const Json& v, const std::string& p, const Scenario& s,
+               const EnvironmentInfo& env, PendingEvent& out) {
+    if (!v.is_object()) {
+        rd.error(p, "expected an object, got " + describe(v));
+        return;
+    }
+    // The kind decides which keys are allowed, so it is looked at first.
+    const Json* kindJson = Reader::find(v, "kind");
+    std::optional<size_t> kind;
+    if (kindJson && kindJson->is_string())
+        for (size_t k = 0; k < kEventKinds.size(); ++k)
+            if (kindJson->get_ref<const std::string&>() == kEventKinds[k])
+                kind = k;
+    if (kind)
+        checkEventKeys(rd, v, p, *kind);
+    else
+        rd.object(v, p, allEventKeys());
+
+    ScheduledEvent& e = out.event;
+    if (const Json* f = rd.require(v, p, "frame"))
+        if (auto frame = rd.integer(*f, at(p, "frame"), 0, std::numeric_limits<int64_t>::max()))
+            e.frame = *frame;
+    if (rd.require(v, p, "kind") && !kind) {
+        std::string msg =
+            "expected an event kind (" + quotedList(kEventKinds) + "), got " + describe(*kindJson);
+        if (kindJson->is_string())
+            if (auto guess = closest(kindJson->get_ref<const std::string&>(), kEventKinds))
+                msg += "; did you mean " + quote(*guess) + "?";
+        rd.error(at(p, "kind"), msg);
+    }
+    if (!kind)
+        return;
+    e.type = static_cast<EventType>(*kind);
+
+    auto position = [&](const Json& pos) {
+        const std::string pp = at(p, "position");
+        if (auto v2 = rd.vec2(pos, pp)) {
+            if (env.boundsOk && !inside(s.bounds, *v2))
+                rd.error(pp, "position " + formatVec2(*v2) + " is outside bounds " +
+                                 formatRect(s.bounds));
+            e.position = *v2;
+            e.hasPosition = true;
+        }
+    };
+    auto name = [&](std::string_view key) -> std::optional<Ref<std::string>> {
+        if (const Json* n = rd.require(v, p, key))
+            if (auto text = rd.string(*n, at(p, key)))
+                return Ref<std::string>{*text, at(p, key)};
+        return std::nullopt;
+    };
+    switch (e.type) {
+    case EventType::Environment:
+        if (const Json* t = rd.require(v, p, "text"))
+            if (auto text = rd.string(*t, at(p, "text")))
+                e.text = std::move(*text);
+        break;
+    case EventType::ObjectState:
+        out.object = name("object");
+        if (const Json* st = rd.require(v, p, "state"))
+            if (auto text = rd.string(*st, at(p, "state")))
+                e.text = std::move(*text);
+        if (const Json* pos = Reader::find(v, "position"))
+            position(*pos);
+        if (const Json* el = Reader::find(v, "elevation"))
+            if (auto elevation = rd.number(*el, at(p, "elevation"), kElevation)) {
+                e.elevation = static_cast<float>(*elevation);
+                e.hasElevation = true;
+            }
+        rd.stringField(v, p, "description", e.description);
+        break;
+    case EventType::Announcement:
+        if (const Json* t = rd.require(v, p, "text"))
+            if (auto text = rd.string(*t, at(p, "text"), true))
+                e.text = std::move(*text);
+        if (const Json* pos = rd.require(v, p, "position"))
+            position(*pos);
+        if (const Json* r = rd.require(v, p, "radius"))
+            if (auto radius = rd.number(*r, at(p, "radius"), kHearingRadius))
+                e.radius = static_cast<float>(*radius);
+        if (const Json* sp = Reader::find(v, "speaker"))
+            if (auto id = rd.integer(*sp, at(p, "speaker"), 0, kIntMax, kAgentIdText))
+                out.speaker = Ref<int>{static_cast<int>(*id), at(p, "speaker")};
+        break;
+    case EventType::LocationState:
+        out.location = name("location");
+        if (const Json* o = rd.require(v, p, "open"))
+            if (auto open = rd.boolean(*o, at(p, "open")))
+                e.open = *open;
+        break;
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -853,13 +1110,14 @@ std::vector<int> checkIds(Reader& rd, const std::vector<IdSource>& sources) {
     return distinct;
 }
 
+/// Checks a list of agent ids; `self` (if any) may not list itself.
 void checkIdRefs(Reader& rd, const std::vector<Ref<int>>& refs, const std::vector<int>& ids,
-                 const PendingAgent& a, std::string_view selfText) {
+                 const PendingAgent* self, std::string_view selfText) {
     std::map<int, std::string> seen;
     for (const Ref<int>& r : refs) {
         if (!std::binary_search(ids.begin(), ids.end(), r.value))
             rd.error(r.pointer, "agent " + std::to_string(r.value) + " does not exist");
-        else if (a.idOk && r.value == a.def.id)
+        else if (self && self->idOk && r.value == self->def.id)
             rd.error(r.pointer, std::string(selfText));
         else if (auto [it, fresh] = seen.emplace(r.value, r.pointer); !fresh)
             rd.error(r.pointer,
@@ -867,23 +1125,45 @@ void checkIdRefs(Reader& rd, const std::vector<Ref<int>>& refs, const std::vecto
     }
 }
 
+/// `index` (from Scenario::find*) for a referenced name, reporting unknown names with the
+/// closest of `names` (every valid name of that kind). `what` is "location", "object", "fact".
+int resolveName(Reader& rd, const Ref<std::string>& ref, int index,
+                const std::vector<std::string>& names, std::string_view what) {
+    if (index >= 0)
+        return index;
+    // A name may be valid while its entry had other errors; that is reported there.
+    if (std::find(names.begin(), names.end(), ref.value) != names.end())
+        return -1;
+    std::string msg = std::string(what) + " " + quote(ref.value) + " does not exist";
+    if (auto guess = closest(ref.value, names))
+        msg += "; did you mean " + quote(*guess) + "?";
+    else if (names.empty())
+        msg += "; the scenario defines no " + std::string(what) + "s";
+    rd.error(ref.pointer, msg);
+    return -1;
+}
+
 /// Location index for a goal name, reporting unknown names.
 int resolveLocation(Reader& rd, const Ref<std::string>& ref, const Scenario& s,
                     const EnvironmentInfo& env) {
-    const int index = s.findLocation(ref.value);
-    if (index >= 0)
-        return index;
-    // A name may be valid while its location entry had other errors; that is reported there.
-    if (std::find(env.locationNames.begin(), env.locationNames.end(), ref.value) !=
-        env.locationNames.end())
-        return -1;
-    std::string msg = "location " + quote(ref.value) + " does not exist";
-    if (auto guess = closest(ref.value, env.locationNames))
-        msg += "; did you mean " + quote(*guess) + "?";
-    else if (env.locationNames.empty())
-        msg += "; the scenario defines no locations";
-    rd.error(ref.pointer, msg);
-    return -1;
+    return resolveName(rd, ref, s.findLocation(ref.value), env.locationNames, "location");
+}
+
+/// Fact indices for a "knows" list: each must exist and appear once.
+std::vector<int> resolveFacts(Reader& rd, const std::vector<Ref<std::string>>& refs,
+                              const Scenario& s, const std::vector<std::string>& factKeys) {
+    std::vector<int> out;
+    std::map<std::string, std::string> seen;
+    for (const Ref<std::string>& r : refs) {
+        const int f = resolveName(rd, r, s.findFact(r.value), factKeys, "fact");
+        if (f < 0)
+            continue;
+        if (auto [it, fresh] = seen.emplace(r.value, r.pointer); !fresh)
+            rd.error(r.pointer, "fact " + quote(r.value) + " is already listed at " + it->second);
+        else
+            out.push_back(f);
+    }
+    return out;
 }
 
 int drawMbti(SplitMix64& rng, const std::array<double, 16>& weights) {
@@ -903,6 +1183,166 @@ int drawMbti(SplitMix64& rng, const std::array<double, 16>& weights) {
     }
     return last; // only reached through rounding at the very top
 }
+
+// ---------------------------------------------------------------------------------------
+// Spawn placement: rejection sampling against placed agents, walls and obstacles.
+
+/// Fewest metres between the bodies of a spawned agent and any agent placed before it.
+constexpr double kSpawnGap = 0.05;
+/// Positions drawn per spawned agent before it is placed where the last one fell.
+constexpr int kSpawnAttempts = 50;
+
+/// Agents placed so far, in a uniform hash grid whose cells are as wide as the largest
+/// clearance, so a test looks at 3 x 3 cells whatever the crowd's size.
+class PlacedAgents {
+  public:
+    explicit PlacedAgents(double maxRadius) : mCell(2.0 * maxRadius + kSpawnGap) {}
+
+    void add(Vec2 p, float radius) {
+        mCells[key(cellOf(p.x), cellOf(p.y))].push_back(static_cast<uint32_t>(mPosition.size()));
+        mPosition.push_back(p);
+        mRadius.push_back(radius);
+    }
+
+    /// True when a body of `radius` at p keeps kSpawnGap from every placed body. The own
+    /// cell goes first: in an overfull area it holds a conflict almost at once.
+    bool clear(Vec2 p, float radius) const {
+        static constexpr int kOrder[9][2] = {{0, 0}, {-1, -1}, {0, -1}, {1, -1}, {-1, 0},
+                                             {1, 0}, {-1, 1},  {0, 1},  {1, 1}};
+        const int64_t cx = cellOf(p.x), cy = cellOf(p.y);
+        for (const auto& [ox, oy] : kOrder) {
+            auto it = mCells.find(key(cx + ox, cy + oy));
+            if (it == mCells.end())
+                continue;
+            for (uint32_t i : it->second) {
+                const double dx = double(p.x) - mPosition[i].x;
+                const double dy = double(p.y) - mPosition[i].y;
+                const double d = double(radius) + mRadius[i] + kSpawnGap;
+                if (dx * dx + dy * dy < d * d)
+                    return false;
+            }
+        }
+        return true;
+    }
+
+  private:
+    int64_t cellOf(float v) const { return static_cast<int64_t>(std::floor(double(v) / mCell)); }
+    static uint64_t key(int64_t x, int64_t y) {
+        return (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32) | static_cast<uint32_t>(y);
+    }
+
+    double mCell;
+    std::unordered_map<uint64_t, std::vector<uint32_t>> mCells;
+    std::vector<Vec2> mPosition;
+    std::vector<float> mRadius;
+};
+
+/// The walls and obstacles a body of `radius` inside `area` could touch, bucketed in a
+/// coarse grid over the area.
+class Blockers {
+  public:
+    Blockers(const Scenario& s, const Rect& area, double radius) : mArea(area), mRadius(radius) {
+        const double w = double(area.max.x) - area.min.x, h = double(area.max.y) - area.min.y;
+        mNx = static_cast<int>(std::clamp(std::ceil(w / kCellTarget), 1.0, double(kMaxCells)));
+        mNy = static_cast<int>(std::clamp(std::ceil(h / kCellTarget), 1.0, double(kMaxCells)));
+        mCellW = w / mNx;
+        mCellH = h / mNy;
+        for (const Obstacle& o : s.obstacles) {
+            const double a = double(o.rotation) * (3.14159265358979323846 / 180.0);
+            Box b{o.center.x, o.center.y, 0.5 * o.size.x, 0.5 * o.size.y, std::cos(a), std::sin(a)};
+            const double ex = std::fabs(b.c) * b.hx + std::fabs(b.s) * b.hy;
+            const double ey = std::fabs(b.s) * b.hx + std::fabs(b.c) * b.hy;
+            insert(b.cx - ex, b.cy - ey, b.cx + ex, b.cy + ey, mBoxes.size());
+            mBoxes.push_back(b);
+        }
+        for (const Wall& wall : s.walls) {
+            for (size_t k = 1; k < wall.points.size(); ++k) {
+                const Vec2 a = wall.points[k - 1], b = wall.points[k];
+                const double t = 0.5 * wall.thickness;
+                insert(std::min(a.x, b.x) - t, std::min(a.y, b.y) - t, std::max(a.x, b.x) + t,
+                       std::max(a.y, b.y) + t, kSegmentBit | mSegments.size());
+                mSegments.push_back({a.x, a.y, b.x, b.y, t});
+            }
+        }
+    }
+
+    /// True when a body at p (inside the area) touches no wall and overlaps no obstacle.
+    bool clear(Vec2 p) const {
+        if (mCells.empty())
+            return true;
+        const int ix =
+            std::clamp(static_cast<int>((double(p.x) - mArea.min.x) / mCellW), 0, mNx - 1);
+        const int iy =
+            std::clamp(static_cast<int>((double(p.y) - mArea.min.y) / mCellH), 0, mNy - 1);
+        const std::vector<size_t>& cell = mCells[static_cast<size_t>(iy * mNx + ix)];
+        const double r = mRadius;
+        for (size_t index : cell) {
+            if (index & kSegmentBit) {
+                const Segment& g = mSegments[index & ~kSegmentBit];
+                const double ux = g.bx - g.ax, uy = g.by - g.ay;
+                const double len2 = ux * ux + uy * uy;
+                double t = len2 > 0 ? ((p.x - g.ax) * ux + (p.y - g.ay) * uy) / len2 : 0.0;
+                t = std::clamp(t, 0.0, 1.0);
+                const double dx = p.x - (g.ax + t * ux), dy = p.y - (g.ay + t * uy);
+                const double d = g.halfThickness + r;
+                if (dx * dx + dy * dy < d * d)
+                    return false;
+            } else {
+                const Box& b = mBoxes[index];
+                const double dx = p.x - b.cx, dy = p.y - b.cy;
+                const double qx = std::fabs(dx * b.c + dy * b.s) - b.hx;
+                const double qy = std::fabs(-dx * b.s + dy * b.c) - b.hy;
+                const double ox = std::max(qx, 0.0), oy = std::max(qy, 0.0);
+                if ((qx <= 0 && qy <= 0) || ox * ox + oy * oy < r * r)
+                    return false;
+            }
+        }
+        return true;
+    }
+
+  private:
+    struct Box {
+        double cx, cy, hx, hy, c, s;
+    };
+    struct Segment {
+        double ax, ay, bx, by, halfThickness;
+    };
+    static constexpr double kCellTarget = 2.0; ///< Preferred cell side [m].
+    static constexpr int kMaxCells = 64;       ///< Per axis.
+    static constexpr size_t kSegmentBit = size_t(1) << (sizeof(size_t) * 8 - 1);
+
+    /// Adds a shape to the cells its bounding box (grown by the radius) covers.
+    void insert(double x0, double y0, double x1, double y1, size_t index) {
+        x0 -= mRadius;
+        y0 -= mRadius;
+        x1 += mRadius;
+        y1 += mRadius;
+        if (x1 < mArea.min.x || y1 < mArea.min.y || x0 > mArea.max.x || y0 > mArea.max.y)
+            return;
+        if (mCells.empty())
+            mCells.resize(static_cast<size_t>(mNx) * static_cast<size_t>(mNy));
+        auto cellRange = [](double lo, double hi, double origin, double size, int n) {
+            const int a =
+                static_cast<int>(std::clamp(std::floor((lo - origin) / size), 0.0, n - 1.0));
+            const int b =
+                static_cast<int>(std::clamp(std::floor((hi - origin) / size), 0.0, n - 1.0));
+            return std::pair{a, b};
+        };
+        const auto [ix0, ix1] = cellRange(x0, x1, mArea.min.x, mCellW, mNx);
+        const auto [iy0, iy1] = cellRange(y0, y1, mArea.min.y, mCellH, mNy);
+        for (int y = iy0; y <= iy1; ++y)
+            for (int x = ix0; x <= ix1; ++x)
+                mCells[static_cast<size_t>(y * mNx + x)].push_back(index);
+    }
+
+    Rect mArea;
+    double mRadius;
+    int mNx = 1, mNy = 1;
+    double mCellW = 1, mCellH = 1;
+    std::vector<Box> mBoxes;
+    std::vector<Segment> mSegments;
+    std::vector<std::vector<size_t>> mCells; ///< Row-major; empty when nothing is near.
+};
 
 // ---------------------------------------------------------------------------------------
 // Parsing JSON text.
@@ -1105,7 +1545,7 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     Scenario s;
     rd.object(root, "",
               {"$schema", "version", "name", "description", "environment", "parameters",
-               "steering_defaults", "body_defaults", "agents", "spawn_groups"});
+               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "events"});
     if (const Json* sc = Reader::find(root, "$schema"))
         rd.string(*sc, "/$schema");
     if (const Json* v = rd.require(root, "", "version")) {
@@ -1130,6 +1570,15 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     if (const Json* b = Reader::find(root, "body_defaults"))
         readBody(rd, *b, "/body_defaults", s.bodyDefaults);
 
+    std::vector<PendingFact> facts;
+    std::vector<std::string> factKeys; // every valid key, in file order
+    if (const Json* list = Reader::find(root, "facts"); list && rd.array(*list, "/facts")) {
+        UniqueNames keys("fact");
+        facts.resize(list->size());
+        s.facts.resize(list->size());
+        for (size_t i = 0; i < list->size(); ++i)
+            readFact(rd, (*list)[i], at("/facts", i), keys, factKeys, s.facts[i], facts[i]);
+    }
     std::vector<PendingAgent> agents;
     if (const Json* list = Reader::find(root, "agents"); list && rd.array(*list, "/agents")) {
         agents.resize(list->size());
@@ -1142,6 +1591,12 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         groups.resize(list->size());
         for (size_t i = 0; i < list->size(); ++i)
             readSpawnGroup(rd, (*list)[i], at("/spawn_groups", i), s, env, groups[i]);
+    }
+    std::vector<PendingEvent> events;
+    if (const Json* list = Reader::find(root, "events"); list && rd.array(*list, "/events")) {
+        events.resize(list->size());
+        for (size_t i = 0; i < list->size(); ++i)
+            readEvent(rd, (*list)[i], at("/events", i), s, env, events[i]);
     }
 
     // Total first: checking collisions enumerates every id.
@@ -1168,17 +1623,36 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     const std::vector<int> ids = checkIds(rd, sources);
 
     std::vector<int> goals(agents.size(), -1);
+    std::vector<std::vector<int>> agentKnows(agents.size());
     for (size_t i = 0; i < agents.size(); ++i) {
-        checkIdRefs(rd, agents[i].friends, ids, agents[i], "an agent cannot be its own friend");
-        checkIdRefs(rd, agents[i].cohesion, ids, agents[i],
+        checkIdRefs(rd, agents[i].friends, ids, &agents[i], "an agent cannot be its own friend");
+        checkIdRefs(rd, agents[i].cohesion, ids, &agents[i],
                     "an agent cannot be its own cohesion neighbour");
         if (agents[i].goal)
             goals[i] = resolveLocation(rd, *agents[i].goal, s, env);
+        agentKnows[i] = resolveFacts(rd, agents[i].knows, s, factKeys);
     }
-    std::vector<std::vector<int>> groupGoals(groups.size());
-    for (size_t g = 0; g < groups.size(); ++g)
+    std::vector<std::vector<int>> groupGoals(groups.size()), groupKnows(groups.size());
+    for (size_t g = 0; g < groups.size(); ++g) {
         for (const Ref<std::string>& ref : groups[g].goals)
             groupGoals[g].push_back(resolveLocation(rd, ref, s, env));
+        groupKnows[g] = resolveFacts(rd, groups[g].knows, s, factKeys);
+    }
+    for (size_t f = 0; f < facts.size(); ++f) {
+        if (facts[f].location)
+            s.facts[f].location = resolveLocation(rd, *facts[f].location, s, env);
+        checkIdRefs(rd, facts[f].knownBy, ids, nullptr, "");
+    }
+    for (PendingEvent& pe : events) {
+        if (pe.object)
+            pe.event.object = resolveName(rd, *pe.object, s.findObject(pe.object->value),
+                                          env.objectNames, "object");
+        if (pe.location)
+            pe.event.location = resolveLocation(rd, *pe.location, s, env);
+        if (pe.speaker && !std::binary_search(ids.begin(), ids.end(), pe.speaker->value))
+            rd.error(pe.speaker->pointer,
+                     "agent " + std::to_string(pe.speaker->value) + " does not exist");
+    }
 
     if (!result.errors.empty())
         return fail();
@@ -1190,6 +1664,10 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     };
     std::vector<Built> built;
     built.reserve(static_cast<size_t>(total));
+    std::vector<std::vector<int>> knowerIds(s.facts.size()); // ids until the order is known
+    for (size_t f = 0; f < facts.size(); ++f)
+        for (const Ref<int>& r : facts[f].knownBy)
+            knowerIds[f].push_back(r.value);
     for (size_t i = 0; i < agents.size(); ++i) {
         Built b{agents[i].def, {}, {}};
         if (!agents[i].mbtiGiven) {
@@ -1198,36 +1676,65 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
             b.def.mbti = static_cast<int>(rng.below(16));
         }
         b.def.goal = goals[i];
+        for (int f : agentKnows[i])
+            knowerIds[static_cast<size_t>(f)].push_back(b.def.id);
         for (const Ref<int>& r : agents[i].friends)
             b.friendIds.push_back(r.value);
         for (const Ref<int>& r : agents[i].cohesion)
             b.cohesionIds.push_back(r.value);
         built.push_back(std::move(b));
     }
+    // Spawned agents keep clear of every agent placed before them (explicit ones first).
+    double maxRadius = 0.0;
+    for (const Built& b : built)
+        maxRadius = std::max(maxRadius, double(b.def.body.radius));
+    for (const PendingGroup& grp : groups)
+        maxRadius = std::max(maxRadius, double(grp.body.radius));
+    std::optional<PlacedAgents> placed;
+    if (!groups.empty()) {
+        placed.emplace(maxRadius);
+        for (const Built& b : built)
+            placed->add(b.def.position, b.def.body.radius);
+    }
     for (size_t g = 0; g < groups.size(); ++g) {
         const PendingGroup& grp = groups[g];
         SplitMix64 rng(streamSeed(s.params.seed, kStreamSpawnGroup, g));
         const Rect& r = grp.area;
+        const float radius = grp.body.radius;
+        const Blockers blockers(s, r, radius);
         for (int k = 0; k < grp.count; ++k) {
             Built b;
             b.def.id = grp.firstId + k;
             b.def.name = grp.namePrefix + " " + std::to_string(b.def.id);
             b.def.role = grp.role;
             b.def.mobile = grp.mobile;
-            // Fixed draw order per agent: x, y, mbti, goal. Clamp: float rounding may reach past
-            // max.
-            const double ux = rng.unit(), uy = rng.unit();
-            b.def.position.x = std::clamp(
-                static_cast<float>(r.min.x + ux * (double(r.max.x) - r.min.x)), r.min.x, r.max.x);
-            b.def.position.y = std::clamp(
-                static_cast<float>(r.min.y + uy * (double(r.max.y) - r.min.y)), r.min.y, r.max.y);
+            // Fixed draw order per agent: (x, y) until clear or kSpawnAttempts, mbti, goal,
+            // preference. Clamp: float rounding may reach past max.
+            for (int attempt = 0; attempt < kSpawnAttempts; ++attempt) {
+                const double ux = rng.unit(), uy = rng.unit();
+                b.def.position.x =
+                    std::clamp(static_cast<float>(r.min.x + ux * (double(r.max.x) - r.min.x)),
+                               r.min.x, r.max.x);
+                b.def.position.y =
+                    std::clamp(static_cast<float>(r.min.y + uy * (double(r.max.y) - r.min.y)),
+                               r.min.y, r.max.y);
+                if (placed->clear(b.def.position, radius) && blockers.clear(b.def.position))
+                    break; // else the last draw stands: the area is too full
+            }
+            placed->add(b.def.position, radius);
             b.def.mbti = drawMbti(rng, grp.mbtiWeights);
             if (!groupGoals[g].empty())
                 b.def.goal = groupGoals[g][rng.below(static_cast<uint32_t>(groupGoals[g].size()))];
+            if (!grp.preferences.empty())
+                b.def.preferences =
+                    grp.preferences[rng.below(static_cast<uint32_t>(grp.preferences.size()))];
             b.def.steering = grp.steering;
             b.def.body = grp.body;
             built.push_back(std::move(b));
         }
+        for (int f : groupKnows[g])
+            for (int k = 0; k < grp.count; ++k)
+                knowerIds[static_cast<size_t>(f)].push_back(grp.firstId + k);
     }
     std::sort(built.begin(), built.end(),
               [](const Built& a, const Built& b) { return a.def.id < b.def.id; });
@@ -1240,6 +1747,22 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         for (int id : built[i].cohesionIds)
             s.agents[i].cohesionNeighbours.push_back(s.findAgent(id));
     }
+    for (size_t f = 0; f < s.facts.size(); ++f) {
+        std::vector<int>& knowers = s.facts[f].knowers;
+        for (int id : knowerIds[f])
+            knowers.push_back(s.findAgent(id));
+        std::sort(knowers.begin(), knowers.end());
+        knowers.erase(std::unique(knowers.begin(), knowers.end()), knowers.end());
+    }
+    s.events.reserve(events.size());
+    for (PendingEvent& pe : events) {
+        if (pe.speaker)
+            pe.event.speaker = s.findAgent(pe.speaker->value);
+        s.events.push_back(std::move(pe.event));
+    }
+    std::stable_sort(
+        s.events.begin(), s.events.end(),
+        [](const ScheduledEvent& a, const ScheduledEvent& b) { return a.frame < b.frame; });
 
     result.ok = true;
     result.scenario = std::move(s);
@@ -1302,6 +1825,16 @@ std::string scenarioToJson(const Scenario& s) {
                                         {"radius", floatToJson(l.radius)},
                                         {"description", l.description},
                                         {"exit", l.exit}});
+    env["objects"] = Json::array();
+    for (const SceneObject& o : s.objects)
+        env["objects"].push_back(Json{{"name", o.name},
+                                      {"kind", o.kind},
+                                      {"position", vec2Json(o.position)},
+                                      {"size", vec2Json(o.size)},
+                                      {"elevation", floatToJson(o.elevation)},
+                                      {"facing", floatToJson(o.facing)},
+                                      {"state", o.state},
+                                      {"description", o.description}});
 
     const Parameters& p = s.params;
     Json params{{"fps", p.fps},
@@ -1332,6 +1865,7 @@ std::string scenarioToJson(const Scenario& s) {
         j["role"] = a.role;
         j["mobile"] = a.mobile;
         j["mbti"] = kMbtiTypes[static_cast<size_t>(a.mbti)];
+        j["preferences"] = a.preferences;
         j["friends"] = agentIds(a.friends);
         j["goal"] =
             a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name) : Json(nullptr);
@@ -1342,6 +1876,55 @@ std::string scenarioToJson(const Scenario& s) {
         agents.push_back(std::move(j));
     }
 
+    auto locationName = [&](int index) {
+        assert(index < static_cast<int>(s.locations.size()) &&
+               "a location reference must be -1 or a location index");
+        return index >= 0 ? Json(s.locations[static_cast<size_t>(index)].name) : Json(nullptr);
+    };
+    Json facts = Json::array();
+    for (const Fact& f : s.facts)
+        facts.push_back(Json{{"id", f.key},
+                             {"text", f.text},
+                             {"location", locationName(f.location)},
+                             {"known_by", agentIds(f.knowers)}});
+
+    Json events = Json::array();
+    for (const ScheduledEvent& e : s.events) {
+        const auto kind = static_cast<size_t>(e.type);
+        assert(kind < kEventKinds.size() && "ScheduledEvent::type out of range");
+        Json j{{"frame", e.frame}, {"kind", kEventKinds[kind]}};
+        switch (e.type) {
+        case EventType::Environment:
+            j["text"] = e.text;
+            break;
+        case EventType::ObjectState:
+            assert(e.object >= 0 && e.object < static_cast<int>(s.objects.size()) &&
+                   "an object_state event needs an object index");
+            j["object"] = s.objects[static_cast<size_t>(e.object)].name;
+            j["state"] = e.text;
+            if (e.hasPosition)
+                j["position"] = vec2Json(e.position);
+            if (e.hasElevation)
+                j["elevation"] = floatToJson(e.elevation);
+            if (!e.description.empty())
+                j["description"] = e.description;
+            break;
+        case EventType::Announcement:
+            j["text"] = e.text;
+            j["position"] = vec2Json(e.position);
+            j["radius"] = floatToJson(e.radius);
+            if (e.speaker >= 0)
+                j["speaker"] = agentIds({e.speaker})[0];
+            break;
+        case EventType::LocationState:
+            assert(e.location >= 0 && "a location event needs a location index");
+            j["location"] = locationName(e.location);
+            j["open"] = e.open;
+            break;
+        }
+        events.push_back(std::move(j));
+    }
+
     Json root;
     root["version"] = 1;
     root["name"] = s.name;
@@ -1350,7 +1933,9 @@ std::string scenarioToJson(const Scenario& s) {
     root["parameters"] = std::move(params);
     root["steering_defaults"] = steeringJson(s.steeringDefaults);
     root["body_defaults"] = bodyJson(s.bodyDefaults);
+    root["facts"] = std::move(facts);
     root["agents"] = std::move(agents);
+    root["events"] = std::move(events);
     std::string out;
     writePretty(root, out, 0);
     return out + "\n";

@@ -68,6 +68,52 @@ struct Location {
     bool exit = false;       ///< Agents that arrive here leave the simulation.
 };
 
+/// A thing with a state that agents can see and talk about, e.g. a painting on a wall.
+/// It does not block walking (use an obstacle for that).
+struct SceneObject {
+    std::string name;        ///< Unique among objects; events refer to it.
+    std::string kind;        ///< Free text, e.g. "painting". Loader default "object".
+    std::string state;       ///< Free text, e.g. "hanging on the north wall".
+    std::string description; ///< One line for the minds.
+    Vec2 position;           ///< Centre on the floor plan [m]. [Limit: inside bounds]
+    Vec2 size{1, 1};         ///< Width along its face and height [m]. [Limit: 0.01..20 each]
+    float elevation = 1.5f;  ///< Height of its centre above the floor [m]. [Limit: 0..20]
+    float facing = 0; ///< Direction its front faces, CCW from +x [degrees]. [Limit: -360..360]
+};
+
+/// A piece of information agents may know and pass on in dialog (the paper's free T-shirts).
+struct Fact {
+    std::string key;          ///< Unique id, [a-z0-9_]+, e.g. "free_tshirts".
+    std::string text;         ///< What is known, in words. [Limit: non-empty]
+    int location = -1;        ///< Location index it refers to, or -1.
+    std::vector<int> knowers; ///< Agents who know it at the start, as agent indices, ascending.
+};
+
+/// What a scheduled event changes.
+enum class EventType : uint8_t {
+    Environment,   ///< Replaces Scenario::environmentText (text).
+    ObjectState,   ///< Sets an object's state (text) and optionally position/elevation/description.
+    Announcement,  ///< Text heard by every agent within radius of position.
+    LocationState, ///< Opens or closes a location (open).
+};
+
+/// A change that happens at a given frame; the fields used depend on the type.
+struct ScheduledEvent {
+    int64_t frame = 0; ///< Frame at which it fires. [Limit: >= 0]
+    EventType type = EventType::Environment;
+    std::string text;         ///< Environment text, new object state, or announcement.
+    int object = -1;          ///< ObjectState: object index.
+    bool hasPosition = false; ///< ObjectState: whether it moves the object; Announcement: true.
+    Vec2 position; ///< ObjectState: new position; Announcement: where it is heard from [m].
+    bool hasElevation = false;
+    float elevation = 0;     ///< ObjectState: new elevation (if hasElevation) [m]. [Limit: 0..20]
+    std::string description; ///< ObjectState: new description; empty keeps the current one.
+    float radius = 0;        ///< Announcement: heard within this distance [m]. [Limit: 0.1..1000]
+    int speaker = -1;        ///< Announcement: agent index of the speaker, or -1.
+    int location = -1;       ///< LocationState: location index.
+    bool open = true;        ///< LocationState: true opens it, false closes it.
+};
+
 /// MBTI type as four letters; index 0..15 in kMbtiTypes.
 inline constexpr std::array<const char*, 16> kMbtiTypes = {
     "ISTJ", "ISFJ", "INFJ", "INTJ", "ISTP", "ISFP", "INFP", "INTP",
@@ -94,6 +140,7 @@ struct AgentDef {
     SteeringParams steering;     ///< Initial steering parameters.
     std::vector<int> cohesionNeighbours; ///< Initial κⁿ, as agent indices.
     BodyParams body;
+    std::string preferences;     ///< Free text, e.g. art taste.
 };
 
 /// Scenario-wide simulation parameters.
@@ -121,6 +168,10 @@ struct Scenario {
     std::vector<Wall> walls;
     std::vector<Obstacle> obstacles;
     std::vector<Location> locations;
+    std::vector<SceneObject> objects;
+
+    std::vector<Fact> facts;            ///< Who knows what at the start (Fact::knowers).
+    std::vector<ScheduledEvent> events; ///< In file order, stably sorted by frame.
 
     Parameters params;
     SteeringParams steeringDefaults;
@@ -131,6 +182,10 @@ struct Scenario {
     int findLocation(const std::string& name) const;
     /// Index of the agent with this user id, or -1.
     int findAgent(int id) const;
+    /// Index of the object with this name, or -1.
+    int findObject(const std::string& name) const;
+    /// Index of the fact with this key, or -1.
+    int findFact(const std::string& key) const;
 };
 
 /// One problem found while loading a scenario.

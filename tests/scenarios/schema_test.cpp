@@ -96,7 +96,8 @@ std::vector<fs::path> scenarioFiles() {
 
 const char* kBase = R"({"version": 1, "name": "t",
   "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
-                  "locations": [{"name": "door", "position": [1, 1]}]}})";
+                  "locations": [{"name": "door", "position": [1, 1]}],
+                  "objects": [{"name": "vase", "position": [5, 5]}]}})";
 
 /// kBase with one more top-level member spliced in.
 std::string withMember(const std::string& member) {
@@ -142,6 +143,27 @@ TEST_SUITE("scenarios") {
         }
     }
 
+    TEST_CASE("every JSON example in scenarios/README.md validates and loads") {
+        const std::string readme = readText(kScenarioDir / "README.md");
+        const std::string open = "```json\n", close = "```";
+        int examples = 0;
+        for (size_t at = readme.find(open); at != std::string::npos; at = readme.find(open, at)) {
+            at += open.size();
+            const size_t end = readme.find(close, at);
+            REQUIRE(end != std::string::npos);
+            const std::string text = readme.substr(at, end - at);
+            at = end + close.size();
+            ++examples;
+            INFO("README example ", examples, ":\n", text);
+            nlohmann::json doc;
+            REQUIRE_NOTHROW(doc = nlohmann::json::parse(text));
+            CHECK_MESSAGE(schemaErrors(doc).empty(), schemaErrors(doc));
+            const ScenarioLoad r = loadScenarioText(text, "README.md");
+            CHECK_MESSAGE(r.ok, loaderErrors(r));
+        }
+        CHECK(examples >= 2);
+    }
+
     TEST_CASE("schema and loader accept the same valid documents") {
         const std::vector<std::string> valid = {
             kBase,
@@ -155,6 +177,25 @@ TEST_SUITE("scenarios") {
                 R"("spawn_groups": [{"count": 3, "first_id": 5, "area": {"min": [1, 1], "max": [2, 2]},
                                         "mbti": {"INTJ": 0.5}, "goals": ["door"]},
                                        {"count": 1, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "mbti": "uniform"}])"),
+            R"({"version": 1, "name": "t",
+                "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+                  "locations": [{"name": "door", "position": [1, 1]}],
+                  "objects": [{"name": "The Starry Night", "kind": "painting", "position": [5, 9.5],
+                               "size": [0.92, 0.74], "elevation": 1.6, "facing": -90,
+                               "state": "on the wall", "description": "Van Gogh"},
+                              {"name": "vase", "position": [5, 5], "size": [0.01, 20], "elevation": 0}]},
+                "facts": [{"id": "free_tshirts", "text": "Free T-shirts at the door.", "location": "door", "known_by": [0]},
+                          {"id": "x_2", "text": "t", "location": null}],
+                "agents": [{"id": 0, "position": [1, 1], "preferences": "cubism", "knows": ["x_2"]}],
+                "spawn_groups": [{"count": 2, "first_id": 1, "area": {"min": [1, 1], "max": [2, 2]},
+                                  "preferences": ["a", "b"], "knows": ["free_tshirts"]}],
+                "events": [{"frame": 0, "kind": "environment", "text": ""},
+                           {"frame": 5, "kind": "object_state", "object": "vase", "state": "broken",
+                            "position": [5, 4], "elevation": 0, "description": "Shards."},
+                           {"frame": 5, "kind": "object_state", "object": "vase", "state": "swept up"},
+                           {"frame": 9, "kind": "announcement", "text": "Hello", "position": [1, 1], "radius": 1000, "speaker": 2},
+                           {"frame": 9, "kind": "announcement", "text": "Hi", "position": [1, 1], "radius": 0.1},
+                           {"frame": 10, "kind": "location", "location": "door", "open": false}]})",
         };
         for (const std::string& text : valid) {
             INFO("document: ", text);
@@ -194,6 +235,53 @@ TEST_SUITE("scenarios") {
             "obstacles": [{"name": "box", "center": [1, 1], "size": [0, 1]}]}})",
             R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
             "locations": [{"name": "", "position": [1, 1]}]}})",
+            // Objects.
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "objects": [{"name": "vase", "position": [1, 1], "size": [0, 1]}]}})",
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "objects": [{"name": "vase", "position": [1, 1], "elevation": 25}]}})",
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "objects": [{"position": [1, 1]}]}})",
+            R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+            "objects": [{"name": "vase", "position": [1, 1], "colour": "red"}]}})",
+            // Facts, knows, preferences.
+            withMember(R"("facts": [{"id": "Free T", "text": "t"}])"),
+            withMember(R"("facts": [{"id": "a"}])"),
+            withMember(R"("facts": [{"id": "a", "text": ""}])"),
+            withMember(R"("facts": [{"id": "a", "text": "t", "known": [0]}])"),
+            withMember(
+                R"("facts": [{"id": "a", "text": "t"}], "agents": [{"id": 0, "position": [1, 1], "knows": ["a", "a"]}])"),
+            withMember(R"("agents": [{"id": 0, "position": [1, 1], "preferences": ["cubism"]}])"),
+            withMember(
+                R"("spawn_groups": [{"count": 2, "first_id": 0, "area": {"min": [1, 1], "max": [2, 2]}, "preferences": "x"}])"),
+            // Events: keys that belong to another kind, missing keys per kind, bad values.
+            withMember(
+                R"("events": [{"frame": 1, "kind": "environment", "text": "t", "radius": 3}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "object_state", "object": "vase", "state": "s", "text": "t"}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "location", "location": "door", "open": true, "state": "s"}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "announcement", "text": "t", "position": [1, 1], "radius": 1, "open": true}])"),
+            withMember(R"("events": [{"frame": 1, "kind": "environment"}])"),
+            withMember(R"("events": [{"frame": 1, "kind": "object_state", "object": "vase"}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "announcement", "text": "t", "position": [1, 1]}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "announcement", "text": "", "position": [1, 1], "radius": 1}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "announcement", "text": "t", "position": [1, 1], "radius": 0}])"),
+            withMember(R"("events": [{"frame": 1, "kind": "location", "location": "door"}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "location", "location": "door", "open": "yes"}])"),
+            withMember(R"("events": [{"frame": 1, "kind": "anouncement", "text": "t"}])"),
+            withMember(R"("events": [{"frame": -1, "kind": "environment", "text": "t"}])"),
+            withMember(R"("events": [{"frame": 1.5, "kind": "environment", "text": "t"}])"),
+            withMember(R"("events": [{"kind": "environment", "text": "t"}])"),
+            withMember(R"("events": [{"frame": 1, "text": "t"}])"),
+            withMember(R"("events": [{"frame": 1, "kind": "environment", "txt": "t"}])"),
+            withMember(
+                R"("events": [{"frame": 1, "kind": "object_state", "object": "vase", "state": "s", "elevation": 21}])"),
         };
         for (const std::string& text : invalid) {
             INFO("document: ", text);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>
@@ -56,6 +57,27 @@ std::string scene(const std::string& agents, const std::string& extra = "") {
            R"(, "agents": )" + agents + "}";
 }
 
+// kRoom with one object, the painting of the paper's museum scene.
+const std::string kGallery = R"("environment": {
+    "bounds": {"min": [0, 0], "max": [10, 10]},
+    "locations": [{"name": "door", "position": [1, 1]}, {"name": "window", "position": [9, 5]}],
+    "objects": [{"name": "The Starry Night", "kind": "painting", "position": [5, 9.9]}]
+  })";
+
+/// A scene in kGallery with the given top-level members (agents 1 and 2 exist).
+std::string gallery(const std::string& extra) {
+    return R"({"version": 1, "name": "t", )" + kGallery +
+           R"(, "agents": [{"id": 1, "position": [1, 1]}, {"id": 2, "position": [2, 2]}], )" +
+           extra + "}";
+}
+
+/// A scene with only bounds and the given environment members and top-level members.
+std::string bare(const std::string& environment, const std::string& extra = "") {
+    return R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]})" +
+           (environment.empty() ? "" : ", " + environment) + "}" +
+           (extra.empty() ? "" : ", " + extra) + "}";
+}
+
 bool same(Vec2 a, Vec2 b) {
     return a.x == b.x && a.y == b.y;
 }
@@ -74,7 +96,23 @@ bool same(const AgentDef& a, const AgentDef& b) {
     return a.id == b.id && a.name == b.name && a.role == b.role && a.mobile == b.mobile &&
            a.mbti == b.mbti && a.friends == b.friends && a.goal == b.goal &&
            same(a.position, b.position) && same(a.steering, b.steering) &&
-           a.cohesionNeighbours == b.cohesionNeighbours && same(a.body, b.body);
+           a.cohesionNeighbours == b.cohesionNeighbours && same(a.body, b.body) &&
+           a.preferences == b.preferences;
+}
+bool same(const SceneObject& a, const SceneObject& b) {
+    return a.name == b.name && a.kind == b.kind && a.state == b.state &&
+           a.description == b.description && same(a.position, b.position) && same(a.size, b.size) &&
+           a.elevation == b.elevation && a.facing == b.facing;
+}
+bool same(const Fact& a, const Fact& b) {
+    return a.key == b.key && a.text == b.text && a.location == b.location && a.knowers == b.knowers;
+}
+bool same(const ScheduledEvent& a, const ScheduledEvent& b) {
+    return a.frame == b.frame && a.type == b.type && a.text == b.text && a.object == b.object &&
+           a.hasPosition == b.hasPosition && same(a.position, b.position) &&
+           a.hasElevation == b.hasElevation && a.elevation == b.elevation &&
+           a.description == b.description && a.radius == b.radius && a.speaker == b.speaker &&
+           a.location == b.location && a.open == b.open;
 }
 
 /// Field-by-field equality of everything a scenario file holds (not sourcePath).
@@ -115,6 +153,15 @@ void checkSameScenario(const Scenario& a, const Scenario& b) {
         CHECK(la.description == lb.description);
         CHECK(la.exit == lb.exit);
     }
+    REQUIRE(a.objects.size() == b.objects.size());
+    for (size_t i = 0; i < a.objects.size(); ++i)
+        CHECK_MESSAGE(same(a.objects[i], b.objects[i]), "object " << i);
+    REQUIRE(a.facts.size() == b.facts.size());
+    for (size_t i = 0; i < a.facts.size(); ++i)
+        CHECK_MESSAGE(same(a.facts[i], b.facts[i]), "fact " << i);
+    REQUIRE(a.events.size() == b.events.size());
+    for (size_t i = 0; i < a.events.size(); ++i)
+        CHECK_MESSAGE(same(a.events[i], b.events[i]), "event " << i);
     CHECK(a.params.fps == b.params.fps);
     CHECK(a.params.decisionInterval == b.params.decisionInterval);
     CHECK(a.params.historyLength == b.params.historyLength);
@@ -148,24 +195,47 @@ const char* kFullScene = R"({
     "locations": [
       {"name": "entrance", "position": [-4, 0], "radius": 2, "description": "Main door.", "exit": true},
       {"name": "chess club", "position": [2, 4.5]},
-      {"name": "robotics", "position": [6, 4.5], "radius": 0.1}
+      {"name": "robotics", "position": [6, 4.5], "radius": 0.1},
+      {"name": "international center", "position": [15, 2]}
+    ],
+    "objects": [
+      {"name": "The Starry Night", "kind": "painting", "position": [9, 12.5], "size": [0.92, 0.74],
+       "elevation": 1.6, "facing": -90, "state": "hanging on the north wall", "description": "Van Gogh, 1889."},
+      {"name": "banner", "position": [0, 0]}
     ]
   },
+  "facts": [
+    {"id": "free_tshirts", "text": "The international center is giving out free T-shirts.",
+     "location": "international center", "known_by": [36, 101]},
+    {"id": "chess_2pm", "text": "The chess club plays a simultaneous game at 2 pm.", "location": null},
+    {"id": "x", "text": "Nobody knows this."}
+  ],
   "parameters": {"fps": 60, "decision_interval": 120, "history_length": 20, "dialog_radius": 2.25,
                  "group_max": 4, "seed": 9223372036854775807, "path_budget": 64},
   "steering_defaults": {"avoidance": 3.5, "max_speed": 1.1},
   "body_defaults": {"radius": 0.3},
   "agents": [
     {"id": 36, "name": "Alice", "role": "staff", "mobile": false, "mbti": "ENFJ", "friends": [7, 100],
+     "preferences": "Likes loud music.", "knows": ["chess_2pm", "free_tshirts"],
      "goal": "chess club", "position": [2.5, 5.0], "steering": {"cohesion": 0.7, "max_force": 0.1},
      "cohesion_neighbours": [7], "body": {"preferred_speed": 0.9}},
-    {"id": 7, "position": [0.3, 0.1], "goal": null}
+    {"id": 7, "position": [0.3, 0.1], "goal": null, "knows": []}
   ],
   "spawn_groups": [
     {"count": 5, "first_id": 100, "name_prefix": "Student", "role": "student", "area": {"min": [10, 0], "max": [20, 5]},
      "mbti": {"INTP": 1, "ESFJ": 3}, "goals": ["chess club", "robotics"], "steering": {"separation": 2},
-     "body": {"radius": 0.2}},
+     "body": {"radius": 0.2}, "preferences": ["impressionism", "sculpture"], "knows": ["free_tshirts"]},
     {"count": 3, "first_id": 0, "mobile": false, "area": {"min": [0, 0], "max": [1, 1]}}
+  ],
+  "events": [
+    {"frame": 799, "kind": "object_state", "object": "The Starry Night", "state": "fallen and cracked",
+     "position": [9, 12], "elevation": 0, "description": "Shards of frame on the floor."},
+    {"frame": 100, "kind": "location", "location": "robotics", "open": false},
+    {"frame": 799, "kind": "environment", "text": "A painting has fallen."},
+    {"frame": 0, "kind": "announcement", "text": "Welcome to the fair!", "position": [-4, 0],
+     "radius": 1000, "speaker": 36},
+    {"frame": 800, "kind": "object_state", "object": "banner", "state": "torn"},
+    {"frame": 100, "kind": "announcement", "text": "Robotics closes.", "position": [6, 4.5], "radius": 0.1}
   ]
 })";
 
@@ -204,7 +274,7 @@ TEST_SUITE("scenario") {
         CHECK(s.obstacles[1].rotation == 0.0f);
         CHECK(s.obstacles[1].height == 1.0f);
 
-        REQUIRE(s.locations.size() == 3);
+        REQUIRE(s.locations.size() == 4);
         CHECK(s.locations[0].exit);
         CHECK(s.locations[0].radius == 2.0f);
         CHECK(s.locations[0].description == "Main door.");
@@ -278,6 +348,91 @@ TEST_SUITE("scenario") {
         CHECK(g0.name == "Agent 0");
         CHECK_FALSE(g0.mobile);
         CHECK(g0.goal == -1);
+
+        // Preferences: free text on agents, drawn from the list in spawn groups.
+        CHECK(a.preferences == "Likes loud music.");
+        CHECK(b.preferences.empty());
+        CHECK(g0.preferences.empty());
+        for (int id = 100; id < 105; ++id) {
+            const std::string& pref = s.agents[static_cast<size_t>(s.findAgent(id))].preferences;
+            CHECK((pref == "impressionism" || pref == "sculpture"));
+        }
+
+        // Objects.
+        REQUIRE(s.objects.size() == 2);
+        const SceneObject& sn = s.objects[0];
+        CHECK(sn.name == "The Starry Night");
+        CHECK(sn.kind == "painting");
+        CHECK(same(sn.position, Vec2{9, 12.5f}));
+        CHECK(same(sn.size, Vec2{0.92f, 0.74f}));
+        CHECK(sn.elevation == 1.6f);
+        CHECK(sn.facing == -90.0f);
+        CHECK(sn.state == "hanging on the north wall");
+        CHECK(sn.description == "Van Gogh, 1889.");
+        const SceneObject& banner = s.objects[1]; // defaults
+        CHECK(banner.kind == "object");
+        CHECK(same(banner.size, Vec2{1, 1}));
+        CHECK(banner.elevation == 1.5f);
+        CHECK(banner.facing == 0.0f);
+        CHECK(banner.state.empty());
+        CHECK(banner.description.empty());
+        CHECK(s.findObject("banner") == 1);
+        CHECK(s.findObject("Banner") == -1);
+
+        // Facts: known_by, agents' "knows" and groups' "knows" merge into ascending indices.
+        REQUIRE(s.facts.size() == 3);
+        CHECK(s.findFact("free_tshirts") == 0);
+        CHECK(s.findFact("x") == 2);
+        CHECK(s.findFact("nothing") == -1);
+        const Fact& tshirts = s.facts[0];
+        CHECK(tshirts.key == "free_tshirts");
+        CHECK(tshirts.text == "The international center is giving out free T-shirts.");
+        CHECK(tshirts.location == 3);
+        std::vector<int> expected = {alice};
+        for (int id = 100; id < 105; ++id)
+            expected.push_back(s.findAgent(id)); // 101 listed twice: once in the list
+        std::sort(expected.begin(), expected.end());
+        CHECK(tshirts.knowers == expected);
+        CHECK(s.facts[1].location == -1);
+        CHECK(s.facts[1].knowers == std::vector<int>{alice});
+        CHECK(s.facts[2].knowers.empty());
+
+        // Events, stably sorted by frame.
+        REQUIRE(s.events.size() == 6);
+        const std::vector<int64_t> frames = {0, 100, 100, 799, 799, 800};
+        for (size_t i = 0; i < frames.size(); ++i)
+            CHECK(s.events[i].frame == frames[i]);
+        const ScheduledEvent& welcome = s.events[0];
+        CHECK(welcome.type == EventType::Announcement);
+        CHECK(welcome.text == "Welcome to the fair!");
+        CHECK(welcome.hasPosition);
+        CHECK(same(welcome.position, Vec2{-4, 0}));
+        CHECK(welcome.radius == 1000.0f);
+        CHECK(welcome.speaker == alice);
+        const ScheduledEvent& closing = s.events[1];
+        CHECK(closing.type == EventType::LocationState);
+        CHECK(closing.location == 2);
+        CHECK_FALSE(closing.open);
+        CHECK(s.events[2].type == EventType::Announcement);
+        CHECK(s.events[2].speaker == -1);
+        CHECK(s.events[2].radius == 0.1f);
+        const ScheduledEvent& fall = s.events[3];
+        CHECK(fall.type == EventType::ObjectState);
+        CHECK(fall.object == 0);
+        CHECK(fall.text == "fallen and cracked");
+        CHECK(fall.hasPosition);
+        CHECK(same(fall.position, Vec2{9, 12}));
+        CHECK(fall.hasElevation);
+        CHECK(fall.elevation == 0.0f);
+        CHECK(fall.description == "Shards of frame on the floor.");
+        CHECK(s.events[4].type == EventType::Environment);
+        CHECK(s.events[4].text == "A painting has fallen.");
+        const ScheduledEvent& torn = s.events[5];
+        CHECK(torn.object == 1);
+        CHECK(torn.text == "torn");
+        CHECK_FALSE(torn.hasPosition);
+        CHECK_FALSE(torn.hasElevation);
+        CHECK(torn.description.empty());
     }
 
     TEST_CASE("built-in defaults when the scene gives none") {
@@ -335,7 +490,7 @@ TEST_SUITE("scenario") {
             r,
             R"(x.json: /a~1b~0c: unknown key; allowed keys are "$schema", "version", "name", )"
             R"("description", "environment", "parameters", "steering_defaults", "body_defaults", )"
-            R"("agents", "spawn_groups")");
+            R"("facts", "agents", "spawn_groups", "events")");
     }
 
     TEST_CASE("wrong types say what was expected and what was found") {
@@ -695,6 +850,365 @@ TEST_SUITE("scenario") {
         CHECK(types.size() == 16);
     }
 
+    TEST_CASE("objects: values, defaults and errors") {
+        ScenarioLoad r = load(bare(
+            R"("objects": [{"name": "a", "position": [1, 1]},
+                           {"name": "a", "position": [2, 2], "size": [0, 30], "elevation": 25,
+                            "facing": 400, "stat": "x", "kind": 3}])"));
+        CHECK_FALSE(r.ok);
+        const std::vector<std::string> expected = {
+            R"(x.json: /environment/objects/1/stat: unknown key; did you mean "state"?)",
+            R"(x.json: /environment/objects/1/name: object "a" is already defined at /environment/objects/0/name)",
+            "x.json: /environment/objects/1/kind: expected a string, got 3",
+            "x.json: /environment/objects/1/size/0: expected a number in 0.01..20, got 0",
+            "x.json: /environment/objects/1/size/1: expected a number in 0.01..20, got 30",
+            "x.json: /environment/objects/1/elevation: expected a number in 0..20, got 25",
+            "x.json: /environment/objects/1/facing: expected a number in -360..360, got 400",
+        };
+        std::vector<std::string> got;
+        for (const ScenarioError& e : r.errors)
+            got.push_back(e.text());
+        CHECK(got == expected);
+
+        ScenarioLoad m = load(bare(R"("objects": [{"kind": "painting"}])"));
+        CHECK_ERROR(m, R"(x.json: /environment/objects/0: missing required key "name")");
+        CHECK_ERROR(m, R"(x.json: /environment/objects/0: missing required key "position")");
+        CHECK(m.errors.size() == 2);
+        checkOnlyError(load(bare(R"("objects": [{"name": "vase", "position": [12, 3]}])")),
+                       "x.json: /environment/objects/0/position: position [12, 3] is outside "
+                       "bounds [0, 0]..[10, 10]");
+        checkOnlyError(
+            load(bare(R"("objects": [{"name": "", "position": [1, 3]}])")),
+            R"(x.json: /environment/objects/0/name: expected a non-empty string, got "")");
+        checkOnlyError(load(bare(R"("objects": {})")),
+                       "x.json: /environment/objects: expected an array, got an object");
+        checkOnlyError(
+            load(bare(R"("objects": [{"name": "vase", "position": [1, 3], "size": [0.01, 20],
+                                      "elevation": 0, "facing": 360, "colour": "red"}])")),
+            R"(x.json: /environment/objects/0/colour: unknown key; allowed keys are "name", "kind", )"
+            R"("position", "size", "elevation", "facing", "state", "description")");
+    }
+
+    TEST_CASE("facts: ids, text, location and known_by") {
+        ScenarioLoad r = load(gallery(R"("facts": [
+            {"id": "Free T", "text": ""},
+            {"id": 5, "text": "t", "location": 3},
+            {"id": "a", "text": "t", "location": "windw", "known_by": [57, 1, 1]},
+            {"id": "a", "text": "u", "knownby": [1]},
+            {"id": "b"},
+            {"id": "c", "text": "t", "known_by": "all"}])"));
+        CHECK_FALSE(r.ok);
+        const std::vector<std::string> expected = {
+            R"(x.json: /facts/0/id: expected a fact id of lower-case letters, digits and _ (like "free_tshirts"), got "Free T")",
+            R"(x.json: /facts/0/text: expected a non-empty string, got "")",
+            R"(x.json: /facts/1/id: expected a fact id of lower-case letters, digits and _ (like "free_tshirts"), got 5)",
+            "x.json: /facts/1/location: expected a location name or null, got 3",
+            R"(x.json: /facts/3/knownby: unknown key; did you mean "known_by"?)",
+            R"(x.json: /facts/3/id: fact "a" is already defined at /facts/2/id)",
+            R"(x.json: /facts/4: missing required key "text")",
+            R"(x.json: /facts/5/known_by: expected an array of agent ids, got "all")",
+            R"(x.json: /facts/2/location: location "windw" does not exist; did you mean "window"?)",
+            "x.json: /facts/2/known_by/0: agent 57 does not exist",
+            "x.json: /facts/2/known_by/2: agent 1 is already listed at /facts/2/known_by/1",
+        };
+        std::vector<std::string> got;
+        for (const ScenarioError& e : r.errors)
+            got.push_back(e.text());
+        CHECK(got == expected);
+        checkOnlyError(load(gallery(R"("facts": {"id": "a"})")),
+                       "x.json: /facts: expected an array, got an object");
+    }
+
+    TEST_CASE("knows: fact ids on agents and spawn groups") {
+        const std::string facts =
+            R"("facts": [{"id": "free_tshirts", "text": "Free T-shirts at the international center."}])";
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [1, 1], "knows": ["free_tshirt"]}])", facts)),
+            R"(x.json: /agents/0/knows/0: fact "free_tshirt" does not exist; did you mean "free_tshirts"?)");
+        checkOnlyError(
+            load(scene(
+                R"([{"id": 1, "position": [1, 1], "knows": ["free_tshirts", "free_tshirts"]}])",
+                facts)),
+            R"(x.json: /agents/0/knows/1: fact "free_tshirts" is already listed at /agents/0/knows/0)");
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [1, 1], "knows": ["secret"]}])")),
+            R"(x.json: /agents/0/knows/0: fact "secret" does not exist; the scenario defines no facts)");
+        checkOnlyError(
+            load(scene(R"([{"id": 1, "position": [1, 1], "knows": "free_tshirts"}])", facts)),
+            R"(x.json: /agents/0/knows: expected an array of fact ids, got "free_tshirts")");
+        checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1], "knows": [7]}])", facts)),
+                       "x.json: /agents/0/knows/0: expected a string, got 7");
+        checkOnlyError(load(scene("[]", facts + R"(, "spawn_groups": [{"count": 2, "first_id": 0,
+                 "area": {"min": [0, 0], "max": [10, 10]}, "knows": ["tshirts"]}])")),
+                       R"(x.json: /spawn_groups/0/knows/0: fact "tshirts" does not exist)");
+
+        // Every way of listing knowers merges into one ascending list without repeats.
+        ScenarioLoad r =
+            load(scene(R"([{"id": 50, "position": [1, 1], "knows": ["free_tshirts"]},
+                                        {"id": 3, "position": [2, 2]}])",
+                       R"("facts": [{"id": "free_tshirts", "text": "t", "known_by": [50, 3, 11]}],
+            "spawn_groups": [{"count": 3, "first_id": 10, "area": {"min": [0, 0], "max": [10, 10]},
+                              "knows": ["free_tshirts"]}])"));
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        const Scenario& s = r.scenario;
+        CHECK(s.facts[0].knowers == std::vector<int>{s.findAgent(3), s.findAgent(10),
+                                                     s.findAgent(11), s.findAgent(12),
+                                                     s.findAgent(50)});
+        CHECK(s.facts[0].knowers == std::vector<int>{0, 1, 2, 3, 4});
+        CHECK(s.facts[0].location == -1);
+        // The writer lists knowers once, under the fact; agents carry no "knows".
+        const std::string json = scenarioToJson(s);
+        CHECK(json.find("\"knows\"") == std::string::npos);
+        CHECK(json.find("\"known_by\": [3, 10, 11, 12, 50]") != std::string::npos);
+        ScenarioLoad back = load(json);
+        REQUIRE_MESSAGE(back.ok, allErrors(back));
+        checkSameScenario(s, back.scenario);
+    }
+
+    TEST_CASE("preferences: free text on agents, one of a list in spawn groups") {
+        checkOnlyError(load(scene(R"([{"id": 1, "position": [1, 1], "preferences": 3}])")),
+                       "x.json: /agents/0/preferences: expected a string, got 3");
+        checkOnlyError(
+            load(scene("[]", R"("spawn_groups": [{"count": 2, "first_id": 0,
+                 "area": {"min": [0, 0], "max": [10, 10]}, "preferences": "cubism"}])")),
+            R"(x.json: /spawn_groups/0/preferences: expected an array of strings, got "cubism")");
+        checkOnlyError(load(scene("[]", R"("spawn_groups": [{"count": 2, "first_id": 0,
+                 "area": {"min": [0, 0], "max": [10, 10]}, "preferences": ["cubism", null]}])")),
+                       "x.json: /spawn_groups/0/preferences/1: expected a string, got null");
+
+        // Drawn on the group's stream after the agent's other draws: a group without
+        // preferences draws exactly as before, and with them the first agent is unchanged
+        // (later agents move, as the stream has advanced).
+        const std::string group =
+            R"({"count": 300, "first_id": 0, "area": {"min": [0, 0], "max": [10, 10]},
+                                      "goals": ["door", "window"])";
+        ScenarioLoad plain = load(scene("[]", R"("spawn_groups": [)" + group + "}]"));
+        ScenarioLoad prefs = load(
+            scene("[]", R"("spawn_groups": [)" + group +
+                            R"(, "preferences": ["impressionism", "cubism", "Dutch masters"]}])"));
+        REQUIRE(plain.ok);
+        REQUIRE(prefs.ok);
+        const AgentDef &first = plain.scenario.agents[0], &firstPref = prefs.scenario.agents[0];
+        CHECK(same(first.position, firstPref.position));
+        CHECK(first.mbti == firstPref.mbti);
+        CHECK(first.goal == firstPref.goal);
+        std::map<std::string, int> counts;
+        for (size_t i = 0; i < plain.scenario.agents.size(); ++i) {
+            CHECK(plain.scenario.agents[i].preferences.empty());
+            ++counts[prefs.scenario.agents[i].preferences];
+        }
+        CHECK(counts.size() == 3);
+        for (const auto& [pref, n] : counts) {
+            CHECK(n > 60); // expected 100 each
+            CHECK(n < 140);
+        }
+    }
+
+    TEST_CASE("events: each kind loads; the list is stably sorted by frame") {
+        ScenarioLoad r = load(gallery(R"("events": [
+            {"frame": 10, "kind": "environment", "text": ""},
+            {"frame": 5, "kind": "location", "location": "door", "open": true},
+            {"frame": 10, "kind": "object_state", "object": "The Starry Night", "state": "gone"},
+            {"frame": 9223372036854775807, "kind": "announcement", "text": "Closing.", "position": [0, 0],
+             "radius": 0.1, "speaker": 2}])"));
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        const auto& ev = r.scenario.events;
+        REQUIRE(ev.size() == 4);
+        CHECK(ev[0].type == EventType::LocationState);
+        CHECK(ev[0].location == 0);
+        CHECK(ev[0].open);
+        CHECK(ev[1].type == EventType::Environment);
+        CHECK(ev[1].text.empty());
+        CHECK(ev[2].type == EventType::ObjectState);
+        CHECK(ev[2].object == 0);
+        CHECK(ev[3].frame == 9223372036854775807);
+        CHECK(ev[3].speaker == 1);
+        ScenarioLoad back = load(scenarioToJson(r.scenario));
+        REQUIRE_MESSAGE(back.ok, allErrors(back));
+        checkSameScenario(r.scenario, back.scenario);
+    }
+
+    TEST_CASE("events: keys per kind, with did-you-mean") {
+        ScenarioLoad r = load(gallery(R"("events": [
+            {"frame": 1, "kind": "environment", "text": "t", "radius": 3, "txt": "u", "colour": 1},
+            {"frame": 1, "kind": "anouncement", "txt": "x"},
+            {"frame": 1, "kind": 4},
+            {},
+            {"frame": -1, "kind": "location", "location": "door", "open": true, "state": "shut"},
+            {"frame": 1.5, "kind": "object_state", "object": "The Starry Night", "state": "s", "text": "t"},
+            5])"));
+        CHECK_FALSE(r.ok);
+        const std::vector<std::string> expected = {
+            R"(x.json: /events/0/radius: not a key of an "environment" event; its keys are "frame", "kind", "text")",
+            R"(x.json: /events/0/txt: unknown key; did you mean "text"?)",
+            R"(x.json: /events/0/colour: unknown key; allowed keys are "frame", "kind", "text")",
+            R"(x.json: /events/1/txt: unknown key; did you mean "text"?)",
+            R"(x.json: /events/1/kind: expected an event kind ("environment", "object_state", "announcement", "location"), got "anouncement"; did you mean "announcement"?)",
+            R"(x.json: /events/2/kind: expected an event kind ("environment", "object_state", "announcement", "location"), got 4)",
+            R"(x.json: /events/3: missing required key "frame")",
+            R"(x.json: /events/3: missing required key "kind")",
+            R"(x.json: /events/4/state: not a key of a "location" event; its keys are "frame", "kind", "location", "open")",
+            "x.json: /events/4/frame: expected an integer in 0..9223372036854775807, got -1",
+            R"(x.json: /events/5/text: not a key of an "object_state" event; its keys are "frame", "kind", "object", "state", "position", "elevation", "description")",
+            "x.json: /events/5/frame: expected an integer in 0..9223372036854775807, got 1.5",
+            "x.json: /events/6: expected an object, got 5",
+        };
+        std::vector<std::string> got;
+        for (const ScenarioError& e : r.errors)
+            got.push_back(e.text());
+        CHECK(got == expected);
+        checkOnlyError(load(gallery(R"("events": {})")),
+                       "x.json: /events: expected an array, got an object");
+    }
+
+    TEST_CASE("events: values and references of each kind") {
+        ScenarioLoad r = load(gallery(R"("events": [
+            {"frame": 1, "kind": "environment"},
+            {"frame": 1, "kind": "object_state", "object": "Starry Night", "position": [11, 5], "elevation": 21,
+             "description": 3},
+            {"frame": 1, "kind": "announcement", "text": "", "position": [1, 1], "radius": 0, "speaker": 57},
+            {"frame": 1, "kind": "announcement", "speaker": "a"},
+            {"frame": 1, "kind": "location", "location": "kitchen", "open": "yes"},
+            {"frame": 1, "kind": "location"}])"));
+        CHECK_FALSE(r.ok);
+        const std::vector<std::string> expected = {
+            R"(x.json: /events/0: missing required key "text")",
+            R"(x.json: /events/1: missing required key "state")",
+            "x.json: /events/1/position: position [11, 5] is outside bounds [0, 0]..[10, 10]",
+            "x.json: /events/1/elevation: expected a number in 0..20, got 21",
+            "x.json: /events/1/description: expected a string, got 3",
+            R"(x.json: /events/2/text: expected a non-empty string, got "")",
+            "x.json: /events/2/radius: expected a number in 0.1..1000, got 0",
+            R"(x.json: /events/3: missing required key "text")",
+            R"(x.json: /events/3: missing required key "position")",
+            R"(x.json: /events/3: missing required key "radius")",
+            R"(x.json: /events/3/speaker: expected an agent id, an integer in 0..2147483647, got "a")",
+            R"(x.json: /events/4/open: expected true or false, got "yes")",
+            R"(x.json: /events/5: missing required key "location")",
+            R"(x.json: /events/5: missing required key "open")",
+            R"(x.json: /events/1/object: object "Starry Night" does not exist; did you mean "The Starry Night"?)",
+            "x.json: /events/2/speaker: agent 57 does not exist",
+            R"(x.json: /events/4/location: location "kitchen" does not exist)",
+        };
+        std::vector<std::string> got;
+        for (const ScenarioError& e : r.errors)
+            got.push_back(e.text());
+        CHECK(got == expected);
+        checkOnlyError(
+            load(bare(
+                "",
+                R"("events": [{"frame": 0, "kind": "object_state", "object": "vase", "state": "broken"}])")),
+            R"(x.json: /events/0/object: object "vase" does not exist; the scenario defines no objects)");
+    }
+
+    TEST_CASE("spawned agents keep clear of each other, of explicit agents, walls and obstacles") {
+        const std::string text = R"({"version": 1, "name": "t", "environment": {
+            "bounds": {"min": [0, 0], "max": [20, 20]},
+            "walls": [{"points": [[2, 2], [18, 2], [18, 10]], "thickness": 0.4}],
+            "obstacles": [{"name": "stand", "center": [10, 12], "size": [6, 2], "rotation": 30},
+                          {"name": "post", "center": [4, 16], "size": [0.3, 0.3]}]},
+          "agents": [{"id": 0, "position": [5, 5], "body": {"radius": 0.5}}],
+          "spawn_groups": [{"count": 150, "first_id": 1, "area": {"min": [0, 0], "max": [20, 20]}},
+                           {"count": 50, "first_id": 200, "area": {"min": [8, 8], "max": [14, 16]},
+                            "body": {"radius": 0.1}}]})";
+        ScenarioLoad r = load(text);
+        REQUIRE_MESSAGE(r.ok, allErrors(r));
+        const Scenario& s = r.scenario;
+        REQUIRE(s.agents.size() == 201);
+        for (size_t i = 0; i < s.agents.size(); ++i) {
+            const AgentDef& a = s.agents[i];
+            for (size_t j = 0; j < i; ++j) {
+                const AgentDef& b = s.agents[j];
+                const double dx = double(a.position.x) - b.position.x;
+                const double dy = double(a.position.y) - b.position.y;
+                const double d = double(a.body.radius) + b.body.radius + 0.05;
+                CHECK_MESSAGE(dx * dx + dy * dy >= d * d, "agents " << a.id << " and " << b.id);
+            }
+            if (a.id == 0)
+                continue;
+            const double r0 = a.body.radius;
+            // Walls: centre-line distance >= half thickness + radius.
+            const auto& pts = s.walls[0].points;
+            for (size_t k = 1; k < pts.size(); ++k) {
+                const double ax = pts[k - 1].x, ay = pts[k - 1].y, bx = pts[k].x, by = pts[k].y;
+                const double ux = bx - ax, uy = by - ay;
+                const double t = std::clamp(((a.position.x - ax) * ux + (a.position.y - ay) * uy) /
+                                                (ux * ux + uy * uy),
+                                            0.0, 1.0);
+                const double dx = a.position.x - (ax + t * ux), dy = a.position.y - (ay + t * uy);
+                CHECK_MESSAGE(std::sqrt(dx * dx + dy * dy) >= 0.2 + r0 - 1e-6, "agent " << a.id);
+            }
+            // Obstacles: the body does not overlap the rotated box.
+            for (const Obstacle& o : s.obstacles) {
+                const double ang = o.rotation * 3.14159265358979323846 / 180.0;
+                const double dx = a.position.x - o.center.x, dy = a.position.y - o.center.y;
+                const double lx = std::fabs(dx * std::cos(ang) + dy * std::sin(ang)) - o.size.x / 2;
+                const double ly =
+                    std::fabs(-dx * std::sin(ang) + dy * std::cos(ang)) - o.size.y / 2;
+                const double out = std::hypot(std::max(lx, 0.0), std::max(ly, 0.0));
+                CHECK_MESSAGE((lx > 0 || ly > 0), "agent " << a.id << " inside " << o.name);
+                CHECK_MESSAGE(out >= r0 - 1e-6, "agent " << a.id << " touches " << o.name);
+            }
+        }
+    }
+
+    TEST_CASE("an area too full still spawns every agent, the same way every time") {
+        const std::string text = scene("[]", R"("spawn_groups": [{"count": 100, "first_id": 0,
+            "area": {"min": [4, 4], "max": [5, 5]}, "body": {"radius": 0.5}}])");
+        ScenarioLoad a = load(text), b = load(text);
+        REQUIRE_MESSAGE(a.ok, allErrors(a));
+        REQUIRE(b.ok);
+        REQUIRE(a.scenario.agents.size() == 100);
+        checkSameScenario(a.scenario, b.scenario);
+        for (const AgentDef& g : a.scenario.agents) {
+            CHECK(g.position.x >= 4.0f);
+            CHECK(g.position.x <= 5.0f);
+            CHECK(g.position.y >= 4.0f);
+            CHECK(g.position.y <= 5.0f);
+        }
+    }
+
+    TEST_CASE("clear spawning is pinned across platforms") {
+        // Golden values for a crowded area where draws are rejected (see the test above for
+        // what "clear" means); a change here changes every crowded scene's start.
+        ScenarioLoad r = load(scene("[]", R"("spawn_groups": [{"count": 4, "first_id": 0,
+            "area": {"min": [0, 0], "max": [1.5, 1.5]}, "preferences": ["a", "b", "c"]}])"));
+        REQUIRE(r.ok);
+        const auto& ag = r.scenario.agents;
+        REQUIRE(ag.size() == 4);
+        // Agents 2 and 3 each take their third draw (the first two are too close to 0 or 1).
+        CHECK(same(ag[0].position, Vec2{1.32229424f, 0.351794153f}));
+        CHECK(same(ag[1].position, Vec2{1.09402716f, 0.894586384f}));
+        CHECK(same(ag[2].position, Vec2{0.118391179f, 0.445518374f}));
+        CHECK(same(ag[3].position, Vec2{0.375233024f, 0.94476372f}));
+        CHECK(ag[0].mbti == 15);
+        CHECK(ag[1].mbti == 6);
+        CHECK(ag[2].mbti == 15);
+        CHECK(ag[3].mbti == 1);
+        CHECK(ag[0].preferences == "a");
+        CHECK(ag[1].preferences == "a");
+        CHECK(ag[2].preferences == "b");
+        CHECK(ag[3].preferences == "c");
+    }
+
+    TEST_CASE("100000 spawned agents load quickly") {
+        // The clearance test uses a hash grid; quadratic checks would take minutes here.
+        const std::string text = bare(
+            R"("obstacles": [{"name": "b", "center": [5, 5], "size": [1, 1]}])",
+            R"("spawn_groups": [{"count": 100000, "first_id": 0, "area": {"min": [0, 0], "max": [10, 10]}}])");
+        const std::string big = R"({"version": 1, "name": "t", "environment": {
+            "bounds": {"min": [0, 0], "max": [1000, 1000]},
+            "obstacles": [{"name": "b", "center": [500, 500], "size": [10, 10], "rotation": 45}],
+            "walls": [{"points": [[0, 300], [1000, 300]]}]},
+            "spawn_groups": [{"count": 100000, "first_id": 0, "area": {"min": [0, 0], "max": [1000, 1000]}}]})";
+        ScenarioLoad full = load(text); // far too full: every agent takes 50 draws
+        REQUIRE_MESSAGE(full.ok, allErrors(full));
+        CHECK(full.scenario.agents.size() == 100000);
+        ScenarioLoad spread = load(big);
+        REQUIRE_MESSAGE(spread.ok, allErrors(spread));
+        CHECK(spread.scenario.agents.size() == 100000);
+    }
+
     TEST_CASE("round trip: load -> scenarioToJson -> load gives the same scenario") {
         ScenarioLoad a = load(kFullScene);
         REQUIRE_MESSAGE(a.ok, allErrors(a));
@@ -737,6 +1251,44 @@ TEST_SUITE("scenario") {
         s.agents[0].friends = {1};
         s.agents[1].friends = {0};
         s.agents[1].cohesionNeighbours = {0};
+        s.agents[1].preferences = "Likes \"quotes\" and\nnewlines";
+        SceneObject o;
+        o.name = "The Starry Night";
+        o.position = {1.0f / 3.0f, 0.7f};
+        o.size = {0.01f, 19.999998f};
+        o.elevation = 0.1f;
+        o.facing = -359.99f;
+        o.state = "é";
+        s.objects.push_back(o);
+        s.facts.push_back({"free_tshirts", "Free T-shirts.", 0, {0, 1}});
+        s.facts.push_back({"a_1", "x", -1, {}});
+        ScheduledEvent env;
+        env.frame = 0;
+        env.text = "";
+        ScheduledEvent fall;
+        fall.frame = 9223372036854775807;
+        fall.type = EventType::ObjectState;
+        fall.object = 0;
+        fall.text = "fallen";
+        fall.hasPosition = true;
+        fall.position = {0.1f, 0.2f};
+        fall.hasElevation = true;
+        fall.elevation = 0.0f;
+        fall.description = "d";
+        ScheduledEvent say;
+        say.frame = 7;
+        say.type = EventType::Announcement;
+        say.text = "hi";
+        say.hasPosition = true;
+        say.position = {0.3f, 0.1f};
+        say.radius = 0.1f;
+        say.speaker = 1;
+        ScheduledEvent close;
+        close.frame = 7;
+        close.type = EventType::LocationState;
+        close.location = 0;
+        close.open = false;
+        s.events = {env, say, close, fall};
         ScenarioLoad r = load(scenarioToJson(s));
         REQUIRE_MESSAGE(r.ok, allErrors(r) << scenarioToJson(s));
         checkSameScenario(s, r.scenario);
