@@ -136,7 +136,9 @@ int benchCommand(int argc, char** argv) {
     auto scenario = std::make_shared<const Scenario>(benchScene(agents, seed));
     const Scenario& sc = *scenario;
     std::string error;
-    auto world = World::create(scenario, &error, WorldOptions{threads});
+    WorldOptions options;
+    options.threads = threads;
+    auto world = World::create(scenario, &error, options);
     if (!world) {
         std::fprintf(stderr, "crowdsim bench: %s\n", error.c_str());
         return 1;

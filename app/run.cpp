@@ -8,6 +8,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <algorithm>
 
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "sim/rule_brain.h"
 #include "sim/world.h"
 
 namespace crowd::app {
@@ -80,6 +82,7 @@ int runCommand(int argc, char** argv) {
     int64_t frames = 3000, seed = -1, every = 1;
     int threads = 1;
     bool quiet = false;
+    std::string brainName = "rule", scheduleName = "lockstep";
     while (args.ok() && !args.done()) {
         if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
         else if (args.flag("--seed")) seed = args.integer("--seed", 0, INT64_MAX);
@@ -87,14 +90,22 @@ int runCommand(int argc, char** argv) {
         else if (args.flag("--threads")) threads = int(args.integer("--threads", 1, 64));
         else if (args.flag("--every")) every = args.integer("--every", 1, 1000000);
         else if (args.flag("--quiet")) quiet = true;
+        else if (args.flag("--brain")) brainName = args.value("--brain");
+        else if (args.flag("--schedule")) scheduleName = args.value("--schedule");
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (scenarioPath.empty()) scenarioPath = args.next();
         else args.fail("unexpected argument " + args.peek());
     }
     if (args.ok() && scenarioPath.empty()) args.fail("missing SCENARIO");
+    if (args.ok() && brainName != "rule" && brainName != "none")
+        args.fail("--brain expects rule or none, got '" + brainName +
+                  "' (the LLM brain and replay are not built into this version)");
+    if (args.ok() && scheduleName != "lockstep" && scheduleName != "realtime")
+        args.fail("--schedule expects lockstep or realtime, got '" + scheduleName + "'");
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
-                             "[--seed S] [--out DIR] [--threads T] [--every N] [--quiet]\n",
+                             "[--seed S] [--out DIR] [--threads T] [--every N] [--brain rule|none]\n"
+                             "       [--schedule lockstep|realtime] [--quiet]\n",
                      args.error().c_str());
         return 2;
     }
@@ -114,8 +125,8 @@ int runCommand(int argc, char** argv) {
     }
     const fs::path dir(outDir);
     std::ofstream scenarioOut(dir / "scenario.json"), traj(dir / "trajectories.csv"),
-        metricsOut(dir / "metrics.csv");
-    if (!scenarioOut || !traj || !metricsOut) {
+        metricsOut(dir / "metrics.csv"), eventsOut(dir / "events.jsonl");
+    if (!scenarioOut || !traj || !metricsOut || !eventsOut) {
         std::fprintf(stderr, "crowdsim run: cannot write into '%s' (is it writable?)\n",
                      outDir.c_str());
         return 1;
@@ -123,17 +134,24 @@ int runCommand(int argc, char** argv) {
 
     std::string error;
     const auto wallStart = std::chrono::steady_clock::now();
-    auto world = World::create(scenario, &error, WorldOptions{threads});
+    WorldOptions options;
+    options.threads = threads;
+    options.schedule = scheduleName == "realtime" ? Schedule::Realtime : Schedule::Lockstep;
+    auto world = World::create(scenario, &error, options);
     if (!world) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
+    if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed));
+    std::vector<std::string> logLines;
     scenarioOut << scenarioToJson(sc);
     scenarioOut.close();
 
     const double dt = 1.0 / sc.params.fps;
     traj << "frame,time,agent,x,y,vx,vy,goal\n";
-    metricsOut << "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm\n";
+    metricsOut << "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs";
+    for (const Fact& f : sc.facts) metricsOut << ",knows_" << f.key;
+    metricsOut << "\n";
     double speedSum = 0;    // over agent-frames of active mobile agents
     int64_t speedCount = 0;
     auto writeFrame = [&](const SimState& s) {
@@ -156,10 +174,19 @@ int runCommand(int argc, char** argv) {
                           s.vel[i].x, s.vel[i].y, g >= 0 ? sc.locations[g].name.c_str() : "");
             traj << line;
         }
-        std::snprintf(line, sizeof line, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld\n", (long long)s.frame,
+        std::snprintf(line, sizeof line, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame,
                       t, active, arrived, moving, moving ? frameSpeed / moving : 0.0,
-                      world->stuckNow(), (long long)s.counters.overlapEvents);
+                      world->stuckNow(), (long long)s.counters.overlapEvents,
+                      (long long)s.counters.dialogs);
         metricsOut << line;
+        std::vector<int> knowers(sc.facts.size(), 0);
+        for (const auto& k : s.knows)
+            for (int f : k) ++knowers[f];
+        for (int c : knowers) metricsOut << ',' << c;
+        metricsOut << '\n';
+        logLines.clear();
+        world->drainLog(logLines);
+        for (const std::string& l : logLines) eventsOut << l << '\n';
         speedSum += frameSpeed;
         speedCount += moving;
     };
@@ -208,6 +235,18 @@ int runCommand(int argc, char** argv) {
     summary["stray_replans"] = s.counters.strayReplans;
     summary["path_failures"] = s.counters.pathFailures;
     summary["numeric_resets"] = s.counters.numericResets;
+    summary["brain"] = brainName;
+    summary["schedule"] = scheduleName;
+    summary["dialogs"] = s.counters.dialogs;
+    summary["decisions"] = s.counters.decisions;
+    summary["mind_failures"] = s.counters.mindFailures;
+    nlohmann::ordered_json knowledge;
+    for (size_t f = 0; f < sc.facts.size(); ++f) {
+        int c = 0;
+        for (const auto& k : s.knows) c += std::binary_search(k.begin(), k.end(), int(f));
+        knowledge[sc.facts[f].key] = c;
+    }
+    summary["fact_knowers"] = knowledge;
     summary["navmesh_build_ms"] = world->navMesh().info().buildMs;
     summary["navmesh_polygons"] = world->navMesh().info().polygons;
     char hash[32];
@@ -220,6 +259,7 @@ int runCommand(int argc, char** argv) {
 
     traj.close();
     metricsOut.close();
+    eventsOut.close();
     // summary.json last and atomically: its presence means the other files are complete.
     const fs::path tmp = dir / "summary.json.tmp";
     {
@@ -231,7 +271,7 @@ int runCommand(int argc, char** argv) {
         }
     }
     fs::rename(tmp, dir / "summary.json", ec);
-    if (ec || !traj || !metricsOut) {
+    if (ec || !traj || !metricsOut || !eventsOut) {
         std::fprintf(stderr, "crowdsim run: failed writing into '%s' (disk full?)\n",
                      outDir.c_str());
         return 1;
@@ -242,7 +282,7 @@ int runCommand(int argc, char** argv) {
                 gInterrupted.load() ? " (interrupted)" : "", sc.agents.size(), arrived,
                 (long long)s.counters.exited, world->stuckNow(),
                 (long long)s.counters.overlapEvents);
-    std::printf("output: %s/ (scenario.json, trajectories.csv, metrics.csv, summary.json)\n",
+    std::printf("output: %s/ (scenario.json, trajectories.csv, metrics.csv, events.jsonl, summary.json)\n",
                 fs::absolute(dir).lexically_normal().string().c_str());
     return gInterrupted.load() ? 130 : 0;
 }

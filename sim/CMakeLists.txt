@@ -4,6 +4,8 @@ add_library(crowd_sim STATIC
   steering.cpp
   world.cpp
   perception.cpp grouping.cpp
+  mind.cpp minds_system.cpp
+  rule_brain.cpp
 )
 target_include_directories(crowd_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(crowd_sim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/mind.h"
 #include "sim/scenario.h"
 
 namespace crowd::sim {
@@ -40,6 +41,9 @@ struct Counters {
     int64_t overlapEvents = 0;   ///< Pair-frames with bodies overlapping deeper than 5 cm.
     float maxOverlap = 0;        ///< Deepest body overlap seen [m].
     int64_t exited = 0;          ///< Agents that left through an exit location.
+    int64_t dialogs = 0;         ///< Dialogs held (groups that talked).
+    int64_t decisions = 0;       ///< Movement decisions applied.
+    int64_t mindFailures = 0;    ///< Brain answers that failed; previous parameters kept.
 };
 
 /// Per-agent arrays (structure of arrays), indexed like Scenario::agents.
@@ -64,6 +68,25 @@ struct SimState {
     std::vector<uint8_t> overlapPairs; ///< Pairs (with higher index) deeper than 5 cm this frame.
     std::vector<uint8_t> numericFault; ///< Set by integrate when it had to reset the agent.
     std::vector<int> pathQueue;        ///< Agents waiting for a plan, FIFO.
+
+    // Minds (DESIGN §6).
+    std::vector<std::string> mindState;    ///< Free-text state, empty at start.
+    std::vector<History> history;          ///< Last history_length events.
+    std::vector<std::vector<int>> knows;   ///< Fact indices each agent knows, ascending.
+    std::vector<std::vector<DialogLine>> lastDialog; ///< The latest dialog each took part in.
+    std::vector<int64_t> lastDialogFrame;  ///< Frame of that dialog, -1 none.
+    std::vector<std::string> lastSummary, lastVision, lastReasoning; ///< Latest decision texts.
+    std::string environmentText;           ///< Current description (events change it).
+    std::vector<SceneObject> objects;      ///< Objects with their current state.
+    std::vector<uint8_t> locationOpen;     ///< Per location: 1 open, 0 closed.
+    size_t nextEvent = 0;                  ///< First scheduled event not fired yet.
+    /// Who told whom which fact, when (the provenance of word of mouth).
+    struct FactTold {
+        int fact, from, to;
+        int64_t frame;
+    };
+    std::vector<FactTold> factLog;
+
     Rng rng;
     Counters counters;
 

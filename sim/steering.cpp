@@ -179,7 +179,6 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                    int begin, int end) {
     using namespace steer;
     const float dt = 1.0f / float(sc.params.fps);
-    const int64_t frame = s.frame;
     for (int i = begin; i < end; ++i) {
         s.force[i] = {0, 0};
         s.overlap[i] = 0;
@@ -196,15 +195,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         const int g = s.goal[i];
         if (def.mobile && g >= 0) {
             const Location& L = sc.locations[g];
-            const float toGoal = length(L.position - x);
-            // Exits are walked through (arrive anywhere inside); other goals are stood at,
-            // so arrival is deeper inside and the approach slows down.
-            const float arriveDist = L.exit ? L.radius : std::max(0.1f, 0.5f * L.radius);
-            if (s.arrived[i] && toGoal > L.radius) s.arrived[i] = 0;
-            if (!s.arrived[i] && toGoal < arriveDist) {
-                s.arrived[i] = 1;
-                s.arrivedFrame[i] = frame;
-            }
+            // Arrival itself is decided by updateArrivals() before this system runs.
             if (!s.arrived[i]) {
                 AgentPath& p = s.path[i];
                 Vec2 target = L.position;
@@ -394,6 +385,45 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         const Vec2 F = fGoal + fPam * d.avoidance + fCoh * d.cohesion + fAlign * d.alignment +
                        fSep * d.separation + fWall;
         s.force[i] = clampLength(F, d.maxForce);
+    }
+}
+
+void updateArrivals(const Scenario& sc, SimState& s) {
+    using namespace steer;
+    // Agents already standing at each goal, so a newcomer can join the crowd around it.
+    std::vector<std::vector<int>> standing(sc.locations.size());
+    for (size_t i = 0; i < s.size(); ++i)
+        if (s.active[i] && s.arrived[i] && s.goal[i] >= 0) standing[s.goal[i]].push_back(int(i));
+    for (size_t i = 0; i < s.size(); ++i) {
+        const int g = s.goal[i];
+        if (!s.active[i] || !sc.agents[i].mobile || g < 0) continue;
+        const Location& L = sc.locations[g];
+        const float toGoal = length(L.position - s.pos[i]);
+        if (s.arrived[i]) {
+            // Hysteresis: pushed a little way out, an arrived agent stays put.
+            if (toGoal > L.radius + (L.exit ? 0.0f : kCrowdReach)) s.arrived[i] = 0;
+            continue;
+        }
+        // Exits are walked through (arrive anywhere inside); other goals are stood at, so
+        // arrival is deeper inside (the approach slows down), or at the edge of the crowd
+        // already standing there: touching one of them within kCrowdReach of the radius.
+        bool arrive = toGoal < (L.exit ? L.radius : std::max(0.1f, 0.5f * L.radius));
+        if (!arrive && !L.exit && toGoal < L.radius + kCrowdReach) {
+            const float ri = sc.agents[i].body.radius;
+            for (int j : standing[g]) {
+                const float reach = ri + sc.agents[j].body.radius + kCrowdTouch;
+                const Vec2 d = s.pos[j] - s.pos[i];
+                if (dot(d, d) < reach * reach) {
+                    arrive = true;
+                    break;
+                }
+            }
+        }
+        if (arrive) {
+            s.arrived[i] = 1;
+            s.arrivedFrame[i] = s.frame;
+            standing[g].push_back(int(i));
+        }
     }
 }
 

@@ -34,6 +34,8 @@ inline constexpr float kWaypointReach = 0.4f;   ///< A waypoint this close count
 inline constexpr float kStrayDistance = 1.5f;   ///< Farther than this from the path: replan [m].
 inline constexpr float kOverlapReport = 0.05f;  ///< Overlaps deeper than this are counted [m].
 inline constexpr float kGridCell = 5.0f;        ///< Neighbour grid cell size [m].
+inline constexpr float kCrowdReach = 1.5f;      ///< Joining a crowd at a goal counts as arrival this far beyond its radius [m].
+inline constexpr float kCrowdTouch = 0.3f;      ///< "Touching" one who stands there: surface gap below this [m].
 } // namespace steer
 
 /// Uniform grid of agents, rebuilt every frame by counting sort (O(n), no allocation once
@@ -99,8 +101,13 @@ private:
     std::vector<int> mStart, mItems;
 };
 
-/// Total steering force of agents [begin, end) into s.force; also advances waypoints,
-/// arrival flags and stray flags of those agents, and measures overlaps.
+/// Sets or clears each mobile agent's arrival flag (sequential: it reads other agents'
+/// flags). Arrival: inside half the goal's radius (all of it for exits), or within
+/// kCrowdReach beyond the radius touching an agent who already stands at the same goal.
+void updateArrivals(const Scenario& sc, SimState& s);
+
+/// Total steering force of agents [begin, end) into s.force; also advances waypoints and
+/// stray flags of those agents, and measures overlaps.
 void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& grid, SimState& s,
                    int begin, int end);
 

@@ -64,6 +64,14 @@ uint64_t stateHash(const SimState& s) {
         const uint8_t flags[3] = {s.active[i], s.arrived[i], s.stuck[i]};
         mix(flags, sizeof flags);
         mix(&s.steer[i], sizeof(SteeringParams));
+        // What minds decided: knowledge, state text, cohesion neighbours, memory size.
+        if (i < s.knows.size()) {
+            mix(s.knows[i].data(), s.knows[i].size() * sizeof(int));
+            mix(s.mindState[i].data(), s.mindState[i].size());
+            mix(s.cohesion[i].data(), s.cohesion[i].size() * sizeof(int));
+            const int hs = s.history[i].size();
+            mix(&hs, sizeof hs);
+        }
     }
     return h;
 }
@@ -103,6 +111,21 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     s.overlapPairs.assign(n, 0);
     s.numericFault.assign(n, 0);
     s.rng.s = sc.params.seed * 0x2545F4914F6CDD1Dull + 0x1234567ull;
+    // Minds: empty state, empty history, facts as the scenario says.
+    s.mindState.assign(n, std::string());
+    s.history.assign(n, History(sc.params.historyLength));
+    s.knows.assign(n, {});
+    for (size_t f = 0; f < sc.facts.size(); ++f)
+        for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
+    s.lastDialog.assign(n, {});
+    s.lastDialogFrame.assign(n, -1);
+    s.lastSummary.assign(n, std::string());
+    s.lastVision.assign(n, std::string());
+    s.lastReasoning.assign(n, std::string());
+    s.environmentText = sc.environmentText;
+    s.objects = sc.objects;
+    s.locationOpen.assign(sc.locations.size(), 1);
+    w->mSight.build(sc);
     for (size_t i = 0; i < n; ++i) {
         const AgentDef& a = sc.agents[i];
         s.pos[i] = a.position;
@@ -168,6 +191,7 @@ void World::setSteering(int agent, const SteeringParams& params) {
 void World::tactical() {
     SimState& s = mState;
     const Scenario& sc = *mScenario;
+    updateArrivals(sc, s);
     // Agents that left their corridor queue for a new plan.
     for (size_t i = 0; i < s.size(); ++i) {
         if (s.strayed[i] && !s.needPath[i]) {
@@ -242,6 +266,18 @@ int World::stuckNow() const {
 
 void World::step() {
     const Scenario& sc = *mScenario;
+    {
+        ScopedTimer t{mTimes, SystemTimes::Commands};
+        if (mOptions.schedule == Schedule::Realtime) applyAnswers(false);
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Events};
+        fireEvents();
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Decisions};
+        decisionTick();
+    }
     {
         ScopedTimer t{mTimes, SystemTimes::Tactical};
         tactical();

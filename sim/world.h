@@ -6,15 +6,25 @@
 #include <memory>
 #include <string>
 
+#include "sim/mind.h"
 #include "sim/navmesh.h"
+#include "sim/perception.h"
 #include "sim/state.h"
 #include "sim/steering.h"
 
 namespace crowd::sim {
 
 /// Options of a world that do not change what it computes.
+/// When decisions apply (DESIGN §6).
+enum class Schedule : uint8_t {
+    Lockstep, ///< A tick's frame waits until all of its decisions are in (bit-reproducible).
+    Realtime, ///< Frames keep stepping; a decision applies at the first frame after it arrives.
+};
+
 struct WorldOptions {
     int threads = 1; ///< Threads for the steering and integration systems. [Limit: 1..64]
+    Schedule schedule = Schedule::Lockstep;
+    PerceptionParams perception; ///< What agents see at decision ticks.
 };
 
 /// Wall-clock time of each system [ms]: of the last frame and summed over all frames.
@@ -40,6 +50,15 @@ public:
     /// Moves an agent (editor drag, a shove); its velocity is kept, its path is checked
     /// against the new position next frame.
     void setPosition(int agent, Vec2 position);
+    /// Sets the mind that answers dialog and movement requests (null: no decisions).
+    void setBrain(std::unique_ptr<Brain> brain);
+    Brain* brain() const { return mBrain.get(); }
+    /// Moves the JSON lines logged since the last call (dialogs, decisions, facts told,
+    /// scenario events; the events.jsonl format) into `out`.
+    void drainLog(std::vector<std::string>& out);
+    /// Requests sent to the brain and not yet applied.
+    int pendingDecisions() const { return int(mPending.size()); }
+
     /// Replaces an agent's steering parameters d (values are clamped to their limits).
     void setSteering(int agent, const SteeringParams& params);
 
@@ -56,6 +75,15 @@ private:
     World() = default;
     void tactical();
     void metrics();
+    void fireEvents();
+    void decisionTick();
+    void applyAnswers(bool wait);
+    void applyDialog(int group, const DialogResult& r);
+    void applyMovement(int agent, const MovementResult& r);
+    void submitMovement(int agent);
+    MindProfile profile(int agent) const;
+    void remember(int agent, EventKind kind, std::string text);
+    void log(std::string jsonLine);
     template <class F> void parallelFor(F&& f);
 
     std::shared_ptr<const Scenario> mScenario;
@@ -65,6 +93,21 @@ private:
     SimState mState;
     SystemTimes mTimes;
     WorldOptions mOptions;
+
+    // Minds.
+    std::unique_ptr<Brain> mBrain;
+    SightGeometry mSight;
+    struct Pending {
+        enum Kind : uint8_t { Dialog, Movement } kind;
+        int target;          ///< Group index (dialog) or agent index (movement).
+        int64_t issued;      ///< Frame the request was made.
+    };
+    std::vector<std::pair<uint64_t, Pending>> mPending; ///< In request order.
+    uint64_t mNextRequest = 1;
+    std::vector<std::vector<int>> mGroups;      ///< This tick's dialog groups.
+    std::vector<Perception> mPerceptions;       ///< This tick's, by agent index.
+    std::vector<Brain::Answer> mAnswers;        ///< Scratch for poll().
+    std::vector<std::string> mLog;
 };
 
 /// Clamps every steering parameter to its documented limits.

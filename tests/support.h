@@ -34,7 +34,9 @@ inline std::shared_ptr<const sim::Scenario> inlineScene(const std::string& json)
 /// A world for the scene; fails the test when the navmesh does not build.
 inline std::unique_ptr<sim::World> world(std::shared_ptr<const sim::Scenario> sc, int threads = 1) {
     std::string error;
-    auto w = sim::World::create(std::move(sc), &error, sim::WorldOptions{threads});
+    sim::WorldOptions options;
+    options.threads = threads;
+    auto w = sim::World::create(std::move(sc), &error, options);
     INFO(error);
     REQUIRE(w);
     return w;

@@ -41,6 +41,7 @@ struct Rig {
         sim::computeForces(*sc, walls, grid, s, 0, int(s.size()));
     }
     void step() {
+        sim::updateArrivals(*sc, s);
         forces();
         sim::integrate(*sc, walls, s, 0, int(s.size()));
         ++s.frame;

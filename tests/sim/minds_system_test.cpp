@@ -1,0 +1,240 @@
+// sim/minds_system: the decision pipeline with a scripted brain (a test double that answers
+// from rules the tests state), so the pipeline is checked apart from the rule brain.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "../support.h"
+
+using namespace crowd;
+using namespace crowd::sim;
+
+namespace {
+
+// Answers dialogs with one line per member and shares every fact the first member knows;
+// movement answers come from a function the test sets. Can hold answers back (async).
+class ScriptedBrain final : public Brain {
+public:
+    std::function<MovementResult(const MovementRequest&)> move = [](const MovementRequest& r) {
+        MovementResult m;
+        m.steering = r.steering;
+        m.summary = "keep going";
+        return m;
+    };
+    bool failMovement = false;
+    bool holdBack = false; // answer only when release() is called
+    int dialogs = 0, movements = 0;
+    std::vector<MovementRequest> seen;
+
+    const char* name() const override { return "scripted"; }
+    void submitDialog(uint64_t id, const Scenario&, const DialogRequest& r) override {
+        ++dialogs;
+        Answer a;
+        a.request = id;
+        a.ok = true;
+        a.dialog.talk = true;
+        for (const MindProfile& m : r.members) a.dialog.lines.push_back({m.agent, "Hello from " + m.name});
+        a.dialog.lines.push_back({12345, "a line from someone not in the group"});
+        a.dialog.factsShared = r.members[0].knownFacts;
+        queue(std::move(a));
+    }
+    void submitMovement(uint64_t id, const Scenario&, const MovementRequest& r) override {
+        ++movements;
+        seen.push_back(r);
+        Answer a;
+        a.request = id;
+        a.ok = !failMovement;
+        if (failMovement) a.error = "scripted failure";
+        else a.movement = move(r);
+        queue(std::move(a));
+    }
+    void poll(std::vector<Answer>& out) override {
+        if (holdBack) return;
+        for (Answer& a : mReady) out.push_back(std::move(a));
+        mReady.clear();
+    }
+    void release() { holdBack = false; }
+
+private:
+    void queue(Answer a) { mReady.push_back(std::move(a)); }
+    std::vector<Answer> mReady;
+};
+
+const char* kRoom = R"({
+  "version": 1, "name": "room",
+  "environment": {
+    "description": "A small gallery.",
+    "bounds": {"min": [0, 0], "max": [20, 10]},
+    "locations": [{"name": "desk", "position": [2, 5]}, {"name": "window", "position": [18, 5]}],
+    "objects": [{"name": "The Starry Night", "kind": "painting", "position": [10, 9.5], "state": "hanging on the north wall"}]
+  },
+  "parameters": {"decision_interval": 10},
+  "facts": [{"id": "secret", "text": "The window is the best view.", "location": "window", "known_by": [1]}],
+  "agents": [
+    {"id": 1, "name": "Ann", "position": [5, 5], "friends": [2]},
+    {"id": 2, "name": "Ben", "position": [6, 5]},
+    {"id": 3, "name": "Cat", "position": [15, 2]}
+  ],
+  "events": [
+    {"frame": 15, "kind": "environment", "text": "A small gallery; an alarm is ringing."},
+    {"frame": 15, "kind": "announcement", "text": "Please stay calm.", "position": [5, 5], "radius": 3},
+    {"frame": 15, "kind": "object_state", "object": "The Starry Night", "state": "fallen on the floor and cracked", "elevation": 0}
+  ]
+})";
+
+struct Rig {
+    std::unique_ptr<World> w;
+    ScriptedBrain* brain;
+    explicit Rig(Schedule schedule = Schedule::Lockstep) {
+        std::string error;
+        WorldOptions o;
+        o.schedule = schedule;
+        w = World::create(test::inlineScene(kRoom), &error, o);
+        REQUIRE(w);
+        auto b = std::make_unique<ScriptedBrain>();
+        brain = b.get();
+        w->setBrain(std::move(b));
+    }
+    void run(int frames) {
+        for (int f = 0; f < frames; ++f) w->step();
+    }
+};
+
+} // namespace
+
+TEST_SUITE("minds_system") {
+
+TEST_CASE("a decision tick groups near agents, records the dialog and passes facts on") {
+    Rig r;
+    r.run(11); // tick at frame 10
+    const SimState& s = r.w->state();
+    CHECK(r.brain->dialogs == 1);    // Ann and Ben are 1 m apart; Cat is alone
+    CHECK(r.brain->movements == 3);  // everyone decides
+    // Both members remember the dialog; the line by a non-member was dropped.
+    for (int a : {0, 1}) {
+        REQUIRE(s.lastDialog[a].size() == 2);
+        CHECK(s.lastDialogFrame[a] == 10);
+        bool sawDialog = false;
+        for (const auto& e : s.history[a].ordered())
+            if (e.kind == EventKind::Dialog) sawDialog = e.text.find("Hello from Ben") != std::string::npos;
+        CHECK(sawDialog);
+    }
+    CHECK(s.lastDialog[2].empty());
+    // Ben learnt the secret from Ann, with provenance; Cat did not.
+    CHECK(s.knows[1] == std::vector<int>{0});
+    CHECK(s.knows[2].empty());
+    REQUIRE(s.factLog.size() == 1);
+    CHECK(s.factLog[0].from == 0);
+    CHECK(s.factLog[0].to == 1);
+    CHECK(s.factLog[0].frame == 10);
+    // Movement requests carried the dialog and the perception.
+    for (const MovementRequest& m : r.brain->seen) {
+        CHECK(m.frame == 10);
+        CHECK(!m.perception.empty());
+        CHECK(m.dialog.size() == (m.self.agent == 2 ? 0u : 2u));
+    }
+    std::vector<std::string> log;
+    r.w->drainLog(log);
+    int dialogs = 0, decisions = 0;
+    for (const auto& l : log) {
+        dialogs += l.find("\"type\":\"dialog\"") != std::string::npos;
+        decisions += l.find("\"type\":\"decision\"") != std::string::npos;
+    }
+    CHECK(dialogs == 1);
+    CHECK(decisions == 3);
+}
+
+TEST_CASE("movement answers set goal, steering, cohesion and state; bad values are filtered") {
+    Rig r;
+    r.brain->move = [](const MovementRequest& q) {
+        MovementResult m;
+        m.goal = 1; // the window
+        m.steering = q.steering;
+        m.steering.cohesion = 9.0f;          // above the limit: clamped to 5
+        m.cohesion = {q.self.agent, 1, 1, 77}; // self, a duplicate and a bad index dropped
+        m.state = "curious";
+        m.summary = "I go to the window.";
+        m.vision = "A quiet gallery.";
+        return m;
+    };
+    r.run(11);
+    const SimState& s = r.w->state();
+    CHECK(s.goal[0] == 1);
+    CHECK(s.steer[0].cohesion == 5.0f);
+    CHECK(s.cohesion[0] == std::vector<int>{1});
+    CHECK(s.cohesion[1].empty());
+    CHECK(s.mindState[2] == "curious");
+    CHECK(s.lastSummary[2] == "I go to the window.");
+    CHECK(s.counters.decisions == 3);
+    r.run(800); // 13 m at 1.3 m/s
+    // All three now walk to one 1 m spot with maximal cohesion toward Ben, so they end in a
+    // tight knot around it rather than inside it: all of them get close.
+    const SimState& e = r.w->state();
+    for (int a = 0; a < 3; ++a) CHECK(std::hypot(e.pos[a].x - 18.0f, e.pos[a].y - 5.0f) < 2.0f);
+}
+
+TEST_CASE("failed answers keep the previous parameters and are counted") {
+    Rig r;
+    r.brain->failMovement = true;
+    const SteeringParams before = r.w->state().steer[0];
+    r.run(11);
+    CHECK(r.w->state().counters.mindFailures == 3);
+    CHECK(r.w->state().steer[0].cohesion == before.cohesion);
+    CHECK(r.w->state().goal[0] == -1);
+}
+
+TEST_CASE("scheduled events change the world and reach those who see or hear them") {
+    Rig r;
+    r.run(16);
+    const SimState& s = r.w->state();
+    CHECK(s.environmentText == "A small gallery; an alarm is ringing.");
+    CHECK(s.objects[0].state == "fallen on the floor and cracked");
+    CHECK(s.objects[0].elevation == 0.0f);
+    auto heard = [&](int a, const char* what) {
+        for (const auto& e : s.history[a].ordered())
+            if (e.text.find(what) != std::string::npos) return true;
+        return false;
+    };
+    CHECK(heard(0, "Please stay calm."));  // within 3 m of the announcement
+    CHECK(heard(1, "Please stay calm."));
+    CHECK_FALSE(heard(2, "Please stay calm."));
+    // The painting at (10, 9.5): whoever faces it sees it fall. Nobody moves or faces +y here,
+    // so the check is on the painting's state in the next perception text instead.
+    r.run(5); // tick at frame 20
+    bool inPerception = false;
+    for (const MovementRequest& m : r.brain->seen)
+        if (m.frame == 20 && m.perception.find("fallen on the floor and cracked") != std::string::npos) inPerception = true;
+    CHECK(inPerception);
+}
+
+TEST_CASE("realtime: decisions apply at the first frame after they arrive, lockstep at once") {
+    Rig rt(Schedule::Realtime);
+    rt.brain->holdBack = true;
+    rt.brain->move = [](const MovementRequest& q) {
+        MovementResult m;
+        m.goal = 1;
+        m.steering = q.steering;
+        return m;
+    };
+    rt.run(11);
+    CHECK(rt.w->pendingDecisions() > 0);
+    CHECK(rt.w->state().goal[0] == -1);
+    rt.brain->release();
+    rt.run(1); // frame 11 applies the dialog, which asks for the members' movements
+    rt.run(1); // frame 12 applies those
+    CHECK(rt.w->pendingDecisions() == 0);
+    CHECK(rt.w->state().goal[0] == 1);
+}
+
+TEST_CASE("decisions are deterministic: same scene, same brain, same hash") {
+    Rig a, b;
+    for (int f = 0; f < 200; ++f) {
+        a.w->step();
+        b.w->step();
+        REQUIRE(a.w->hash() == b.w->hash());
+    }
+}
+
+} // TEST_SUITE
