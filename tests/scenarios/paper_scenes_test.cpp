@@ -1,0 +1,148 @@
+// The two scenes of the paper with the embedded rule brain: what the paper shows must
+// emerge — information passing and gathering at the club fair, grouping and soft grouping,
+// diverse reactions to the fallen painting and dispersal afterwards. Nothing is scripted per
+// agent; the thresholds are well inside what seeds 1..3 give, and each check is reported.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "../support.h"
+#include "sim/rule_brain.h"
+
+using namespace crowd;
+using namespace crowd::sim;
+
+namespace {
+
+std::unique_ptr<World> mindedWorld(const std::string& scene, uint64_t seed, int threads = 1) {
+    auto sc = std::make_shared<Scenario>(*test::scene(scene));
+    sc->params.seed = seed;
+    auto w = test::world(sc, threads);
+    w->setBrain(std::make_unique<RuleBrain>(seed));
+    return w;
+}
+
+int knowers(const World& w, int fact) {
+    int c = 0;
+    for (const auto& k : w.state().knows) c += std::binary_search(k.begin(), k.end(), fact);
+    return c;
+}
+
+float distTo(const World& w, int agent, Vec2 p) {
+    const Vec2 x = w.state().pos[agent];
+    return std::hypot(x.x - p.x, x.y - p.y);
+}
+
+} // namespace
+
+TEST_SUITE("paper_scenes") {
+
+TEST_CASE("club fair: the T-shirt secret spreads by word of mouth and a crowd gathers") {
+    for (uint64_t seed : {1u, 2u, 3u}) {
+        auto w = mindedWorld("club_fair.json", seed);
+        const Scenario& sc = w->scenario();
+        const int fact = sc.findFact("free_tshirts");
+        const int center = sc.findLocation("international center");
+        REQUIRE(fact >= 0);
+        REQUIRE(center >= 0);
+        CHECK(knowers(*w, fact) == 7);
+        int gathered = 0, visitorsKnowing = 0;
+        for (int f = 0; f < 6000; ++f) w->step();
+        for (size_t i = 0; i < sc.agents.size(); ++i) {
+            if (!sc.agents[i].mobile) continue;
+            visitorsKnowing += std::binary_search(w->state().knows[i].begin(), w->state().knows[i].end(), fact);
+            gathered += distTo(*w, int(i), sc.locations[center].position) < 5.0f;
+        }
+        // Provenance: every knower beyond the first 7 was told by someone, at a frame.
+        CHECK(int(w->state().factLog.size()) >= knowers(*w, fact) - 7);
+        for (const auto& t : w->state().factLog) CHECK(t.frame > 0);
+        MESSAGE("seed " << seed << ": " << visitorsKnowing << " of 30 visitors know the secret, "
+                << gathered << " stand within 5 m of the international center at frame 6000");
+        CHECK(visitorsKnowing >= 15);
+        CHECK(gathered >= 10);
+        test::checkNoWarnings(*w);
+        CHECK(w->state().counters.mindFailures == 0);
+    }
+}
+
+TEST_CASE("club fair: friends walk together or, by personality, decline") {
+    int agreed = 0, declined = 0;
+    for (uint64_t seed : {1u, 2u, 3u}) {
+        auto w = mindedWorld("club_fair.json", seed);
+        std::vector<std::string> log;
+        for (int f = 0; f < 6000; ++f) {
+            w->step();
+            w->drainLog(log);
+        }
+        for (const std::string& l : log) {
+            const auto j = nlohmann::json::parse(l);
+            if (j["type"] != "decision") continue;
+            const std::string summary = j["summary"];
+            // Mutual cohesion and the same goal is what "walking together" is in the model.
+            if (!j["cohesion"].empty() && summary.find("together") != std::string::npos) ++agreed;
+            if (summary.find("I turned down") != std::string::npos) ++declined;
+        }
+    }
+    MESSAGE("walk-together decisions: " << agreed << ", declined proposals: " << declined << " (seeds 1-3)");
+    CHECK(agreed >= 2);
+    CHECK(declined >= 1);
+}
+
+TEST_CASE("museum: the fallen painting draws some, others ignore it, a few report to staff; the crowd disperses") {
+    for (uint64_t seed : {1u, 2u}) {
+        auto w = mindedWorld("museum.json", seed);
+        const Scenario& sc = w->scenario();
+        const int painting = sc.findObject("The Starry Night");
+        const int entrance = sc.findLocation("entrance");
+        REQUIRE(painting >= 0);
+        for (int f = 0; f < 799; ++f) w->step();
+        std::vector<int> goalBefore = w->state().goal;
+        int peak = 0, peakFrame = 0;
+        std::set<int> approached, reported;
+        for (int f = 799; f < 4000; ++f) {
+            w->step();
+            int near = 0;
+            for (size_t i = 0; i < sc.agents.size(); ++i) {
+                if (!sc.agents[i].mobile) continue;
+                if (distTo(*w, int(i), w->state().objects[painting].position) < 4.0f) ++near;
+                const int g = w->state().goal[i];
+                if (g >= 0 && sc.locations[g].name == "The Starry Night" && goalBefore[i] != g) approached.insert(int(i));
+                if (g == entrance && goalBefore[i] != g && f < 1500) reported.insert(int(i));
+            }
+            if (near > peak) peak = near, peakFrame = f;
+        }
+        int nearEnd = 0;
+        for (size_t i = 0; i < sc.agents.size(); ++i)
+            if (sc.agents[i].mobile && distTo(*w, int(i), w->state().objects[painting].position) < 4.0f) ++nearEnd;
+        const int ignored = 30 - int(approached.size()) - int(reported.size());
+        MESSAGE("seed " << seed << ": " << approached.size() << " turned toward the painting, " << reported.size()
+                << " went to report at the entrance, " << ignored << " kept their plans; " << peak
+                << " near it at the peak (frame " << peakFrame << "), " << nearEnd << " at frame 4000");
+        CHECK(w->state().objects[painting].state.find("cracked") != std::string::npos);
+        CHECK(approached.size() >= 5);
+        CHECK(reported.size() >= 1);
+        CHECK(ignored >= 3);
+        CHECK(peak >= 5);
+        CHECK(nearEnd < peak); // dispersal
+        test::checkNoWarnings(*w);
+    }
+}
+
+TEST_CASE("minds are deterministic: same seed, same run, for any thread count") {
+    auto a = mindedWorld("club_fair.json", 7, 1), b = mindedWorld("club_fair.json", 7, 2);
+    for (int f = 0; f < 1500; ++f) {
+        a->step();
+        b->step();
+        REQUIRE(a->hash() == b->hash());
+    }
+    auto c = mindedWorld("club_fair.json", 8, 1);
+    for (int f = 0; f < 1500; ++f) c->step();
+    CHECK(c->hash() != a->hash());
+}
+
+} // TEST_SUITE
