@@ -392,8 +392,10 @@ void updateArrivals(const Scenario& sc, SimState& s) {
     using namespace steer;
     // Agents already standing at each goal, so a newcomer can join the crowd around it.
     std::vector<std::vector<int>> standing(sc.locations.size());
+    // Static agents (staff) stand at their goal by definition.
     for (size_t i = 0; i < s.size(); ++i)
-        if (s.active[i] && s.arrived[i] && s.goal[i] >= 0) standing[s.goal[i]].push_back(int(i));
+        if (s.active[i] && s.goal[i] >= 0 && (s.arrived[i] || !sc.agents[i].mobile))
+            standing[s.goal[i]].push_back(int(i));
     for (size_t i = 0; i < s.size(); ++i) {
         const int g = s.goal[i];
         if (!s.active[i] || !sc.agents[i].mobile || g < 0) continue;

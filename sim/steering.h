@@ -103,7 +103,8 @@ private:
 
 /// Sets or clears each mobile agent's arrival flag (sequential: it reads other agents'
 /// flags). Arrival: inside half the goal's radius (all of it for exits), or within
-/// kCrowdReach beyond the radius touching an agent who already stands at the same goal.
+/// kCrowdReach beyond the radius touching an agent who already stands at the same goal
+/// (arrived there, or static with it as goal, like staff at their booth).
 void updateArrivals(const Scenario& sc, SimState& s);
 
 /// Total steering force of agents [begin, end) into s.force; also advances waypoints and

@@ -51,20 +51,24 @@ TEST_CASE("club fair: the T-shirt secret spreads by word of mouth and a crowd ga
         REQUIRE(fact >= 0);
         REQUIRE(center >= 0);
         CHECK(knowers(*w, fact) == 7);
-        int gathered = 0, visitorsKnowing = 0;
-        for (int f = 0; f < 6000; ++f) w->step();
-        for (size_t i = 0; i < sc.agents.size(); ++i) {
-            if (!sc.agents[i].mobile) continue;
-            visitorsKnowing += std::binary_search(w->state().knows[i].begin(), w->state().knows[i].end(), fact);
-            gathered += distTo(*w, int(i), sc.locations[center].position) < 5.0f;
+        int gathered = 0, gatheredFrame = 0, visitorsKnowing = 0;
+        for (int f = 0; f < 6000; ++f) {
+            w->step();
+            int near = 0;
+            for (size_t i = 0; i < sc.agents.size(); ++i)
+                near += sc.agents[i].mobile && distTo(*w, int(i), sc.locations[center].position) < 5.0f;
+            if (near > gathered) gathered = near, gatheredFrame = f;
         }
+        for (size_t i = 0; i < sc.agents.size(); ++i)
+            if (sc.agents[i].mobile)
+                visitorsKnowing += std::binary_search(w->state().knows[i].begin(), w->state().knows[i].end(), fact);
         // Provenance: every knower beyond the first 7 was told by someone, at a frame.
         CHECK(int(w->state().factLog.size()) >= knowers(*w, fact) - 7);
         for (const auto& t : w->state().factLog) CHECK(t.frame > 0);
-        MESSAGE("seed " << seed << ": " << visitorsKnowing << " of 30 visitors know the secret, "
-                << gathered << " stand within 5 m of the international center at frame 6000");
+        MESSAGE("seed " << seed << ": " << visitorsKnowing << " of 30 visitors know the secret by frame 6000; at most "
+                << gathered << " stood within 5 m of the international center (frame " << gatheredFrame << ")");
         CHECK(visitorsKnowing >= 15);
-        CHECK(gathered >= 10);
+        CHECK(gathered >= 12);
         test::checkNoWarnings(*w);
         CHECK(w->state().counters.mindFailures == 0);
     }
