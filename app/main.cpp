@@ -11,13 +11,15 @@ void usage(FILE* out) {
     std::fprintf(out,
                  "usage:\n"
                  "  crowdsim run SCENARIO [--frames N] [--seed S] [--out DIR] [--threads T]\n"
-                 "                        [--every N] [--quiet]\n"
+                 "                        [--every N] [--brain rule|none]\n"
+                 "                        [--schedule lockstep|realtime] [--quiet]\n"
                  "  crowdsim validate SCENARIO\n"
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
                  "  crowdsim --help\n"
                  "\n"
-                 "run writes scenario.json, trajectories.csv, metrics.csv and summary.json\n"
-                 "into DIR (default: out/<scenario file name>).\n");
+                 "run writes scenario.json, trajectories.csv, metrics.csv, events.jsonl and\n"
+                 "summary.json"
+                 " into DIR (default: out/<scenario file name>).\n");
 }
 
 } // namespace

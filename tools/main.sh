@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 tools/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release
-exec build/bin/crowdsim run scenarios/club_fair.json --frames 3000 "$@"
+exec build/bin/crowdsim run scenarios/club_fair.json --frames 6000 "$@"
