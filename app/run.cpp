@@ -149,8 +149,10 @@ int runCommand(int argc, char** argv) {
 
     const double dt = 1.0 / sc.params.fps;
     traj << "frame,time,agent,x,y,vx,vy,goal\n";
-    metricsOut << "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs";
+    metricsOut << "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
+                  "walking_groups,largest_walking_group";
     for (const Fact& f : sc.facts) metricsOut << ",knows_" << f.key;
+    for (const Location& l : sc.locations) metricsOut << ",at_" << l.name;
     metricsOut << "\n";
     double speedSum = 0;    // over agent-frames of active mobile agents
     int64_t speedCount = 0;
@@ -179,10 +181,42 @@ int runCommand(int argc, char** argv) {
                       world->stuckNow(), (long long)s.counters.overlapEvents,
                       (long long)s.counters.dialogs);
         metricsOut << line;
+        // Groups walking together: agents linked both ways as cohesion neighbours and
+        // within 3 m of each other, joined into connected groups of two or more.
+        std::vector<int> parent(s.size());
+        for (size_t i = 0; i < s.size(); ++i) parent[i] = int(i);
+        auto root = [&](int a) {
+            while (parent[a] != a) a = parent[a] = parent[parent[a]];
+            return a;
+        };
+        for (size_t i = 0; i < s.size(); ++i) {
+            if (!s.active[i]) continue;
+            for (int j : s.cohesion[i]) {
+                if (!s.active[j] || j <= int(i)) continue;
+                const auto& back = s.cohesion[j];
+                const float dx = s.pos[i].x - s.pos[j].x, dy = s.pos[i].y - s.pos[j].y;
+                if (std::find(back.begin(), back.end(), int(i)) != back.end() && dx * dx + dy * dy < 9.0f)
+                    parent[root(int(i))] = root(j);
+            }
+        }
+        std::vector<int> groupSize(s.size(), 0);
+        for (size_t i = 0; i < s.size(); ++i) ++groupSize[root(int(i))];
+        int groups = 0, largest = 0;
+        for (size_t i = 0; i < s.size(); ++i)
+            if (parent[i] == int(i) && groupSize[i] >= 2) ++groups, largest = std::max(largest, groupSize[i]);
+        metricsOut << ',' << groups << ',' << largest;
         std::vector<int> knowers(sc.facts.size(), 0);
         for (const auto& k : s.knows)
             for (int f : k) ++knowers[f];
         for (int c : knowers) metricsOut << ',' << c;
+        for (const Location& l : sc.locations) {
+            int at = 0;
+            for (size_t i = 0; i < s.size(); ++i) {
+                const float dx = s.pos[i].x - l.position.x, dy = s.pos[i].y - l.position.y;
+                at += s.active[i] && sc.agents[i].mobile && dx * dx + dy * dy <= l.radius * l.radius;
+            }
+            metricsOut << ',' << at;
+        }
         metricsOut << '\n';
         logLines.clear();
         world->drainLog(logLines);
@@ -247,6 +281,18 @@ int runCommand(int argc, char** argv) {
         knowledge[sc.facts[f].key] = c;
     }
     summary["fact_knowers"] = knowledge;
+    // Provenance tree of each fact: who knew it at the start (the roots) and every telling
+    // (an edge from teller to listener, at a frame), in the order they happened.
+    nlohmann::ordered_json provenance;
+    for (size_t f = 0; f < sc.facts.size(); ++f) {
+        nlohmann::ordered_json roots = nlohmann::ordered_json::array(), told = nlohmann::ordered_json::array();
+        for (int a : sc.facts[f].knowers) roots.push_back(sc.agents[a].id);
+        for (const auto& t : s.factLog)
+            if (t.fact == int(f))
+                told.push_back({{"from", sc.agents[t.from].id}, {"to", sc.agents[t.to].id}, {"frame", t.frame}});
+        provenance[sc.facts[f].key] = {{"known_at_start", roots}, {"told", told}};
+    }
+    summary["fact_provenance"] = provenance;
     summary["navmesh_build_ms"] = world->navMesh().info().buildMs;
     summary["navmesh_polygons"] = world->navMesh().info().polygons;
     char hash[32];

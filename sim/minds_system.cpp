@@ -171,7 +171,7 @@ void World::decisionTick() {
     }
 
     std::vector<DialogGroup> groups;
-    findDialogGroups(sc, s, groups);
+    if (mOptions.dialogs) findDialogGroups(sc, s, groups);
     mGroups.clear();
     std::vector<uint8_t> inGroup(s.size(), 0);
     for (const DialogGroup& g : groups) {

@@ -25,6 +25,7 @@ struct WorldOptions {
     int threads = 1; ///< Threads for the steering and integration systems. [Limit: 1..64]
     Schedule schedule = Schedule::Lockstep;
     PerceptionParams perception; ///< What agents see at decision ticks.
+    bool dialogs = true; ///< False: no dialog groups form (an ablation: minds decide alone).
 };
 
 /// Wall-clock time of each system [ms]: of the last frame and summed over all frames.

@@ -42,8 +42,13 @@ float distTo(const World& w, int agent, Vec2 p) {
 
 TEST_SUITE("paper_scenes") {
 
-TEST_CASE("club fair: the T-shirt secret spreads by word of mouth and a crowd gathers") {
-    for (uint64_t seed : {1u, 2u, 3u}) {
+// The issue's criteria, over 3000 frames and five seeds: the secret reaches at least half
+// of the 30 visitors in at least 4 seeds; in each seed at some frame 5 or more visitors are
+// at the international center together, at least two pairs walk together (cohesion both
+// ways, side by side, for 200+ frames) and at least one friends' proposal is declined.
+TEST_CASE("club fair: word of mouth, gathering, walking together and soft grouping") {
+    int seedsHalfKnow = 0;
+    for (uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
         auto w = mindedWorld("club_fair.json", seed);
         const Scenario& sc = w->scenario();
         const int fact = sc.findFact("free_tshirts");
@@ -51,50 +56,62 @@ TEST_CASE("club fair: the T-shirt secret spreads by word of mouth and a crowd ga
         REQUIRE(fact >= 0);
         REQUIRE(center >= 0);
         CHECK(knowers(*w, fact) == 7);
-        int gathered = 0, gatheredFrame = 0, visitorsKnowing = 0;
-        for (int f = 0; f < 6000; ++f) {
+        const int n = int(sc.agents.size());
+        std::vector<int> together(size_t(n) * n, 0); // current run of frames side by side, per pair
+        std::set<std::pair<int, int>> walkedTogether;
+        int gathered = 0, gatheredFrame = 0, declined = 0;
+        std::vector<std::string> log;
+        for (int f = 0; f < 3000; ++f) {
             w->step();
+            const SimState& s = w->state();
             int near = 0;
-            for (size_t i = 0; i < sc.agents.size(); ++i)
-                near += sc.agents[i].mobile && distTo(*w, int(i), sc.locations[center].position) < 5.0f;
+            for (int i = 0; i < n; ++i)
+                near += sc.agents[i].mobile && distTo(*w, i, sc.locations[center].position) < 3.0f;
             if (near > gathered) gathered = near, gatheredFrame = f;
+            for (int i = 0; i < n; ++i)
+                for (int j = i + 1; j < n; ++j) {
+                    const bool mutual = std::find(s.cohesion[i].begin(), s.cohesion[i].end(), j) != s.cohesion[i].end() &&
+                                        std::find(s.cohesion[j].begin(), s.cohesion[j].end(), i) != s.cohesion[j].end();
+                    int& run = together[size_t(i) * n + j];
+                    run = mutual && std::hypot(s.pos[i].x - s.pos[j].x, s.pos[i].y - s.pos[j].y) < 2.0f ? run + 1 : 0;
+                    if (run >= 200) walkedTogether.insert({i, j});
+                }
+            w->drainLog(log);
         }
-        for (size_t i = 0; i < sc.agents.size(); ++i)
+        for (const std::string& l : log)
+            if (l.find("\"type\":\"decision\"") != std::string::npos && l.find("I turned down") != std::string::npos) ++declined;
+        int visitorsKnowing = 0;
+        for (int i = 0; i < n; ++i)
             if (sc.agents[i].mobile)
                 visitorsKnowing += std::binary_search(w->state().knows[i].begin(), w->state().knows[i].end(), fact);
+        seedsHalfKnow += visitorsKnowing >= 15;
         // Provenance: every knower beyond the first 7 was told by someone, at a frame.
-        CHECK(int(w->state().factLog.size()) >= knowers(*w, fact) - 7);
-        for (const auto& t : w->state().factLog) CHECK(t.frame > 0);
-        MESSAGE("seed " << seed << ": " << visitorsKnowing << " of 30 visitors know the secret by frame 6000; at most "
-                << gathered << " stood within 5 m of the international center (frame " << gatheredFrame << ")");
-        CHECK(visitorsKnowing >= 15);
-        CHECK(gathered >= 12);
+        CHECK(int(w->state().factLog.size()) == knowers(*w, fact) - 7);
+        MESSAGE("seed " << seed << ": " << visitorsKnowing << " of 30 visitors know the secret at frame 3000; up to "
+                << gathered << " at the international center together (frame " << gatheredFrame << "); "
+                << walkedTogether.size() << " pairs walked together 200+ frames; " << declined << " declined proposals");
+        CHECK(gathered >= 5);
+        CHECK(walkedTogether.size() >= 2);
+        CHECK(declined >= 1);
         test::checkNoWarnings(*w);
         CHECK(w->state().counters.mindFailures == 0);
     }
+    CHECK(seedsHalfKnow >= 4);
 }
 
-TEST_CASE("club fair: friends walk together or, by personality, decline") {
-    int agreed = 0, declined = 0;
-    for (uint64_t seed : {1u, 2u, 3u}) {
-        auto w = mindedWorld("club_fair.json", seed);
-        std::vector<std::string> log;
-        for (int f = 0; f < 6000; ++f) {
-            w->step();
-            w->drainLog(log);
-        }
-        for (const std::string& l : log) {
-            const auto j = nlohmann::json::parse(l);
-            if (j["type"] != "decision") continue;
-            const std::string summary = j["summary"];
-            // Mutual cohesion and the same goal is what "walking together" is in the model.
-            if (!j["cohesion"].empty() && summary.find("together") != std::string::npos) ++agreed;
-            if (summary.find("I turned down") != std::string::npos) ++declined;
-        }
-    }
-    MESSAGE("walk-together decisions: " << agreed << ", declined proposals: " << declined << " (seeds 1-3)");
-    CHECK(agreed >= 2);
-    CHECK(declined >= 1);
+TEST_CASE("ablation: with dialog switched off the secret stays with the staff") {
+    auto sc = std::make_shared<Scenario>(*test::scene("club_fair.json"));
+    std::string error;
+    WorldOptions o;
+    o.dialogs = false;
+    auto w = World::create(sc, &error, o);
+    REQUIRE(w);
+    w->setBrain(std::make_unique<RuleBrain>(sc->params.seed));
+    for (int f = 0; f < 3000; ++f) w->step();
+    const int fact = sc->findFact("free_tshirts");
+    CHECK(knowers(*w, fact) == 7);
+    CHECK(w->state().counters.dialogs == 0);
+    CHECK(w->state().counters.decisions > 0);
 }
 
 TEST_CASE("museum: the fallen painting draws some, others ignore it, a few report to staff; the crowd disperses") {
@@ -108,7 +125,7 @@ TEST_CASE("museum: the fallen painting draws some, others ignore it, a few repor
         std::vector<int> goalBefore = w->state().goal;
         int peak = 0, peakFrame = 0;
         std::set<int> approached, reported;
-        for (int f = 799; f < 4000; ++f) {
+        for (int f = 799; f < 3000; ++f) {
             w->step();
             int near = 0;
             for (size_t i = 0; i < sc.agents.size(); ++i) {
@@ -126,7 +143,7 @@ TEST_CASE("museum: the fallen painting draws some, others ignore it, a few repor
         const int ignored = 30 - int(approached.size()) - int(reported.size());
         MESSAGE("seed " << seed << ": " << approached.size() << " turned toward the painting, " << reported.size()
                 << " went to report at the entrance, " << ignored << " kept their plans; " << peak
-                << " near it at the peak (frame " << peakFrame << "), " << nearEnd << " at frame 4000");
+                << " near it at the peak (frame " << peakFrame << "), " << nearEnd << " at frame 3000");
         CHECK(w->state().objects[painting].state.find("cracked") != std::string::npos);
         CHECK(approached.size() >= 5);
         CHECK(reported.size() >= 1);
