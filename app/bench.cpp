@@ -16,6 +16,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "sim/rule_brain.h"
 #include "sim/world.h"
 
 namespace crowd::app {
@@ -107,12 +108,70 @@ size_t ourBytesPerAgent(const SimState& s) {
     return s.size() ? b / s.size() : 0;
 }
 
+/// crowdsim bench minds: the decision tick (perception, dialog grouping, dialogs and
+/// movement decisions with the rule brain, applying them) on the bench scene, with every
+/// fifth agent a static "staff" agent at a goal so dialogs include staff; timed per tick.
+int benchMinds(int agents, int ticks, uint64_t seed, bool json) {
+    Scenario sc = benchScene(agents, seed);
+    for (size_t i = 0; i < sc.agents.size(); i += 5) {
+        sc.agents[i].mobile = false;
+        sc.agents[i].role = "staff at the " + sc.locations[sc.agents[i].goal].name;
+    }
+    Fact f;
+    f.key = "free_snacks";
+    f.text = "There are free snacks at " + sc.locations[0].name + ".";
+    f.location = 0;
+    for (size_t i = 0; i < sc.agents.size(); i += 25) f.knowers.push_back(int(i));
+    sc.facts.push_back(f);
+    auto scenario = std::make_shared<const Scenario>(std::move(sc));
+    std::string error;
+    auto world = World::create(scenario, &error, WorldOptions{});
+    if (!world) {
+        std::fprintf(stderr, "crowdsim bench: %s\n", error.c_str());
+        return 1;
+    }
+    world->setBrain(std::make_unique<RuleBrain>(seed));
+    const int k = scenario->params.decisionInterval;
+    std::vector<double> ms;
+    std::vector<std::string> log;
+    int64_t dialogs = 0, decisions = 0;
+    while (int(ms.size()) < ticks) {
+        world->step();
+        log.clear();
+        world->drainLog(log); // the run command does this too; keep the log from growing
+        if (world->state().frame > 1 && (world->state().frame - 1) % k == 0)
+            ms.push_back(world->times().last[SystemTimes::Decisions]);
+    }
+    dialogs = world->state().counters.dialogs;
+    decisions = world->state().counters.decisions;
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    if (json) {
+        nlohmann::ordered_json out;
+        out["bench"] = "minds";
+        out["agents"] = agents;
+        out["ticks"] = ms.size();
+        out["tick_ms_median"] = median;
+        out["tick_ms_max"] = sorted.back();
+        out["dialogs"] = dialogs;
+        out["decisions"] = decisions;
+        std::printf("%s\n", out.dump(2).c_str());
+    } else {
+        std::printf("bench minds: %d agents (%d static), rule brain, %zu decision ticks: median %.2f ms, "
+                    "max %.2f ms per tick; %lld dialogs, %lld decisions\n",
+                    agents, (agents + 4) / 5, ms.size(), median, sorted.back(), (long long)dialogs,
+                    (long long)decisions);
+    }
+    return 0;
+}
+
 } // namespace
 
 int benchCommand(int argc, char** argv) {
     Args args(argc, argv);
     std::string what;
-    int agents = 10000, frames = 200, threads = 1;
+    int agents = 10000, frames = 200, threads = 1, ticks = 5;
     uint64_t seed = 1;
     bool json = false, baseline = true;
     if (!args.done()) what = args.next();
@@ -122,17 +181,20 @@ int benchCommand(int argc, char** argv) {
         else if (args.flag("--seed")) seed = uint64_t(args.integer("--seed", 0, INT64_MAX));
         else if (args.flag("--threads")) threads = int(args.integer("--threads", 1, 64));
         else if (args.flag("--json")) json = true;
+        else if (args.flag("--ticks")) ticks = int(args.integer("--ticks", 1, 50));
         else if (args.flag("--no-baseline")) baseline = false;
         else args.fail("unknown option " + args.peek());
     }
-    if (what != "steering") args.fail(what.empty() ? "missing what to bench" : "unknown bench '" + what + "'");
+    if (what != "steering" && what != "minds")
+        args.fail(what.empty() ? "missing what to bench (steering or minds)" : "unknown bench '" + what + "'");
     if (!args.ok()) {
-        std::fprintf(stderr, "crowdsim bench: %s\nusage: crowdsim bench steering [--agents N] "
-                             "[--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n",
+        std::fprintf(stderr, "crowdsim bench: %s\nusage: crowdsim bench steering|minds [--agents N] "
+                             "[--frames F] [--ticks T] [--seed S] [--threads T] [--json] [--no-baseline]\n",
                      args.error().c_str());
         return 2;
     }
 
+    if (what == "minds") return benchMinds(agents, ticks, seed, json);
     auto scenario = std::make_shared<const Scenario>(benchScene(agents, seed));
     const Scenario& sc = *scenario;
     std::string error;

@@ -15,6 +15,7 @@ void usage(FILE* out) {
                  "                        [--schedule lockstep|realtime] [--quiet]\n"
                  "  crowdsim validate SCENARIO\n"
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
+                 "  crowdsim bench minds [--agents N] [--ticks T] [--seed S] [--json]\n"
                  "  crowdsim --help\n"
                  "\n"
                  "run writes scenario.json, trajectories.csv, metrics.csv, events.jsonl and\n"

@@ -120,6 +120,16 @@ TEST_CASE("bad input is a clear error and a non-zero exit") {
     fs::remove_all(bad);
 }
 
+TEST_CASE("bench minds runs decision ticks with the rule brain and reports them") {
+    const Result r = sh("bench minds --agents 200 --ticks 2 --json");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["ticks"] == 2);
+    CHECK(j["decisions"] == 400); // every agent decides at every tick
+    CHECK(j["tick_ms_median"].get<double>() > 0);
+}
+
 TEST_CASE("Ctrl-C stops cleanly with complete files") {
     const fs::path out = tempDir("sigint");
     const pid_t pid = fork();
