@@ -154,6 +154,46 @@ TEST_CASE("museum: the fallen painting draws some, others ignore it, a few repor
     }
 }
 
+// Reactions of the museum's visitors to the fall, as counts of {approached, reported, kept
+// their plans} within 700 frames of it, and their Shannon entropy [bits].
+static double reactionEntropy(std::shared_ptr<const Scenario> sc, uint64_t seed, int counts[3]) {
+    auto w = test::world(sc);
+    w->setBrain(std::make_unique<RuleBrain>(seed));
+    for (int f = 0; f < 799; ++f) w->step();
+    const std::vector<int> before = w->state().goal;
+    for (int f = 799; f < 1500; ++f) w->step();
+    const int painting = sc->findLocation("The Starry Night"), entrance = sc->findLocation("entrance");
+    counts[0] = counts[1] = counts[2] = 0;
+    int visitors = 0;
+    for (size_t i = 0; i < sc->agents.size(); ++i) {
+        if (!sc->agents[i].mobile) continue;
+        ++visitors;
+        const int g = w->state().goal[i];
+        ++counts[g == painting && before[i] != g ? 0 : (g == entrance && before[i] != g ? 1 : 2)];
+    }
+    double h = 0;
+    for (int k = 0; k < 3; ++k)
+        if (counts[k]) h -= double(counts[k]) / visitors * std::log2(double(counts[k]) / visitors);
+    return h;
+}
+
+TEST_CASE("ablation: one personality for everyone makes the reactions less diverse") {
+    auto mixed = test::scene("museum.json");
+    auto same = std::make_shared<Scenario>(*mixed);
+    for (AgentDef& a : same->agents)
+        if (a.mobile) a.mbti = findMbti("ISTJ");
+    double hMixed = 0, hSame = 0;
+    for (uint64_t seed : {1u, 2u, 3u}) {
+        int cm[3], cs[3];
+        const double a = reactionEntropy(mixed, seed, cm), b = reactionEntropy(same, seed, cs);
+        MESSAGE("seed " << seed << ": mixed types approach/report/keep " << cm[0] << "/" << cm[1] << "/" << cm[2]
+                << " (" << a << " bits); all ISTJ " << cs[0] << "/" << cs[1] << "/" << cs[2] << " (" << b << " bits)");
+        hMixed += a;
+        hSame += b;
+    }
+    CHECK(hSame < hMixed - 0.2);
+}
+
 TEST_CASE("minds are deterministic: same seed, same run, for any thread count") {
     auto a = mindedWorld("club_fair.json", 7, 1), b = mindedWorld("club_fair.json", 7, 2);
     for (int f = 0; f < 1500; ++f) {
