@@ -543,7 +543,16 @@ void perceiveAll(const Scenario& sc, const SightGeometry& geometry, const SimSta
     }
 }
 
-std::string describe(const Scenario& sc, const SimState& /*s*/, const Perception& p) {
+const char* activityOf(const Scenario& sc, const SimState& s, int agent) {
+    const int k = sc.params.decisionInterval;
+    if (agent < int(s.lastDialogFrame.size()) && s.lastDialogFrame[agent] >= 0 &&
+        s.frame - s.lastDialogFrame[agent] < k)
+        return "talking";
+    const Vec2 v = s.vel[agent];
+    return v.x * v.x + v.y * v.y > sight::kWalkingSpeed * sight::kWalkingSpeed ? "walking" : "standing";
+}
+
+std::string describe(const Scenario& sc, const SimState& s, const Perception& p) {
     if (p.agents.empty() && p.obstacles.empty() && p.locations.empty()) return "I see nothing.";
     std::string out = "I see: ";
     bool first = true;
@@ -555,9 +564,12 @@ std::string describe(const Scenario& sc, const SimState& /*s*/, const Perception
         appendMetres(out, distance);
         out += bearingWords(bearing);
     };
-    for (const SeenAgent& a : p.agents)
+    for (const SeenAgent& a : p.agents) {
         item("agent " + std::to_string(sc.agents[a.agent].id) + (a.isFriend ? " (friend)" : ""),
              a.distance, a.bearing);
+        out += ", ";
+        out += activityOf(sc, s, a.agent);
+    }
     for (const SeenObstacle& o : p.obstacles)
         item("the " + sc.obstacles[o.obstacle].name, o.distance, o.bearing);
     for (const SeenLocation& l : p.locations)

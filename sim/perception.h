@@ -34,6 +34,8 @@ namespace sight {
 inline constexpr float kBlockHeight = 1.2f;
 /// Faster than this, the heading is the velocity direction [m/s].
 inline constexpr float kMovingSpeed = 0.05f;
+/// Faster than this, a seen agent is "walking", else "standing" [m/s].
+inline constexpr float kWalkingSpeed = 0.3f;
 } // namespace sight
 
 /// What an agent can perceive. Values outside the limits are clamped when used.
@@ -137,9 +139,15 @@ void perceiveAll(const Scenario& sc, const SightGeometry& geometry, const SimSta
                  const PerceptionParams& params, const std::vector<int>& agents,
                  std::vector<Perception>& out);
 
+/// What a seen agent is doing, as anyone watching can tell: "talking" (it took part in a
+/// dialog within the last decision interval), "walking" (faster than kWalkingSpeed) or
+/// "standing".
+const char* activityOf(const Scenario& sc, const SimState& s, int agent);
+
 /// Compact plain-English text of a perception for prompts and history, using agent ids:
-/// "I see: agent 4 (friend) 2.1 m ahead; agent 7 3.5 m to my left; the kayaking club table
-/// 4.0 m ahead-right." Agents first, then obstacles, then locations, each by distance.
+/// "I see: agent 4 (friend) 2.1 m ahead, walking; agent 7 3.5 m to my left, standing; the
+/// kayaking club table 4.0 m ahead-right." Agents first, then obstacles, then locations,
+/// each by distance.
 /// Bearing words: ahead (|b| <= 22.5°), ahead-left/-right (<= 67.5°), to my left/right
 /// (<= 112.5°), behind-left/-right (<= 157.5°), behind. "I see nothing." when empty.
 std::string describe(const Scenario& sc, const SimState& s, const Perception& p);

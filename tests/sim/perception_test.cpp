@@ -422,8 +422,15 @@ TEST_CASE("describe: a compact English line with ids, distances and bearing word
     // The table's nearest corner (12.4, 6.8) is 4 m away at -53°; agent 9 is behind.
     const sim::PerceptionParams wide = {200, 20, 12};
     CHECK(sim::describe(*r.sc, r.s, r.see(0, wide)) ==
-          "I see: agent 4 (friend) 2.1 m ahead; agent 7 3.5 m to my left; the kayaking club "
-          "table 4.0 m ahead-right; the stage 5.0 m to my right.");
+          "I see: agent 4 (friend) 2.1 m ahead, standing; agent 7 3.5 m to my left, standing; the "
+          "kayaking club table 4.0 m ahead-right; the stage 5.0 m to my right.");
+    // What they are doing: walking above 0.3 m/s; talking after a dialog this interval.
+    r.s.vel[1] = {0.5f, 0};
+    r.s.lastDialogFrame[2] = r.s.frame;
+    CHECK(sim::describe(*r.sc, r.s, r.see(0, wide)) ==
+          "I see: agent 4 (friend) 2.1 m ahead, walking; agent 7 3.5 m to my left, talking; the "
+          "kayaking club table 4.0 m ahead-right; the stage 5.0 m to my right.");
+    r.s.vel[1] = {0, 0};
     // Facing south with a narrow view: the table's corner nearest to us is outside the view
     // but its centre is inside, so it is listed, at the nearest corner's bearing.
     r.s.vel[0] = {0, -1};
