@@ -27,18 +27,6 @@ void put(std::vector<float>& v, Vec2 p, float h) {
     v.push_back(p.y);
 }
 
-// Corners of a (possibly rotated) box, counter-clockwise.
-std::array<Vec2, 4> boxCorners(Vec2 c, Vec2 size, float rotationDeg) {
-    const float a = rotationDeg * 3.14159265358979f / 180.0f;
-    const float cs = std::cos(a), sn = std::sin(a);
-    const float hx = size.x * 0.5f, hy = size.y * 0.5f;
-    const float lx[4] = {-hx, hx, hx, -hx}, ly[4] = {-hy, -hy, hy, hy};
-    std::array<Vec2, 4> out;
-    for (int i = 0; i < 4; ++i)
-        out[i] = {c.x + lx[i] * cs - ly[i] * sn, c.y + lx[i] * sn + ly[i] * cs};
-    return out;
-}
-
 } // namespace
 
 struct NavMesh::Impl {
@@ -148,7 +136,7 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
         }
     }
     for (const Obstacle& o : sc.obstacles) {
-        const auto q = boxCorners(o.center, o.size, o.rotation);
+        const auto q = obstacleCorners(o);
         cut(q.data(), 4, o.height);
     }
 

@@ -59,6 +59,11 @@ struct Obstacle {
     float height = 1.0f;  ///< Height [m]. [Limit: 0.05..20]
 };
 
+/// The four corners of an obstacle's footprint, counter-clockwise from its local (-x, -y)
+/// corner. The one formula the navmesh cut, the collision edges and everything else use, so
+/// they agree to the last bit.
+std::array<Vec2, 4> obstacleCorners(const Obstacle& o);
+
 /// A named place: the paper's "locations and possible goals".
 struct Location {
     std::string name;        ///< Unique; goals refer to it.

@@ -88,13 +88,7 @@ void WallSet::build(const Scenario& sc) {
         for (size_t i = 0; i + 1 < w.points.size(); ++i)
             mSegments.push_back({w.points[i], w.points[i + 1], w.thickness * 0.5f});
     for (const Obstacle& o : sc.obstacles) {
-        const float a = o.rotation * 3.14159265358979f / 180.0f;
-        const float cs = std::cos(a), sn = std::sin(a);
-        const float hx = o.size.x * 0.5f, hy = o.size.y * 0.5f;
-        const float lx[4] = {-hx, hx, hx, -hx}, ly[4] = {-hy, -hy, hy, hy};
-        Vec2 c[4];
-        for (int k = 0; k < 4; ++k)
-            c[k] = {o.center.x + lx[k] * cs - ly[k] * sn, o.center.y + lx[k] * sn + ly[k] * cs};
+        const auto c = obstacleCorners(o);
         for (int k = 0; k < 4; ++k) mSegments.push_back({c[k], c[(k + 1) % 4], 0.0f});
     }
     // Outer boundary: the bounds, or the outline of the union of floor rectangles.
