@@ -253,7 +253,7 @@ void World::applyAnswers(bool wait) {
             if (p.kind == Pending::Dialog) {
                 applyDialog(p.target, a.ok ? a.dialog : DialogResult{});
             } else if (a.ok) {
-                applyMovement(p.target, a.movement);
+                applyMovement(p.target, a.movement, p.issued);
             }
             ready.erase(it);
         }
@@ -314,7 +314,7 @@ void World::applyDialog(int group, const DialogResult& r) {
     for (int m : members) submitMovement(m);
 }
 
-void World::applyMovement(int i, const MovementResult& r) {
+void World::applyMovement(int i, const MovementResult& r, int64_t issued) {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
     const int goalBefore = s.goal[i];
@@ -339,9 +339,8 @@ void World::applyMovement(int i, const MovementResult& r) {
     auto goalName = [&](int g) { return g >= 0 ? Json(sc.locations[g].name) : Json(nullptr); };
     Json cj = Json::array();
     for (int j : coh) cj.push_back(sc.agents[j].id);
-    int64_t issued = s.frame;
     log(Json{{"frame", s.frame}, {"type", "decision"}, {"agent", sc.agents[i].id},
-             {"issued_frame", issued}, {"goal_before", goalName(goalBefore)}, {"goal_after", goalName(s.goal[i])},
+             {"issued_frame", issued}, {"applied_frame", s.frame}, {"goal_before", goalName(goalBefore)}, {"goal_after", goalName(s.goal[i])},
              {"steering_before", steeringJson(before)}, {"steering_after", steeringJson(s.steer[i])},
              {"cohesion", cj}, {"state", s.mindState[i]}, {"summary", r.summary}, {"vision", r.vision},
              {"reasoning", r.reasoning}}.dump());

@@ -80,7 +80,7 @@ private:
     void decisionTick();
     void applyAnswers(bool wait);
     void applyDialog(int group, const DialogResult& r);
-    void applyMovement(int agent, const MovementResult& r);
+    void applyMovement(int agent, const MovementResult& r, int64_t issued);
     void submitMovement(int agent);
     MindProfile profile(int agent) const;
     void remember(int agent, EventKind kind, std::string text);

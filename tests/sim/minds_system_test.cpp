@@ -226,6 +226,13 @@ TEST_CASE("realtime: decisions apply at the first frame after they arrive, locks
     rt.run(1); // frame 12 applies those
     CHECK(rt.w->pendingDecisions() == 0);
     CHECK(rt.w->state().goal[0] == 1);
+    // The log records when each decision was asked for and when it took effect.
+    std::vector<std::string> log;
+    rt.w->drainLog(log);
+    bool late = false;
+    for (const auto& l : log)
+        late |= l.find("\"issued_frame\":11") != std::string::npos && l.find("\"applied_frame\":12") != std::string::npos;
+    CHECK(late);
 }
 
 TEST_CASE("decisions are deterministic: same scene, same brain, same hash") {
