@@ -20,32 +20,30 @@
 
 namespace crowd::sim {
 
-int findMbti(std::string_view type) {
-    for (size_t i = 0; i < kMbtiTypes.size(); ++i)
-        if (type == kMbtiTypes[i])
-            return static_cast<int>(i);
+namespace {
+// Index of the first element whose key equals `key`, or -1: the one linear lookup behind
+// every find-by-name of the scenario.
+template <class Range, class Key, class Get> int indexOf(const Range& items, const Key& key, Get get) {
+    for (size_t i = 0; i < items.size(); ++i)
+        if (get(items[i]) == key) return static_cast<int>(i);
     return -1;
+}
+} // namespace
+
+int findMbti(std::string_view type) {
+    return indexOf(kMbtiTypes, type, [](const char* t) { return std::string_view(t); });
 }
 
 int Scenario::findLocation(const std::string& locationName) const {
-    for (size_t i = 0; i < locations.size(); ++i)
-        if (locations[i].name == locationName)
-            return static_cast<int>(i);
-    return -1;
+    return indexOf(locations, locationName, [](const Location& l) -> const std::string& { return l.name; });
 }
 
 int Scenario::findObject(const std::string& objectName) const {
-    for (size_t i = 0; i < objects.size(); ++i)
-        if (objects[i].name == objectName)
-            return static_cast<int>(i);
-    return -1;
+    return indexOf(objects, objectName, [](const SceneObject& o) -> const std::string& { return o.name; });
 }
 
 int Scenario::findFact(const std::string& factKey) const {
-    for (size_t i = 0; i < facts.size(); ++i)
-        if (facts[i].key == factKey)
-            return static_cast<int>(i);
-    return -1;
+    return indexOf(facts, factKey, [](const Fact& f) -> const std::string& { return f.key; });
 }
 
 int Scenario::findAgent(int id) const {
