@@ -274,6 +274,7 @@ int runCommand(int argc, char** argv) {
     summary["dialogs"] = s.counters.dialogs;
     summary["decisions"] = s.counters.decisions;
     summary["mind_failures"] = s.counters.mindFailures;
+    summary["view_failures"] = s.counters.viewFailures;
     nlohmann::ordered_json knowledge;
     for (size_t f = 0; f < sc.facts.size(); ++f) {
         int c = 0;

@@ -15,6 +15,10 @@
 #include "sim/scenario.h"
 
 namespace crowd::sim {
+struct Image;
+}
+
+namespace crowd::sim {
 
 /// Kinds of history events (the paper's position, dialog, vision and movement).
 enum class EventKind : uint8_t { Position, Dialog, Vision, Movement };
@@ -89,6 +93,7 @@ struct MovementRequest {
     MindProfile self;
     std::string perception;          ///< What it sees, as text (geometric or rendered).
     std::vector<int> visibleAgents;  ///< Agent indices it sees, nearest first.
+    std::shared_ptr<const Image> image; ///< Its first-person view (sim/view_source.h), or null.
     std::vector<DialogLine> dialog;  ///< The dialog it just took part in, may be empty.
     SteeringParams steering;         ///< Current d.
     std::vector<int> cohesion;       ///< Current κⁿ.

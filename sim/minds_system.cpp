@@ -35,6 +35,11 @@ std::string fmt1(float v) {
 
 void World::setBrain(std::unique_ptr<Brain> brain) { mBrain = std::move(brain); }
 
+void World::setViewSource(std::shared_ptr<ViewSource> views, bool images) {
+    mViews = std::move(views);
+    mViewImages = images;
+}
+
 void World::drainLog(std::vector<std::string>& out) {
     for (std::string& l : mLog) out.push_back(std::move(l));
     mLog.clear();
@@ -68,20 +73,6 @@ MindProfile World::profile(int i) const {
 }
 
 // Whether agent i can see point p now: in range, in its field of view, in line of sight.
-static bool seesPoint(const Scenario& sc, const SimState& s, const SightGeometry& sight,
-                      const PerceptionParams& pp, int i, Vec2 p) {
-    const Vec2 x = s.pos[i];
-    const float dx = p.x - x.x, dy = p.y - x.y;
-    const float d = std::sqrt(dx * dx + dy * dy);
-    if (d > pp.range) return false;
-    if (d > 1e-3f) {
-        const Vec2 h = heading(sc, s, i);
-        const float c = (dx * h.x + dy * h.y) / d;
-        if (c < std::cos(pp.fovDeg * 0.5f * 3.14159265f / 180.0f)) return false;
-    }
-    return sight.visible(x, p);
-}
-
 void World::fireEvents() {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
@@ -106,7 +97,7 @@ void World::fireEvents() {
             // Whoever sees it happen notices at once.
             Json noticed = Json::array();
             for (size_t i = 0; i < s.size(); ++i) {
-                if (!s.active[i] || !seesPoint(sc, s, mSight, mOptions.perception, int(i), o.position))
+                if (!s.active[i] || !sees(sc, mSight, s, mOptions.perception, int(i), o.position))
                     continue;
                 remember(int(i), EventKind::Vision, "I see " + o.name + " (" + o.kind + "): " + o.state + ".");
                 noticed.push_back(sc.agents[i].id);
@@ -140,19 +131,85 @@ void World::fireEvents() {
     }
 }
 
+int World::decisionPhase(int agent) const {
+    const Scenario& sc = *mScenario;
+    if (!sc.params.decisionStagger) return 0;
+    // A fixed phase per agent id and seed, so an agent's ticks do not move when others are
+    // added or removed.
+    uint64_t z = sc.params.seed ^ (uint64_t(uint32_t(sc.agents[agent].id)) * 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return int(z % uint64_t(sc.params.decisionInterval));
+}
+
 void World::decisionTick() {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
     const int k = sc.params.decisionInterval;
-    if (!mBrain || s.frame == 0 || s.frame % k != 0) return;
+    if (!mBrain || s.frame == 0) return;
+    if (!sc.params.decisionStagger && s.frame % k != 0) return;
 
+    // An agent whose previous decision is still pending (realtime with a slow mind) sits
+    // this tick out: one request per agent at a time.
+    std::vector<uint8_t> busy(s.size(), 0);
+    for (const auto& [id, p] : mPending) {
+        if (p.kind == Pending::Movement) busy[p.target] = 1;
+        for (int m : p.members) busy[m] = 1;
+    }
+    std::vector<uint8_t> due(s.size(), 0);
+    bool any = false;
+    for (size_t i = 0; i < s.size(); ++i)
+        if (s.active[i] && !busy[i] && (s.frame - decisionPhase(int(i))) % k == 0) due[i] = 1, any = true;
+    if (!any) return;
+
+    // Dialog groups are found among everyone present; a group talks when one of its members
+    // is due, and then all its free members take part and decide after it (unstaggered, every
+    // agent is due at once and this is the paper's tick).
+    std::vector<DialogGroup> found;
+    if (mOptions.dialogs) findDialogGroups(sc, s, found);
+    std::vector<std::vector<int>> groups;
+    std::vector<uint8_t> inGroup(s.size(), 0);
+    for (DialogGroup& g : found) {
+        std::vector<int> members;
+        bool hasDue = false;
+        for (int m : g.members)
+            if (!busy[m]) members.push_back(m), hasDue = hasDue || due[m];
+        if (!hasDue || members.size() < 2) continue;
+        for (int m : members) inGroup[m] = 1;
+        groups.push_back(std::move(members));
+    }
     std::vector<int> who;
     for (size_t i = 0; i < s.size(); ++i)
-        if (s.active[i]) who.push_back(int(i));
+        if (due[i] || inGroup[i]) who.push_back(int(i));
+
     std::vector<Perception> seen;
     perceiveAll(sc, mSight, s, mOptions.perception, who, seen);
-    mPerceptions.assign(s.size(), Perception{});
-    for (Perception& p : seen) mPerceptions[p.agent] = std::move(p);
+    if (mPerceptions.size() != s.size()) mPerceptions.resize(s.size());
+    if (mImages.size() != s.size()) mImages.resize(s.size());
+    for (Perception& p : seen) {
+        mImages[p.agent].reset();
+        mPerceptions[p.agent] = std::move(p);
+    }
+    if (mViews) {
+        // Rendered views replace the geometric perception of the agents deciding now.
+        std::vector<RenderedView> views;
+        std::string error;
+        if (mViews->render(sc, s, mOptions.perception, who, mViewImages, views, &error) &&
+            views.size() == who.size()) {
+            for (RenderedView& v : views) {
+                if (v.agent < 0 || v.agent >= int(s.size())) continue;
+                mPerceptions[v.agent] = std::move(v.perception);
+                mPerceptions[v.agent].agent = v.agent;
+                mImages[v.agent] = std::move(v.image);
+            }
+        } else {
+            ++s.counters.viewFailures;
+            log(Json{{"frame", s.frame}, {"type", "view_failure"},
+                     {"error", error.empty() ? "the view source returned the wrong number of views" : error}}
+                    .dump());
+        }
+    }
 
     // Position events: where each agent is, for its history.
     for (int i : who) {
@@ -170,21 +227,13 @@ void World::decisionTick() {
         remember(i, EventKind::Position, t + ".");
     }
 
-    std::vector<DialogGroup> groups;
-    if (mOptions.dialogs) findDialogGroups(sc, s, groups);
-    mGroups.clear();
-    std::vector<uint8_t> inGroup(s.size(), 0);
-    for (const DialogGroup& g : groups) {
+    for (std::vector<int>& members : groups) {
         DialogRequest r;
         r.frame = s.frame;
         r.environment = s.environmentText;
-        for (int m : g.members) {
-            r.members.push_back(profile(m));
-            inGroup[m] = 1;
-        }
+        for (int m : members) r.members.push_back(profile(m));
         const uint64_t id = mNextRequest++;
-        mPending.push_back({id, Pending{Pending::Dialog, int(mGroups.size()), s.frame}});
-        mGroups.push_back(g.members);
+        mPending.push_back({id, Pending{Pending::Dialog, -1, s.frame, std::move(members)}});
         mBrain->submitDialog(id, sc, r);
     }
     // Agents without company decide at once; the others after their group's dialog.
@@ -204,18 +253,18 @@ void World::submitMovement(int i) {
     r.self = profile(i);
     const Perception& p = mPerceptions[i];
     r.perception = describe(sc, s, p);
-    for (const SceneObject& o : s.objects) {
-        if (!seesPoint(sc, s, mSight, mOptions.perception, i, o.position)) continue;
-        const float dx = o.position.x - s.pos[i].x, dy = o.position.y - s.pos[i].y;
+    for (const SeenObject& so : p.objects) {
+        const SceneObject& o = s.objects[so.object];
         r.perception += " I see " + o.name + " (" + o.kind + (o.state.empty() ? "" : ", " + o.state) +
-                        ") " + fmt1(std::sqrt(dx * dx + dy * dy)) + " m away.";
+                        ") " + fmt1(so.distance) + " m away.";
     }
     for (const SeenAgent& a : p.agents) r.visibleAgents.push_back(a.agent);
     if (s.lastDialogFrame[i] == s.frame) r.dialog = s.lastDialog[i];
+    if (i < int(mImages.size())) r.image = mImages[i];
     r.steering = s.steer[i];
     r.cohesion = s.cohesion[i];
     const uint64_t id = mNextRequest++;
-    mPending.push_back({id, Pending{Pending::Movement, i, s.frame}});
+    mPending.push_back({id, Pending{Pending::Movement, i, s.frame, {}}});
     mBrain->submitMovement(id, sc, r);
 }
 
@@ -251,7 +300,7 @@ void World::applyAnswers(bool wait) {
                         .dump());
             }
             if (p.kind == Pending::Dialog) {
-                applyDialog(p.target, a.ok ? a.dialog : DialogResult{});
+                applyDialog(p.members, a.ok ? a.dialog : DialogResult{});
             } else if (a.ok) {
                 applyMovement(p.target, a.movement, p.issued);
             }
@@ -261,10 +310,9 @@ void World::applyAnswers(bool wait) {
     }
 }
 
-void World::applyDialog(int group, const DialogResult& r) {
+void World::applyDialog(const std::vector<int>& members, const DialogResult& r) {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
-    const std::vector<int>& members = mGroups[group];
     auto isMember = [&](int a) { return std::find(members.begin(), members.end(), a) != members.end(); };
     std::vector<DialogLine> lines;
     for (const DialogLine& l : r.lines)

@@ -167,14 +167,16 @@ void accept(const Scenario& sc, const SimState& s, int i, Vec2 p, Vec2 h, const 
     out.agents.push_back({c.agent, isFriend, std::sqrt(c.d2), c.d2 > 0 ? bearingDeg(h, d) : 0.0f});
 }
 
-// Adds the visible obstacles and locations.
-void seeObjects(const Scenario& sc, const SightGeometry& geo, const Limits& lim, Vec2 p, Vec2 h,
-                Perception& out) {
-    auto inView = [&](Vec2 q) {
-        const Vec2 d = q - p;
-        const float d2 = dot(d, d);
-        return d2 <= lim.range2 && inFov(h, d, d2, lim) && geo.visible(p, q);
-    };
+bool pointInView(const SightGeometry& geo, const Limits& lim, Vec2 p, Vec2 h, Vec2 q) {
+    const Vec2 d = q - p;
+    const float d2 = dot(d, d);
+    return d2 <= lim.range2 && inFov(h, d, d2, lim) && geo.visible(p, q);
+}
+
+// Adds the visible obstacles, locations and scene objects.
+void seeObjects(const Scenario& sc, const SimState& s, const SightGeometry& geo, const Limits& lim,
+                Vec2 p, Vec2 h, Perception& out) {
+    auto inView = [&](Vec2 q) { return pointInView(geo, lim, p, h, q); };
 
     for (int k = 0; k < int(sc.obstacles.size()); ++k) {
         const Obstacle& o = sc.obstacles[k];
@@ -208,10 +210,17 @@ void seeObjects(const Scenario& sc, const SightGeometry& geo, const Limits& lim,
         const float dist = length(q - p);
         out.locations.push_back({k, dist, dist > 0 ? bearingDeg(h, q - p) : 0.0f});
     }
+    for (int k = 0; k < int(s.objects.size()); ++k) {
+        const Vec2 q = s.objects[k].position;
+        if (!inView(q)) continue;
+        const float dist = length(q - p);
+        out.objects.push_back({k, dist, dist > 0 ? bearingDeg(h, q - p) : 0.0f});
+    }
     auto byDistance = [](const auto& a, const auto& b) { return a.distance < b.distance; };
     // Indices ascend already, so a stable sort breaks distance ties by index.
     std::stable_sort(out.obstacles.begin(), out.obstacles.end(), byDistance);
     std::stable_sort(out.locations.begin(), out.locations.end(), byDistance);
+    std::stable_sort(out.objects.begin(), out.objects.end(), byDistance);
 }
 
 void reset(Perception& out, int agent) {
@@ -219,6 +228,7 @@ void reset(Perception& out, int agent) {
     out.agents.clear();
     out.obstacles.clear();
     out.locations.clear();
+    out.objects.clear();
 }
 
 const char* bearingWords(float b) {
@@ -460,6 +470,13 @@ Vec2 heading(const Scenario& sc, const SimState& s, int agent) {
     return {1.0f, 0.0f};
 }
 
+bool sees(const Scenario& sc, const SightGeometry& geometry, const SimState& s,
+          const PerceptionParams& params, int agent, Vec2 point) {
+    assert(agent >= 0 && agent < int(s.size()));
+    if (!s.active[agent] || !finite(s.pos[agent])) return false;
+    return pointInView(geometry, clampParams(params), s.pos[agent], heading(sc, s, agent), point);
+}
+
 Perception perceive(const Scenario& sc, const SightGeometry& geometry, const SimState& s,
                     const PerceptionParams& params, int agent) {
     assert(agent >= 0 && agent < int(s.size()));
@@ -477,7 +494,7 @@ Perception perceive(const Scenario& sc, const SightGeometry& geometry, const Sim
         if (int(out.agents.size()) >= lim.maxAgents) break;
         if (geometry.visible(p, s.pos[k.agent])) accept(sc, s, agent, p, h, k, out);
     }
-    seeObjects(sc, geometry, lim, p, h, out);
+    seeObjects(sc, s, geometry, lim, p, h, out);
     return out;
 }
 
@@ -539,7 +556,7 @@ void perceiveAll(const Scenario& sc, const SightGeometry& geometry, const SimSta
                 if (last || int(out[k].agents.size()) >= lim.maxAgents) break;
             }
         }
-        seeObjects(sc, geometry, lim, p, h, out[k]);
+        seeObjects(sc, s, geometry, lim, p, h, out[k]);
     }
 }
 

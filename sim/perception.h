@@ -73,6 +73,13 @@ struct SeenLocation {
     float bearing = 0;  ///< To its centre [degrees], as SeenAgent::bearing.
 };
 
+/// One scene object (SimState::objects, e.g. a painting) whose position is in view.
+struct SeenObject {
+    int object = -1;    ///< Index into SimState::objects.
+    float distance = 0; ///< To its position [m].
+    float bearing = 0;  ///< To its position [degrees], as SeenAgent::bearing.
+};
+
 /// What one agent sees. Each list is sorted by distance, then by index. An inactive
 /// (exited) perceiver, or one with a non-finite position, sees nothing.
 struct Perception {
@@ -80,6 +87,7 @@ struct Perception {
     std::vector<SeenAgent> agents; ///< The PerceptionParams::maxAgents nearest visible agents.
     std::vector<SeenObstacle> obstacles; ///< Every visible obstacle.
     std::vector<SeenLocation> locations; ///< Every location whose centre is visible.
+    std::vector<SeenObject> objects;     ///< Every scene object whose position is visible.
 };
 
 /// Static line-of-sight geometry: the blocking wall and obstacle segments of a scenario in a
@@ -123,6 +131,11 @@ private:
 /// else the direction toward its current goal location (SimState::goal) when it has one and
 /// is not standing on its centre, else +x (east). Deterministic; no facing is stored.
 Vec2 heading(const Scenario& sc, const SimState& s, int agent);
+
+/// True when `agent` sees `point`: within range and field of view around its heading, with a
+/// clear line of sight. The test perceive() applies to locations and objects. Thread-safe.
+bool sees(const Scenario& sc, const SightGeometry& geometry, const SimState& s,
+          const PerceptionParams& params, int agent, Vec2 point);
 
 /// What one agent sees. Checks every agent (no grid): use perceiveAll for many agents.
 Perception perceive(const Scenario& sc, const SightGeometry& geometry, const SimState& s,

@@ -495,11 +495,12 @@ void readBody(Reader& rd, const Json& v, const std::string& p, BodyParams& out) 
 
 void readParameters(Reader& rd, const Json& v, const std::string& p, Parameters& out) {
     if (!rd.object(v, p,
-                   {"fps", "decision_interval", "history_length", "dialog_radius", "group_max",
-                    "seed", "path_budget"}))
+                   {"fps", "decision_interval", "decision_stagger", "history_length",
+                    "dialog_radius", "group_max", "seed", "path_budget"}))
         return;
     rd.intField(v, p, "fps", 10, 240, out.fps);
     rd.intField(v, p, "decision_interval", 1, 100000, out.decisionInterval);
+    rd.boolField(v, p, "decision_stagger", out.decisionStagger);
     rd.intField(v, p, "history_length", 1, 1000, out.historyLength);
     rd.floatField(v, p, "dialog_radius", {0.1, 10}, out.dialogRadius);
     rd.intField(v, p, "group_max", 2, 32, out.groupMax);
@@ -1837,6 +1838,7 @@ std::string scenarioToJson(const Scenario& s) {
     const Parameters& p = s.params;
     Json params{{"fps", p.fps},
                 {"decision_interval", p.decisionInterval},
+                {"decision_stagger", p.decisionStagger},
                 {"history_length", p.historyLength},
                 {"dialog_radius", floatToJson(p.dialogRadius)},
                 {"group_max", p.groupMax},

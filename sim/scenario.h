@@ -152,6 +152,9 @@ struct AgentDef {
 struct Parameters {
     int fps = 50;              ///< Frames per simulated second; dt = 1/fps. [Limit: 10..240]
     int decisionInterval = 100; ///< k: frames between decision ticks. [Limit: 1..100000]
+    /// Staggers the ticks: each agent decides every k frames at its own fixed phase (from
+    /// its id and the seed) instead of all at once, spreading the minds' load over frames.
+    bool decisionStagger = false;
     int historyLength = 50;    ///< Events kept per agent. [Limit: 1..1000]
     float dialogRadius = 1.5f; ///< Agents closer than this can talk [m]. [Limit: 0.1..10]
     int groupMax = 6;          ///< g_max: most agents in one dialog group. [Limit: 2..32]

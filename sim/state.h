@@ -44,6 +44,7 @@ struct Counters {
     int64_t dialogs = 0;         ///< Dialogs held (groups that talked).
     int64_t decisions = 0;       ///< Movement decisions applied.
     int64_t mindFailures = 0;    ///< Brain answers that failed; previous parameters kept.
+    int64_t viewFailures = 0;    ///< Ticks whose rendered views failed (geometric perception used).
 };
 
 /// Per-agent arrays (structure of arrays), indexed like Scenario::agents.

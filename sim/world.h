@@ -11,6 +11,7 @@
 #include "sim/perception.h"
 #include "sim/state.h"
 #include "sim/steering.h"
+#include "sim/view_source.h"
 
 namespace crowd::sim {
 
@@ -54,6 +55,13 @@ public:
     /// Sets the mind that answers dialog and movement requests (null: no decisions).
     void setBrain(std::unique_ptr<Brain> brain);
     Brain* brain() const { return mBrain.get(); }
+    /// Sets where first-person views come from (null: geometric perception only). With a
+    /// view source, the agents deciding at a tick perceive through it; `images`: their
+    /// movement requests also carry the rendered image (for vision-capable minds).
+    void setViewSource(std::shared_ptr<ViewSource> views, bool images);
+    /// The frame offset of an agent's decision ticks: it decides at frames f > 0 with
+    /// (f - phase) % k == 0. 0 for everyone unless Parameters::decisionStagger. [0..k-1]
+    int decisionPhase(int agent) const;
     /// Moves the JSON lines logged since the last call (dialogs, decisions, facts told,
     /// scenario events; the events.jsonl format) into `out`.
     void drainLog(std::vector<std::string>& out);
@@ -79,7 +87,7 @@ private:
     void fireEvents();
     void decisionTick();
     void applyAnswers(bool wait);
-    void applyDialog(int group, const DialogResult& r);
+    void applyDialog(const std::vector<int>& members, const DialogResult& r);
     void applyMovement(int agent, const MovementResult& r, int64_t issued);
     void submitMovement(int agent);
     MindProfile profile(int agent) const;
@@ -102,11 +110,14 @@ private:
         enum Kind : uint8_t { Dialog, Movement } kind;
         int target;          ///< Group index (dialog) or agent index (movement).
         int64_t issued;      ///< Frame the request was made.
+        std::vector<int> members; ///< Dialog: the group's agent indices, ascending.
     };
     std::vector<std::pair<uint64_t, Pending>> mPending; ///< In request order.
     uint64_t mNextRequest = 1;
-    std::vector<std::vector<int>> mGroups;      ///< This tick's dialog groups.
-    std::vector<Perception> mPerceptions;       ///< This tick's, by agent index.
+    std::vector<Perception> mPerceptions;       ///< Each agent's at its latest tick, by agent index.
+    std::vector<std::shared_ptr<const Image>> mImages; ///< Each agent's latest view, or null.
+    std::shared_ptr<ViewSource> mViews;
+    bool mViewImages = false;
     std::vector<Brain::Answer> mAnswers;        ///< Scratch for poll().
     std::vector<std::string> mLog;
 };

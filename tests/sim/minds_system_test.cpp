@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
 
 #include "../support.h"
 
@@ -233,6 +234,61 @@ TEST_CASE("realtime: decisions apply at the first frame after they arrive, locks
     for (const auto& l : log)
         late |= l.find("\"issued_frame\":11") != std::string::npos && l.find("\"applied_frame\":12") != std::string::npos;
     CHECK(late);
+}
+
+TEST_CASE("staggered ticks: each agent decides every k frames at its own phase") {
+    // Twelve agents 4 m apart: no dialog groups, so every decision is an agent's own tick.
+    std::string agents;
+    for (int i = 0; i < 12; ++i)
+        agents += std::string(i ? "," : "") + R"({"id": )" + std::to_string(i + 1) + R"(, "position": [)" +
+                  std::to_string(2 + 4 * i) + ", 5]}";
+    const std::string scene = R"({"version": 1, "name": "row",
+      "environment": {"bounds": {"min": [0, 0], "max": [50, 10]}, "locations": [{"name": "end", "position": [48, 5]}]},
+      "parameters": {"decision_interval": 10, "decision_stagger": true},
+      "agents": [)" + agents + "]}";
+    std::string error;
+    auto w = World::create(test::inlineScene(scene), &error);
+    REQUIRE(w);
+    auto b = std::make_unique<ScriptedBrain>();
+    ScriptedBrain* brain = b.get();
+    w->setBrain(std::move(b));
+    std::map<int, std::vector<int64_t>> frames; // agent -> frames it was asked at
+    size_t seen = 0;
+    for (int f = 0; f < 100; ++f) {
+        w->step();
+        for (; seen < brain->seen.size(); ++seen)
+            frames[brain->seen[seen].self.agent].push_back(brain->seen[seen].frame);
+    }
+    std::set<int> phases;
+    REQUIRE(frames.size() == 12);
+    for (auto& [agent, fs] : frames) {
+        const int phase = w->decisionPhase(agent);
+        CHECK(phase >= 0);
+        CHECK(phase < 10);
+        phases.insert(phase);
+        // Every tick of its phase in frames 1..99, and nothing else.
+        CHECK(fs.size() == size_t(phase == 0 ? 9 : 10));
+        for (size_t k = 0; k < fs.size(); ++k) {
+            CHECK((fs[k] - phase) % 10 == 0);
+            if (k) CHECK(fs[k] - fs[k - 1] == 10);
+        }
+    }
+    MESSAGE("distinct phases among 12 agents: " << phases.size());
+    CHECK(phases.size() >= 5); // spread, not all at once
+}
+
+TEST_CASE("an agent whose decision is still pending sits the next tick out") {
+    Rig rt(Schedule::Realtime);
+    rt.brain->holdBack = true;
+    rt.run(35); // ticks at 10, 20, 30 while nothing is answered
+    // Ann and Ben talk (one dialog request), Cat decides alone: two requests, no repeats.
+    CHECK(rt.brain->dialogs == 1);
+    CHECK(rt.brain->movements == 1);
+    CHECK(rt.w->pendingDecisions() == 2);
+    rt.brain->release();
+    rt.run(2);
+    CHECK(rt.w->pendingDecisions() == 0);
+    CHECK(rt.brain->movements == 3);
 }
 
 TEST_CASE("decisions are deterministic: same scene, same brain, same hash") {
