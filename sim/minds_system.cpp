@@ -163,19 +163,26 @@ void World::decisionTick() {
         if (s.active[i] && !busy[i] && (s.frame - decisionPhase(int(i))) % k == 0) due[i] = 1, any = true;
     if (!any) return;
 
-    // Dialog groups are found among everyone present; a group talks when one of its members
-    // is due, and then all its free members take part and decide after it (unstaggered, every
-    // agent is due at once and this is the paper's tick).
+    // Dialog groups are found among everyone present. A group meets when one of its members
+    // is due and none of them met in the last k frames; then all its free members take part
+    // and decide after it. So an agent meets at most once per k frames and decides at most
+    // twice (its own tick, and a meeting another member's tick started). Unstaggered, every
+    // agent is due at once and this is the paper's tick.
     std::vector<DialogGroup> found;
     if (mOptions.dialogs) findDialogGroups(sc, s, found);
     std::vector<std::vector<int>> groups;
     std::vector<uint8_t> inGroup(s.size(), 0);
     for (DialogGroup& g : found) {
         std::vector<int> members;
-        bool hasDue = false;
-        for (int m : g.members)
-            if (!busy[m]) members.push_back(m), hasDue = hasDue || due[m];
-        if (!hasDue || members.size() < 2) continue;
+        bool hasDue = false, metRecently = false;
+        for (int m : g.members) {
+            if (busy[m]) continue;
+            members.push_back(m);
+            hasDue = hasDue || due[m];
+            metRecently = metRecently || (s.lastGroupFrame[m] >= 0 && s.frame - s.lastGroupFrame[m] < k);
+        }
+        if (!hasDue || metRecently || members.size() < 2) continue;
+        for (int m : members) s.lastGroupFrame[m] = s.frame;
         for (int m : members) inGroup[m] = 1;
         groups.push_back(std::move(members));
     }

@@ -76,6 +76,8 @@ struct SimState {
     std::vector<std::vector<int>> knows;   ///< Fact indices each agent knows, ascending.
     std::vector<std::vector<DialogLine>> lastDialog; ///< The latest dialog each took part in.
     std::vector<int64_t> lastDialogFrame;  ///< Frame of that dialog, -1 none.
+    std::vector<int64_t> lastGroupFrame;   ///< Frame it last took part in a dialog request
+                                           ///< (talked or not), -1 none.
     std::vector<std::string> lastSummary, lastVision, lastReasoning; ///< Latest decision texts.
     std::string environmentText;           ///< Current description (events change it).
     std::vector<SceneObject> objects;      ///< Objects with their current state.

@@ -119,6 +119,7 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
         for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
     s.lastDialog.assign(n, {});
     s.lastDialogFrame.assign(n, -1);
+    s.lastGroupFrame.assign(n, -1);
     s.lastSummary.assign(n, std::string());
     s.lastVision.assign(n, std::string());
     s.lastReasoning.assign(n, std::string());

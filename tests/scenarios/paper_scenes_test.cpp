@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
 
@@ -112,6 +113,29 @@ TEST_CASE("ablation: with dialog switched off the secret stays with the staff") 
     CHECK(knowers(*w, fact) == 7);
     CHECK(w->state().counters.dialogs == 0);
     CHECK(w->state().counters.decisions > 0);
+}
+
+TEST_CASE("staggered decision ticks spread the minds' load and the secret still spreads") {
+    auto sc = std::make_shared<Scenario>(*test::scene("club_fair.json"));
+    sc->params.decisionStagger = true;
+    auto w = test::world(sc, 1);
+    w->setBrain(std::make_unique<RuleBrain>(sc->params.seed));
+    std::map<int64_t, int> perFrame; // movement decisions applied per frame
+    int64_t before = 0;
+    for (int f = 0; f < 3000; ++f) {
+        w->step();
+        const int64_t d = w->state().counters.decisions;
+        if (d > before) perFrame[w->state().frame - 1] = int(d - before);
+        before = d;
+    }
+    int peak = 0;
+    for (auto& [frame, n] : perFrame) peak = std::max(peak, n);
+    const int fact = sc->findFact("free_tshirts");
+    MESSAGE("staggered: " << perFrame.size() << " frames with decisions, at most " << peak
+                          << " in one frame; " << knowers(*w, fact) << " know the secret");
+    CHECK(perFrame.size() > 500);  // unstaggered: 29 frames
+    CHECK(peak < 30);              // unstaggered: all 50 agents at once
+    CHECK(knowers(*w, fact) >= 22); // 7 staff + at least half of the 30 visitors
 }
 
 TEST_CASE("museum: the fallen painting draws some, others ignore it, a few report to staff; the crowd disperses") {

@@ -28,10 +28,12 @@ public:
     bool holdBack = false; // answer only when release() is called
     int dialogs = 0, movements = 0;
     std::vector<MovementRequest> seen;
+    std::vector<DialogRequest> seenDialogs;
 
     const char* name() const override { return "scripted"; }
     void submitDialog(uint64_t id, const Scenario&, const DialogRequest& r) override {
         ++dialogs;
+        seenDialogs.push_back(r);
         Answer a;
         a.request = id;
         a.ok = true;
@@ -275,6 +277,37 @@ TEST_CASE("staggered ticks: each agent decides every k frames at its own phase")
     }
     MESSAGE("distinct phases among 12 agents: " << phases.size());
     CHECK(phases.size() >= 5); // spread, not all at once
+}
+
+TEST_CASE("staggered ticks: a group meets at most once per k frames") {
+    // Four static agents in a huddle, each with its own phase.
+    const std::string scene = R"({"version": 1, "name": "huddle",
+      "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}},
+      "parameters": {"decision_interval": 10, "decision_stagger": true},
+      "agents": [{"id": 1, "position": [5, 5], "mobile": false}, {"id": 2, "position": [5.8, 5], "mobile": false},
+                 {"id": 3, "position": [5, 5.8], "mobile": false}, {"id": 4, "position": [5.8, 5.8], "mobile": false}]})";
+    std::string error;
+    auto w = World::create(test::inlineScene(scene), &error);
+    REQUIRE(w);
+    auto b = std::make_unique<ScriptedBrain>();
+    ScriptedBrain* brain = b.get();
+    w->setBrain(std::move(b));
+    for (int f = 0; f < 100; ++f) w->step();
+    std::set<int> phases;
+    for (int i = 0; i < 4; ++i) phases.insert(w->decisionPhase(i));
+    REQUIRE(phases.size() > 1); // otherwise this shows nothing
+    // Meetings 10 frames apart at least; everyone in each; each agent decides after each
+    // meeting and at its own ticks that fall between meetings: at most twice per k frames.
+    REQUIRE(brain->seenDialogs.size() >= 8);
+    for (size_t k = 1; k < brain->seenDialogs.size(); ++k)
+        CHECK(brain->seenDialogs[k].frame - brain->seenDialogs[k - 1].frame >= 10);
+    for (const DialogRequest& r : brain->seenDialogs) CHECK(r.members.size() == 4);
+    std::map<int, int> decided;
+    for (const MovementRequest& r : brain->seen) ++decided[r.self.agent];
+    for (auto& [agent, n] : decided) {
+        CHECK(n >= 9);
+        CHECK(n <= 20);
+    }
 }
 
 TEST_CASE("an agent whose decision is still pending sits the next tick out") {
