@@ -15,6 +15,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(CROWD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CROWD_TSAN "Build with ThreadSanitizer (the threaded suites only)" OFF)
 
 # Determinism (DESIGN §12): no fused multiply-add contraction, no fast-math, anywhere.
 # -fno-math-errno and -fno-trapping-math change no result (they drop errno writes and the
@@ -24,6 +25,10 @@ add_compile_options(-ffp-contract=off -fno-fast-math -fno-math-errno -fno-trappi
 if(CROWD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(CROWD_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Warnings as errors for our own targets only.

@@ -17,6 +17,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "sim/rule_brain.h"
+#include "sim/snapshot.h"
 #include "sim/world.h"
 
 namespace crowd::app {
@@ -181,42 +182,10 @@ int runCommand(int argc, char** argv) {
                       world->stuckNow(), (long long)s.counters.overlapEvents,
                       (long long)s.counters.dialogs);
         metricsOut << line;
-        // Groups walking together: agents linked both ways as cohesion neighbours and
-        // within 3 m of each other, joined into connected groups of two or more.
-        std::vector<int> parent(s.size());
-        for (size_t i = 0; i < s.size(); ++i) parent[i] = int(i);
-        auto root = [&](int a) {
-            while (parent[a] != a) a = parent[a] = parent[parent[a]];
-            return a;
-        };
-        for (size_t i = 0; i < s.size(); ++i) {
-            if (!s.active[i]) continue;
-            for (int j : s.cohesion[i]) {
-                if (!s.active[j] || j <= int(i)) continue;
-                const auto& back = s.cohesion[j];
-                const float dx = s.pos[i].x - s.pos[j].x, dy = s.pos[i].y - s.pos[j].y;
-                if (std::find(back.begin(), back.end(), int(i)) != back.end() && dx * dx + dy * dy < 9.0f)
-                    parent[root(int(i))] = root(j);
-            }
-        }
-        std::vector<int> groupSize(s.size(), 0);
-        for (size_t i = 0; i < s.size(); ++i) ++groupSize[root(int(i))];
-        int groups = 0, largest = 0;
-        for (size_t i = 0; i < s.size(); ++i)
-            if (parent[i] == int(i) && groupSize[i] >= 2) ++groups, largest = std::max(largest, groupSize[i]);
-        metricsOut << ',' << groups << ',' << largest;
-        std::vector<int> knowers(sc.facts.size(), 0);
-        for (const auto& k : s.knows)
-            for (int f : k) ++knowers[f];
-        for (int c : knowers) metricsOut << ',' << c;
-        for (const Location& l : sc.locations) {
-            int at = 0;
-            for (size_t i = 0; i < s.size(); ++i) {
-                const float dx = s.pos[i].x - l.position.x, dy = s.pos[i].y - l.position.y;
-                at += s.active[i] && sc.agents[i].mobile && dx * dx + dy * dy <= l.radius * l.radius;
-            }
-            metricsOut << ',' << at;
-        }
+        const MetricSample m = sampleMetrics(*world);
+        metricsOut << ',' << m.walkingGroups << ',' << m.largestGroup;
+        for (int c : m.factKnowers) metricsOut << ',' << c;
+        for (int c : m.atLocation) metricsOut << ',' << c;
         metricsOut << '\n';
         logLines.clear();
         world->drainLog(logLines);

@@ -6,6 +6,7 @@ add_library(crowd_sim STATIC
   perception.cpp grouping.cpp
   mind.cpp minds_system.cpp
   rule_brain.cpp
+  snapshot.cpp runner.cpp
 )
 target_include_directories(crowd_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(crowd_sim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})

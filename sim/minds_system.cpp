@@ -33,7 +33,16 @@ std::string fmt1(float v) {
 
 } // namespace
 
-void World::setBrain(std::unique_ptr<Brain> brain) { mBrain = std::move(brain); }
+void World::setBrain(std::unique_ptr<Brain> brain) {
+    // Requests the old mind still owes are dropped: their agents keep their parameters and
+    // decide again at their next tick (the new mind never saw those requests).
+    for (const auto& [id, p] : mPending)
+        log(Json{{"frame", mState.frame}, {"type", "mind_cancelled"}, {"request", id},
+                 {"kind", p.kind == Pending::Dialog ? "dialog" : "movement"}}
+                .dump());
+    mPending.clear();
+    mBrain = std::move(brain);
+}
 
 void World::setViewSource(std::shared_ptr<ViewSource> views, bool images) {
     mViews = std::move(views);
@@ -49,6 +58,7 @@ void World::log(std::string jsonLine) { mLog.push_back(std::move(jsonLine)); }
 
 void World::remember(int agent, EventKind kind, std::string text) {
     mState.history[agent].push({mState.frame, kind, std::move(text)});
+    ++mState.mindRevision[agent];
 }
 
 MindProfile World::profile(int i) const {
@@ -285,6 +295,9 @@ void World::applyAnswers(bool wait) {
         mBrain->poll(mAnswers);
         for (Brain::Answer& a : mAnswers) ready.emplace(a.request, std::move(a));
         if (wait && ready.size() < mPending.size()) {
+            // Abandoning a lockstep wait leaves the tick half applied: only for a world
+            // that is about to be thrown away (quit, reset).
+            if (mAbort && mAbort->load(std::memory_order_relaxed)) return;
             if (mAnswers.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
             continue;
         }
@@ -390,6 +403,7 @@ void World::applyMovement(int i, const MovementResult& r, int64_t issued) {
     s.lastSummary[i] = r.summary;
     s.lastVision[i] = r.vision;
     s.lastReasoning[i] = r.reasoning;
+    ++s.mindRevision[i];
     ++s.counters.decisions;
     auto goalName = [&](int g) { return g >= 0 ? Json(sc.locations[g].name) : Json(nullptr); };
     Json cj = Json::array();

@@ -79,6 +79,9 @@ struct SimState {
     std::vector<int64_t> lastGroupFrame;   ///< Frame it last took part in a dialog request
                                            ///< (talked or not), -1 none.
     std::vector<std::string> lastSummary, lastVision, lastReasoning; ///< Latest decision texts.
+    /// Per agent, bumped whenever its mind data above (history, state, knowledge, dialog,
+    /// decision texts, cohesion) changes: snapshots copy an agent's mind only when it moved.
+    std::vector<uint64_t> mindRevision;
     std::string environmentText;           ///< Current description (events change it).
     std::vector<SceneObject> objects;      ///< Objects with their current state.
     std::vector<uint8_t> locationOpen;     ///< Per location: 1 open, 0 closed.

@@ -120,6 +120,7 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     s.lastDialog.assign(n, {});
     s.lastDialogFrame.assign(n, -1);
     s.lastGroupFrame.assign(n, -1);
+    s.mindRevision.assign(n, 0);
     s.lastSummary.assign(n, std::string());
     s.lastVision.assign(n, std::string());
     s.lastReasoning.assign(n, std::string());
@@ -187,6 +188,23 @@ void World::setPosition(int agent, Vec2 position) {
 
 void World::setSteering(int agent, const SteeringParams& params) {
     if (agent >= 0 && agent < int(mState.size())) mState.steer[agent] = clampSteering(params);
+}
+
+void World::setCohesion(int agent, const std::vector<int>& neighbours) {
+    SimState& s = mState;
+    if (agent < 0 || agent >= int(s.size())) return;
+    std::vector<int> c;
+    for (int j : neighbours)
+        if (j >= 0 && j < int(s.size()) && j != agent && std::find(c.begin(), c.end(), j) == c.end())
+            c.push_back(j);
+    s.cohesion[agent] = std::move(c);
+    ++s.mindRevision[agent];
+}
+
+void World::setMindState(int agent, std::string state) {
+    if (agent < 0 || agent >= int(mState.size())) return;
+    mState.mindState[agent] = std::move(state);
+    ++mState.mindRevision[agent];
 }
 
 void World::tactical() {

@@ -3,6 +3,7 @@
 // worker threads internally, whose number never changes the result.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -65,13 +66,22 @@ public:
     /// Moves the JSON lines logged since the last call (dialogs, decisions, facts told,
     /// scenario events; the events.jsonl format) into `out`.
     void drainLog(std::vector<std::string>& out);
+    /// A flag another thread may raise to end a lockstep wait for decisions at once; the
+    /// world must then be discarded (its tick is half applied). Null: wait.
+    void setAbortFlag(const std::atomic<bool>* flag) { mAbort = flag; }
     /// Requests sent to the brain and not yet applied.
     int pendingDecisions() const { return int(mPending.size()); }
 
     /// Replaces an agent's steering parameters d (values are clamped to their limits).
     void setSteering(int agent, const SteeringParams& params);
+    /// Replaces an agent's cohesion neighbours κⁿ (agent indices; itself, duplicates and
+    /// out-of-range indices are dropped).
+    void setCohesion(int agent, const std::vector<int>& neighbours);
+    /// Replaces an agent's free-text state.
+    void setMindState(int agent, std::string state);
 
     const Scenario& scenario() const { return *mScenario; }
+    const std::shared_ptr<const Scenario>& scenarioPtr() const { return mScenario; }
     const SimState& state() const { return mState; }
     const NavMesh& navMesh() const { return *mNav; }
     const SystemTimes& times() const { return mTimes; }
@@ -118,6 +128,7 @@ private:
     std::vector<std::shared_ptr<const Image>> mImages; ///< Each agent's latest view, or null.
     std::shared_ptr<ViewSource> mViews;
     bool mViewImages = false;
+    const std::atomic<bool>* mAbort = nullptr;
     std::vector<Brain::Answer> mAnswers;        ///< Scratch for poll().
     std::vector<std::string> mLog;
 };

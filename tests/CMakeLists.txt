@@ -15,8 +15,22 @@ crowd_warnings(crowd_tests)
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes)
+set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes runner)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
+
+# The threaded suites again, in their own small binary, for the ThreadSanitizer build (the
+# tsan preset): the sim thread, command posters and snapshot readers at once.
+if(CROWD_TSAN)
+  set(CROWD_TSAN_SUITES runner)
+  add_executable(crowd_tsan_tests main.cpp sim/runner_test.cpp)
+  target_include_directories(crowd_tsan_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR})
+  target_compile_definitions(crowd_tsan_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(crowd_tsan_tests PRIVATE crowd_sim nlohmann_json::nlohmann_json)
+  crowd_warnings(crowd_tsan_tests)
+  foreach(suite ${CROWD_TSAN_SUITES})
+    add_test(NAME tsan_${suite} COMMAND crowd_tsan_tests --test-suite=${suite} --no-intro=true)
+  endforeach()
+endif()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the release binaries and runs the whole test suite under AddressSanitizer and
-# UndefinedBehaviorSanitizer. Ends with ctest's summary; exit status is ctest's.
+# Builds the release binaries, runs the threaded suites under ThreadSanitizer and the whole
+# test suite under AddressSanitizer and UndefinedBehaviorSanitizer. Ends with ctest's summary; exit status is ctest's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -12,6 +12,10 @@ if grep -rnE '#[[:space:]]*include[[:space:]]*[<"](GL/|GLFW/|glad/|imgui|backend
 fi
 cmake --preset release >/dev/null
 cmake --build --preset release
+# The threaded suites under ThreadSanitizer (a small binary of its own).
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan
+ctest --preset tsan
 cmake --preset asan >/dev/null
 cmake --build --preset asan
 ctest --preset asan

@@ -1,0 +1,211 @@
+#include "sim/runner.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <nlohmann/json.hpp>
+
+namespace crowd::sim {
+
+using Clock = std::chrono::steady_clock;
+
+std::unique_ptr<SimRunner> SimRunner::start(std::shared_ptr<const Scenario> scenario,
+                                            RunnerOptions options, std::string* error) {
+    std::unique_ptr<SimRunner> r(new SimRunner());
+    r->mOptions = std::move(options);
+    r->mStatus.playing = r->mOptions.playing;
+    r->mStatus.speed = r->mOptions.speed;
+    r->mStatus.brain = r->mOptions.brainName;
+    r->mStatus.schedule = r->mOptions.world.schedule;
+    if (!r->rebuild(std::move(scenario), 0, error)) return nullptr;
+    r->mStatus.generation = 0;
+    r->publish({});
+    // The world was built on this thread; from here on only the sim thread touches it.
+    r->mThread = std::thread([p = r.get()] { p->loop(); });
+    return r;
+}
+
+SimRunner::~SimRunner() {
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        mStop = true;
+    }
+    mAbort = true;
+    mWake.notify_all();
+    if (mThread.joinable()) mThread.join();
+}
+
+void SimRunner::post(Command command) {
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        mCommands.push_back(std::move(command));
+    }
+    mWake.notify_all();
+}
+
+// Controls act on the runner, not the world; they travel as commands anyway so that they
+// take effect in order with the edits around them.
+void SimRunner::play() {
+    post({"play", [this](World&) { mStatus.playing = true, mStepsLeft = 0, mRunToFrame = -1; }});
+}
+void SimRunner::pause() {
+    post({"pause", [this](World&) { mStatus.playing = false, mStepsLeft = 0, mRunToFrame = -1; }});
+}
+void SimRunner::stepFrames(int frames) {
+    post({"step " + std::to_string(frames), [this, frames](World&) {
+              mStatus.playing = false;
+              mStepsLeft = std::max(frames, 0);
+          }});
+}
+void SimRunner::stepToNextTick() {
+    post({"step to the next decision tick", [this](World& w) {
+              mStatus.playing = false;
+              const int k = w.scenario().params.decisionInterval;
+              const int64_t f = w.state().frame;
+              // A tick runs inside the step that starts at frame t; stop right after it.
+              mRunToFrame = w.scenario().params.decisionStagger ? f + 1 : (f / k + 1) * k + 1;
+          }});
+}
+void SimRunner::setSpeed(double speed) {
+    post({"speed", [this, speed](World&) { mStatus.speed = speed <= 0 ? 0.0 : std::clamp(speed, 0.1, 10.0); }});
+}
+void SimRunner::reset(std::optional<uint64_t> seed) {
+    post({"reset", [this, seed](World&) {
+              std::string error;
+              if (!rebuild(mScenario, seed.value_or(mStatus.seed), &error)) mStatus.lastError = error;
+          }});
+}
+void SimRunner::load(std::shared_ptr<const Scenario> scenario) {
+    post({"load scenario", [this, scenario](World&) {
+              std::string error;
+              if (!rebuild(scenario, scenario->params.seed, &error)) mStatus.lastError = error;
+          }});
+}
+void SimRunner::setBrain(std::string name, BrainFactory factory) {
+    post({"brain " + name, [this, name, factory](World& w) {
+              mOptions.brain = factory;
+              mOptions.brainName = name;
+              mStatus.brain = name;
+              w.setBrain(factory ? factory(w.scenario(), mStatus.seed) : nullptr);
+          }});
+}
+void SimRunner::setSchedule(Schedule schedule) {
+    post({"schedule", [this, schedule](World&) {
+              mOptions.world.schedule = schedule;
+              mStatus.schedule = schedule;
+              std::string error;
+              if (!rebuild(mScenario, mStatus.seed, &error)) mStatus.lastError = error;
+          }});
+}
+
+bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error) {
+    std::shared_ptr<const Scenario> sc = scenario;
+    if (seed != 0 && seed != scenario->params.seed) {
+        auto copy = std::make_shared<Scenario>(*scenario);
+        copy->params.seed = seed;
+        sc = std::move(copy);
+    }
+    auto world = World::create(sc, error, mOptions.world);
+    if (!world) return false; // the old world keeps running
+    if (mOptions.brain) world->setBrain(mOptions.brain(*sc, sc->params.seed));
+    world->setAbortFlag(&mAbort);
+    mWorld = std::move(world);
+    mScenario = scenario;
+    mStatus.seed = sc->params.seed;
+    ++mStatus.generation;
+    mStatus.lastError.clear();
+    mStepsLeft = 0;
+    mRunToFrame = -1;
+    mBuilder.reset();
+    return true;
+}
+
+void SimRunner::publish(std::vector<std::string>&& lines) {
+    auto snap = mBuilder.build(*mWorld, mStatus, std::move(lines));
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        mSnapshot = std::move(snap);
+    }
+    mPublished.notify_all();
+}
+
+std::shared_ptr<const Snapshot> SimRunner::snapshot() const {
+    std::lock_guard<std::mutex> lock(mMutex);
+    return mSnapshot;
+}
+
+std::shared_ptr<const Snapshot> SimRunner::waitFor(const std::function<bool(const Snapshot&)>& pred,
+                                                   double timeoutSeconds) const {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(timeoutSeconds));
+    std::unique_lock<std::mutex> lock(mMutex);
+    mPublished.wait_until(lock, until, [&] { return mSnapshot && pred(*mSnapshot); });
+    return mSnapshot;
+}
+
+void SimRunner::loop() {
+    std::deque<Command> commands;
+    std::vector<std::string> lines;
+    Clock::time_point nextFrame = Clock::now();
+    Clock::time_point fpsWindow = Clock::now();
+    int framesInWindow = 0;
+    for (;;) {
+        {
+            std::lock_guard<std::mutex> lock(mMutex);
+            if (mStop) return;
+            commands.swap(mCommands);
+        }
+        const bool hadCommands = !commands.empty();
+        const uint64_t generation = mStatus.generation;
+        for (Command& c : commands) {
+            if (c.apply) c.apply(*mWorld);
+            ++mStatus.commandsApplied;
+            lines.push_back(nlohmann::json{{"frame", mWorld->state().frame}, {"type", "command"}, {"what", c.what}}.dump());
+        }
+        commands.clear();
+        if (mStatus.generation != generation) lines.clear(); // a new world: its log starts empty
+
+        const int64_t frame = mWorld->state().frame;
+        if (mOptions.stopAtFrame >= 0 && frame >= mOptions.stopAtFrame && mStatus.playing) mStatus.playing = false;
+        const bool run = mStatus.playing || mStepsLeft > 0 || (mRunToFrame >= 0 && frame < mRunToFrame);
+        if (!run) {
+            mRunToFrame = -1;
+            if (hadCommands) {
+                mWorld->drainLog(lines);
+                publish(std::move(lines));
+                lines.clear();
+            }
+            std::unique_lock<std::mutex> lock(mMutex);
+            mWake.wait(lock, [&] { return mStop || !mCommands.empty(); });
+            nextFrame = Clock::now();
+            continue;
+        }
+        if (mStatus.playing && mStatus.speed > 0) {
+            const Clock::time_point now = Clock::now();
+            if (now < nextFrame) {
+                std::unique_lock<std::mutex> lock(mMutex);
+                mWake.wait_until(lock, nextFrame, [&] { return mStop || !mCommands.empty(); });
+                continue;
+            }
+            const auto dt = std::chrono::duration<double>(1.0 / (mWorld->scenario().params.fps * mStatus.speed));
+            // Fall behind by at most a few frames rather than racing to catch up.
+            nextFrame = std::max(nextFrame + std::chrono::duration_cast<Clock::duration>(dt),
+                                 now - std::chrono::duration_cast<Clock::duration>(dt * 4));
+        }
+        mWorld->step();
+        if (mStepsLeft > 0) --mStepsLeft;
+        ++framesInWindow;
+        const Clock::time_point now = Clock::now();
+        const double window = std::chrono::duration<double>(now - fpsWindow).count();
+        if (window >= 1.0) {
+            mStatus.achievedFps = framesInWindow / window;
+            framesInWindow = 0;
+            fpsWindow = now;
+        }
+        mWorld->drainLog(lines);
+        publish(std::move(lines));
+        lines.clear();
+    }
+}
+
+} // namespace crowd::sim

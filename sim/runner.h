@@ -1,0 +1,102 @@
+// The sim thread (DESIGN §8): owns a World, applies commands at frame start, steps at a
+// chosen speed, and publishes an immutable Snapshot after every frame. Any thread may post
+// commands and read the latest snapshot; only the sim thread touches the World.
+//
+// Wall-clock pacing lives here, never in the World: the speed decides when frames run, not
+// what they compute, so a lockstep run gives the same states at any speed.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "sim/snapshot.h"
+#include "sim/world.h"
+
+namespace crowd::sim {
+
+/// A change to the running world, applied on the sim thread before the next frame.
+struct Command {
+    std::string what;                          ///< For the log and the status line.
+    std::function<void(World&)> apply;         ///< Runs on the sim thread.
+};
+
+/// Makes the mind of a (re)created world; null result: no decisions.
+using BrainFactory = std::function<std::unique_ptr<Brain>(const Scenario&, uint64_t seed)>;
+
+struct RunnerOptions {
+    WorldOptions world;
+    BrainFactory brain;            ///< Null: no decisions.
+    std::string brainName = "none";
+    bool playing = false;          ///< Start playing at once.
+    double speed = 1.0;            ///< Simulated seconds per wall second; 0 = as fast as possible. [Limit: 0, 0.1..10]
+    int64_t stopAtFrame = -1;      ///< Pause on reaching this frame (-1: never).
+};
+
+class SimRunner {
+public:
+    /// Builds the world (on the calling thread) and starts the sim thread; null with `error`
+    /// set when the world cannot be built.
+    static std::unique_ptr<SimRunner> start(std::shared_ptr<const Scenario> scenario,
+                                            RunnerOptions options, std::string* error);
+    /// Stops the sim thread and joins it.
+    ~SimRunner();
+    SimRunner(const SimRunner&) = delete;
+    SimRunner& operator=(const SimRunner&) = delete;
+
+    /// Queues a command (thread-safe, never blocks on the simulation).
+    void post(Command command);
+
+    // Run controls; each is a command (thread-safe).
+    void play();
+    void pause();
+    void stepFrames(int frames);       ///< Pauses, then runs exactly this many frames.
+    void stepToNextTick();             ///< Pauses, then runs to the next decision tick's frame.
+    void setSpeed(double speed);       ///< Clamped to 0.1..10; 0 = as fast as possible.
+    /// Rebuilds the world from the scenario with `seed` (or the current seed).
+    void reset(std::optional<uint64_t> seed = std::nullopt);
+    /// Replaces the scenario (editor, file open) and rebuilds the world.
+    void load(std::shared_ptr<const Scenario> scenario);
+    void setBrain(std::string name, BrainFactory factory); ///< Takes effect at once (pending requests are dropped).
+    void setSchedule(Schedule schedule);                  ///< Rebuilds the world (a schedule is a property of a run).
+
+    /// The latest snapshot (thread-safe; never null after start()).
+    std::shared_ptr<const Snapshot> snapshot() const;
+    /// Waits until a snapshot satisfies `pred` or `timeoutSeconds` pass; returns the last
+    /// snapshot seen (for tests and scripted runs).
+    std::shared_ptr<const Snapshot> waitFor(const std::function<bool(const Snapshot&)>& pred,
+                                            double timeoutSeconds) const;
+
+private:
+    SimRunner() = default;
+    void loop();
+    bool rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error);
+    void publish(std::vector<std::string>&& lines);
+
+    // Sim-thread state.
+    std::unique_ptr<World> mWorld;
+    std::shared_ptr<const Scenario> mScenario;
+    RunnerOptions mOptions;
+    RunStatus mStatus;
+    SnapshotBuilder mBuilder;
+    int64_t mStepsLeft = 0;
+    int64_t mRunToFrame = -1;
+
+    // Shared.
+    mutable std::mutex mMutex;
+    mutable std::condition_variable mWake;      ///< Commands arrived or stop.
+    mutable std::condition_variable mPublished; ///< A snapshot was published.
+    std::deque<Command> mCommands;
+    std::shared_ptr<const Snapshot> mSnapshot;
+    bool mStop = false;
+    std::atomic<bool> mAbort{false}; ///< Raised on destruction: ends a lockstep wait.
+    std::thread mThread;
+};
+
+} // namespace crowd::sim

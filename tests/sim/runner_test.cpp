@@ -1,0 +1,145 @@
+// sim/runner and sim/snapshot: the sim thread, commands and immutable snapshots. These tests
+// also run under ThreadSanitizer (the tsan preset): simulation, command posters and snapshot
+// readers at once.
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "../support.h"
+#include "sim/rule_brain.h"
+#include "sim/runner.h"
+
+using namespace crowd;
+using namespace crowd::sim;
+
+namespace {
+
+std::unique_ptr<SimRunner> clubFair(bool playing, double speed) {
+    RunnerOptions o;
+    o.brain = [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); };
+    o.brainName = "rule";
+    o.playing = playing;
+    o.speed = speed;
+    std::string error;
+    auto r = SimRunner::start(test::scene("club_fair.json"), o, &error);
+    INFO(error);
+    REQUIRE(r);
+    return r;
+}
+
+} // namespace
+
+TEST_SUITE("runner") {
+
+TEST_CASE("paused, it steps exactly as told and publishes every frame") {
+    auto r = clubFair(false, 1.0);
+    auto s0 = r->snapshot();
+    REQUIRE(s0);
+    CHECK(s0->frame == 0);
+    CHECK(s0->agentCount() == 50);
+    r->stepFrames(7);
+    auto s = r->waitFor([](const Snapshot& s) { return s.frame == 7; }, 30);
+    CHECK(s->frame == 7);
+    // Nothing more happens while paused.
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    CHECK(r->snapshot()->frame == 7);
+    r->stepToNextTick();
+    s = r->waitFor([](const Snapshot& s) { return s.frame == 101; }, 30);
+    CHECK(s->frame == 101);
+    CHECK(s->counters.decisions > 0); // the tick at frame 100 ran
+    CHECK(s->nextDecisionFrame == 200);
+    CHECK(s->log->size() > 0);
+}
+
+TEST_CASE("the runner computes what a World stepped by hand computes") {
+    auto r = clubFair(false, 0);
+    r->stepFrames(300);
+    auto s = r->waitFor([](const Snapshot& s) { return s.frame == 300; }, 60);
+    REQUIRE(s->frame == 300);
+    auto w = test::world(test::scene("club_fair.json"));
+    w->setBrain(std::make_unique<RuleBrain>(w->scenario().params.seed));
+    for (int f = 0; f < 300; ++f) w->step();
+    CHECK(s->hash == w->hash());
+    // The mind copies shown are the world's.
+    for (size_t i = 0; i < s->agentCount(); ++i) {
+        CHECK(s->minds[i]->state == w->state().mindState[i]);
+        CHECK(int(s->minds[i]->history.size()) == w->state().history[i].size());
+    }
+}
+
+TEST_CASE("commands take effect at the next frame; snapshots share unchanged minds") {
+    auto r = clubFair(false, 0);
+    r->stepFrames(1);
+    auto a = r->waitFor([](const Snapshot& s) { return s.frame == 1; }, 30);
+    const int agent = 25;
+    SteeringParams p = a->steer[agent];
+    p.maxSpeed = 0.5f;
+    p.cohesion = 2.0f;
+    r->post({"edit", [=](World& w) {
+                 w.setSteering(agent, p);
+                 w.setCohesion(agent, {agent + 1});
+                 w.setMindState(agent, "curious");
+             }});
+    r->stepFrames(1);
+    auto b = r->waitFor([](const Snapshot& s) { return s.frame == 2; }, 30);
+    CHECK(b->steer[agent].maxSpeed == doctest::Approx(0.5f));
+    CHECK(b->steer[agent].cohesion == doctest::Approx(2.0f));
+    CHECK(b->cohesion[agent] == std::vector<int>{agent + 1});
+    CHECK(b->minds[agent]->state == "curious");
+    CHECK(b->minds[agent] != a->minds[agent]);
+    CHECK(b->minds[agent + 5] == a->minds[agent + 5]); // untouched: the same copy
+    // The old snapshot is immutable: it still shows the old values.
+    CHECK(a->minds[agent]->state.empty());
+}
+
+TEST_CASE("reset rebuilds the world with a new seed and bumps the generation") {
+    auto r = clubFair(false, 0);
+    r->stepFrames(50);
+    auto a = r->waitFor([](const Snapshot& s) { return s.frame == 50; }, 30);
+    r->reset(99);
+    auto b = r->waitFor([&](const Snapshot& s) { return s.status.generation != a->status.generation; }, 30);
+    CHECK(b->frame == 0);
+    CHECK(b->status.seed == 99);
+    CHECK(b->status.generation == a->status.generation + 1);
+}
+
+TEST_CASE("playing, reading and posting from other threads at once") {
+    auto r = clubFair(true, 0); // as fast as possible
+    std::atomic<bool> done{false};
+    std::atomic<int> reads{0}, bad{0};
+    std::thread reader([&] {
+        int64_t last = -1;
+        while (!done) {
+            auto s = r->snapshot();
+            bad += s->frame < last;
+            last = s->frame;
+            bad += s->pos.size() != s->minds.size();
+            for (size_t i = 0; i < s->minds.size(); ++i) bad += s->minds[i]->history.size() > 50;
+            const size_t lines = s->log->size();
+            if (lines) bad += s->log->at(lines - 1).empty();
+            ++reads;
+        }
+    });
+    std::thread poster([&] {
+        for (int k = 0; k < 200 && !done; ++k) {
+            r->post({"nudge", [k](World& w) {
+                         SteeringParams p = w.state().steer[21 + k % 30];
+                         p.maxSpeed = 1.0f + 0.001f * float(k);
+                         w.setSteering(21 + k % 30, p);
+                     }});
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+    });
+    auto s = r->waitFor([](const Snapshot& s) { return s.frame >= 600; }, 120);
+    done = true;
+    reader.join();
+    poster.join();
+    CHECK(s->frame >= 600);
+    CHECK(reads > 0);
+    CHECK(bad == 0);
+    r->pause();
+    r.reset(); // joins the sim thread
+}
+
+} // TEST_SUITE
