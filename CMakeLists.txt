@@ -46,6 +46,7 @@ find_library(DETOUR_LIB Detour REQUIRED)
 find_library(DETOUR_CROWD_LIB DetourCrowd REQUIRED)
 
 add_subdirectory(sim)
+add_subdirectory(ui)
 add_subdirectory(app)
 
 enable_testing()

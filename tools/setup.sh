@@ -13,6 +13,7 @@ packages=(
   # rendering, UI, LLM (later layers)
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libcurl4-openssl-dev
   libosmesa6-dev libstb-dev libcpp-httplib-dev khronos-api xvfb xauth fonts-dejavu-core
+  libgl1-mesa-dri
 )
 
 missing=()

@@ -1,0 +1,448 @@
+#include "ui/panels.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+#include <nlohmann/json.hpp>
+
+#include "sim/runner.h"
+
+namespace crowd::ui {
+
+using Json = nlohmann::json;
+
+namespace {
+
+int indexOfId(const sim::Scenario& sc, int id) {
+    for (size_t i = 0; i < sc.agents.size(); ++i)
+        if (sc.agents[i].id == id) return int(i);
+    return -1;
+}
+
+sim::SteeringParams steeringFrom(const Json& j) {
+    sim::SteeringParams p;
+    p.pathFollowing = j.value("path_following", p.pathFollowing);
+    p.avoidance = j.value("avoidance", p.avoidance);
+    p.cohesion = j.value("cohesion", p.cohesion);
+    p.alignment = j.value("alignment", p.alignment);
+    p.separation = j.value("separation", p.separation);
+    p.maxForce = j.value("max_force", p.maxForce);
+    p.maxSpeed = j.value("max_speed", p.maxSpeed);
+    return p;
+}
+
+std::string str(const Json& j, const char* key) {
+    auto it = j.find(key);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
+const char* locationName(const sim::Scenario& sc, int l) {
+    return l >= 0 && l < int(sc.locations.size()) ? sc.locations[l].name.c_str() : "(none)";
+}
+
+// Steering parameters with their documented limits (docs/steering.md).
+struct SteeringField {
+    const char* label;
+    float sim::SteeringParams::*field;
+    float lo, hi;
+    const char* help;
+};
+constexpr SteeringField kSteering[] = {
+    {"path following (gamma)", &sim::SteeringParams::pathFollowing, 0, 5, "weight of walking the path"},
+    {"avoidance (phi)", &sim::SteeringParams::avoidance, 0, 5, "weight of PAM collision avoidance"},
+    {"cohesion (kappa)", &sim::SteeringParams::cohesion, 0, 5, "pull toward cohesion neighbours [1/s^2]"},
+    {"alignment (alpha)", &sim::SteeringParams::alignment, 0, 5, "match neighbours' mean velocity"},
+    {"separation (rho)", &sim::SteeringParams::separation, 0, 5, "push away from close bodies"},
+    {"max force", &sim::SteeringParams::maxForce, 0.1f, 20, "clamp on steering force [m/s^2]"},
+    {"max speed", &sim::SteeringParams::maxSpeed, 0, 3, "clamp on speed [m/s]"},
+};
+
+} // namespace
+
+std::string agentLabel(const sim::Scenario& sc, int agent) {
+    if (agent < 0 || agent >= int(sc.agents.size())) return "(none)";
+    const sim::AgentDef& a = sc.agents[agent];
+    return "#" + std::to_string(a.id) + (a.name.empty() ? "" : " " + a.name);
+}
+
+void UiState::message(int level, std::string text) {
+    messages.emplace_back(level, std::move(text));
+    while (messages.size() > 200) messages.pop_front();
+}
+
+void LogIndex::update(const sim::Snapshot& snap) {
+    if (generation != snap.status.generation) {
+        *this = LogIndex{};
+        generation = snap.status.generation;
+    }
+    const sim::Scenario& sc = *snap.scenario;
+    const sim::LogBook& book = *snap.log;
+    for (; parsed < book.size(); ++parsed) {
+        const Json j = Json::parse(book.at(parsed), nullptr, false);
+        if (j.is_discarded() || !j.is_object()) continue;
+        const std::string type = str(j, "type");
+        const int64_t frame = j.value("frame", int64_t(0));
+        if (type == "dialog" && j.value("talk", false)) {
+            DialogEntry d;
+            d.frame = frame;
+            for (const Json& id : j.value("agents", Json::array())) d.agents.push_back(indexOfId(sc, id.get<int>()));
+            for (const Json& l : j.value("lines", Json::array()))
+                d.lines.emplace_back(indexOfId(sc, l.value("speaker", -1)), str(l, "text"));
+            for (const Json& f : j.value("facts_told", Json::array()))
+                d.factsTold.push_back(str(f, "fact") + ": #" + std::to_string(f.value("from", -1)) + " -> #" +
+                                      std::to_string(f.value("to", -1)));
+            d.reasoning = str(j, "reasoning");
+            dialogs.push_back(std::move(d));
+        } else if (type == "decision") {
+            DecisionEntry d;
+            d.frame = frame;
+            d.issued = j.value("issued_frame", frame);
+            d.agent = indexOfId(sc, j.value("agent", -1));
+            d.goalBefore = j["goal_before"].is_string() ? j["goal_before"].get<std::string>() : "(none)";
+            d.goalAfter = j["goal_after"].is_string() ? j["goal_after"].get<std::string>() : "(none)";
+            d.state = str(j, "state");
+            d.summary = str(j, "summary");
+            d.vision = str(j, "vision");
+            d.reasoning = str(j, "reasoning");
+            d.before = steeringFrom(j.value("steering_before", Json::object()));
+            d.after = steeringFrom(j.value("steering_after", Json::object()));
+            decisions.push_back(std::move(d));
+        } else if (type == "scenario_event") {
+            std::string text = str(j, "kind");
+            for (const char* k : {"object", "state", "text", "location"})
+                if (j.contains(k) && j[k].is_string()) text += " " + j[k].get<std::string>();
+            events.emplace_back(frame, text);
+        } else if (type == "mind_failure" || type == "view_failure") {
+            failures.emplace_back(frame, type + ": " + str(j, "error"));
+        }
+    }
+}
+
+void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open) {
+    if (!ImGui::Begin("Run", open)) {
+        ImGui::End();
+        return;
+    }
+    const sim::RunStatus& st = snap.status;
+    if (st.playing) {
+        if (ImGui::Button("Pause")) runner.pause();
+    } else if (ImGui::Button("Play")) {
+        runner.play();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Step")) runner.stepFrames(1);
+    ImGui::SameLine();
+    if (ImGui::Button("To next tick")) runner.stepToNextTick();
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) runner.reset();
+
+    // Speed: 0.1x .. 10x on a log scale, or as fast as possible.
+    bool fastest = st.speed == 0;
+    if (ImGui::Checkbox("as fast as possible", &fastest)) runner.setSpeed(fastest ? 0 : 1);
+    if (!fastest) {
+        float speed = float(st.speed);
+        if (ImGui::SliderFloat("speed", &speed, 0.1f, 10.0f, "%.1fx", ImGuiSliderFlags_Logarithmic))
+            runner.setSpeed(speed);
+    }
+    static int64_t seedEdit = -1;
+    if (seedEdit < 0) seedEdit = int64_t(st.seed);
+    ImGui::SetNextItemWidth(120);
+    ImGui::InputScalar("seed", ImGuiDataType_S64, &seedEdit);
+    ImGui::SameLine();
+    if (ImGui::Button("Reset with seed") && seedEdit > 0) runner.reset(uint64_t(seedEdit));
+
+    const char* brains[] = {"rule", "none", "llm", "replay"};
+    int brain = 1;
+    for (int i = 0; i < 4; ++i)
+        if (st.brain.rfind(brains[i], 0) == 0) brain = i;
+    ImGui::SetNextItemWidth(120);
+    if (ImGui::Combo("brain", &brain, brains, 4)) ui.brainRequest = brains[brain];
+    ImGui::SameLine();
+    int schedule = st.schedule == sim::Schedule::Realtime ? 1 : 0;
+    const char* schedules[] = {"lockstep", "realtime"};
+    ImGui::SetNextItemWidth(120);
+    if (ImGui::Combo("schedule", &schedule, schedules, 2))
+        runner.setSchedule(schedule ? sim::Schedule::Realtime : sim::Schedule::Lockstep);
+
+    // Timeline: frame, time, next decision tick, scheduled events.
+    const sim::Scenario& sc = *snap.scenario;
+    ImGui::Separator();
+    ImGui::Text("frame %" PRId64 "   t = %.2f s   next decision tick: frame %" PRId64 "   pending decisions: %d",
+                snap.frame, snap.time, snap.nextDecisionFrame, snap.pendingDecisions);
+    ImGui::Text("%.0f frames/s achieved (%.1fx real time)", st.achievedFps, st.achievedFps / sc.params.fps);
+    int64_t horizon = std::max<int64_t>(snap.frame + 1, 3000);
+    for (const sim::ScheduledEvent& e : sc.events) horizon = std::max<int64_t>(horizon, e.frame + 100);
+    const ImVec2 p0 = ImGui::GetCursorScreenPos();
+    const float w = std::max(ImGui::GetContentRegionAvail().x, 50.0f), h = 22;
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    dl->AddRectFilled(p0, ImVec2(p0.x + w, p0.y + h), IM_COL32(40, 40, 48, 255));
+    auto xOf = [&](int64_t f) { return p0.x + w * float(double(f) / double(horizon)); };
+    const int k = sc.params.decisionInterval;
+    if (!sc.params.decisionStagger && horizon / k < 400)
+        for (int64_t f = k; f < horizon; f += k) dl->AddLine(ImVec2(xOf(f), p0.y + h - 6), ImVec2(xOf(f), p0.y + h), IM_COL32(120, 120, 140, 255));
+    for (const sim::ScheduledEvent& e : sc.events)
+        dl->AddTriangleFilled(ImVec2(xOf(e.frame) - 5, p0.y), ImVec2(xOf(e.frame) + 5, p0.y), ImVec2(xOf(e.frame), p0.y + 9),
+                              IM_COL32(255, 170, 40, 255));
+    dl->AddRectFilled(ImVec2(xOf(snap.frame) - 1, p0.y), ImVec2(xOf(snap.frame) + 1, p0.y + h), IM_COL32(90, 200, 255, 255));
+    ImGui::InvisibleButton("timeline", ImVec2(w, h));
+    if (ImGui::IsItemHovered()) {
+        const int64_t f = int64_t(double(ImGui::GetIO().MousePos.x - p0.x) / w * double(horizon));
+        std::string tip = "frame " + std::to_string(f);
+        for (const sim::ScheduledEvent& e : sc.events)
+            if (std::llabs(e.frame - f) < horizon / 100 + 1) tip += "\nevent at " + std::to_string(e.frame);
+        ImGui::SetTooltip("%s", tip.c_str());
+    }
+    ImGui::End();
+}
+
+void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open) {
+    if (!ImGui::Begin("Agent", open)) {
+        ImGui::End();
+        return;
+    }
+    const sim::Scenario& sc = *snap.scenario;
+    if (ui.selected >= 0 && ui.selectedGeneration != snap.status.generation) ui.selected = -1;
+    // Picker, so an agent can be chosen without the viewport.
+    if (ImGui::BeginCombo("agent", agentLabel(sc, ui.selected).c_str())) {
+        for (int i = 0; i < int(sc.agents.size()); ++i)
+            if (ImGui::Selectable(agentLabel(sc, i).c_str(), i == ui.selected)) {
+                ui.selected = i;
+                ui.selectedGeneration = snap.status.generation;
+            }
+        ImGui::EndCombo();
+    }
+    const int i = ui.selected;
+    if (i < 0 || i >= int(snap.agentCount())) {
+        ImGui::TextDisabled("Click an agent in the view, or pick one above.");
+        ImGui::End();
+        return;
+    }
+    const sim::AgentDef& a = sc.agents[i];
+    const sim::MindSnapshot& m = *snap.minds[i];
+    ImGui::Checkbox("follow with the camera", &ui.follow);
+    if (ImGui::CollapsingHeader("Profile", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::Text("%s   role: %s   %s   MBTI %s", agentLabel(sc, i).c_str(), a.role.c_str(),
+                    a.mobile ? "mobile" : "static", sim::kMbtiTypes[size_t(a.mbti) % 16]);
+        std::string friends;
+        for (int f : a.friends) friends += (friends.empty() ? "" : ", ") + agentLabel(sc, f);
+        ImGui::TextWrapped("friends: %s", friends.empty() ? "(none)" : friends.c_str());
+        if (!a.preferences.empty()) ImGui::TextWrapped("preferences: %s", a.preferences.c_str());
+        std::string facts;
+        for (int f : m.knows) facts += (facts.empty() ? "" : ", ") + sc.facts[f].key;
+        ImGui::TextWrapped("knows: %s", facts.empty() ? "(nothing)" : facts.c_str());
+        ImGui::Text("position (%.2f, %.2f) m   speed %.2f m/s   %s%s", snap.pos[i].x, snap.pos[i].y,
+                    std::hypot(snap.vel[i].x, snap.vel[i].y), snap.active[i] ? "" : "exited ",
+                    snap.stuck[i] ? "STUCK" : "");
+        ImGui::Text("goal: %s%s   path: %zu waypoints left", locationName(sc, snap.goal[i]),
+                    snap.arrived[i] ? " (arrived)" : "", snap.path[i].size());
+    }
+    if (ImGui::CollapsingHeader("State", ImGuiTreeNodeFlags_DefaultOpen)) {
+        static std::string edit;
+        static int editing = -1;
+        if (editing != i) edit = m.state, editing = i;
+        ImGui::InputTextMultiline("##state", &edit, ImVec2(-1, 40));
+        if (ImGui::Button("Set state")) {
+            std::string text = edit;
+            runner.post({"state of " + agentLabel(sc, i), [i, text](sim::World& w) { w.setMindState(i, text); }});
+        }
+        ImGui::SameLine();
+        ImGui::TextDisabled("now: %s", m.state.empty() ? "(empty)" : m.state.c_str());
+    }
+    if (ImGui::CollapsingHeader("Steering (live)", ImGuiTreeNodeFlags_DefaultOpen)) {
+        sim::SteeringParams p = snap.steer[i];
+        bool changed = false;
+        for (const SteeringField& f : kSteering) {
+            changed |= ImGui::SliderFloat(f.label, &(p.*f.field), f.lo, f.hi, "%.2f");
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", f.help);
+        }
+        if (changed)
+            runner.post({"steering of " + agentLabel(sc, i), [i, p](sim::World& w) { w.setSteering(i, p); }});
+        // Cohesion neighbours: the current list with removal, and a picker to add.
+        std::vector<int> coh = snap.cohesion[i];
+        ImGui::Text("cohesion neighbours:");
+        int remove = -1;
+        for (size_t k = 0; k < coh.size(); ++k) {
+            ImGui::SameLine();
+            if (ImGui::SmallButton((agentLabel(sc, coh[k]) + " x##coh" + std::to_string(k)).c_str())) remove = int(k);
+        }
+        if (coh.empty()) ImGui::SameLine(), ImGui::TextDisabled("(none)");
+        int add = -1;
+        ImGui::SetNextItemWidth(200);
+        if (ImGui::BeginCombo("add neighbour", "pick")) {
+            for (int j = 0; j < int(sc.agents.size()); ++j)
+                if (j != i && std::find(coh.begin(), coh.end(), j) == coh.end() &&
+                    ImGui::Selectable(agentLabel(sc, j).c_str()))
+                    add = j;
+            ImGui::EndCombo();
+        }
+        if (remove >= 0 || add >= 0) {
+            if (remove >= 0) coh.erase(coh.begin() + remove);
+            if (add >= 0) coh.push_back(add);
+            runner.post({"cohesion of " + agentLabel(sc, i), [i, coh](sim::World& w) { w.setCohesion(i, coh); }});
+        }
+    }
+    if (ImGui::CollapsingHeader("First-person view", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (ui.viewTexture && ui.viewWidth > 0) {
+            const float wAvail = std::min(ImGui::GetContentRegionAvail().x, 480.0f);
+            ImGui::Image((ImTextureID)(intptr_t)ui.viewTexture,
+                         ImVec2(wAvail, wAvail * float(ui.viewHeight) / float(ui.viewWidth)));
+            ImGui::TextDisabled("rendered at frame %" PRId64, ui.viewFrame);
+        } else {
+            ImGui::TextDisabled("(no view rendered yet)");
+        }
+    }
+    if (ImGui::CollapsingHeader("Latest dialog and decision", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (m.lastDialog.empty()) ImGui::TextDisabled("no dialog yet");
+        else ImGui::TextDisabled("dialog at frame %" PRId64 ":", m.lastDialogFrame);
+        for (const sim::DialogLine& l : m.lastDialog)
+            ImGui::TextWrapped("%s: %s", agentLabel(sc, l.speaker).c_str(), l.text.c_str());
+        ImGui::Separator();
+        ImGui::TextWrapped("summary: %s", m.summary.c_str());
+        ImGui::TextWrapped("sees: %s", m.vision.c_str());
+        ImGui::TextWrapped("reasoning: %s", m.reasoning.c_str());
+    }
+    if (ImGui::CollapsingHeader("Decisions")) {
+        ui.log.update(snap);
+        int shown = 0;
+        for (auto it = ui.log.decisions.rbegin(); it != ui.log.decisions.rend() && shown < 30; ++it) {
+            const DecisionEntry& d = *it;
+            if (d.agent != i) continue;
+            ++shown;
+            ImGui::PushID(shown);
+            if (ImGui::TreeNode("d", "frame %" PRId64 " (asked %" PRId64 "): %s -> %s", d.frame, d.issued,
+                                d.goalBefore.c_str(), d.goalAfter.c_str())) {
+                for (const SteeringField& f : kSteering) {
+                    const float b = d.before.*f.field, x = d.after.*f.field;
+                    if (b != x) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s: %.2f -> %.2f", f.label, b, x);
+                    else ImGui::TextDisabled("%s: %.2f", f.label, b);
+                }
+                ImGui::TextWrapped("state: %s", d.state.c_str());
+                ImGui::TextWrapped("summary: %s", d.summary.c_str());
+                ImGui::TextWrapped("reasoning: %s", d.reasoning.c_str());
+                ImGui::TreePop();
+            }
+            ImGui::PopID();
+        }
+        if (!shown) ImGui::TextDisabled("no decisions yet");
+    }
+    if (ImGui::CollapsingHeader("History (50 events)")) {
+        if (ImGui::BeginTable("history", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
+                                                ImGuiTableFlags_Resizable,
+                              ImVec2(0, 260))) {
+            ImGui::TableSetupColumn("frame", ImGuiTableColumnFlags_WidthFixed, 60);
+            ImGui::TableSetupColumn("kind", ImGuiTableColumnFlags_WidthFixed, 70);
+            ImGui::TableSetupColumn("event");
+            ImGui::TableHeadersRow();
+            for (auto it = m.history.rbegin(); it != m.history.rend(); ++it) {
+                ImGui::TableNextRow();
+                ImGui::TableNextColumn();
+                ImGui::Text("%" PRId64, it->frame);
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(sim::eventKindName(it->kind));
+                ImGui::TableNextColumn();
+                ImGui::TextWrapped("%s", it->text.c_str());
+            }
+            ImGui::EndTable();
+        }
+    }
+    ImGui::End();
+}
+
+void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
+    if (!ImGui::Begin("Conversations", open)) {
+        ImGui::End();
+        return;
+    }
+    const sim::Scenario& sc = *snap.scenario;
+    ui.log.update(snap);
+    if (ImGui::BeginCombo("filter", ui.conversationFilter < 0 ? "everyone" : agentLabel(sc, ui.conversationFilter).c_str())) {
+        if (ImGui::Selectable("everyone", ui.conversationFilter < 0)) ui.conversationFilter = -1;
+        for (int i = 0; i < int(sc.agents.size()); ++i)
+            if (ImGui::Selectable(agentLabel(sc, i).c_str(), i == ui.conversationFilter)) ui.conversationFilter = i;
+        ImGui::EndCombo();
+    }
+    ImGui::SameLine();
+    ImGui::TextDisabled("%zu dialogs", ui.log.dialogs.size());
+    ImGui::BeginChild("dialogs");
+    int shown = 0;
+    for (auto it = ui.log.dialogs.rbegin(); it != ui.log.dialogs.rend() && shown < 300; ++it) {
+        const DialogEntry& d = *it;
+        if (ui.conversationFilter >= 0 &&
+            std::find(d.agents.begin(), d.agents.end(), ui.conversationFilter) == d.agents.end())
+            continue;
+        ++shown;
+        std::string who;
+        for (int a : d.agents) who += (who.empty() ? "" : ", ") + agentLabel(sc, a);
+        ImGui::PushID(shown);
+        if (ImGui::Selectable(("frame " + std::to_string(d.frame) + ": " + who).c_str(), false) && !d.agents.empty()) {
+            ui.focusGroupAgent = d.agents.front();
+            ui.selected = d.agents.front();
+            ui.selectedGeneration = snap.status.generation;
+        }
+        ImGui::Indent();
+        for (const auto& [speaker, text] : d.lines) ImGui::TextWrapped("%s: %s", agentLabel(sc, speaker).c_str(), text.c_str());
+        for (const std::string& f : d.factsTold) ImGui::TextColored(ImVec4(0.5f, 1, 0.6f, 1), "told %s", f.c_str());
+        ImGui::Unindent();
+        ImGui::PopID();
+    }
+    ImGui::EndChild();
+    ImGui::End();
+}
+
+void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
+    if (!ImGui::Begin("Metrics", open)) {
+        ImGui::End();
+        return;
+    }
+    const sim::Scenario& sc = *snap.scenario;
+    const std::vector<sim::MetricSample>& ms = *snap.metrics;
+    if (ms.empty()) {
+        ImGui::TextDisabled("no samples yet");
+        ImGui::End();
+        return;
+    }
+    std::vector<float> v(ms.size());
+    auto plot = [&](const std::string& label, auto get, float lo, float hi) {
+        for (size_t k = 0; k < ms.size(); ++k) v[k] = float(get(ms[k]));
+        const std::string overlay = label + ": " + std::to_string(int(std::lround(v.back())));
+        ImGui::PlotLines(("##" + label).c_str(), v.data(), int(v.size()), 0, overlay.c_str(), lo, hi, ImVec2(-1, 60));
+    };
+    const float n = float(snap.agentCount());
+    ImGui::TextDisabled("one sample per decision tick; %zu samples up to frame %" PRId64, ms.size(), ms.back().frame);
+    for (size_t f = 0; f < sc.facts.size(); ++f)
+        plot("know " + sc.facts[f].key, [f](const sim::MetricSample& m) { return m.factKnowers[f]; }, 0, n);
+    plot("walking groups", [](const sim::MetricSample& m) { return m.walkingGroups; }, 0, n / 2);
+    plot("largest walking group", [](const sim::MetricSample& m) { return m.largestGroup; }, 0, n / 2);
+    plot("dialog groups", [](const sim::MetricSample& m) { return m.dialogGroups; }, 0, n / 2);
+    for (size_t k = 0; k < ms.size(); ++k) v[k] = ms[k].meanSpeed;
+    char speed[64];
+    std::snprintf(speed, sizeof speed, "mean speed: %.2f m/s", v.back());
+    ImGui::PlotLines("##speed", v.data(), int(v.size()), 0, speed, 0, 2, ImVec2(-1, 60));
+    if (ImGui::CollapsingHeader("occupancy of locations", ImGuiTreeNodeFlags_DefaultOpen))
+        for (size_t l = 0; l < sc.locations.size(); ++l)
+            plot("at " + sc.locations[l].name, [l](const sim::MetricSample& m) { return m.atLocation[l]; }, 0, n / 2);
+    ImGui::End();
+}
+
+void statusLine(const sim::Snapshot& snap, UiState& ui) {
+    const sim::Counters& c = snap.counters;
+    ImGui::Text("frame %" PRId64 "  %.1f s  |  UI %.0f FPS  |  dialogs %" PRId64 "  decisions %" PRId64
+                "  mind failures %" PRId64 "  view failures %" PRId64 "  stuck episodes %" PRId64 "  numeric resets %" PRId64,
+                snap.frame, snap.time, ui.fps, c.dialogs, c.decisions, c.mindFailures, c.viewFailures,
+                c.stuckEpisodes, c.numericResets);
+    if (!snap.status.lastError.empty()) {
+        ImGui::SameLine();
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "  error: %s", snap.status.lastError.c_str());
+    } else if (!ui.messages.empty()) {
+        const auto& [level, text] = ui.messages.back();
+        ImGui::SameLine();
+        ImGui::TextColored(level >= 2 ? ImVec4(1, 0.4f, 0.4f, 1) : level == 1 ? ImVec4(1, 0.8f, 0.3f, 1) : ImVec4(0.7f, 0.7f, 0.7f, 1),
+                           "  %s", text.c_str());
+    }
+}
+
+} // namespace crowd::ui

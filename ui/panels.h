@@ -1,0 +1,103 @@
+// Dear ImGui tool windows of the desktop app (DESIGN §10). Each panel is a free function of
+// (snapshot, command sink, UI state, bool* open): it reads the immutable snapshot and never
+// writes simulation data; every edit is a command posted to the sim thread, which applies it
+// at the next frame. Thread rule: main thread only (ImGui calls).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/snapshot.h"
+
+namespace crowd::sim {
+class SimRunner;
+}
+
+namespace crowd::ui {
+
+/// Which overlays the viewport draws.
+struct Overlays {
+    bool paths = false, goals = true, cohesionLinks = true, dialogGroups = true, trails = false;
+    bool idLabels = true, speechBubbles = true, navmesh = false, locations = true;
+};
+
+/// One dialog, parsed from the log once.
+struct DialogEntry {
+    int64_t frame = 0;
+    std::vector<int> agents;                         ///< Agent indices.
+    std::vector<std::pair<int, std::string>> lines;  ///< (agent index, text).
+    std::vector<std::string> factsTold;              ///< "fact: from -> to".
+    std::string reasoning;
+};
+
+/// One applied movement decision, parsed from the log once.
+struct DecisionEntry {
+    int64_t frame = 0, issued = 0;
+    int agent = -1;
+    std::string goalBefore, goalAfter, state, summary, vision, reasoning;
+    sim::SteeringParams before, after;
+};
+
+/// Everything the log says that panels show, parsed incrementally.
+struct LogIndex {
+    uint64_t generation = ~0ull;
+    size_t parsed = 0;               ///< Log lines read so far.
+    std::vector<DialogEntry> dialogs;
+    std::vector<DecisionEntry> decisions;
+    std::vector<std::pair<int64_t, std::string>> events;   ///< Scenario events: (frame, text).
+    std::vector<std::pair<int64_t, std::string>> failures; ///< Mind/view failures: (frame, text).
+    /// Reads the lines `snap` has that were not read yet (starts over on a new generation).
+    void update(const sim::Snapshot& snap);
+};
+
+/// State of the UI between frames (selection, toggles, filters, messages). Main thread.
+struct UiState {
+    int selected = -1;              ///< Agent index, -1 none.
+    uint64_t selectedGeneration = 0;
+    int hovered = -1;
+    int focusGroupAgent = -1;       ///< Set by Conversations: the viewport frames this agent.
+    bool follow = false;            ///< Camera follows the selected agent.
+    bool topDown = false;
+    Overlays overlays;
+    int colorBy = 0;                ///< 0 role, 1 state, 2 group.
+    int conversationFilter = -1;    ///< Agent index, -1 all.
+    float uiScale = 1.0f;
+    LogIndex log;
+    /// Status messages, newest last (warnings and errors from commands, the sim, the minds).
+    std::deque<std::pair<int, std::string>> messages; ///< (0 info, 1 warning, 2 error, text).
+    void message(int level, std::string text);
+    /// The first-person view texture of the selected agent (ImTextureID as an integer), 0 none.
+    uint64_t viewTexture = 0;
+    int viewWidth = 0, viewHeight = 0;
+    int64_t viewFrame = -1;
+    /// Set by the run-controls panel when the user picks a brain; the app builds it.
+    std::string brainRequest;
+    double fps = 0;                 ///< UI frames per second (shown in the status line).
+};
+
+/// Play, pause, step, step to the next tick, speed, reset and seed, brain and schedule, and
+/// a timeline with the frame, simulated time, the next decision tick and event markers.
+void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open);
+
+/// The selected agent: profile, state, goal and path, steering weights and cohesion
+/// neighbours (editable live), history, latest dialog and decision texts, first-person view,
+/// decisions with the before -> after steering diff.
+void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open);
+
+/// Every dialog (frame, participants, lines), filtered by agent; a click focuses the group.
+void conversations(const sim::Snapshot& snap, UiState& ui, bool* open);
+
+/// Live plots: knowledge of each fact, walking groups, occupancy of locations, mean speed.
+void metricsPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
+
+/// One line at the bottom: frame, time, FPS, counters and the latest warning or error.
+void statusLine(const sim::Snapshot& snap, UiState& ui);
+
+/// A name for agent i: "#id name".
+std::string agentLabel(const sim::Scenario& sc, int agent);
+
+} // namespace crowd::ui
