@@ -41,6 +41,8 @@ find_library(DETOUR_LIB Detour REQUIRED)
 find_library(DETOUR_CROWD_LIB DetourCrowd REQUIRED)
 
 add_subdirectory(sim)
+add_subdirectory(third_party/glad)
+add_subdirectory(render)
 add_subdirectory(app)
 
 enable_testing()

@@ -4,5 +4,5 @@ add_executable(crowdsim
   bench.cpp
 )
 target_include_directories(crowdsim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})
-target_link_libraries(crowdsim PRIVATE crowd_sim nlohmann_json::nlohmann_json ${DETOUR_CROWD_LIB} ${DETOUR_LIB})
+target_link_libraries(crowdsim PRIVATE crowd_sim crowd_render nlohmann_json::nlohmann_json ${DETOUR_CROWD_LIB} ${DETOUR_LIB})
 crowd_warnings(crowdsim)

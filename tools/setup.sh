@@ -13,6 +13,8 @@ packages=(
   # rendering, UI, LLM (later layers)
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libcurl4-openssl-dev
   libosmesa6-dev libstb-dev libcpp-httplib-dev khronos-api xvfb xauth fonts-dejavu-core
+  # headless video export (crowdsim run --video); GL loader regeneration test
+  ffmpeg python3 zlib1g-dev
 )
 
 missing=()

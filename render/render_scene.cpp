@@ -1,0 +1,348 @@
+#include "render/render_scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/grouping.h"
+#include "sim/perception.h"
+#include "sim/state.h"
+
+namespace crowd::render {
+
+using sim::Vec2;
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+uint32_t hashString(const std::string& s) {
+    uint32_t h = 2166136261u;
+    for (unsigned char c : s) h = (h ^ c) * 16777619u;
+    return h;
+}
+
+Color hsv(float h, float s, float v) {
+    h = h - std::floor(h);
+    const float i = std::floor(h * 6), f = h * 6 - i;
+    const float p = v * (1 - s), q = v * (1 - f * s), t = v * (1 - (1 - f) * s);
+    switch (int(i) % 6) {
+    case 0: return {v, t, p, 1};
+    case 1: return {q, v, p, 1};
+    case 2: return {p, v, t, 1};
+    case 3: return {p, q, v, 1};
+    case 4: return {t, p, v, 1};
+    default: return {v, p, q, 1};
+    }
+}
+
+Color withAlpha(Color c, float a) {
+    c.a = a;
+    return c;
+}
+
+SceneLine ring(Vec2 c, float radius, float width, Color color, float z = 0.02f) {
+    SceneLine l;
+    const int n = std::clamp(int(radius * 24), 16, 96);
+    for (int k = 0; k < n; ++k) {
+        const float a = 2 * kPi * float(k) / float(n);
+        l.points.push_back({c.x + radius * std::cos(a), c.y + radius * std::sin(a)});
+    }
+    l.closed = true;
+    l.width = width;
+    l.color = color;
+    l.z = z;
+    return l;
+}
+
+/// Groups walking together: agents linked both ways as cohesion neighbours within 3 m (the
+/// same relation as metrics.csv's walking_groups). Returns each agent's group root, or -1.
+std::vector<int> walkingGroups(const sim::SimState& s) {
+    const int n = int(s.size());
+    std::vector<int> parent(n);
+    for (int i = 0; i < n; ++i) parent[i] = i;
+    auto root = [&](int a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (int i = 0; i < n; ++i) {
+        if (!s.active[i]) continue;
+        for (int j : s.cohesion[i]) {
+            if (j <= i || j >= n || !s.active[j]) continue;
+            const auto& back = s.cohesion[j];
+            const float dx = s.pos[i].x - s.pos[j].x, dy = s.pos[i].y - s.pos[j].y;
+            if (std::find(back.begin(), back.end(), i) != back.end() && dx * dx + dy * dy < 9.0f)
+                parent[root(i)] = root(j);
+        }
+    }
+    std::vector<int> size(n, 0), out(n, -1);
+    for (int i = 0; i < n; ++i) ++size[root(i)];
+    for (int i = 0; i < n; ++i)
+        if (size[root(i)] >= 2) out[i] = root(i);
+    return out;
+}
+
+} // namespace
+
+Color roleColor(const std::string& role) {
+    if (role == "staff") return {0.95f, 0.55f, 0.10f, 1};
+    if (role == "visitor") return {0.20f, 0.45f, 0.90f, 1};
+    return hsv(float(hashString(role) % 1000) / 1000.0f, 0.65f, 0.85f);
+}
+
+void Trails::record(const sim::SimState& s) {
+    if (mRings.size() != s.size()) {
+        mRings.assign(s.size(), {});
+        mHeads.assign(s.size(), 0);
+    }
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (!s.active[i]) continue;
+        auto& r = mRings[i];
+        if (int(r.size()) < mCapacity) {
+            r.push_back(s.pos[i]);
+        } else {
+            r[mHeads[i]] = s.pos[i];
+            mHeads[i] = (mHeads[i] + 1) % mCapacity;
+        }
+    }
+}
+
+std::vector<Vec2> Trails::points(int agent) const {
+    std::vector<Vec2> out;
+    if (agent < 0 || agent >= int(mRings.size())) return out;
+    const auto& r = mRings[agent];
+    for (size_t k = 0; k < r.size(); ++k) out.push_back(r[(mHeads[agent] + k) % r.size()]);
+    return out;
+}
+
+RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, const SceneOptions& o) {
+    RenderScene rs;
+    rs.bounds = sc.bounds;
+    rs.env = o.env;
+
+    // Environment primitives, unless a mesh stands in for them (it still gets the floor
+    // outline's ID-free backdrop from the mesh itself).
+    if (!rs.env) {
+        std::vector<sim::Rect> floors = sc.floor;
+        if (floors.empty()) floors.push_back(sc.bounds);
+        for (const sim::Rect& r : floors) {
+            SceneBox b;
+            b.center = {(r.min.x + r.max.x) * 0.5f, (r.min.y + r.max.y) * 0.5f};
+            b.size = {r.max.x - r.min.x, r.max.y - r.min.y};
+            b.bottom = -0.05f;
+            b.height = 0.05f;
+            b.color = {0.78f, 0.76f, 0.70f, 1};
+            rs.boxes.push_back(b);
+        }
+        for (size_t w = 0; w < sc.walls.size(); ++w) {
+            const sim::Wall& wall = sc.walls[w];
+            for (size_t k = 0; k + 1 < wall.points.size(); ++k) {
+                const Vec2 a = wall.points[k], c = wall.points[k + 1];
+                const float dx = c.x - a.x, dy = c.y - a.y, len = std::sqrt(dx * dx + dy * dy);
+                if (len <= 0) continue;
+                SceneBox b;
+                b.center = {(a.x + c.x) * 0.5f, (a.y + c.y) * 0.5f};
+                // Extended by the thickness so the segments of a polyline meet at corners.
+                b.size = {len + wall.thickness, wall.thickness};
+                b.rotation = std::atan2(dy, dx);
+                b.height = wall.height;
+                b.color = {0.90f, 0.88f, 0.84f, 1};
+                b.id = pick::kWall + uint32_t(w);
+                rs.boxes.push_back(b);
+            }
+        }
+        // The bounds are the world's outer walls (Scenario::bounds), drawn just outside them.
+        float outerHeight = o.outerWallHeight;
+        if (outerHeight <= 0) {
+            outerHeight = 2.5f;
+            for (const sim::Wall& wall : sc.walls) outerHeight = std::max(outerHeight, wall.height);
+        }
+        const sim::Rect& bd = sc.bounds;
+        const float t = 0.2f, bw = bd.max.x - bd.min.x, bh = bd.max.y - bd.min.y;
+        const Vec2 centers[4] = {{(bd.min.x + bd.max.x) * 0.5f, bd.min.y - t * 0.5f},
+                                 {(bd.min.x + bd.max.x) * 0.5f, bd.max.y + t * 0.5f},
+                                 {bd.min.x - t * 0.5f, (bd.min.y + bd.max.y) * 0.5f},
+                                 {bd.max.x + t * 0.5f, (bd.min.y + bd.max.y) * 0.5f}};
+        const Vec2 sizes[4] = {{bw + 2 * t, t}, {bw + 2 * t, t}, {t, bh}, {t, bh}};
+        for (int k = 0; k < 4; ++k) {
+            SceneBox b;
+            b.center = centers[k];
+            b.size = sizes[k];
+            b.height = outerHeight;
+            b.color = {0.84f, 0.82f, 0.78f, 1};
+            b.id = pick::kWall + pick::kIndexMask; // not a Scenario::walls entry
+            rs.boxes.push_back(b);
+        }
+        for (size_t k = 0; k < sc.obstacles.size(); ++k) {
+            const sim::Obstacle& ob = sc.obstacles[k];
+            SceneBox b;
+            b.center = ob.center;
+            b.size = ob.size;
+            b.rotation = ob.rotation * kPi / 180.0f;
+            b.height = ob.height;
+            b.color = {0.55f, 0.38f, 0.24f, 1};
+            b.id = pick::kObstacle + uint32_t(k);
+            rs.boxes.push_back(b);
+        }
+    }
+
+    for (size_t k = 0; k < s.objects.size(); ++k) {
+        const sim::SceneObject& ob = s.objects[k];
+        ScenePicture p;
+        p.position = ob.position;
+        p.facing = ob.facing * kPi / 180.0f;
+        p.width = ob.size.x;
+        p.height = ob.size.y;
+        p.elevation = ob.elevation;
+        // An object whose centre is lower than half its height cannot hang upright: it lies
+        // on the floor, face up (the fallen painting).
+        if (ob.elevation < ob.size.y * 0.5f) {
+            p.tilt = kPi * 0.5f;
+            p.elevation = 0.03f;
+        }
+        const float hue = float(hashString(ob.name) % 1000) / 1000.0f;
+        p.canvas = hsv(hue, 0.6f, 0.75f);
+        p.accent = hsv(hue + 0.45f, 0.7f, 0.95f);
+        p.id = pick::kObject + uint32_t(k);
+        if (o.objectLabels) p.label = ob.name;
+        rs.pictures.push_back(p);
+    }
+
+    const int n = int(s.size());
+    const int interval = std::max(1, sc.params.decisionInterval);
+    const int bubbleFrames = o.bubbleFrames > 0 ? o.bubbleFrames : interval;
+    auto talking = [&](int i) {
+        return s.lastDialogFrame.size() == size_t(n) && s.lastDialogFrame[i] >= 0 &&
+               s.frame - s.lastDialogFrame[i] < bubbleFrames;
+    };
+    std::vector<int> groupOf;
+    if (o.colorBy == ColorBy::Group) groupOf = walkingGroups(s);
+
+    for (int i = 0; i < n; ++i) {
+        if (!s.active[i] || !std::isfinite(s.pos[i].x) || !std::isfinite(s.pos[i].y)) continue;
+        SceneAgent a;
+        a.position = s.pos[i];
+        a.heading = sim::heading(sc, s, i);
+        a.radius = sc.agents[i].body.radius;
+        a.index = i;
+        a.id = sc.agents[i].id;
+        switch (o.colorBy) {
+        case ColorBy::Role: a.color = roleColor(sc.agents[i].role); break;
+        case ColorBy::State: {
+            const float speed = std::sqrt(s.vel[i].x * s.vel[i].x + s.vel[i].y * s.vel[i].y);
+            if (talking(i)) a.color = {0.95f, 0.80f, 0.15f, 1};
+            else if (s.arrived[i]) a.color = {0.25f, 0.70f, 0.30f, 1};
+            else if (speed > sim::sight::kWalkingSpeed) a.color = {0.20f, 0.45f, 0.90f, 1};
+            else a.color = {0.55f, 0.55f, 0.58f, 1};
+            break;
+        }
+        case ColorBy::Group:
+            a.color = groupOf[i] < 0 ? Color{0.6f, 0.6f, 0.62f, 1}
+                                     : hsv(float(groupOf[i]) * 0.618034f, 0.7f, 0.9f);
+            break;
+        }
+        rs.agents.push_back(a);
+
+        if (o.paths && i < int(s.path.size())) {
+            const sim::AgentPath& p = s.path[i];
+            if (p.next < int(p.points.size()) && !s.arrived[i]) {
+                SceneLine l;
+                l.points.push_back(s.pos[i]);
+                for (size_t k = size_t(p.next); k < p.points.size(); ++k) l.points.push_back(p.points[k]);
+                l.width = 0.06f;
+                l.color = withAlpha(a.color, 0.8f);
+                rs.lines.push_back(std::move(l));
+            }
+        }
+        if (o.goals && s.goal[i] >= 0 && !s.arrived[i]) {
+            const sim::Location& L = sc.locations[s.goal[i]];
+            rs.lines.push_back(ring(L.position, std::max(0.3f, L.radius * 0.9f), 0.06f, withAlpha(a.color, 0.8f), 0.03f));
+        }
+        if (o.cohesionLinks)
+            for (int j : s.cohesion[i]) {
+                if (j < 0 || j >= n || !s.active[j]) continue;
+                SceneLine l;
+                l.points = {s.pos[i], s.pos[j]};
+                l.width = 0.05f;
+                l.z = 0.05f;
+                l.color = {0.85f, 0.25f, 0.75f, 0.9f};
+                rs.lines.push_back(std::move(l));
+            }
+        if (o.trails) {
+            SceneLine l;
+            l.points = o.trails->points(i);
+            if (l.points.size() >= 2) {
+                l.width = 0.04f;
+                l.color = withAlpha(a.color, 0.5f);
+                rs.lines.push_back(std::move(l));
+            }
+        }
+        if (o.idLabels) {
+            SceneText t;
+            t.x = s.pos[i].x;
+            t.y = s.pos[i].y;
+            t.z = 1.95f;
+            t.text = std::to_string(sc.agents[i].id);
+            rs.texts.push_back(std::move(t));
+        }
+        if (o.speechBubbles && talking(i) && i < int(s.lastDialog.size())) {
+            for (const sim::DialogLine& line : s.lastDialog[i]) {
+                if (line.speaker != i) continue;
+                SceneText t;
+                t.x = s.pos[i].x;
+                t.y = s.pos[i].y;
+                t.z = 2.3f;
+                t.bubble = true;
+                t.color = {0.05f, 0.05f, 0.08f, 1};
+                t.text = line.text;
+                if (int(t.text.size()) > o.bubbleChars)
+                    t.text = t.text.substr(0, size_t(std::max(0, o.bubbleChars - 3))) + "...";
+                rs.texts.push_back(std::move(t));
+                break;
+            }
+        }
+    }
+
+    if (o.dialogGroups) {
+        // Each member gets a disc of half the dialog radius: two discs touch exactly when
+        // their agents are close enough to talk; links join the members that are.
+        std::vector<sim::DialogGroup> groups;
+        sim::findDialogGroups(sc, s, groups);
+        const float r = sc.params.dialogRadius;
+        const Color c{1.0f, 0.85f, 0.2f, 0.85f};
+        for (const sim::DialogGroup& g : groups) {
+            for (size_t a = 0; a < g.members.size(); ++a) {
+                const int i = g.members[a];
+                rs.lines.push_back(ring(s.pos[i], r * 0.5f, 0.035f, c, 0.04f));
+                for (size_t b = a + 1; b < g.members.size(); ++b) {
+                    const int j = g.members[b];
+                    const float dx = s.pos[i].x - s.pos[j].x, dy = s.pos[i].y - s.pos[j].y;
+                    if (dx * dx + dy * dy > r * r) continue;
+                    SceneLine l;
+                    l.points = {s.pos[i], s.pos[j]};
+                    l.width = 0.035f;
+                    l.z = 0.04f;
+                    l.color = c;
+                    rs.lines.push_back(std::move(l));
+                }
+            }
+        }
+    }
+
+    if (o.locations)
+        for (size_t k = 0; k < sc.locations.size(); ++k) {
+            const sim::Location& L = sc.locations[k];
+            const bool open = s.locationOpen.size() != sc.locations.size() || s.locationOpen[k];
+            rs.lines.push_back(ring(L.position, L.radius, 0.04f,
+                                    open ? Color{0.3f, 0.3f, 0.35f, 0.5f} : Color{0.8f, 0.2f, 0.2f, 0.6f}));
+            SceneText t;
+            t.x = L.position.x;
+            t.y = L.position.y;
+            t.z = 0.1f;
+            t.text = L.name;
+            t.color = {0.15f, 0.15f, 0.2f, 1};
+            rs.texts.push_back(std::move(t));
+        }
+    return rs;
+}
+
+} // namespace crowd::render

@@ -1,0 +1,863 @@
+// The renderer's GL side. Every piece of geometry is an instanced mesh (boxes, picture
+// canvases, agents) or an environment primitive; overlays are flat ribbons; text is
+// stb_easy_font quads in screen space.
+#include "render/renderer.h"
+
+#include <glad/glad.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <stb_easy_font.h>
+#pragma GCC diagnostic pop
+
+namespace crowd::render {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+const char* kMeshVs = R"(#version 330 core
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec3 aNormal;
+layout(location = 2) in vec2 aUv;
+layout(location = 3) in mat4 iModel;
+layout(location = 7) in vec4 iColor;
+layout(location = 8) in vec4 iColor2;
+layout(location = 9) in uint iId;
+uniform mat4 uViewProj;
+uniform uint uSkipId;
+out vec3 vNormal;
+out vec2 vUv;
+out vec4 vColor;
+out vec4 vColor2;
+flat out uint vId;
+void main() {
+    vNormal = normalize(mat3(iModel) * aNormal);
+    vUv = aUv;
+    vColor = iColor;
+    vColor2 = iColor2;
+    vId = iId;
+    // The eye of a first-person view is not drawn: every vertex goes outside the clip box.
+    gl_Position = (iId == uSkipId && uSkipId != 0u) ? vec4(2.0, 2.0, 2.0, 1.0)
+                                                     : uViewProj * iModel * vec4(aPos, 1.0);
+}
+)";
+
+const char* kMeshFs = R"(#version 330 core
+in vec3 vNormal;
+in vec2 vUv;
+in vec4 vColor;
+in vec4 vColor2;
+flat in uint vId;
+uniform int uMode;          // 0 plain, 1 painting, 2 textured, 3 agent
+uniform sampler2D uTexture;
+layout(location = 0) out vec4 oColor;
+layout(location = 1) out uint oId;
+void main() {
+    vec4 base = vColor;
+    if (uMode == 1) {
+        // A procedural canvas: swirling bands of two colours and a bright spot.
+        float w = sin(vUv.x * 17.0 + sin(vUv.y * 11.0) * 2.5) * sin(vUv.y * 9.0 + vUv.x * 4.0);
+        base = mix(vColor, vColor2, smoothstep(-0.3, 0.6, w));
+        float spot = length(vUv - vec2(0.72, 0.72));
+        base.rgb = mix(vec3(1.0, 0.95, 0.6), base.rgb, smoothstep(0.06, 0.12, spot));
+    } else if (uMode == 2) {
+        base = vColor * texture(uTexture, vUv);
+    } else if (uMode == 3) {
+        if (vUv.x > 1.5) base = vec4(0.25, 0.12, 0.1, 1.0);        // nose
+        else if (vUv.x > 0.5) base = vec4(0.93, 0.78, 0.64, 1.0);  // head
+    }
+    vec3 n = normalize(gl_FrontFacing ? vNormal : -vNormal);
+    vec3 l = normalize(vec3(0.35, -0.5, 0.8));
+    float diffuse = max(dot(n, l), 0.0);
+    float hemi = 0.5 + 0.5 * n.z;
+    oColor = vec4(base.rgb * (0.35 + 0.2 * hemi + 0.5 * diffuse), 1.0);
+    oId = vId;
+}
+)";
+
+const char* kFlatVs = R"(#version 330 core
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec4 aColor;
+uniform mat4 uViewProj;
+out vec4 vColor;
+void main() {
+    vColor = aColor;
+    gl_Position = uViewProj * vec4(aPos, 1.0);
+}
+)";
+
+const char* kFlatFs = R"(#version 330 core
+in vec4 vColor;
+layout(location = 0) out vec4 oColor;
+layout(location = 1) out uint oId;
+void main() {
+    oColor = vColor;
+    oId = 0u;
+}
+)";
+
+struct Vertex {
+    float p[3];
+    float n[3];
+    float uv[2];
+};
+
+struct Instance {
+    float model[16];
+    float color[4];
+    float color2[4];
+    uint32_t id;
+};
+
+struct FlatVertex {
+    float p[3];
+    float c[4];
+};
+
+struct Mesh {
+    GLuint vao = 0, vbo = 0, ibo = 0, inst = 0;
+    GLsizei indices = 0;
+    GLsizei instances = 0;
+};
+
+GLuint compile(GLenum type, const char* src, std::string* error) {
+    GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048];
+        glGetShaderInfoLog(s, sizeof log, nullptr, log);
+        if (error) *error = std::string("shader compile failed: ") + log;
+        glDeleteShader(s);
+        return 0;
+    }
+    return s;
+}
+
+GLuint link(const char* vs, const char* fs, std::string* error) {
+    GLuint v = compile(GL_VERTEX_SHADER, vs, error);
+    if (!v) return 0;
+    GLuint f = compile(GL_FRAGMENT_SHADER, fs, error);
+    if (!f) {
+        glDeleteShader(v);
+        return 0;
+    }
+    GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048];
+        glGetProgramInfoLog(p, sizeof log, nullptr, log);
+        if (error) *error = std::string("shader link failed: ") + log;
+        glDeleteProgram(p);
+        return 0;
+    }
+    return p;
+}
+
+/// Per-vertex attributes 0..2 of a Vertex buffer, bound to the current VAO.
+void vertexLayout() {
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), (void*)offsetof(Vertex, p));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), (void*)offsetof(Vertex, n));
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), (void*)offsetof(Vertex, uv));
+    for (GLuint a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
+}
+
+/// Per-instance attributes 3..9 of an Instance buffer, bound to the current VAO.
+void instanceLayout() {
+    for (GLuint c = 0; c < 4; ++c) {
+        glVertexAttribPointer(3 + c, 4, GL_FLOAT, GL_FALSE, sizeof(Instance),
+                              (void*)(offsetof(Instance, model) + c * 4 * sizeof(float)));
+        glEnableVertexAttribArray(3 + c);
+        glVertexAttribDivisor(3 + c, 1);
+    }
+    glVertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), (void*)offsetof(Instance, color));
+    glVertexAttribPointer(8, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), (void*)offsetof(Instance, color2));
+    glVertexAttribIPointer(9, 1, GL_UNSIGNED_INT, sizeof(Instance), (void*)offsetof(Instance, id));
+    for (GLuint a = 7; a <= 9; ++a) {
+        glEnableVertexAttribArray(a);
+        glVertexAttribDivisor(a, 1);
+    }
+}
+
+Mesh makeMesh(const std::vector<Vertex>& v, const std::vector<uint32_t>& idx) {
+    Mesh m;
+    glGenVertexArrays(1, &m.vao);
+    glBindVertexArray(m.vao);
+    glGenBuffers(1, &m.vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
+    vertexLayout();
+    glGenBuffers(1, &m.ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(uint32_t)), idx.data(), GL_STATIC_DRAW);
+    glGenBuffers(1, &m.inst);
+    glBindBuffer(GL_ARRAY_BUFFER, m.inst);
+    instanceLayout();
+    glBindVertexArray(0);
+    m.indices = GLsizei(idx.size());
+    return m;
+}
+
+void freeMesh(Mesh& m) {
+    if (m.vao) glDeleteVertexArrays(1, &m.vao);
+    GLuint b[3] = {m.vbo, m.ibo, m.inst};
+    glDeleteBuffers(3, b);
+    m = Mesh{};
+}
+
+/// Adds a quad (a, b, c, d counter-clockwise seen from outside) with normal n.
+void quad(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 a, glm::vec3 b, glm::vec3 c,
+          glm::vec3 d, glm::vec3 n, float tag = 0) {
+    const uint32_t base = uint32_t(v.size());
+    const glm::vec3 p[4] = {a, b, c, d};
+    const float uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    for (int k = 0; k < 4; ++k)
+        v.push_back({{p[k].x, p[k].y, p[k].z}, {n.x, n.y, n.z}, {tag > 0 ? tag : uv[k][0], tag > 0 ? 0 : uv[k][1]}});
+    for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) idx.push_back(base + k);
+}
+
+/// An axis-aligned box from lo to hi.
+void box(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 lo, glm::vec3 hi, float tag = 0) {
+    const float x0 = lo.x, y0 = lo.y, z0 = lo.z, x1 = hi.x, y1 = hi.y, z1 = hi.z;
+    quad(v, idx, {x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}, {1, 0, 0}, tag);
+    quad(v, idx, {x0, y1, z0}, {x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}, {-1, 0, 0}, tag);
+    quad(v, idx, {x1, y1, z0}, {x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}, {0, 1, 0}, tag);
+    quad(v, idx, {x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}, {0, -1, 0}, tag);
+    quad(v, idx, {x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}, {0, 0, 1}, tag);
+    quad(v, idx, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}, {x0, y0, z0}, {0, 0, -1}, tag);
+}
+
+/// A capped cylinder-like frustum around the z axis from z0 (radius r0) to z1 (radius r1).
+void frustum(std::vector<Vertex>& v, std::vector<uint32_t>& idx, float z0, float r0, float z1, float r1,
+             float tag, int sides = 12) {
+    const uint32_t base = uint32_t(v.size());
+    const float slope = (r0 - r1) / (z1 - z0);
+    for (int k = 0; k <= sides; ++k) {
+        const float a = 2 * kPi * float(k) / float(sides), c = std::cos(a), s = std::sin(a);
+        const glm::vec3 n = glm::normalize(glm::vec3(c, s, slope));
+        v.push_back({{r0 * c, r0 * s, z0}, {n.x, n.y, n.z}, {tag, 0}});
+        v.push_back({{r1 * c, r1 * s, z1}, {n.x, n.y, n.z}, {tag, 0}});
+    }
+    for (int k = 0; k < sides; ++k) {
+        const uint32_t a = base + 2 * k;
+        for (uint32_t q : {a, a + 2, a + 3, a, a + 3, a + 1}) idx.push_back(q);
+    }
+    // Top cap.
+    const uint32_t centre = uint32_t(v.size());
+    v.push_back({{0, 0, z1}, {0, 0, 1}, {tag, 0}});
+    for (int k = 0; k < sides; ++k) {
+        idx.push_back(centre);
+        idx.push_back(base + 2 * k + 1);
+        idx.push_back(base + 2 * k + 3);
+    }
+}
+
+/// A UV sphere of radius r at c.
+void sphere(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 c, float r, float tag) {
+    const int rings = 8, sides = 12;
+    const uint32_t base = uint32_t(v.size());
+    for (int i = 0; i <= rings; ++i) {
+        const float t = kPi * float(i) / float(rings);
+        for (int k = 0; k <= sides; ++k) {
+            const float a = 2 * kPi * float(k) / float(sides);
+            const glm::vec3 n(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+            const glm::vec3 p = c + r * n;
+            v.push_back({{p.x, p.y, p.z}, {n.x, n.y, n.z}, {tag, 0}});
+        }
+    }
+    for (int i = 0; i < rings; ++i)
+        for (int k = 0; k < sides; ++k) {
+            const uint32_t a = base + uint32_t(i * (sides + 1) + k), b = a + sides + 1;
+            for (uint32_t q : {a, b, b + 1, a, b + 1, a + 1}) idx.push_back(q);
+        }
+}
+
+/// The agent: legs, torso and shoulders in the instance colour, a head, and a nose that
+/// points along +x (its heading). Sized for a 0.25 m body radius; instances scale it.
+void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx) {
+    frustum(v, idx, 0.0f, 0.14f, 0.80f, 0.18f, 0);   // legs
+    frustum(v, idx, 0.80f, 0.20f, 1.30f, 0.25f, 0);  // torso
+    frustum(v, idx, 1.30f, 0.25f, 1.42f, 0.10f, 0);  // shoulders
+    frustum(v, idx, 1.42f, 0.06f, 1.52f, 0.06f, 1);  // neck
+    sphere(v, idx, {0, 0, 1.62f}, 0.12f, 1);         // head
+    box(v, idx, {0.09f, -0.025f, 1.58f}, {0.17f, 0.025f, 1.64f}, 2); // nose
+}
+
+void toArray(const glm::mat4& m, float out[16]) { std::memcpy(out, glm::value_ptr(m), 16 * sizeof(float)); }
+
+void setColor(float out[4], const Color& c) {
+    out[0] = c.r;
+    out[1] = c.g;
+    out[2] = c.b;
+    out[3] = c.a;
+}
+
+glm::mat4 viewProj(const Camera& c, float aspect) {
+    const glm::mat4 view = glm::lookAt(glm::vec3(c.eye[0], c.eye[1], c.eye[2]),
+                                       glm::vec3(c.target[0], c.target[1], c.target[2]),
+                                       glm::vec3(c.up[0], c.up[1], c.up[2]));
+    const float fov = std::clamp(c.fovYDeg, 1.0f, 170.0f) * kPi / 180.0f;
+    return glm::perspective(fov, aspect, c.nearZ, c.farZ) * view;
+}
+
+/// Ribbon triangles of a polyline, flat on the plane z.
+void ribbon(const SceneLine& l, std::vector<FlatVertex>& out) {
+    const size_t n = l.points.size();
+    if (n < 2) return;
+    const size_t segs = l.closed ? n : n - 1;
+    const float h = l.width * 0.5f;
+    for (size_t k = 0; k < segs; ++k) {
+        const sim::Vec2 a = l.points[k], b = l.points[(k + 1) % n];
+        float dx = b.x - a.x, dy = b.y - a.y;
+        const float len = std::sqrt(dx * dx + dy * dy);
+        if (len <= 1e-6f) continue;
+        dx /= len;
+        dy /= len;
+        // Extended by half the width at both ends, so consecutive segments overlap at joints.
+        const float ax = a.x - dx * h, ay = a.y - dy * h, bx = b.x + dx * h, by = b.y + dy * h;
+        const float nx = -dy * h, ny = dx * h;
+        const FlatVertex q[4] = {{{ax + nx, ay + ny, l.z}, {l.color.r, l.color.g, l.color.b, l.color.a}},
+                                 {{ax - nx, ay - ny, l.z}, {l.color.r, l.color.g, l.color.b, l.color.a}},
+                                 {{bx - nx, by - ny, l.z}, {l.color.r, l.color.g, l.color.b, l.color.a}},
+                                 {{bx + nx, by + ny, l.z}, {l.color.r, l.color.g, l.color.b, l.color.a}}};
+        for (int i : {0, 1, 2, 0, 2, 3}) out.push_back(q[i]);
+    }
+}
+
+/// Screen-space rectangle (pixels, y down) as two triangles at z = 0.
+void screenRect(std::vector<FlatVertex>& out, float x0, float y0, float x1, float y1, const Color& c) {
+    const FlatVertex q[4] = {{{x0, y0, 0}, {c.r, c.g, c.b, c.a}}, {{x1, y0, 0}, {c.r, c.g, c.b, c.a}},
+                             {{x1, y1, 0}, {c.r, c.g, c.b, c.a}}, {{x0, y1, 0}, {c.r, c.g, c.b, c.a}}};
+    for (int i : {0, 1, 2, 0, 2, 3}) out.push_back(q[i]);
+}
+
+} // namespace
+
+Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
+    Camera c;
+    const float cx = (b.min.x + b.max.x) * 0.5f, cy = (b.min.y + b.max.y) * 0.5f;
+    const float w = b.max.x - b.min.x, h = b.max.y - b.min.y;
+    c.fovYDeg = 40;
+    // Distance at which the larger of the width (through the aspect) and the depth fits.
+    const float tanHalf = std::tan(c.fovYDeg * 0.5f * kPi / 180.0f);
+    const float need = std::max(w / std::max(aspect, 0.1f), h * 0.75f) * 0.5f / tanHalf * 1.05f;
+    const float elevation = std::clamp(elevationDeg, 10.0f, 89.0f) * kPi / 180.0f;
+    c.target[0] = cx;
+    c.target[1] = cy - h * 0.04f;
+    c.target[2] = 0;
+    c.eye[0] = cx;
+    c.eye[1] = c.target[1] - need * std::cos(elevation);
+    c.eye[2] = need * std::sin(elevation);
+    c.nearZ = std::max(0.1f, need * 0.05f);
+    c.farZ = need * 4;
+    return c;
+}
+
+Camera eyeCamera(sim::Vec2 p, sim::Vec2 h, float eyeHeight, float hfovDeg, float aspect, float range) {
+    Camera c;
+    const float len = std::sqrt(h.x * h.x + h.y * h.y);
+    if (len > 0) h = {h.x / len, h.y / len};
+    else h = {1, 0};
+    c.eye[0] = p.x;
+    c.eye[1] = p.y;
+    c.eye[2] = eyeHeight;
+    c.target[0] = p.x + h.x;
+    c.target[1] = p.y + h.y;
+    c.target[2] = eyeHeight;
+    const float hf = std::clamp(hfovDeg, 1.0f, 160.0f) * kPi / 180.0f;
+    c.fovYDeg = 2 * std::atan(std::tan(hf * 0.5f) / std::max(aspect, 0.01f)) * 180.0f / kPi;
+    c.nearZ = 0.05f;
+    c.farZ = std::max(range, 1.0f);
+    return c;
+}
+
+// ---- Framebuffer ----------------------------------------------------------------------
+
+Framebuffer::~Framebuffer() { release(); }
+
+void Framebuffer::release() {
+    if (mFbo) glDeleteFramebuffers(1, &mFbo);
+    GLuint tex[2] = {mColor, mIds};
+    if (mColor || mIds) glDeleteTextures(2, tex);
+    if (mDepth) glDeleteRenderbuffers(1, &mDepth);
+    if (mPbo) glDeleteBuffers(1, &mPbo);
+    mFbo = mColor = mIds = mDepth = mPbo = 0;
+    mWidth = mHeight = 0;
+}
+
+bool Framebuffer::create(int w, int h, std::string* error) {
+    release();
+    if (w < 1 || h < 1 || w > 8192 || h > 8192) {
+        if (error) *error = "framebuffer size " + std::to_string(w) + "x" + std::to_string(h) + " outside 1..8192";
+        return false;
+    }
+    mWidth = w;
+    mHeight = h;
+    glGenFramebuffers(1, &mFbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
+    glGenTextures(1, &mColor);
+    glBindTexture(GL_TEXTURE_2D, mColor);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, mColor, 0);
+    glGenTextures(1, &mIds);
+    glBindTexture(GL_TEXTURE_2D, mIds);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32UI, w, h, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, mIds, 0);
+    glGenRenderbuffers(1, &mDepth);
+    glBindRenderbuffer(GL_RENDERBUFFER, mDepth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, mDepth);
+    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+        if (error) *error = "offscreen framebuffer incomplete (status 0x" + std::to_string(status) + ")";
+        release();
+        return false;
+    }
+    glGenBuffers(1, &mPbo);
+    return true;
+}
+
+void Framebuffer::bind() const {
+    glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
+    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
+}
+
+void Framebuffer::readColor(int x, int y, int w, int h, Pixels& out) const {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, mFbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    std::vector<uint8_t> raw(size_t(w) * h * 3);
+    glReadPixels(x, y, w, h, GL_RGB, GL_UNSIGNED_BYTE, raw.data());
+    out.width = w;
+    out.height = h;
+    out.channels = 3;
+    out.data.resize(raw.size());
+    const size_t row = size_t(w) * 3;
+    for (int r = 0; r < h; ++r) std::memcpy(&out.data[size_t(r) * row], &raw[size_t(h - 1 - r) * row], row);
+}
+
+void Framebuffer::readColorRaw(std::vector<uint8_t>& out, int rows) const {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, mFbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    rows = rows < 0 || rows > mHeight ? mHeight : rows;
+    out.resize(size_t(mWidth) * rows * 4);
+    // Through a pixel-pack buffer: the copy out of the driver happens once, in one map.
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, mPbo);
+    glBufferData(GL_PIXEL_PACK_BUFFER, GLsizeiptr(out.size()), nullptr, GL_STREAM_READ);
+    glReadPixels(0, 0, mWidth, rows, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    if (const void* p = glMapBuffer(GL_PIXEL_PACK_BUFFER, GL_READ_ONLY)) {
+        std::memcpy(out.data(), p, out.size());
+        glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+}
+
+void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, mFbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    rows = rows < 0 || rows > mHeight ? mHeight : rows;
+    out.resize(size_t(mWidth) * rows);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, mPbo);
+    glBufferData(GL_PIXEL_PACK_BUFFER, GLsizeiptr(out.size() * 4), nullptr, GL_STREAM_READ);
+    glReadPixels(0, 0, mWidth, rows, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+    if (const void* p = glMapBuffer(GL_PIXEL_PACK_BUFFER, GL_READ_ONLY)) {
+        std::memcpy(out.data(), p, out.size() * 4);
+        glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+}
+
+// ---- Renderer -------------------------------------------------------------------------
+
+struct Renderer::Impl {
+    GLuint meshProgram = 0, flatProgram = 0;
+    GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, flatViewProj = -1;
+    Mesh cube, agent, canvas;
+    GLuint flatVao = 0, flatVbo = 0;
+    GLuint whiteTexture = 0;
+    // Environment mesh, uploaded once per EnvMesh.
+    struct EnvPart {
+        Mesh mesh;
+        int material = -1;
+    };
+    const sim::EnvMesh* envSource = nullptr;
+    std::shared_ptr<const sim::EnvMesh> envKeep;
+    std::vector<EnvPart> envParts;
+    std::vector<GLuint> envTextures;
+    // The uploaded scene.
+    std::vector<FlatVertex> lineVerts;
+    std::vector<SceneText> texts;
+    std::vector<Instance> scratch;
+    std::vector<char> glyphs; // stb_easy_font's vertex output
+
+    void freeEnv() {
+        for (EnvPart& p : envParts) freeMesh(p.mesh);
+        envParts.clear();
+        if (!envTextures.empty()) glDeleteTextures(GLsizei(envTextures.size()), envTextures.data());
+        envTextures.clear();
+        envSource = nullptr;
+        envKeep.reset();
+    }
+
+    void uploadEnv(const std::shared_ptr<const sim::EnvMesh>& env) {
+        if (env.get() == envSource) return;
+        freeEnv();
+        if (!env) return;
+        envSource = env.get();
+        envKeep = env;
+        for (const sim::EnvTexture& t : env->textures) {
+            GLuint tex = 0;
+            glGenTextures(1, &tex);
+            glBindTexture(GL_TEXTURE_2D, tex);
+            if (t.width > 0 && t.height > 0 && t.rgba.size() >= size_t(t.width) * t.height * 4)
+                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, t.rgba.data());
+            glGenerateMipmap(GL_TEXTURE_2D);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+            envTextures.push_back(tex);
+        }
+        for (const sim::EnvPrimitive& p : env->primitives) {
+            const size_t nv = p.positions.size() / 3;
+            std::vector<Vertex> v(nv);
+            for (size_t k = 0; k < nv; ++k) {
+                for (int c = 0; c < 3; ++c) {
+                    v[k].p[c] = p.positions[3 * k + c];
+                    v[k].n[c] = p.normals.size() == p.positions.size() ? p.normals[3 * k + c] : (c == 2 ? 1.0f : 0.0f);
+                }
+                v[k].uv[0] = p.uvs.size() >= 2 * nv ? p.uvs[2 * k] : 0;
+                v[k].uv[1] = p.uvs.size() >= 2 * nv ? p.uvs[2 * k + 1] : 0;
+            }
+            std::vector<uint32_t> idx;
+            for (uint32_t i : p.indices)
+                if (i < nv) idx.push_back(i);
+            idx.resize(idx.size() / 3 * 3);
+            envParts.push_back({makeMesh(v, idx), p.material});
+        }
+        glBindTexture(GL_TEXTURE_2D, 0);
+    }
+
+    void setInstances(Mesh& m, const std::vector<Instance>& inst) {
+        glBindBuffer(GL_ARRAY_BUFFER, m.inst);
+        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(inst.size() * sizeof(Instance)), inst.data(), GL_DYNAMIC_DRAW);
+        m.instances = GLsizei(inst.size());
+    }
+};
+
+Renderer::Renderer() : mImpl(std::make_unique<Impl>()) {}
+
+Renderer::~Renderer() {
+    Impl& r = *mImpl;
+    if (!r.meshProgram) return;
+    freeMesh(r.cube);
+    freeMesh(r.agent);
+    freeMesh(r.canvas);
+    r.freeEnv();
+    glDeleteVertexArrays(1, &r.flatVao);
+    glDeleteBuffers(1, &r.flatVbo);
+    glDeleteTextures(1, &r.whiteTexture);
+    glDeleteProgram(r.meshProgram);
+    glDeleteProgram(r.flatProgram);
+}
+
+bool Renderer::init(std::string* error) {
+    Impl& r = *mImpl;
+    if (r.meshProgram) return true;
+    if (!glCreateShader) {
+        if (error) *error = "no OpenGL context is current (or the GL loader did not run)";
+        return false;
+    }
+    r.meshProgram = link(kMeshVs, kMeshFs, error);
+    if (!r.meshProgram) return false;
+    r.flatProgram = link(kFlatVs, kFlatFs, error);
+    if (!r.flatProgram) {
+        glDeleteProgram(r.meshProgram);
+        r.meshProgram = 0;
+        return false;
+    }
+    r.meshViewProj = glGetUniformLocation(r.meshProgram, "uViewProj");
+    r.meshSkip = glGetUniformLocation(r.meshProgram, "uSkipId");
+    r.meshMode = glGetUniformLocation(r.meshProgram, "uMode");
+    r.meshTexture = glGetUniformLocation(r.meshProgram, "uTexture");
+    r.flatViewProj = glGetUniformLocation(r.flatProgram, "uViewProj");
+
+    std::vector<Vertex> v;
+    std::vector<uint32_t> idx;
+    box(v, idx, {-0.5f, -0.5f, 0}, {0.5f, 0.5f, 1});
+    r.cube = makeMesh(v, idx);
+    v.clear();
+    idx.clear();
+    agentMesh(v, idx);
+    r.agent = makeMesh(v, idx);
+    v.clear();
+    idx.clear();
+    // The canvas: the plane x = 0 facing +x, y and z in [-0.5, 0.5], u along -y (left to
+    // right as seen from the front), v up.
+    v = {{{0, 0.5f, -0.5f}, {1, 0, 0}, {0, 0}}, {{0, -0.5f, -0.5f}, {1, 0, 0}, {1, 0}},
+         {{0, -0.5f, 0.5f}, {1, 0, 0}, {1, 1}}, {{0, 0.5f, 0.5f}, {1, 0, 0}, {0, 1}}};
+    idx = {0, 1, 2, 0, 2, 3};
+    r.canvas = makeMesh(v, idx);
+
+    glGenVertexArrays(1, &r.flatVao);
+    glBindVertexArray(r.flatVao);
+    glGenBuffers(1, &r.flatVbo);
+    glBindBuffer(GL_ARRAY_BUFFER, r.flatVbo);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(FlatVertex), (void*)offsetof(FlatVertex, p));
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(FlatVertex), (void*)offsetof(FlatVertex, c));
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glBindVertexArray(0);
+
+    const uint8_t white[4] = {255, 255, 255, 255};
+    glGenTextures(1, &r.whiteTexture);
+    glBindTexture(GL_TEXTURE_2D, r.whiteTexture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 1, 1, 0, GL_RGBA, GL_UNSIGNED_BYTE, white);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return true;
+}
+
+void Renderer::upload(const RenderScene& scene) {
+    Impl& r = *mImpl;
+    std::vector<Instance>& inst = r.scratch;
+
+    // Boxes and picture frames share the cube mesh.
+    inst.clear();
+    for (const SceneBox& b : scene.boxes) {
+        Instance i{};
+        glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(b.center.x, b.center.y, b.bottom));
+        m = glm::rotate(m, b.rotation, glm::vec3(0, 0, 1));
+        m = glm::scale(m, glm::vec3(b.size.x, b.size.y, b.height));
+        toArray(m, i.model);
+        setColor(i.color, b.color);
+        setColor(i.color2, b.color);
+        i.id = b.id;
+        inst.push_back(i);
+    }
+    std::vector<glm::mat4> pictureFrames;
+    for (const ScenePicture& p : scene.pictures) {
+        glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(p.position.x, p.position.y, p.elevation));
+        m = glm::rotate(m, p.facing, glm::vec3(0, 0, 1));
+        // Tilt backwards: the front (+x) turns toward +z.
+        m = glm::rotate(m, -p.tilt, glm::vec3(0, 1, 0));
+        pictureFrames.push_back(m);
+        Instance i{};
+        const glm::mat4 frame = glm::scale(glm::translate(m, glm::vec3(-0.025f, 0, -p.height * 0.5f - 0.06f)),
+                                           glm::vec3(0.05f, p.width + 0.12f, p.height + 0.12f));
+        toArray(frame, i.model);
+        setColor(i.color, {0.45f, 0.32f, 0.12f, 1});
+        setColor(i.color2, {0.45f, 0.32f, 0.12f, 1});
+        i.id = p.id;
+        inst.push_back(i);
+    }
+    r.setInstances(r.cube, inst);
+
+    inst.clear();
+    for (size_t k = 0; k < scene.pictures.size(); ++k) {
+        const ScenePicture& p = scene.pictures[k];
+        Instance i{};
+        const glm::mat4 m = glm::scale(glm::translate(pictureFrames[k], glm::vec3(0.002f, 0, 0)),
+                                       glm::vec3(1, p.width, p.height));
+        toArray(m, i.model);
+        setColor(i.color, p.canvas);
+        setColor(i.color2, p.accent);
+        i.id = p.id;
+        inst.push_back(i);
+    }
+    r.setInstances(r.canvas, inst);
+
+    inst.clear();
+    for (const SceneAgent& a : scene.agents) {
+        Instance i{};
+        glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(a.position.x, a.position.y, 0));
+        m = glm::rotate(m, std::atan2(a.heading.y, a.heading.x), glm::vec3(0, 0, 1));
+        const float s = a.radius / 0.25f;
+        m = glm::scale(m, glm::vec3(s, s, 1));
+        toArray(m, i.model);
+        setColor(i.color, a.color);
+        setColor(i.color2, a.color);
+        i.id = pick::kAgent + uint32_t(a.index);
+        inst.push_back(i);
+    }
+    r.setInstances(r.agent, inst);
+
+    r.uploadEnv(scene.env);
+
+    r.lineVerts.clear();
+    for (const SceneLine& l : scene.lines) ribbon(l, r.lineVerts);
+    r.texts = scene.texts;
+}
+
+void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, const DrawOptions& o) {
+    Impl& r = *mImpl;
+    if (!r.meshProgram || w <= 0 || h <= 0) return;
+    glViewport(x, y, w, h);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x, y, w, h);
+    if (o.clear) {
+        const float sky[4] = {o.sky.r, o.sky.g, o.sky.b, 1};
+        const GLuint none[4] = {0, 0, 0, 0};
+        glClearBufferfv(GL_COLOR, 0, sky);
+        glClearBufferuiv(GL_COLOR, 1, none);
+        glClear(GL_DEPTH_BUFFER_BIT);
+    }
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    const glm::mat4 vp = viewProj(camera, float(w) / float(h));
+
+    glUseProgram(r.meshProgram);
+    glUniformMatrix4fv(r.meshViewProj, 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform1ui(r.meshSkip, o.skipAgent >= 0 ? pick::kAgent + uint32_t(o.skipAgent) : 0u);
+    glUniform1i(r.meshTexture, 0);
+    glActiveTexture(GL_TEXTURE0);
+    auto drawMesh = [&](const Mesh& m, int mode) {
+        if (m.instances == 0) return;
+        glUniform1i(r.meshMode, mode);
+        glBindVertexArray(m.vao);
+        glDrawElementsInstanced(GL_TRIANGLES, m.indices, GL_UNSIGNED_INT, nullptr, m.instances);
+    };
+    drawMesh(r.cube, 0);
+    drawMesh(r.canvas, 1);
+    drawMesh(r.agent, 3);
+    if (r.envSource) {
+        // Environment primitives are drawn one instance each, with the instance attributes
+        // as constants: identity transform, material colour, the primitive's pick ID.
+        const sim::EnvMesh& env = *r.envSource;
+        for (size_t k = 0; k < r.envParts.size(); ++k) {
+            Impl::EnvPart& part = r.envParts[k];
+            const sim::EnvMaterial* mat =
+                part.material >= 0 && part.material < int(env.materials.size()) ? &env.materials[part.material] : nullptr;
+            glBindVertexArray(part.mesh.vao);
+            for (GLuint c = 0; c < 4; ++c) glDisableVertexAttribArray(3 + c);
+            for (GLuint a = 7; a <= 9; ++a) glDisableVertexAttribArray(a);
+            for (GLuint c = 0; c < 4; ++c)
+                glVertexAttrib4f(3 + c, c == 0 ? 1.f : 0.f, c == 1 ? 1.f : 0.f, c == 2 ? 1.f : 0.f, c == 3 ? 1.f : 0.f);
+            const float* bc = mat ? mat->baseColor : nullptr;
+            glVertexAttrib4f(7, bc ? bc[0] : 0.7f, bc ? bc[1] : 0.7f, bc ? bc[2] : 0.7f, 1);
+            glVertexAttribI1ui(9, pick::kEnv + uint32_t(k));
+            const int tex = mat ? mat->texture : -1;
+            glBindTexture(GL_TEXTURE_2D, tex >= 0 && tex < int(r.envTextures.size()) ? r.envTextures[tex] : r.whiteTexture);
+            glUniform1i(r.meshMode, 2);
+            glDrawElements(GL_TRIANGLES, part.mesh.indices, GL_UNSIGNED_INT, nullptr);
+        }
+        glBindTexture(GL_TEXTURE_2D, 0);
+    }
+
+    glBindVertexArray(r.flatVao);
+    glBindBuffer(GL_ARRAY_BUFFER, r.flatVbo);
+    glUseProgram(r.flatProgram);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    if (o.overlays && !r.lineVerts.empty()) {
+        glUniformMatrix4fv(r.flatViewProj, 1, GL_FALSE, glm::value_ptr(vp));
+        glDepthMask(GL_FALSE);
+        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(r.lineVerts.size() * sizeof(FlatVertex)), r.lineVerts.data(), GL_STREAM_DRAW);
+        glDrawArrays(GL_TRIANGLES, 0, GLsizei(r.lineVerts.size()));
+        glDepthMask(GL_TRUE);
+    }
+    if (o.text && !r.texts.empty()) {
+        // Screen space, pixels with y down, on top of everything.
+        std::vector<FlatVertex> bg, fg;
+        std::vector<char>& glyphs = r.glyphs;
+        glyphs.resize(1 << 18);
+        const float s = std::max(0.5f, o.textScale);
+        for (const SceneText& t : r.texts) {
+            const glm::vec4 c = vp * glm::vec4(t.x, t.y, t.z, 1);
+            if (c.w <= 0.01f) continue;
+            const float sx = (c.x / c.w * 0.5f + 0.5f) * float(w), sy = (0.5f - c.y / c.w * 0.5f) * float(h);
+            if (sx < -w || sx > 2 * w || sy < -h || sy > 2 * h) continue;
+            std::string text = t.text;
+            const float tw = float(stb_easy_font_width(text.data())) * s;
+            const float th = 7.0f * s;
+            const float pad = 2.0f * s;
+            float x0 = sx - tw * 0.5f, y0 = sy - th - (t.bubble ? 4 * s : 0);
+            if (t.bubble) {
+                screenRect(bg, x0 - pad, y0 - pad, x0 + tw + pad, y0 + th + pad, {1, 1, 1, 0.92f});
+                // The tail points down at the speaker.
+                const FlatVertex tail[3] = {{{sx - 3 * s, y0 + th + pad, 0}, {1, 1, 1, 0.92f}},
+                                            {{sx + 3 * s, y0 + th + pad, 0}, {1, 1, 1, 0.92f}},
+                                            {{sx, y0 + th + pad + 4 * s, 0}, {1, 1, 1, 0.92f}}};
+                bg.insert(bg.end(), tail, tail + 3);
+            } else {
+                screenRect(bg, x0 - pad * 0.5f, y0 - pad * 0.5f, x0 + tw + pad * 0.5f, y0 + th + pad * 0.5f,
+                           {0, 0, 0, 0.45f});
+            }
+            unsigned char col[4] = {255, 255, 255, 255};
+            const int quads = stb_easy_font_print(0, 0, text.data(), col, glyphs.data(), int(glyphs.size()));
+            const float* q = reinterpret_cast<const float*>(glyphs.data());
+            const Color tc = t.bubble ? t.color : Color{1, 1, 1, 1};
+            for (int k = 0; k < quads; ++k) {
+                FlatVertex v[4];
+                for (int j = 0; j < 4; ++j) {
+                    const float* g = q + (k * 4 + j) * 4; // x, y, z, packed colour
+                    v[j] = {{x0 + g[0] * s, y0 + g[1] * s, 0}, {tc.r, tc.g, tc.b, 1}};
+                }
+                for (int i : {0, 1, 2, 0, 2, 3}) fg.push_back(v[i]);
+            }
+        }
+        const glm::mat4 ortho = glm::ortho(0.0f, float(w), float(h), 0.0f, -1.0f, 1.0f);
+        glUniformMatrix4fv(r.flatViewProj, 1, GL_FALSE, glm::value_ptr(ortho));
+        glDisable(GL_DEPTH_TEST);
+        for (const auto* layer : {&bg, &fg}) {
+            if (layer->empty()) continue;
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(layer->size() * sizeof(FlatVertex)), layer->data(), GL_STREAM_DRAW);
+            glDrawArrays(GL_TRIANGLES, 0, GLsizei(layer->size()));
+        }
+        glEnable(GL_DEPTH_TEST);
+    }
+    glDisable(GL_BLEND);
+    glDisable(GL_SCISSOR_TEST);
+    glBindVertexArray(0);
+    glUseProgram(0);
+}
+
+void Renderer::draw(const RenderScene& scene, const Camera& camera, int x, int y, int w, int h,
+                    const DrawOptions& o) {
+    upload(scene);
+    drawUploaded(camera, x, y, w, h, o);
+}
+
+bool renderToPixels(Renderer& renderer, const RenderScene& scene, const Camera& camera, int w, int h,
+                    const DrawOptions& o, Pixels& out, std::string* error) {
+    if (!renderer.init(error)) return false;
+    Framebuffer fb;
+    if (!fb.create(w, h, error)) return false;
+    fb.bind();
+    renderer.draw(scene, camera, 0, 0, w, h, o);
+    fb.readColor(0, 0, w, h, out);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return true;
+}
+
+} // namespace crowd::render

@@ -1,0 +1,106 @@
+// The OpenGL 3.3 core renderer (DESIGN §9): draws a RenderScene with a camera into the
+// bound framebuffer. One renderer serves the app's window, the overview video and the
+// first-person views; it only needs a current context with the GL loader resolved.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/image.h"
+#include "render/render_scene.h"
+
+namespace crowd::render {
+
+/// A perspective camera, z up [m].
+struct Camera {
+    float eye[3] = {0, -10, 10};
+    float target[3] = {0, 0, 0};
+    float up[3] = {0, 0, 1};
+    float fovYDeg = 45;  ///< Vertical field of view [degrees]. [Limit: 1..170]
+    float nearZ = 0.05f; ///< [m]
+    float farZ = 500;    ///< [m]
+};
+
+/// A camera that frames `bounds` from the south, looking down at `elevationDeg` above the
+/// horizon [Limit: 10..89]. `aspect`: width / height of the viewport.
+Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60);
+
+/// An agent's first-person camera: eye `eyeHeight` above `position`, looking level along
+/// `heading`, with horizontal field of view `hfovDeg` [Limit: 1..160] at `aspect`, seeing
+/// to `range` [m].
+Camera eyeCamera(sim::Vec2 position, sim::Vec2 heading, float eyeHeight, float hfovDeg,
+                 float aspect, float range);
+
+/// An offscreen framebuffer: RGBA8 colour, R32UI pick IDs (render_scene.h pick::) and depth.
+/// Thread rule: created, used and destroyed with its context current.
+class Framebuffer {
+public:
+    Framebuffer() = default;
+    ~Framebuffer();
+    Framebuffer(const Framebuffer&) = delete;
+    Framebuffer& operator=(const Framebuffer&) = delete;
+    /// (Re)allocates at w x h [px] [Limit: 1..8192]; false with `error` if incomplete.
+    bool create(int w, int h, std::string* error);
+    /// Binds it for drawing (both attachments).
+    void bind() const;
+    int width() const { return mWidth; }
+    int height() const { return mHeight; }
+    /// Reads the colour attachment (RGB, rows from the top) of the rectangle (x, y, w, h),
+    /// y measured from the bottom as in GL.
+    void readColor(int x, int y, int w, int h, Pixels& out) const;
+    /// Reads the bottom `rows` rows (all when < 0) of the ID attachment, full width, rows
+    /// from the bottom (GL order), through a pixel-pack buffer.
+    void readIds(std::vector<uint32_t>& out, int rows = -1) const;
+    /// Same for the colour attachment as RGBA.
+    void readColorRaw(std::vector<uint8_t>& out, int rows = -1) const;
+
+private:
+    void release();
+    unsigned mFbo = 0, mColor = 0, mIds = 0, mDepth = 0, mPbo = 0;
+    int mWidth = 0, mHeight = 0;
+};
+
+/// Draw switches.
+struct DrawOptions {
+    bool overlays = true;     ///< RenderScene::lines.
+    bool text = true;         ///< RenderScene::texts (labels, bubbles).
+    float textScale = 2.0f;   ///< Text size: multiples of the 6x7 px stb_easy_font glyph.
+    int skipAgent = -1;       ///< Agent index not drawn (the eye of a first-person view).
+    Color sky{0.62f, 0.74f, 0.86f, 1};
+    bool clear = true;        ///< Clears the viewport (colour, IDs, depth) first.
+};
+
+/// Draws render scenes. Thread rule: every call with its context current; GL objects are
+/// freed by the destructor, which needs the same context current.
+class Renderer {
+public:
+    Renderer();
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    /// Compiles the shaders and builds the meshes; false with `error` on failure.
+    bool init(std::string* error);
+    /// Uploads the scene's instances, environment mesh and overlay geometry; the next
+    /// drawUploaded() calls draw it (many cameras, one upload: the first-person batches).
+    void upload(const RenderScene& scene);
+    /// Draws the uploaded scene into the viewport (x, y, w, h) [px] of the bound
+    /// framebuffer.
+    void drawUploaded(const Camera& camera, int x, int y, int w, int h, const DrawOptions& o);
+    /// upload() then drawUploaded().
+    void draw(const RenderScene& scene, const Camera& camera, int x, int y, int w, int h,
+              const DrawOptions& o);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+/// Renders `scene` from `camera` at w x h into a new offscreen context-free image: a
+/// convenience for tests and tools. Needs a current context; false with `error` on failure.
+bool renderToPixels(Renderer& renderer, const RenderScene& scene, const Camera& camera, int w,
+                    int h, const DrawOptions& o, Pixels& out, std::string* error);
+
+} // namespace crowd::render

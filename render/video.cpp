@@ -1,0 +1,199 @@
+#include "render/video.h"
+
+#include <glad/glad.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "render/osmesa_context.h"
+#include "render/renderer.h"
+#include "sim/state.h"
+
+namespace crowd::render {
+
+namespace fs = std::filesystem;
+
+std::string findOnPath(const std::string& program) {
+    const char* path = std::getenv("PATH");
+    if (!path) return {};
+    std::stringstream ss(path);
+    std::string dir;
+    while (std::getline(ss, dir, ':')) {
+        if (dir.empty()) continue;
+        const std::string full = dir + "/" + program;
+        struct stat st;
+        if (::stat(full.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(full.c_str(), X_OK) == 0) return full;
+    }
+    return {};
+}
+
+std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, int h, int fps, bool allowFfmpeg,
+                                               std::string* error) {
+    std::unique_ptr<VideoWriter> v(new VideoWriter);
+    v->mWidth = w;
+    v->mHeight = h;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+        if (error) *error = "cannot create '" + dir + "': " + ec.message();
+        return nullptr;
+    }
+    const std::string ffmpeg = allowFfmpeg ? findOnPath("ffmpeg") : std::string();
+    if (!ffmpeg.empty()) {
+        v->mOutput = (fs::path(dir) / "video.mp4").string();
+        int fds[2];
+        if (::pipe(fds) != 0) {
+            if (error) *error = std::string("cannot create a pipe to ffmpeg: ") + std::strerror(errno);
+            return nullptr;
+        }
+        const std::string size = std::to_string(w) + "x" + std::to_string(h);
+        const std::string rate = std::to_string(fps < 1 ? 1 : fps > 240 ? 240 : fps);
+        const pid_t pid = ::fork();
+        if (pid < 0) {
+            if (error) *error = std::string("cannot start ffmpeg: ") + std::strerror(errno);
+            ::close(fds[0]);
+            ::close(fds[1]);
+            return nullptr;
+        }
+        if (pid == 0) {
+            ::dup2(fds[0], 0);
+            ::close(fds[0]);
+            ::close(fds[1]);
+            const char* argv[] = {ffmpeg.c_str(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt",
+                                  "rgb24", "-s", size.c_str(), "-r", rate.c_str(), "-i", "-", "-c:v",
+                                  "libx264", "-preset", "veryfast", "-crf", "23", "-pix_fmt", "yuv420p",
+                                  "-movflags", "+faststart", v->mOutput.c_str(), nullptr};
+            ::execv(ffmpeg.c_str(), const_cast<char* const*>(argv));
+            ::_exit(127);
+        }
+        ::close(fds[0]);
+        // A dying ffmpeg must give a write error, not kill the run.
+        std::signal(SIGPIPE, SIG_IGN);
+        v->mPid = pid;
+        v->mPipe = fds[1];
+        return v;
+    }
+    v->mOutput = (fs::path(dir) / "frames").string();
+    fs::create_directories(v->mOutput, ec);
+    if (ec) {
+        if (error) *error = "cannot create '" + v->mOutput + "': " + ec.message();
+        return nullptr;
+    }
+    return v;
+}
+
+VideoWriter::~VideoWriter() {
+    std::string ignored;
+    if (!mClosed) close(&ignored);
+}
+
+bool VideoWriter::write(const Pixels& rgb, std::string* error) {
+    if (mClosed || rgb.width != mWidth || rgb.height != mHeight || rgb.channels != 3) {
+        if (error) *error = "video frame has the wrong size or format";
+        return false;
+    }
+    if (mPid > 0) {
+        size_t done = 0;
+        while (done < rgb.data.size()) {
+            const ssize_t n = ::write(mPipe, rgb.data.data() + done, rgb.data.size() - done);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) {
+                if (error) *error = "ffmpeg stopped taking frames (see its message above)";
+                return false;
+            }
+            done += size_t(n);
+        }
+        ++mFrames;
+        return true;
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06lld.png", mFrames);
+    if (!writePng((fs::path(mOutput) / name).string(), rgb, error, 1)) return false;
+    ++mFrames;
+    return true;
+}
+
+bool VideoWriter::close(std::string* error) {
+    if (mClosed) return true;
+    mClosed = true;
+    if (mPid <= 0) return true;
+    ::close(mPipe);
+    int status = 0;
+    while (::waitpid(mPid, &status, 0) < 0 && errno == EINTR) {
+    }
+    mPid = -1;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        if (error) *error = "ffmpeg failed writing " + mOutput + " (exit status " +
+                            std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+        return false;
+    }
+    return true;
+}
+
+struct VideoRecorder::Impl {
+    std::unique_ptr<OsMesaContext> context;
+    Renderer renderer;
+    Framebuffer fb;
+    std::unique_ptr<VideoWriter> writer;
+    Trails trails;
+    Camera camera;
+    VideoOptions options;
+    Pixels frame;
+    bool ffmpeg = false;
+    Impl() : trails(50) {}
+};
+
+VideoRecorder::~VideoRecorder() {
+    if (mImpl && mImpl->context) mImpl->context->makeCurrent();
+}
+
+std::unique_ptr<VideoRecorder> VideoRecorder::create(const std::string& dir, const sim::Rect& bounds, int fps,
+                                                     const VideoOptions& options, std::string* error) {
+    std::unique_ptr<VideoRecorder> r(new VideoRecorder);
+    r->mImpl = std::make_unique<Impl>();
+    Impl& m = *r->mImpl;
+    m.options = options;
+    m.options.width = std::clamp(options.width / 2 * 2, 16, 4096);
+    m.options.height = std::clamp(options.height / 2 * 2, 16, 4096);
+    m.trails = Trails(options.trailLength);
+    m.context = OsMesaContext::create(error);
+    if (!m.context || !m.renderer.init(error) || !m.fb.create(m.options.width, m.options.height, error)) return nullptr;
+    m.camera = overviewCamera(bounds, float(m.options.width) / float(m.options.height));
+    m.writer = VideoWriter::open(dir, m.options.width, m.options.height, fps, options.allowFfmpeg, error);
+    if (!m.writer) return nullptr;
+    return r;
+}
+
+bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, std::string* error) {
+    Impl& m = *mImpl;
+    if (!m.context->makeCurrent()) {
+        if (error) *error = "cannot make the video GL context current";
+        return false;
+    }
+    m.trails.record(s);
+    SceneOptions so = m.options.scene;
+    so.trails = m.options.trailLength > 1 ? &m.trails : nullptr;
+    DrawOptions d;
+    d.textScale = m.options.textScale;
+    m.fb.bind();
+    m.renderer.draw(buildRenderScene(sc, s, so), m.camera, 0, 0, m.options.width, m.options.height, d);
+    m.fb.readColor(0, 0, m.options.width, m.options.height, m.frame);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return m.writer->write(m.frame, error);
+}
+
+const Pixels& VideoRecorder::lastFrame() const { return mImpl->frame; }
+const VideoWriter& VideoRecorder::writer() const { return *mImpl->writer; }
+bool VideoRecorder::finish(std::string* error) { return mImpl->writer->close(error); }
+
+} // namespace crowd::render

@@ -1,0 +1,78 @@
+// Headless video (DESIGN §13, `crowdsim run --video`): an overview camera rendered through
+// OSMesa, piped to ffmpeg as MP4 when ffmpeg is on PATH, else written as numbered PNGs.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "render/image.h"
+#include "render/render_scene.h"
+
+namespace crowd::sim {
+struct SimState;
+}
+
+namespace crowd::render {
+
+/// Where frames go: an ffmpeg process encoding H.264 MP4, or a folder of PNGs.
+class VideoWriter {
+public:
+    /// Opens `dir`/video.mp4 through ffmpeg (found on PATH; `allowFfmpeg` false forces PNGs),
+    /// else `dir`/frames/frame_000000.png, .... `fps` [Limit: 1..240]; w, h even.
+    /// Null with `error` set when neither can be opened.
+    static std::unique_ptr<VideoWriter> open(const std::string& dir, int w, int h, int fps,
+                                             bool allowFfmpeg, std::string* error);
+    ~VideoWriter();
+    /// Appends one RGB frame of the opened size; false with `error` (ffmpeg died, disk full).
+    bool write(const Pixels& rgb, std::string* error);
+    /// Ends the video (waits for ffmpeg); false with `error` if ffmpeg failed.
+    bool close(std::string* error);
+    bool usingFfmpeg() const { return mPid > 0; }
+    /// The MP4 file or the PNG folder.
+    const std::string& output() const { return mOutput; }
+    long long frames() const { return mFrames; }
+
+private:
+    VideoWriter() = default;
+    int mPid = -1, mPipe = -1;
+    int mWidth = 0, mHeight = 0;
+    std::string mOutput;
+    long long mFrames = 0;
+    bool mClosed = false;
+};
+
+/// Full path of `program` found on PATH, or empty.
+std::string findOnPath(const std::string& program);
+
+/// Options of the overview video.
+struct VideoOptions {
+    int width = 1280, height = 720; ///< [px], even. [Limit: 16..4096]
+    bool allowFfmpeg = true;
+    float textScale = 2.0f;
+    SceneOptions scene;             ///< Overlays drawn (bubbles, labels, dialog groups, ...).
+    int trailLength = 50;           ///< Trail points per agent (one per recorded frame).
+};
+
+/// Renders overview frames of a run into a VideoWriter through its own OSMesa context
+/// (made current on the calling thread in each call).
+class VideoRecorder {
+public:
+    /// `fps`: frames per second of the video (the run's fps / frames between video frames).
+    static std::unique_ptr<VideoRecorder> create(const std::string& dir, const sim::Rect& bounds,
+                                                 int fps, const VideoOptions& options,
+                                                 std::string* error);
+    ~VideoRecorder();
+    /// Renders the state as the next video frame.
+    bool addFrame(const sim::Scenario& sc, const sim::SimState& s, std::string* error);
+    /// The last frame rendered (RGB, rows from the top).
+    const Pixels& lastFrame() const;
+    bool finish(std::string* error);
+    const VideoWriter& writer() const;
+
+private:
+    VideoRecorder() = default;
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+} // namespace crowd::render
