@@ -84,8 +84,9 @@ std::vector<int> walkingGroups(const sim::SimState& s) {
 } // namespace
 
 Color roleColor(const std::string& role) {
-    if (role == "staff") return {0.95f, 0.55f, 0.10f, 1};
-    if (role == "visitor") return {0.20f, 0.45f, 0.90f, 1};
+    // Staff and visitors, however a scene words them, get the two reserved colours.
+    if (role.find("staff") != std::string::npos) return {0.95f, 0.55f, 0.10f, 1};
+    if (role.find("visitor") != std::string::npos) return {0.20f, 0.45f, 0.90f, 1};
     return hsv(float(hashString(role) % 1000) / 1000.0f, 0.65f, 0.85f);
 }
 
@@ -203,7 +204,15 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
         p.canvas = hsv(hue, 0.6f, 0.75f);
         p.accent = hsv(hue + 0.45f, 0.7f, 0.95f);
         p.id = pick::kObject + uint32_t(k);
-        if (o.objectLabels) p.label = ob.name;
+        if (o.objectLabels) {
+            SceneText t;
+            t.x = ob.position.x;
+            t.y = ob.position.y;
+            t.z = p.elevation + (p.tilt > 0 ? 0.3f : ob.size.y * 0.5f + 0.25f);
+            t.text = ob.name;
+            t.color = {1, 1, 1, 1};
+            rs.texts.push_back(std::move(t));
+        }
         rs.pictures.push_back(p);
     }
 
@@ -290,7 +299,7 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
                 SceneText t;
                 t.x = s.pos[i].x;
                 t.y = s.pos[i].y;
-                t.z = 2.3f;
+                t.z = 2.5f;
                 t.bubble = true;
                 t.color = {0.05f, 0.05f, 0.08f, 1};
                 t.text = line.text;

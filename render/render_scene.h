@@ -57,7 +57,6 @@ struct ScenePicture {
     Color canvas;          ///< Dominant colour of its procedural canvas.
     Color accent;          ///< Second colour of the canvas pattern.
     uint32_t id = pick::kNone;
-    std::string label;     ///< Name shown by labels (empty: none).
 };
 
 /// One agent.
@@ -150,7 +149,8 @@ struct SceneOptions {
 RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s,
                              const SceneOptions& options = {});
 
-/// The colour of role `role` (stable: the same name always gets the same colour).
+/// The colour of role `role`: orange for roles naming "staff", blue for "visitor", else a
+/// stable colour from the name's hash.
 Color roleColor(const std::string& role);
 
 } // namespace crowd::render

@@ -355,20 +355,38 @@ void screenRect(std::vector<FlatVertex>& out, float x0, float y0, float x1, floa
 Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
     Camera c;
     const float cx = (b.min.x + b.max.x) * 0.5f, cy = (b.min.y + b.max.y) * 0.5f;
-    const float w = b.max.x - b.min.x, h = b.max.y - b.min.y;
     c.fovYDeg = 40;
-    // Distance at which the larger of the width (through the aspect) and the depth fits.
-    const float tanHalf = std::tan(c.fovYDeg * 0.5f * kPi / 180.0f);
-    const float need = std::max(w / std::max(aspect, 0.1f), h * 0.75f) * 0.5f / tanHalf * 1.05f;
     const float elevation = std::clamp(elevationDeg, 10.0f, 89.0f) * kPi / 180.0f;
     c.target[0] = cx;
-    c.target[1] = cy - h * 0.04f;
+    c.target[1] = cy;
     c.target[2] = 0;
-    c.eye[0] = cx;
-    c.eye[1] = c.target[1] - need * std::cos(elevation);
-    c.eye[2] = need * std::sin(elevation);
-    c.nearZ = std::max(0.1f, need * 0.05f);
-    c.farZ = need * 4;
+    // The nearest distance at which every corner of the bounds (on the floor and 2 m up)
+    // projects inside the frame, found by bisection.
+    auto place = [&](float d) {
+        c.eye[0] = cx;
+        c.eye[1] = cy - d * std::cos(elevation);
+        c.eye[2] = d * std::sin(elevation);
+        c.nearZ = std::max(0.05f, d * 0.02f);
+        c.farZ = d * 4 + 10;
+    };
+    auto fits = [&](float d) {
+        place(d);
+        const glm::mat4 vp = viewProj(c, aspect);
+        for (float z : {0.0f, 2.0f})
+            for (float x : {b.min.x, b.max.x})
+                for (float y : {b.min.y, b.max.y}) {
+                    const glm::vec4 q = vp * glm::vec4(x, y, z, 1);
+                    if (q.w <= 0 || std::fabs(q.x / q.w) > 0.97f || std::fabs(q.y / q.w) > 0.97f) return false;
+                }
+        return true;
+    };
+    float lo = 0.5f, hi = 1.0f;
+    while (!fits(hi) && hi < 1e6f) hi *= 2;
+    for (int k = 0; k < 40; ++k) {
+        const float mid = 0.5f * (lo + hi);
+        (fits(mid) ? hi : lo) = mid;
+    }
+    place(hi);
     return c;
 }
 
@@ -802,6 +820,8 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             const float th = 7.0f * s;
             const float pad = 2.0f * s;
             float x0 = sx - tw * 0.5f, y0 = sy - th - (t.bubble ? 4 * s : 0);
+            // Kept inside the frame so names near the edge stay readable.
+            x0 = std::clamp(x0, pad, std::max(pad, float(w) - tw - pad));
             if (t.bubble) {
                 screenRect(bg, x0 - pad, y0 - pad, x0 + tw + pad, y0 + th + pad, {1, 1, 1, 0.92f});
                 // The tail points down at the speaker.

@@ -1,0 +1,411 @@
+// render: the GL loader, the render scene, the renderer and the first-person views on
+// OSMesa (DESIGN §9, §14).
+#include <doctest/doctest.h>
+
+#include <glad/glad.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <sys/wait.h>
+
+#include "../support.h"
+#include "render/image.h"
+#include "render/osmesa_context.h"
+#include "render/render_scene.h"
+#include "render/renderer.h"
+#include "render/video.h"
+#include "render/vision.h"
+#include "sim/perception.h"
+#include "sim/rule_brain.h"
+
+namespace fs = std::filesystem;
+using namespace crowd;
+using namespace crowd::render;
+
+namespace {
+
+/// One OSMesa context for the suite's direct renderer tests (VisionRenderer and
+/// VideoRecorder make their own and make them current in each call).
+OsMesaContext& context() {
+    static std::string error;
+    static std::unique_ptr<OsMesaContext> c = OsMesaContext::create(&error);
+    INFO(error);
+    REQUIRE(c);
+    REQUIRE(c->makeCurrent());
+    return *c;
+}
+
+/// Where tests leave images for inspection (the build folder when run by ctest).
+fs::path outDir() {
+    const fs::path d = fs::current_path() / "render-test-output";
+    fs::create_directories(d);
+    return d;
+}
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// A fixed scene for goldens and occlusion: a 12 x 8 m room with a tall screen wall, a
+// table, a painting on the east wall and five agents, all facing east (no velocity, no goal).
+//   a0 (2, 4) the eye; a1 (3, 4) 1 m ahead; a2 (8, 4) exactly behind a1; a3 (5, 7) behind the
+//   screen; a4 (6, 2.5) ahead-right, in the open.
+const char* kRoom = R"({
+  "version": 1, "name": "render room",
+  "environment": {
+    "description": "A test room.",
+    "bounds": {"min": [0, 0], "max": [12, 8]},
+    "walls": [{"name": "screen", "points": [[3, 5.4], [7, 5.4]], "thickness": 0.2, "height": 3.0}],
+    "obstacles": [{"name": "table", "center": [9.5, 2.0], "size": [1.6, 0.8], "rotation": 20, "height": 0.75}],
+    "locations": [{"name": "window", "position": [11, 4], "radius": 0.8, "description": "A window."}],
+    "objects": [{"name": "The Test Painting", "kind": "painting", "state": "hanging",
+                 "description": "A test.", "position": [11.9, 5.5], "size": [1.6, 1.2],
+                 "elevation": 1.6, "facing": 180}]
+  },
+  "agents": [
+    {"id": 0, "name": "Eye", "role": "visitor", "position": [2, 4], "friends": [1]},
+    {"id": 1, "name": "Near", "role": "visitor", "position": [3, 4]},
+    {"id": 2, "name": "Hidden", "role": "staff", "position": [8, 4]},
+    {"id": 3, "name": "Walled", "role": "visitor", "position": [5, 7]},
+    {"id": 4, "name": "Open", "role": "guide", "position": [6, 2.5]}
+  ]
+})";
+
+std::vector<int> seenAgents(const sim::Perception& p) {
+    std::vector<int> v;
+    for (const auto& a : p.agents) v.push_back(a.agent);
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+/// Compares `actual` with tests/render/golden/<name>.png within a tolerance; on a mismatch
+/// (or a missing golden) the actual image is written to render-test-output/ for inspection.
+/// CROWD_UPDATE_GOLDENS=1 rewrites the golden instead.
+void checkGolden(const std::string& name, const Pixels& actual) {
+    const fs::path golden = fs::path(CROWD_SOURCE_DIR) / "tests/render/golden" / (name + ".png");
+    const fs::path actualPath = outDir() / (name + ".actual.png");
+    std::string error;
+    if (const char* u = std::getenv("CROWD_UPDATE_GOLDENS"); u && std::string(u) == "1") {
+        fs::create_directories(golden.parent_path());
+        REQUIRE(writePng(golden.string(), actual, &error, 9));
+        MESSAGE("updated golden " << golden.string());
+        return;
+    }
+    Pixels expected;
+    if (!readPng(golden.string(), expected, &error)) {
+        writePng(actualPath.string(), actual, &error);
+        FAIL("golden " << golden.string() << " missing; actual image in " << actualPath.string()
+                       << " (CROWD_UPDATE_GOLDENS=1 writes it)");
+    }
+    // readPng gives RGBA; compare as RGBA.
+    Pixels a = actual;
+    if (a.channels == 3) {
+        Pixels rgba;
+        rgba.width = a.width;
+        rgba.height = a.height;
+        rgba.channels = 4;
+        rgba.data.resize(size_t(a.width) * a.height * 4);
+        for (size_t k = 0; k < size_t(a.width) * a.height; ++k) {
+            for (int c = 0; c < 3; ++c) rgba.data[4 * k + c] = a.data[3 * k + c];
+            rgba.data[4 * k + 3] = 255;
+        }
+        a = std::move(rgba);
+    }
+    const ImageDiff d = compareImages(a, expected, 24);
+    MESSAGE(name << ": " << d.fractionOver * 100 << " % of pixels differ by more than 24, mean "
+                 << d.meanAbs);
+    if (d.fractionOver > 0.01 || d.meanAbs > 2.0) {
+        writePng(actualPath.string(), actual, &error);
+        FAIL(name << " differs from its golden (" << d.fractionOver * 100 << " % pixels, mean "
+                  << d.meanAbs << "); actual image in " << actualPath.string());
+    }
+}
+
+} // namespace
+
+TEST_SUITE("render") {
+
+TEST_CASE("the generated loader runs a 3.3 core context through OSMesa") {
+    OsMesaContext& c = context();
+    MESSAGE("GL_VERSION " << c.version() << ", GL_RENDERER " << c.renderer());
+    CHECK(GLAD_GL_VERSION_3_3);
+    CHECK(GLVersion.major * 10 + GLVersion.minor >= 33);
+    CHECK(reinterpret_cast<void*>(glDrawElementsInstanced) != nullptr);
+    CHECK(reinterpret_cast<void*>(glVertexAttribDivisor) != nullptr);
+    CHECK(c.version().find("Core") != std::string::npos);
+}
+
+TEST_CASE("the loader generator reproduces the committed files") {
+    const std::string python = "/usr/bin/python3", registry = "/usr/share/khronos-api/gl.xml";
+    if (!fs::exists(python) || !fs::exists(registry)) {
+        MESSAGE("skipped: needs Debian's python3 and the khronos-api registry");
+        return;
+    }
+    const fs::path tmp = fs::temp_directory_path() / ("crowd-glad-" + std::to_string(getpid()));
+    fs::remove_all(tmp);
+    const std::string cmd = python + " " + CROWD_SOURCE_DIR + "/tools/gen_glad.py --out " + tmp.string();
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    for (const char* f : {"include/glad/glad.h", "include/KHR/khrplatform.h", "src/glad.c"}) {
+        INFO(f);
+        const std::string committed = readFile(fs::path(CROWD_SOURCE_DIR) / "third_party/glad" / f);
+        CHECK(!committed.empty());
+        CHECK(readFile(tmp / f) == committed);
+    }
+    fs::remove_all(tmp);
+}
+
+TEST_CASE("the render scene holds the museum's geometry, agents and overlays") {
+    auto sc = test::scene("museum.json");
+    auto w = test::world(sc);
+    sim::SimState s = w->state();
+    SceneOptions o;
+    RenderScene rs = buildRenderScene(*sc, s, o);
+    size_t segments = 0;
+    for (const auto& wall : sc->walls) segments += wall.points.size() - 1;
+    const size_t floors = sc->floor.empty() ? 1 : sc->floor.size();
+    CHECK(rs.boxes.size() == floors + 4 + segments + sc->obstacles.size());
+    REQUIRE(rs.pictures.size() == sc->objects.size());
+    CHECK(rs.agents.size() == sc->agents.size());
+    for (const auto& p : rs.pictures) CHECK(p.tilt == 0.0f);
+    // id labels for every agent, names for every location
+    CHECK(rs.texts.size() == sc->agents.size() + sc->locations.size());
+
+    // The fallen painting (elevation 0.3 m, lower than half its height) lies flat.
+    const int starry = sc->findObject("The Starry Night");
+    REQUIRE(starry >= 0);
+    s.objects[starry].elevation = 0.3f;
+    rs = buildRenderScene(*sc, s, o);
+    CHECK(rs.pictures[starry].tilt == doctest::Approx(3.14159265 / 2));
+
+    // A recent dialog line shows as a bubble; after the bubble time it is gone.
+    s.lastDialog[3] = {{3, "Hello there!"}};
+    s.lastDialogFrame[3] = s.frame;
+    rs = buildRenderScene(*sc, s, o);
+    int bubbles = 0;
+    for (const auto& t : rs.texts) bubbles += t.bubble && t.text == "Hello there!";
+    CHECK(bubbles == 1);
+    s.frame += sc->params.decisionInterval;
+    rs = buildRenderScene(*sc, s, o);
+    bubbles = 0;
+    for (const auto& t : rs.texts) bubbles += t.bubble;
+    CHECK(bubbles == 0);
+}
+
+TEST_CASE("the ID attachment gives true occlusion: agents and walls hide what is behind them") {
+    auto sc = test::inlineScene(kRoom);
+    auto w = test::world(sc);
+    std::string error;
+    VisionOptions vo;
+    auto v = VisionRenderer::create(vo, &error);
+    INFO(error);
+    REQUIRE(v);
+    sim::PerceptionParams params;
+    std::vector<sim::RenderedView> views;
+    std::vector<ViewPixels> pixels;
+    REQUIRE(v->renderDetailed(*sc, w->state(), params, {0}, true, views, &pixels, &error));
+    REQUIRE(views.size() == 1);
+    const sim::Perception& seen = views[0].perception;
+    CHECK(seen.agent == 0);
+    // a1 ahead and a4 in the open are seen; a2 hides behind a1, a3 behind the screen wall.
+    CHECK(seenAgents(seen) == std::vector<int>{1, 4});
+    REQUIRE(!seen.agents.empty());
+    CHECK(seen.agents[0].agent == 1);
+    CHECK(seen.agents[0].isFriend);
+    CHECK(seen.agents[0].distance == doctest::Approx(1.0f));
+    CHECK(seen.agents[0].bearing == doctest::Approx(0.0f));
+    REQUIRE(seen.objects.size() == 1);
+    CHECK(seen.objects[0].object == 0);
+    REQUIRE(seen.obstacles.size() == 1);
+    CHECK(seen.obstacles[0].obstacle == 0);
+    REQUIRE(seen.locations.size() == 1);
+    CHECK(seen.locations[0].location == 0);
+    // The geometric perception does not let agents occlude: it also lists a2.
+    sim::SightGeometry geo;
+    geo.build(*sc);
+    CHECK(seenAgents(sim::perceive(*sc, geo, w->state(), params, 0)) == std::vector<int>{1, 2, 4});
+    // The image is a PNG of the asked size.
+    REQUIRE(views[0].image);
+    CHECK(views[0].image->width == 160);
+    CHECK(views[0].image->png.size() > 8);
+    CHECK(views[0].image->png[1] == 'P');
+    REQUIRE(pixels.size() == 1);
+    CHECK(pixels[0].ids.size() == size_t(160 * 120));
+    checkGolden("room_first_person", pixels[0].color);
+    // Rendering is deterministic.
+    std::vector<sim::RenderedView> again;
+    std::vector<ViewPixels> againPixels;
+    REQUIRE(v->renderDetailed(*sc, w->state(), params, {0}, false, again, &againPixels, &error));
+    CHECK(againPixels[0].ids == pixels[0].ids);
+    CHECK(againPixels[0].color.data == pixels[0].color.data);
+    CHECK(!again[0].image);
+}
+
+TEST_CASE("golden overview of the fixed room, labels and a speech bubble included") {
+    auto sc = test::inlineScene(kRoom);
+    auto w = test::world(sc);
+    sim::SimState s = w->state();
+    s.lastDialog[1] = {{1, "Look at the painting!"}};
+    s.lastDialogFrame[1] = 0;
+    s.lastDialog[4] = {{1, "Look at the painting!"}, {4, "Lovely."}};
+    s.lastDialogFrame[4] = 0;
+    context();
+    Renderer r;
+    std::string error;
+    SceneOptions so;
+    so.objectLabels = true;
+    Pixels px;
+    REQUIRE(renderToPixels(r, buildRenderScene(*sc, s, so), overviewCamera(sc->bounds, 480.0f / 320), 480, 320,
+                           {}, px, &error));
+    checkGolden("room_overview", px);
+}
+
+TEST_CASE("rendered and geometric perception agree on the museum scene") {
+    auto sc = test::scene("museum.json");
+    auto w = test::world(sc);
+    w->setBrain(std::make_unique<sim::RuleBrain>(sc->params.seed));
+    std::string error;
+    VisionOptions vo;
+    auto v = VisionRenderer::create(vo, &error);
+    INFO(error);
+    REQUIRE(v);
+    sim::SightGeometry geo;
+    geo.build(*sc);
+    sim::PerceptionParams params;
+    params.maxAgents = 1000; // compare whole visible sets, not the nearest 12
+    double agentJaccard = 0, objectJaccard = 0;
+    int pairs = 0, objectPairs = 0, renderedOnly = 0, geometricOnly = 0, both = 0;
+    for (int round = 0; round < 3; ++round) {
+        for (int f = 0; f < 250; ++f) w->step();
+        std::vector<int> all;
+        for (size_t i = 0; i < w->state().size(); ++i)
+            if (w->state().active[i]) all.push_back(int(i));
+        std::vector<sim::RenderedView> views;
+        REQUIRE(v->render(*sc, w->state(), params, all, false, views, &error));
+        std::vector<sim::Perception> geometric;
+        sim::perceiveAll(*sc, geo, w->state(), params, all, geometric);
+        for (size_t k = 0; k < all.size(); ++k) {
+            const std::vector<int> r = seenAgents(views[k].perception), g = seenAgents(geometric[k]);
+            std::vector<int> inter, uni;
+            std::set_intersection(r.begin(), r.end(), g.begin(), g.end(), std::back_inserter(inter));
+            std::set_union(r.begin(), r.end(), g.begin(), g.end(), std::back_inserter(uni));
+            both += int(inter.size());
+            renderedOnly += int(r.size() - inter.size());
+            geometricOnly += int(g.size() - inter.size());
+            if (!uni.empty()) {
+                agentJaccard += double(inter.size()) / double(uni.size());
+                ++pairs;
+            }
+            std::vector<int> ro, go;
+            for (const auto& o : views[k].perception.objects) ro.push_back(o.object);
+            for (const auto& o : geometric[k].objects) go.push_back(o.object);
+            std::sort(ro.begin(), ro.end());
+            std::sort(go.begin(), go.end());
+            std::vector<int> oi, ou;
+            std::set_intersection(ro.begin(), ro.end(), go.begin(), go.end(), std::back_inserter(oi));
+            std::set_union(ro.begin(), ro.end(), go.begin(), go.end(), std::back_inserter(ou));
+            if (!ou.empty()) {
+                objectJaccard += double(oi.size()) / double(ou.size());
+                ++objectPairs;
+            }
+            // Locations come from the same line-of-sight test in both.
+            CHECK(views[k].perception.locations.size() == geometric[k].locations.size());
+        }
+    }
+    REQUIRE(pairs > 0);
+    REQUIRE(objectPairs > 0);
+    agentJaccard /= pairs;
+    objectJaccard /= objectPairs;
+    MESSAGE("museum, 3 ticks of every agent: agents seen by both " << both << ", only rendered "
+            << renderedOnly << " (parts seen round corners), only geometric " << geometricOnly
+            << " (hidden behind other agents or thin); mean Jaccard agents " << agentJaccard
+            << ", objects " << objectJaccard);
+    CHECK(agentJaccard >= 0.6);
+    CHECK(agentJaccard <= 1.0);
+    CHECK(objectJaccard >= 0.6);
+}
+
+TEST_CASE("a world perceives through the rendered views and saves them") {
+    auto sc = test::scene("museum.json");
+    auto w = test::world(sc);
+    w->setBrain(std::make_unique<sim::RuleBrain>(sc->params.seed));
+    std::string error;
+    VisionOptions vo;
+    vo.saveDir = (outDir() / "museum-views").string();
+    fs::remove_all(vo.saveDir);
+    std::shared_ptr<VisionRenderer> v = VisionRenderer::create(vo, &error);
+    INFO(error);
+    REQUIRE(v);
+    w->setViewSource(v, true);
+    for (int f = 0; f < 2 * sc->params.decisionInterval + 1; ++f) w->step();
+    CHECK(w->state().counters.viewFailures == 0);
+    CHECK(v->viewsRendered() >= 2 * int64_t(sc->agents.size()));
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(vo.saveDir)) files += e.path().extension() == ".png";
+    CHECK(files == v->viewsRendered());
+    CHECK(w->state().counters.decisions > 0);
+}
+
+TEST_CASE("video frames go to ffmpeg as MP4, or to PNGs without it") {
+    auto sc = test::inlineScene(kRoom);
+    auto w = test::world(sc);
+    std::string error;
+    for (bool allowFfmpeg : {false, true}) {
+        if (allowFfmpeg && findOnPath("ffmpeg").empty()) {
+            MESSAGE("ffmpeg not on PATH: MP4 path not tested here");
+            continue;
+        }
+        const fs::path dir = outDir() / (allowFfmpeg ? "video-mp4" : "video-png");
+        fs::remove_all(dir);
+        VideoOptions o;
+        o.width = 320;
+        o.height = 180;
+        o.allowFfmpeg = allowFfmpeg;
+        auto rec = VideoRecorder::create(dir.string(), sc->bounds, 10, o, &error);
+        INFO(error);
+        REQUIRE(rec);
+        CHECK(rec->writer().usingFfmpeg() == allowFfmpeg);
+        for (int k = 0; k < 5; ++k) REQUIRE(rec->addFrame(*sc, w->state(), &error));
+        REQUIRE(rec->finish(&error));
+        CHECK(rec->writer().frames() == 5);
+        if (allowFfmpeg) {
+            CHECK(fs::file_size(dir / "video.mp4") > 1000);
+        } else {
+            int files = 0;
+            for (const auto& e : fs::directory_iterator(dir / "frames")) files += e.path().extension() == ".png";
+            CHECK(files == 5);
+        }
+    }
+}
+
+TEST_CASE("image helpers: PNG round trip and the diff metric") {
+    Pixels p;
+    p.width = 4;
+    p.height = 3;
+    p.channels = 4;
+    for (int k = 0; k < 12; ++k) p.data.insert(p.data.end(), {uint8_t(k * 20), 10, 200, 255});
+    const fs::path f = outDir() / "roundtrip.png";
+    std::string error;
+    REQUIRE(writePng(f.string(), p, &error));
+    Pixels back;
+    REQUIRE(readPng(f.string(), back, &error));
+    CHECK(back.data == p.data);
+    CHECK(compareImages(p, back).fractionOver == 0.0);
+    back.data[0] = uint8_t(back.data[0] + 100);
+    CHECK(compareImages(p, back).fractionOver == doctest::Approx(1.0 / 12));
+    Pixels other = p;
+    other.width = 3;
+    CHECK(compareImages(p, other).fractionOver == 1.0);
+    CHECK(!readPng((outDir() / "missing.png").string(), back, &error));
+    CHECK(error.find("missing.png") != std::string::npos);
+}
+
+}
