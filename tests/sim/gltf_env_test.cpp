@@ -1,0 +1,399 @@
+// sim/gltf_env: glTF 2.0 environments into EnvMesh; confinement of URIs; hostile files.
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+#include <stb_image_write.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "sim/gltf_env.h"
+
+using namespace crowd;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A fresh folder under the system temp dir, removed at the end of the test.
+struct TempDir {
+    fs::path path;
+    explicit TempDir(const std::string& name) {
+        path = fs::temp_directory_path() / ("crowd_gltf_test_" + name);
+        fs::remove_all(path);
+        fs::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string file(const std::string& rel) const { return (path / rel).string(); }
+};
+
+void writeBytes(const std::string& path, const std::vector<unsigned char>& bytes) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+void writeText(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+}
+
+template <class T> void append(std::vector<unsigned char>& b, const T& v) {
+    const auto* p = reinterpret_cast<const unsigned char*>(&v);
+    b.insert(b.end(), p, p + sizeof(T));
+}
+
+/// A 2 m x 2 m quad in glTF's y-up frame (lying on y = 0, from x 0..2, z 0..-2) with
+/// normals, uvs and 16-bit indices, as one buffer; returns the buffer bytes and fills
+/// the glTF JSON (buffer uri left for the caller).
+std::vector<unsigned char> quadBuffer(json& g) {
+    std::vector<unsigned char> b;
+    const float pos[4][3] = {{0, 0, 0}, {2, 0, 0}, {2, 0, -2}, {0, 0, -2}};
+    for (auto& p : pos)
+        for (float f : p)
+            append(b, f);
+    for (int i = 0; i < 4; ++i) {
+        append(b, 0.0f), append(b, 1.0f), append(b, 0.0f);
+    }
+    const float uv[4][2] = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
+    for (auto& p : uv)
+        append(b, p[0]), append(b, p[1]);
+    const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
+    for (uint16_t i : idx)
+        append(b, i);
+    g = json{{"asset", {{"version", "2.0"}}},
+             {"scene", 0},
+             {"scenes", json::array({json{{"nodes", {0}}}})},
+             {"nodes", json::array({json{{"name", "floor main"}, {"mesh", 0}}})},
+             {"meshes", json::array({json{{"name", "quad"},
+                                          {"primitives", json::array({json{
+                                               {"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 2}}},
+                                               {"indices", 3}}})}}})},
+             {"buffers", json::array({json{{"byteLength", b.size()}}})},
+             {"bufferViews", json::array({json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+                                          json{{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 48}},
+                                          json{{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 32}},
+                                          json{{"buffer", 0}, {"byteOffset", 128}, {"byteLength", 12}}})},
+             {"accessors", json::array({json{{"bufferView", 0}, {"componentType", 5126}, {"count", 4},
+                                             {"type", "VEC3"}, {"min", {0, 0, -2}}, {"max", {2, 0, 0}}},
+                                        json{{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
+                                        json{{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
+                                        json{{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}})}};
+    return b;
+}
+
+/// Writes model.gltf + model.bin into `dir`; `edit` may change the JSON first.
+template <class Edit> std::string writeQuad(const TempDir& dir, Edit edit) {
+    json g;
+    const auto bin = quadBuffer(g);
+    g["buffers"][0]["uri"] = "model.bin";
+    writeBytes(dir.file("model.bin"), bin);
+    edit(g);
+    writeText(dir.file("model.gltf"), g.dump());
+    return dir.file("model.gltf");
+}
+std::string writeQuad(const TempDir& dir) {
+    return writeQuad(dir, [](json&) {});
+}
+
+std::vector<unsigned char> png(int w, int h, const std::vector<unsigned char>& rgba) {
+    std::vector<unsigned char> out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+            auto* o = static_cast<std::vector<unsigned char>*>(ctx);
+            o->insert(o->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
+        },
+        &out, w, h, 4, rgba.data(), w * 4);
+    return out;
+}
+
+/// A .glb holding `g` (its buffer 0 without uri) and `bin`.
+std::vector<unsigned char> glb(json g, std::vector<unsigned char> bin) {
+    g["buffers"][0].erase("uri");
+    std::string text = g.dump();
+    while (text.size() % 4)
+        text += ' ';
+    while (bin.size() % 4)
+        bin.push_back(0);
+    std::vector<unsigned char> out;
+    append(out, uint32_t(0x46546C67));
+    append(out, uint32_t(2));
+    append(out, uint32_t(12 + 8 + text.size() + 8 + bin.size()));
+    append(out, uint32_t(text.size()));
+    append(out, uint32_t(0x4E4F534A));
+    out.insert(out.end(), text.begin(), text.end());
+    append(out, uint32_t(bin.size()));
+    append(out, uint32_t(0x004E4942));
+    out.insert(out.end(), bin.begin(), bin.end());
+    return out;
+}
+
+std::string base64(const std::vector<unsigned char>& in) {
+    static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    size_t i = 0;
+    for (; i + 2 < in.size(); i += 3) {
+        const uint32_t v = (uint32_t(in[i]) << 16) | (uint32_t(in[i + 1]) << 8) | in[i + 2];
+        for (int s = 18; s >= 0; s -= 6)
+            out += k[(v >> s) & 63];
+    }
+    if (i + 1 == in.size()) {
+        const uint32_t v = uint32_t(in[i]) << 16;
+        out += k[(v >> 18) & 63], out += k[(v >> 12) & 63], out += "==";
+    } else if (i + 2 == in.size()) {
+        const uint32_t v = (uint32_t(in[i]) << 16) | (uint32_t(in[i + 1]) << 8);
+        out += k[(v >> 18) & 63], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += '=';
+    }
+    return out;
+}
+
+/// Loads and expects failure whose message names the file and contains `needle`.
+void expectError(const std::string& path, const std::string& needle, const sim::GltfLimits& lim = {}) {
+    const sim::GltfLoad r = sim::loadGltfEnv(path, "env.gltf", lim);
+    INFO(needle);
+    INFO(r.error);
+    CHECK_FALSE(r.ok);
+    CHECK(r.error.rfind("env.gltf: ", 0) == 0);
+    CHECK(r.error.find(needle) != std::string::npos);
+    CHECK(r.mesh.primitives.empty());
+}
+
+void checkQuadZUp(const sim::EnvMesh& m) {
+    REQUIRE(m.primitives.size() == 1);
+    const sim::EnvPrimitive& p = m.primitives[0];
+    REQUIRE(p.positions.size() == 12);
+    // glTF (2, 0, -2) is 2 m east and 2 m north on the floor: (2, 2, 0).
+    CHECK(p.positions[6] == doctest::Approx(2));
+    CHECK(p.positions[7] == doctest::Approx(2));
+    CHECK(p.positions[8] == doctest::Approx(0));
+    // glTF's +y normal is our +z.
+    REQUIRE(p.normals.size() == 12);
+    CHECK(p.normals[2] == doctest::Approx(1));
+    CHECK(p.indices == std::vector<uint32_t>{0, 1, 2, 0, 2, 3});
+    CHECK(p.walkable);
+    CHECK(p.node == "floor main");
+}
+
+} // namespace
+
+TEST_SUITE("gltf") {
+
+TEST_CASE("a .gltf with an external .bin loads into the simulation's z-up frame") {
+    TempDir dir("basic");
+    const sim::GltfLoad r = sim::loadGltfEnv(writeQuad(dir), "env.gltf");
+    INFO(r.error);
+    REQUIRE(r.ok);
+    CHECK(r.mesh.sourcePath == "env.gltf");
+    checkQuadZUp(r.mesh);
+    CHECK(r.mesh.primitives[0].material == -1);
+    CHECK(r.mesh.primitives[0].uvs.empty()); // no texture, no uvs
+}
+
+TEST_CASE("the same model as .glb and with a data: URI buffer gives the same mesh") {
+    TempDir dir("glb");
+    json g;
+    const auto bin = quadBuffer(g);
+    writeBytes(dir.file("model.glb"), glb(g, bin));
+    const sim::GltfLoad a = sim::loadGltfEnv(dir.file("model.glb"), "env.gltf");
+    INFO(a.error);
+    REQUIRE(a.ok);
+    checkQuadZUp(a.mesh);
+
+    g["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin);
+    writeText(dir.file("inline.gltf"), g.dump());
+    const sim::GltfLoad b = sim::loadGltfEnv(dir.file("inline.gltf"), "env.gltf");
+    INFO(b.error);
+    REQUIRE(b.ok);
+    CHECK(b.mesh.primitives[0].positions == a.mesh.primitives[0].positions);
+}
+
+TEST_CASE("node transforms compose down the hierarchy; a mirror flips the winding") {
+    TempDir dir("nodes");
+    const std::string path = writeQuad(dir, [](json& g) {
+        // parent: 10 m along glTF x, turned 90° about glTF y; child: scaled 2x, named "table".
+        g["scenes"][0]["nodes"] = {1};
+        g["nodes"][0] = json{{"name", "table"}, {"mesh", 0}, {"scale", {2, 1, 2}}};
+        const double s = std::sqrt(0.5);
+        g["nodes"].push_back(json{{"name", "room"}, {"translation", {10, 0, 0}},
+                                  {"rotation", {0, s, 0, s}}, {"children", {0}}});
+        g["nodes"].push_back(json{{"name", "mirror"}, {"mesh", 0}, {"scale", {-1, 1, 1}}});
+        g["scenes"][0]["nodes"].push_back(2);
+    });
+    const sim::GltfLoad r = sim::loadGltfEnv(path, "env.gltf");
+    INFO(r.error);
+    REQUIRE(r.ok);
+    REQUIRE(r.mesh.primitives.size() == 2);
+    const auto& p = r.mesh.primitives[0].positions;
+    // Vertex 1, glTF (2,0,0): scaled (4,0,0); rotated +90° about y: (0,0,-4); moved (10,0,-4);
+    // z-up: (10, 4, 0).
+    CHECK(p[3] == doctest::Approx(10));
+    CHECK(p[4] == doctest::Approx(4));
+    CHECK(p[5] == doctest::Approx(0).epsilon(1e-5));
+    CHECK(r.mesh.primitives[0].node == "table");
+    CHECK_FALSE(r.mesh.primitives[0].walkable); // neither "table" nor "quad" starts with floor
+    CHECK(r.mesh.primitives[1].indices == std::vector<uint32_t>{0, 2, 1, 0, 3, 2});
+    CHECK(r.mesh.primitives[1].normals[2] == doctest::Approx(1));
+}
+
+TEST_CASE("materials keep the base colour factor and the base-colour texture") {
+    TempDir dir("material");
+    const std::vector<unsigned char> rgba = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 9, 9, 9, 128};
+    writeBytes(dir.file("tex.png"), png(2, 2, rgba));
+    const std::string path = writeQuad(dir, [](json& g) {
+        g["images"] = json::array({json{{"uri", "tex.png"}}});
+        g["textures"] = json::array({json{{"source", 0}}});
+        g["materials"] = json::array(
+            {json{{"name", "canvas"},
+                  {"doubleSided", true},
+                  {"pbrMetallicRoughness",
+                   {{"baseColorFactor", {0.5, 0.25, 1, 1}}, {"baseColorTexture", {{"index", 0}}}}}}});
+        g["meshes"][0]["primitives"][0]["material"] = 0;
+    });
+    const sim::GltfLoad r = sim::loadGltfEnv(path, "env.gltf");
+    INFO(r.error);
+    REQUIRE(r.ok);
+    REQUIRE(r.mesh.materials.size() == 1);
+    const sim::EnvMaterial& m = r.mesh.materials[0];
+    CHECK(m.name == "canvas");
+    CHECK(m.doubleSided);
+    CHECK(m.baseColor[0] == doctest::Approx(0.5));
+    CHECK(m.baseColor[1] == doctest::Approx(0.25));
+    REQUIRE(m.texture == 0);
+    REQUIRE(r.mesh.textures.size() == 1);
+    CHECK(r.mesh.textures[0].width == 2);
+    CHECK(r.mesh.textures[0].height == 2);
+    CHECK(r.mesh.textures[0].rgba == rgba); // rows from the top, as written
+    CHECK(r.mesh.primitives[0].uvs.size() == 8);
+    CHECK(r.mesh.primitives[0].material == 0);
+}
+
+TEST_CASE("URIs are confined to the glTF file's folder") {
+    TempDir dir("confine");
+    fs::create_directories(dir.path / "env");
+    fs::create_directories(dir.path / "env" / "sub");
+    json g;
+    const auto bin = quadBuffer(g);
+    writeBytes(dir.file("secret.bin"), bin); // outside env/
+    writeBytes(dir.file("env/sub/model.bin"), bin);
+    const std::string path = dir.file("env/model.gltf");
+    auto with = [&](const std::string& uri) {
+        json h = g;
+        h["buffers"][0]["uri"] = uri;
+        writeText(path, h.dump());
+        return path;
+    };
+    // Inside, even through a folder and back: fine.
+    {
+        const sim::GltfLoad ok = sim::loadGltfEnv(with("sub/../sub/model.bin"), "env.gltf");
+        INFO(ok.error);
+        CHECK(ok.ok);
+    }
+    expectError(with("../secret.bin"), "leaves the glTF file's folder");
+    expectError(with("sub/../../secret.bin"), "leaves the glTF file's folder");
+    expectError(with("%2e%2e/secret.bin"), "leaves the glTF file's folder");
+    expectError(with(dir.file("secret.bin")), "absolute path");
+    expectError(with("http://example.com/model.bin"), "scheme");
+    expectError(with("file:///etc/passwd"), "scheme");
+    expectError(with("sub\\model.bin"), "backslash");
+    expectError(with("missing.bin"), "not found");
+    fs::create_symlink(dir.path / "secret.bin", dir.path / "env" / "link.bin");
+    expectError(with("link.bin"), "outside the glTF file's folder");
+    // Images are vetted the same way.
+    writeBytes(dir.file("env/sub/model.bin"), bin);
+    json h = g;
+    h["buffers"][0]["uri"] = "sub/model.bin";
+    h["images"] = json::array({json{{"uri", "../secret.png"}}});
+    writeText(path, h.dump());
+    expectError(path, "leaves the glTF file's folder");
+}
+
+TEST_CASE("bad, truncated and hostile files are clear errors") {
+    TempDir dir("hostile");
+    expectError(dir.file("nothing.gltf"), "not found");
+    writeText(dir.file("empty.gltf"), "");
+    expectError(dir.file("empty.gltf"), "empty");
+    writeText(dir.file("garbage.gltf"), "{\"asset\": [1, 2");
+    expectError(dir.file("garbage.gltf"), "not a valid glTF");
+    writeText(dir.file("deep.gltf"), std::string(100000, '[') + std::string(100000, ']'));
+    expectError(dir.file("deep.gltf"), "not a valid glTF");
+
+    // A .bin shorter than its byteLength.
+    {
+        const std::string p = writeQuad(dir);
+        std::vector<unsigned char> half(70, 0);
+        writeBytes(dir.file("model.bin"), half);
+        expectError(p, "not a valid glTF");
+    }
+    // A truncated .glb.
+    {
+        json g;
+        auto bytes = glb(g, quadBuffer(g));
+        bytes.resize(bytes.size() / 2);
+        writeBytes(dir.file("cut.glb"), bytes);
+        expectError(dir.file("cut.glb"), "not a valid .glb");
+    }
+    // Accessors that reach past their views, indices past the vertices, bad types.
+    expectError(writeQuad(dir, [](json& g) { g["accessors"][0]["count"] = 4000000000u; }),
+                "do not fit");
+    expectError(writeQuad(dir, [](json& g) { g["bufferViews"][0]["byteLength"] = 100000; }),
+                "runs past the end");
+    expectError(writeQuad(dir, [](json& g) { g["bufferViews"][3]["byteOffset"] = 96; }),
+                "is 16256, past the 4 vertices");
+    expectError(writeQuad(dir, [](json& g) { g["accessors"][0]["componentType"] = 5123; }),
+                "POSITION must be VEC3 of FLOAT");
+    expectError(writeQuad(dir, [](json& g) { g["meshes"][0]["primitives"][0]["attributes"].erase("POSITION"); }),
+                "no POSITION");
+    expectError(writeQuad(dir, [](json& g) { g["accessors"][0]["bufferView"] = 17; }),
+                "no valid bufferView");
+    expectError(writeQuad(dir, [](json& g) { g["nodes"][0]["mesh"] = 5; }), "does not exist");
+    // A node cycle, and a hierarchy deeper than allowed.
+    expectError(writeQuad(dir, [](json& g) { g["nodes"][0]["children"] = {0}; }), "reached twice");
+    {
+        sim::GltfLimits lim;
+        lim.maxNodeDepth = 3;
+        expectError(writeQuad(dir, [](json& g) {
+                        for (int i = 1; i <= 5; ++i)
+                            g["nodes"].push_back(json{{"children", {i - 1}}});
+                        g["scenes"][0]["nodes"] = {5};
+                    }),
+                    "deeper than 3", lim);
+    }
+    expectError(writeQuad(dir, [](json& g) { g["nodes"][0]["scale"] = {0, 0, 0}; }), "degenerate");
+    expectError(writeQuad(dir, [](json& g) { g["extensionsRequired"] = {"KHR_draco_mesh_compression"}; g["extensionsUsed"] = {"KHR_draco_mesh_compression"}; }),
+                "KHR_draco_mesh_compression");
+    // An image that is not an image, and one larger than the limit.
+    {
+        writeText(dir.file("fake.png"), "not a png at all");
+        auto textured = [](json& g) {
+            g["images"] = json::array({json{{"uri", "fake.png"}}});
+            g["textures"] = json::array({json{{"source", 0}}});
+            g["materials"] = json::array({json{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+            g["meshes"][0]["primitives"][0]["material"] = 0;
+        };
+        expectError(writeQuad(dir, textured), "image 0");
+        writeBytes(dir.file("fake.png"), png(4, 4, std::vector<unsigned char>(64, 200)));
+        sim::GltfLimits lim;
+        lim.maxTextureSide = 2;
+        expectError(writeQuad(dir, textured), "4x4 px", lim);
+        const sim::GltfLoad ok = sim::loadGltfEnv(writeQuad(dir, textured), "env.gltf");
+        INFO(ok.error);
+        CHECK(ok.ok);
+    }
+    // Size limits: the file itself, the files it names, and the triangle count.
+    {
+        sim::GltfLimits lim;
+        lim.maxFileBytes = 100;
+        expectError(writeQuad(dir), "more than the limit", lim);
+        lim = {};
+        lim.maxTriangles = 1;
+        expectError(writeQuad(dir), "more than 1 triangles", lim);
+    }
+}
+
+} // TEST_SUITE
