@@ -90,6 +90,7 @@ void World::fireEvents() {
             o.state = e.text;
             if (e.hasPosition) o.position = e.position;
             if (e.hasElevation) o.elevation = e.elevation;
+            if (e.hasTilt) o.tilt = e.tilt;
             if (!e.description.empty()) o.description = e.description;
             j["kind"] = "object_state";
             j["object"] = o.name;

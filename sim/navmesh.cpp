@@ -5,6 +5,8 @@
 #include <DetourNavMeshQuery.h>
 #include <Recast.h>
 
+#include "sim/env_mesh.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -73,17 +75,51 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
     cfg.maxVertsPerPoly = DT_VERTS_PER_POLYGON;
     cfg.detailSampleDist = cfg.cs * 6.0f;
     cfg.detailSampleMaxError = cfg.ch;
-    const float bmin[3] = {sc.bounds.min.x, -1.0f, sc.bounds.min.y};
-    const float bmax[3] = {sc.bounds.max.x, 1.0f, sc.bounds.max.y};
+    // A glTF environment's heights set the height field's vertical range (Recast's y).
+    float lowest = -1.0f, highest = 1.0f;
+    if (sc.envMesh)
+        for (const EnvPrimitive& pr : sc.envMesh->primitives)
+            for (size_t i = 2; i < pr.positions.size(); i += 3) {
+                lowest = std::min(lowest, pr.positions[i] - 0.1f);
+                highest = std::max(highest, pr.positions[i] + 0.1f);
+            }
+    // Recast's spans hold 13-bit heights: stay well inside 8191 cells.
+    lowest = std::max(lowest, -100.0f), highest = std::min(highest, 400.0f);
+    const float bmin[3] = {sc.bounds.min.x, lowest, sc.bounds.min.y};
+    const float bmax[3] = {sc.bounds.max.x, highest, sc.bounds.max.y};
     rcVcopy(cfg.bmin, bmin);
     rcVcopy(cfg.bmax, bmax);
     rcCalcGridSize(cfg.bmin, cfg.bmax, cfg.cs, &cfg.width, &cfg.height);
 
-    // Floor: the listed rectangles, or the whole of bounds.
+    // Floor: a glTF environment's walkable triangles (its other triangles block: Recast
+    // merges them over the floor beneath, too high to climb or to stand under), else the
+    // listed rectangles, or the whole of bounds.
     std::vector<Rect> floors = sc.floor;
-    if (floors.empty()) floors.push_back(sc.bounds);
+    if (floors.empty() && !sc.envMesh) floors.push_back(sc.bounds);
+    if (sc.envMesh) floors.clear();
     std::vector<float> verts;
     std::vector<int> tris;
+    std::vector<unsigned char> areas;
+    if (sc.envMesh) {
+        for (const EnvPrimitive& pr : sc.envMesh->primitives) {
+            const int b = (int)verts.size() / 3;
+            for (size_t i = 0; i + 2 < pr.positions.size(); i += 3)
+                put(verts, {pr.positions[i], pr.positions[i + 1]}, pr.positions[i + 2]);
+            for (size_t i = 0; i + 2 < pr.indices.size(); i += 3) {
+                // Our frame is right-handed z-up, Recast's y-up with (x, z) = our (x, y):
+                // reversing the winding keeps upward faces facing up for Recast.
+                tris.insert(tris.end(), {b + (int)pr.indices[i], b + (int)pr.indices[i + 2],
+                                         b + (int)pr.indices[i + 1]});
+                areas.push_back(pr.walkable ? RC_WALKABLE_AREA : RC_NULL_AREA);
+            }
+        }
+        // A walkable triangle steeper than the slope limit is a ramp no one can take.
+        std::vector<unsigned char> slope(areas.size(), 0);
+        rcMarkWalkableTriangles(nullptr, cfg.walkableSlopeAngle, verts.data(), (int)verts.size() / 3,
+                                tris.data(), (int)tris.size() / 3, slope.data());
+        for (size_t t = 0; t < areas.size(); ++t)
+            if (!slope[t]) areas[t] = RC_NULL_AREA;
+    }
     for (const Rect& r : floors) {
         const int b = (int)verts.size() / 3;
         put(verts, r.min, 0);
@@ -92,7 +128,7 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
         put(verts, {r.min.x, r.max.y}, 0);
         tris.insert(tris.end(), {b, b + 1, b + 2, b, b + 2, b + 3});
     }
-    std::vector<unsigned char> areas(tris.size() / 3, RC_WALKABLE_AREA);
+    areas.resize(tris.size() / 3, RC_WALKABLE_AREA);
 
     rcContext ctx(false);
     std::unique_ptr<rcHeightfield, void (*)(rcHeightfield*)> hf(rcAllocHeightfield(),
@@ -103,6 +139,11 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
     if (!rcRasterizeTriangles(&ctx, verts.data(), (int)verts.size() / 3, tris.data(),
                               areas.data(), (int)tris.size() / 3, *hf, cfg.walkableClimb))
         return fail("could not rasterize the floor");
+    if (sc.envMesh) {
+        // Floor under a table or a low ceiling is no floor; nor is a ledge's edge.
+        rcFilterLowHangingWalkableObstacles(&ctx, cfg.walkableClimb, *hf);
+        rcFilterWalkableLowHeightSpans(&ctx, cfg.walkableHeight, *hf);
+    }
 
     std::unique_ptr<rcCompactHeightfield, void (*)(rcCompactHeightfield*)> chf(
         rcAllocCompactHeightfield(), rcFreeCompactHeightfield);

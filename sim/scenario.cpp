@@ -1,6 +1,7 @@
 // Scenario file format (version 1): JSON text -> Scenario, every error collected, and back.
 // The format is documented in scenarios/README.md and described by scenarios/schema.json.
 #include "sim/scenario.h"
+#include "sim/gltf_env.h"
 
 #include <nlohmann/json.hpp>
 
@@ -303,6 +304,7 @@ struct Limit {
 constexpr Limit kCoordinate{-kCoordinateLimit, kCoordinateLimit};
 constexpr Limit kObjectSize{0.01, 20};     ///< Each side of an object [m].
 constexpr Limit kElevation{0, 20};         ///< Height of an object's centre above the floor [m].
+constexpr Limit kTilt{0, 180};             ///< Tilt of an object's face from upright [degrees].
 constexpr Limit kHearingRadius{0.1, 1000}; ///< Announcement range [m].
 
 class Reader {
@@ -535,9 +537,18 @@ struct EnvironmentInfo {
 void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& s,
                      EnvironmentInfo& info) {
     if (!rd.object(
-            v, p, {"description", "bounds", "floor", "walls", "obstacles", "locations", "objects"}))
+            v, p, {"description", "bounds", "floor", "walls", "obstacles", "locations", "objects", "gltf"}))
         return;
     rd.stringField(v, p, "description", s.environmentText);
+    if (const Json* g = Reader::find(v, "gltf"))
+        if (auto path = rd.string(*g, at(p, "gltf"), true)) {
+            const std::string& t = *path;
+            if (t.front() == '/' || t.front() == '\\' || t.find(':') != std::string::npos)
+                rd.error(at(p, "gltf"), "expected a path relative to the scenario file's folder "
+                                        "(no absolute path, drive or URI scheme), got " + quote(t));
+            else
+                s.environmentGltf = t;
+        }
     if (const Json* b = rd.require(v, p, "bounds")) {
         if (auto r = rd.rect(*b, at(p, "bounds"))) {
             s.bounds = *r;
@@ -650,8 +661,8 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
             const Json& o = (*objs)[i];
             const std::string op = at(at(p, "objects"), i);
             if (!rd.object(o, op,
-                           {"name", "kind", "position", "size", "elevation", "facing", "state",
-                            "description"}))
+                           {"name", "kind", "position", "size", "elevation", "facing", "tilt",
+                            "state", "description"}))
                 continue;
             SceneObject obj;
             obj.kind = "object";
@@ -672,6 +683,7 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
                     obj.size = *size;
             rd.floatField(o, op, "elevation", kElevation, obj.elevation);
             rd.floatField(o, op, "facing", {-360, 360}, obj.facing);
+            rd.floatField(o, op, "tilt", kTilt, obj.tilt);
             rd.stringField(o, op, "state", obj.state);
             rd.stringField(o, op, "description", obj.description);
             s.objects.push_back(std::move(obj));
@@ -923,7 +935,7 @@ static_assert(static_cast<size_t>(EventType::LocationState) + 1 == kEventKinds.s
 const std::vector<std::string_view>& eventKeys(size_t kind) {
     static const std::array<std::vector<std::string_view>, 4> keys = {{
         {"frame", "kind", "text"},
-        {"frame", "kind", "object", "state", "position", "elevation", "description"},
+        {"frame", "kind", "object", "state", "position", "elevation", "tilt", "description"},
         {"frame", "kind", "text", "position", "radius", "speaker"},
         {"frame", "kind", "location", "open"},
     }};
@@ -1036,6 +1048,11 @@ void readEvent(Reader& rd, const Json& v, const std::string& p, const Scenario& 
             if (auto elevation = rd.number(*el, at(p, "elevation"), kElevation)) {
                 e.elevation = static_cast<float>(*elevation);
                 e.hasElevation = true;
+            }
+        if (const Json* tl = Reader::find(v, "tilt"))
+            if (auto tilt = rd.number(*tl, at(p, "tilt"), kTilt)) {
+                e.tilt = static_cast<float>(*tilt);
+                e.hasTilt = true;
             }
         rd.stringField(v, p, "description", e.description);
         break;
@@ -1656,6 +1673,26 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     if (!result.errors.empty())
         return fail();
 
+    // The glTF last: it is the expensive part, and only worth it for an otherwise valid file.
+    if (!s.environmentGltf.empty()) {
+        namespace fs = std::filesystem;
+        const fs::path folder = fs::path(fileName).parent_path();
+        const fs::path file = (folder.empty() ? fs::path(".") : folder) / s.environmentGltf;
+        GltfLoad g = loadGltfEnv(file.string(), s.environmentGltf);
+        if (!g.ok)
+            rd.error("/environment/gltf", "cannot load the glTF environment: " + g.error +
+                                              " (the path is relative to the scenario file's folder)");
+        else if (std::none_of(g.mesh.primitives.begin(), g.mesh.primitives.end(),
+                              [](const EnvPrimitive& pr) { return pr.walkable; }))
+            rd.error("/environment/gltf",
+                     quote(s.environmentGltf) + " has no walkable triangles; name the floor's "
+                                                "nodes or meshes starting with \"floor\"");
+        else
+            s.envMesh = std::make_shared<const EnvMesh>(std::move(g.mesh));
+        if (!result.errors.empty())
+            return fail();
+    }
+
     // Everything is valid: build the agent list. Friends hold ids until the final order is known.
     struct Built {
         AgentDef def;
@@ -1832,8 +1869,11 @@ std::string scenarioToJson(const Scenario& s) {
                                       {"size", vec2Json(o.size)},
                                       {"elevation", floatToJson(o.elevation)},
                                       {"facing", floatToJson(o.facing)},
+                                      {"tilt", floatToJson(o.tilt)},
                                       {"state", o.state},
                                       {"description", o.description}});
+    if (!s.environmentGltf.empty())
+        env["gltf"] = s.environmentGltf;
 
     const Parameters& p = s.params;
     Json params{{"fps", p.fps},
@@ -1906,6 +1946,8 @@ std::string scenarioToJson(const Scenario& s) {
                 j["position"] = vec2Json(e.position);
             if (e.hasElevation)
                 j["elevation"] = floatToJson(e.elevation);
+            if (e.hasTilt)
+                j["tilt"] = floatToJson(e.tilt);
             if (!e.description.empty())
                 j["description"] = e.description;
             break;

@@ -4,11 +4,14 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace crowd::sim {
+
+struct EnvMesh; // sim/env_mesh.h
 
 /// 2D point or vector on the floor plane. x east, y north. [m]
 struct Vec2 {
@@ -84,6 +87,9 @@ struct SceneObject {
     Vec2 size{1, 1};         ///< Width along its face and height [m]. [Limit: 0.01..20 each]
     float elevation = 1.5f;  ///< Height of its centre above the floor [m]. [Limit: 0..20]
     float facing = 0; ///< Direction its front faces, CCW from +x [degrees]. [Limit: -360..360]
+    /// Forward tilt of its face about its horizontal width axis [degrees]: 0 upright (hanging
+    /// on its wall), 90 lying face up on the floor, 180 face down. [Limit: 0..180]
+    float tilt = 0;
 };
 
 /// A piece of information agents may know and pass on in dialog (the paper's free T-shirts).
@@ -97,7 +103,7 @@ struct Fact {
 /// What a scheduled event changes.
 enum class EventType : uint8_t {
     Environment,   ///< Replaces Scenario::environmentText (text).
-    ObjectState,   ///< Sets an object's state (text) and optionally position/elevation/description.
+    ObjectState,   ///< Sets an object's state (text) and optionally position/elevation/tilt/description.
     Announcement,  ///< Text heard by every agent within radius of position.
     LocationState, ///< Opens or closes a location (open).
 };
@@ -112,6 +118,8 @@ struct ScheduledEvent {
     Vec2 position; ///< ObjectState: new position; Announcement: where it is heard from [m].
     bool hasElevation = false;
     float elevation = 0;     ///< ObjectState: new elevation (if hasElevation) [m]. [Limit: 0..20]
+    bool hasTilt = false;
+    float tilt = 0;          ///< ObjectState: new tilt (if hasTilt) [degrees]. [Limit: 0..180]
     std::string description; ///< ObjectState: new description; empty keeps the current one.
     float radius = 0;        ///< Announcement: heard within this distance [m]. [Limit: 0.1..1000]
     int speaker = -1;        ///< Announcement: agent index of the speaker, or -1.
@@ -177,6 +185,14 @@ struct Scenario {
     std::vector<Obstacle> obstacles;
     std::vector<Location> locations;
     std::vector<SceneObject> objects;
+    /// environment.gltf as written in the file: a glTF 2.0 environment, relative to the
+    /// scenario file's folder; empty when the scene is only the primitives above.
+    std::string environmentGltf;
+    /// Its triangles, loaded with the scenario (immutable, shared by copies); null without one.
+    /// When set, the navmesh is built from its walkable triangles, and its other triangles
+    /// block; walls and obstacles above still cut the navmesh and drive collisions and
+    /// line of sight.
+    std::shared_ptr<const EnvMesh> envMesh;
 
     std::vector<Fact> facts;            ///< Who knows what at the start (Fact::knowers).
     std::vector<ScheduledEvent> events; ///< In file order, stably sorted by frame.

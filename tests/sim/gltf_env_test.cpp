@@ -397,3 +397,160 @@ TEST_CASE("bad, truncated and hostile files are clear errors") {
 }
 
 } // TEST_SUITE
+
+// ---------------------------------------------------------------------------------------
+// Scenarios with a glTF environment, and the navmesh built from it.
+
+#include "../support.h"
+#include "sim/navmesh.h"
+
+namespace {
+
+/// One mesh of a test environment: positions in the simulation frame (z up), converted
+/// to glTF's y-up on writing, so the test reads in the frame it checks.
+struct Part {
+    std::string name;
+    std::vector<float> zUp; // x, y, z per vertex
+    std::vector<uint32_t> indices;
+};
+
+/// An axis-aligned box in the simulation frame, faces outward.
+Part box(const std::string& name, float x0, float y0, float z0, float x1, float y1, float z1) {
+    Part p{name, {}, {}};
+    for (int i = 0; i < 8; ++i)
+        p.zUp.insert(p.zUp.end(), {(i & 1) ? x1 : x0, (i & 2) ? y1 : y0, (i & 4) ? z1 : z0});
+    p.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+    return p;
+}
+
+Part floorQuad(float x0, float y0, float x1, float y1) {
+    return {"floor", {x0, y0, 0, x1, y0, 0, x1, y1, 0, x0, y1, 0}, {0, 1, 2, 0, 2, 3}};
+}
+
+/// Writes a .gltf with one embedded buffer holding every part, one node per part.
+void writeEnv(const std::string& path, const std::vector<Part>& parts) {
+    std::vector<unsigned char> bin;
+    json g{{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", json::array({json{{"nodes", json::array()}}})},
+           {"nodes", json::array()}, {"meshes", json::array()}, {"accessors", json::array()},
+           {"bufferViews", json::array()}};
+    for (const Part& p : parts) {
+        const size_t posAt = bin.size();
+        for (size_t i = 0; i + 2 < p.zUp.size(); i += 3)
+            append(bin, p.zUp[i]), append(bin, p.zUp[i + 2]), append(bin, -p.zUp[i + 1]);
+        const size_t idxAt = bin.size();
+        for (uint32_t i : p.indices)
+            append(bin, i);
+        const int view = int(g["bufferViews"].size());
+        g["bufferViews"].push_back(json{{"buffer", 0}, {"byteOffset", posAt}, {"byteLength", idxAt - posAt}});
+        g["bufferViews"].push_back(json{{"buffer", 0}, {"byteOffset", idxAt}, {"byteLength", bin.size() - idxAt}});
+        const int acc = int(g["accessors"].size());
+        g["accessors"].push_back(json{{"bufferView", view}, {"componentType", 5126}, {"count", p.zUp.size() / 3}, {"type", "VEC3"}});
+        g["accessors"].push_back(json{{"bufferView", view + 1}, {"componentType", 5125}, {"count", p.indices.size()}, {"type", "SCALAR"}});
+        const int mesh = int(g["meshes"].size());
+        g["meshes"].push_back(json{{"primitives", json::array({json{{"attributes", {{"POSITION", acc}}}, {"indices", acc + 1}}})}});
+        g["scenes"][0]["nodes"].push_back(g["nodes"].size());
+        g["nodes"].push_back(json{{"name", p.name}, {"mesh", mesh}});
+    }
+    g["buffers"] = json::array({json{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+    writeText(path, g.dump());
+}
+
+const char* kRoomScenario = R"({
+  "version": 1, "name": "glTF room",
+  "environment": {
+    "bounds": {"min": [0, 0], "max": [20, 10]},
+    "gltf": "env/room.gltf",
+    "locations": [{"name": "a", "position": [3, 2]}, {"name": "b", "position": [17, 2]}]
+  }
+})";
+
+} // namespace
+
+TEST_SUITE("gltf") {
+
+TEST_CASE("environment.gltf loads with the scenario, round-trips, and is all-or-nothing") {
+    TempDir dir("scenario");
+    fs::create_directories(dir.path / "env");
+    writeEnv(dir.file("env/room.gltf"), {floorQuad(0, 0, 20, 10)});
+    writeText(dir.file("room.json"), kRoomScenario);
+    sim::ScenarioLoad r = sim::loadScenarioFile(dir.file("room.json"));
+    INFO((r.errors.empty() ? "" : r.errors[0].text()));
+    REQUIRE(r.ok);
+    CHECK(r.scenario.environmentGltf == "env/room.gltf");
+    REQUIRE(r.scenario.envMesh);
+    CHECK(r.scenario.envMesh->sourcePath == "env/room.gltf");
+    CHECK(r.scenario.envMesh->primitives.size() == 1);
+    const std::string text = sim::scenarioToJson(r.scenario);
+    CHECK(text.find("\"gltf\": \"env/room.gltf\"") != std::string::npos);
+    sim::ScenarioLoad back = sim::loadScenarioText(text, dir.file("copy.json"));
+    REQUIRE(back.ok);
+    CHECK(back.scenario.environmentGltf == "env/room.gltf");
+    CHECK(sim::scenarioToJson(back.scenario) == text);
+
+    // A broken glTF: one error at /environment/gltf naming both files; nothing loaded.
+    writeText(dir.file("env/room.gltf"), "{ not json");
+    r = sim::loadScenarioFile(dir.file("room.json"));
+    CHECK_FALSE(r.ok);
+    REQUIRE(r.errors.size() == 1);
+    CHECK(r.errors[0].file == dir.file("room.json"));
+    CHECK(r.errors[0].pointer == "/environment/gltf");
+    CHECK(r.errors[0].message.find("env/room.gltf: not a valid glTF") != std::string::npos);
+    CHECK_FALSE(r.scenario.envMesh);
+    // No floor in it.
+    writeEnv(dir.file("env/room.gltf"), {box("pillar", 9, 4, 0, 11, 6, 2)});
+    r = sim::loadScenarioFile(dir.file("room.json"));
+    REQUIRE(r.errors.size() == 1);
+    CHECK(r.errors[0].message.find("no walkable triangles") != std::string::npos);
+    // Paths that are not relative.
+    for (const char* bad : {"/etc/room.gltf", "http://host/room.gltf", "C:room.gltf"}) {
+        json j = json::parse(kRoomScenario);
+        j["environment"]["gltf"] = bad;
+        r = sim::loadScenarioText(j.dump(), dir.file("room.json"));
+        REQUIRE(r.errors.size() == 1);
+        CHECK(r.errors[0].pointer == "/environment/gltf");
+        CHECK(r.errors[0].message.find("relative to the scenario file's folder") != std::string::npos);
+    }
+}
+
+TEST_CASE("the navmesh comes from the glTF floor, and its walls block paths") {
+    TempDir dir("navmesh");
+    fs::create_directories(dir.path / "env");
+    // A 20 x 10 m floor with a 2 m tall wall across x 9..11 from the south edge to y = 7:
+    // the only way from a to b is round its north end. The scenario lists no walls.
+    writeEnv(dir.file("env/room.gltf"),
+             {floorQuad(0, 0, 20, 10), box("partition", 9.8f, 0, 0, 10.2f, 7, 2.5f),
+              box("table", 4, 6, 0.7f, 6, 8, 0.75f)});
+    writeText(dir.file("room.json"), kRoomScenario);
+    sim::ScenarioLoad r = sim::loadScenarioFile(dir.file("room.json"));
+    INFO((r.errors.empty() ? "" : r.errors[0].text()));
+    REQUIRE(r.ok);
+    std::string err;
+    auto nav = sim::NavMesh::build(r.scenario, 0.25f, &err);
+    INFO(err);
+    REQUIRE(nav);
+    MESSAGE("navmesh from glTF: " << nav->info().polygons << " polygons in " << nav->info().buildMs << " ms");
+    std::vector<sim::Vec2> path;
+    REQUIRE(nav->findPath({3, 2}, {17, 2}, path));
+    float northmost = 0;
+    sim::Vec2 prev{3, 2};
+    for (sim::Vec2 p : path) {
+        northmost = std::max(northmost, p.y);
+        // No leg crosses the partition's footprint (x 9.8..10.2, y 0..7).
+        if ((prev.x - 10) * (p.x - 10) < 0) {
+            const float t = (10 - prev.x) / (p.x - prev.x);
+            CHECK(prev.y + t * (p.y - prev.y) > 7.2f);
+        }
+        prev = p;
+    }
+    CHECK(northmost > 7.2f);
+    // The floor under the partition and under the table (0.7 m clearance) is not walkable.
+    sim::Vec2 q;
+    CHECK((!nav->nearestPoint({10, 3}, &q) || std::fabs(q.x - 10) > 0.4f));
+    CHECK((!nav->nearestPoint({5, 7}, &q) || std::hypot(q.x - 5, q.y - 7) > 0.9f));
+    // Open floor is.
+    REQUIRE(nav->nearestPoint({15, 5}, &q));
+    CHECK(std::hypot(q.x - 15, q.y - 5) < 0.01f);
+}
+
+} // TEST_SUITE

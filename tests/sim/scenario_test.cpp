@@ -102,7 +102,7 @@ bool same(const AgentDef& a, const AgentDef& b) {
 bool same(const SceneObject& a, const SceneObject& b) {
     return a.name == b.name && a.kind == b.kind && a.state == b.state &&
            a.description == b.description && same(a.position, b.position) && same(a.size, b.size) &&
-           a.elevation == b.elevation && a.facing == b.facing;
+           a.elevation == b.elevation && a.facing == b.facing && a.tilt == b.tilt;
 }
 bool same(const Fact& a, const Fact& b) {
     return a.key == b.key && a.text == b.text && a.location == b.location && a.knowers == b.knowers;
@@ -111,6 +111,7 @@ bool same(const ScheduledEvent& a, const ScheduledEvent& b) {
     return a.frame == b.frame && a.type == b.type && a.text == b.text && a.object == b.object &&
            a.hasPosition == b.hasPosition && same(a.position, b.position) &&
            a.hasElevation == b.hasElevation && a.elevation == b.elevation &&
+           a.hasTilt == b.hasTilt && a.tilt == b.tilt &&
            a.description == b.description && a.radius == b.radius && a.speaker == b.speaker &&
            a.location == b.location && a.open == b.open;
 }
@@ -121,6 +122,7 @@ void checkSameScenario(const Scenario& a, const Scenario& b) {
     CHECK(a.name == b.name);
     CHECK(a.description == b.description);
     CHECK(a.environmentText == b.environmentText);
+    CHECK(a.environmentGltf == b.environmentGltf);
     CHECK(same(a.bounds, b.bounds));
     REQUIRE(a.floor.size() == b.floor.size());
     for (size_t i = 0; i < a.floor.size(); ++i)
@@ -854,7 +856,7 @@ TEST_SUITE("scenario") {
         ScenarioLoad r = load(bare(
             R"("objects": [{"name": "a", "position": [1, 1]},
                            {"name": "a", "position": [2, 2], "size": [0, 30], "elevation": 25,
-                            "facing": 400, "stat": "x", "kind": 3}])"));
+                            "facing": 400, "tilt": 181, "stat": "x", "kind": 3}])"));
         CHECK_FALSE(r.ok);
         const std::vector<std::string> expected = {
             R"(x.json: /environment/objects/1/stat: unknown key; did you mean "state"?)",
@@ -864,6 +866,7 @@ TEST_SUITE("scenario") {
             "x.json: /environment/objects/1/size/1: expected a number in 0.01..20, got 30",
             "x.json: /environment/objects/1/elevation: expected a number in 0..20, got 25",
             "x.json: /environment/objects/1/facing: expected a number in -360..360, got 400",
+            "x.json: /environment/objects/1/tilt: expected a number in 0..180, got 181",
         };
         std::vector<std::string> got;
         for (const ScenarioError& e : r.errors)
@@ -886,7 +889,7 @@ TEST_SUITE("scenario") {
             load(bare(R"("objects": [{"name": "vase", "position": [1, 3], "size": [0.01, 20],
                                       "elevation": 0, "facing": 360, "colour": "red"}])")),
             R"(x.json: /environment/objects/0/colour: unknown key; allowed keys are "name", "kind", )"
-            R"("position", "size", "elevation", "facing", "state", "description")");
+            R"("position", "size", "elevation", "facing", "tilt", "state", "description")");
     }
 
     TEST_CASE("facts: ids, text, location and known_by") {
@@ -1049,7 +1052,7 @@ TEST_SUITE("scenario") {
             R"(x.json: /events/3: missing required key "kind")",
             R"(x.json: /events/4/state: not a key of a "location" event; its keys are "frame", "kind", "location", "open")",
             "x.json: /events/4/frame: expected an integer in 0..9223372036854775807, got -1",
-            R"(x.json: /events/5/text: not a key of an "object_state" event; its keys are "frame", "kind", "object", "state", "position", "elevation", "description")",
+            R"(x.json: /events/5/text: not a key of an "object_state" event; its keys are "frame", "kind", "object", "state", "position", "elevation", "tilt", "description")",
             "x.json: /events/5/frame: expected an integer in 0..9223372036854775807, got 1.5",
             "x.json: /events/6: expected an object, got 5",
         };
@@ -1258,6 +1261,7 @@ TEST_SUITE("scenario") {
         o.size = {0.01f, 19.999998f};
         o.elevation = 0.1f;
         o.facing = -359.99f;
+        o.tilt = 179.99998f;
         o.state = "é";
         s.objects.push_back(o);
         s.facts.push_back({"free_tshirts", "Free T-shirts.", 0, {0, 1}});
@@ -1274,6 +1278,8 @@ TEST_SUITE("scenario") {
         fall.position = {0.1f, 0.2f};
         fall.hasElevation = true;
         fall.elevation = 0.0f;
+        fall.hasTilt = true;
+        fall.tilt = 90.0f;
         fall.description = "d";
         ScheduledEvent say;
         say.frame = 7;
