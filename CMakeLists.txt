@@ -42,6 +42,7 @@ find_library(DETOUR_CROWD_LIB DetourCrowd REQUIRED)
 
 add_subdirectory(sim)
 add_subdirectory(app)
+add_subdirectory(tools/assetgen)
 
 enable_testing()
 add_subdirectory(tests)

@@ -9,6 +9,7 @@ target_include_directories(crowd_tests SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_compile_definitions(crowd_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CROWDSIM_EXE="$<TARGET_FILE:crowdsim>")
 target_link_libraries(crowd_tests PRIVATE crowd_sim nlohmann_json::nlohmann_json)
+target_link_libraries(crowd_tests PRIVATE crowd_assetgen)
 add_dependencies(crowd_tests crowdsim)
 crowd_warnings(crowd_tests)
 # GCC 12 at -O3 reports a false -Wrestrict inside std::string code that valijson
@@ -16,7 +17,7 @@ crowd_warnings(crowd_tests)
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes gltf)
+set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes gltf assets)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
