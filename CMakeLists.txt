@@ -50,6 +50,7 @@ add_subdirectory(third_party/glad)
 add_subdirectory(render)
 add_subdirectory(ui)
 add_subdirectory(app)
+add_subdirectory(tools/assetgen)
 
 enable_testing()
 add_subdirectory(tests)
