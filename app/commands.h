@@ -6,5 +6,6 @@ namespace crowd::app {
 int runCommand(int argc, char** argv);      ///< crowdsim run SCENARIO [...]
 int validateCommand(int argc, char** argv); ///< crowdsim validate SCENARIO
 int benchCommand(int argc, char** argv);    ///< crowdsim bench steering [...]
+int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]: the desktop app
 
 } // namespace crowd::app

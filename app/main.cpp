@@ -10,6 +10,8 @@ namespace {
 void usage(FILE* out) {
     std::fprintf(out,
                  "usage:\n"
+                 "  crowdsim [gui] [SCENARIO] [--size WxH] [--paused]   the desktop app (default scene:\n"
+                 "                        scenarios/club_fair.json; without a display it runs headless)\n"
                  "  crowdsim run SCENARIO [--frames N] [--seed S] [--out DIR] [--threads T]\n"
                  "                        [--every N] [--brain rule|none]\n"
                  "                        [--schedule lockstep|realtime] [--quiet]\n"
@@ -26,11 +28,11 @@ void usage(FILE* out) {
 } // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 2) {
-        usage(stderr);
-        return 2;
-    }
+    if (argc < 2) return crowd::app::guiCommand(0, argv + 1);
     const std::string cmd = argv[1];
+    if (cmd == "gui") return crowd::app::guiCommand(argc - 2, argv + 2);
+    // A scenario file (or a gui option) as the first argument opens the app on it.
+    if (cmd.size() > 5 && cmd.compare(cmd.size() - 5, 5, ".json") == 0) return crowd::app::guiCommand(argc - 1, argv + 1);
     if (cmd == "run") return crowd::app::runCommand(argc - 2, argv + 2);
     if (cmd == "validate") return crowd::app::validateCommand(argc - 2, argv + 2);
     if (cmd == "bench") return crowd::app::benchCommand(argc - 2, argv + 2);

@@ -1,9 +1,9 @@
 # Dear ImGui panels of the desktop app (DESIGN §10). Debian's libimgui-dev ships imgui and
-# its GLFW and OpenGL 3 backends compiled into one static library.
-find_path(IMGUI_INCLUDE_DIR imgui.h PATH_SUFFIXES imgui REQUIRED)
-find_library(IMGUI_LIB imgui REQUIRED)
+# its GLFW and OpenGL 3 backends compiled into one static library; its pkg-config file
+# lists what that library needs after it (stb's rect packer, GLFW).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 add_library(crowd_ui STATIC panels.cpp)
 target_include_directories(crowd_ui PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(crowd_ui SYSTEM PUBLIC ${IMGUI_INCLUDE_DIR})
-target_link_libraries(crowd_ui PUBLIC crowd_sim ${IMGUI_LIB} PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(crowd_ui PUBLIC crowd_sim PkgConfig::IMGUI PRIVATE nlohmann_json::nlohmann_json)
 crowd_warnings(crowd_ui)

@@ -1,0 +1,484 @@
+// The desktop app (DESIGN §8, §10): a GLFW window with the renderer and the ImGui panels.
+// Threads: this main thread runs GLFW, ImGui and the window's GL context; the simulation
+// runs on the SimRunner's thread and is only ever seen through its snapshots; a mind's
+// network traffic runs on that mind's own worker. The UI never waits for the simulation.
+//
+// The inspector's first-person view is rendered here, in the window's context, from the
+// latest snapshot: one small view every few UI frames. (The glad loader's function
+// pointers are process-wide, so the app does not mix in an OSMesa context.)
+#include <glad/glad.h>
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/args.h"
+#include "app/commands.h"
+#include "render/image.h"
+#include "render/renderer.h"
+#include "render/snapshot_scene.h"
+#include "sim/perception.h"
+#include "sim/rule_brain.h"
+#include "sim/runner.h"
+#include "ui/panels.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+using namespace crowd::sim;
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+// An orbit camera around a point on the floor.
+struct Orbit {
+    float tx = 0, ty = 0;  // target [m]
+    float yaw = -90;       // direction from target to eye, CCW from +x [degrees]
+    float pitch = 55;      // above the horizon [degrees]
+    float distance = 40;   // [m]
+    render::Camera camera(float aspect) const {
+        render::Camera c;
+        const float p = pitch * kPi / 180, y = yaw * kPi / 180;
+        c.target[0] = tx, c.target[1] = ty, c.target[2] = 0;
+        c.eye[0] = tx + distance * std::cos(p) * std::cos(y);
+        c.eye[1] = ty + distance * std::cos(p) * std::sin(y);
+        c.eye[2] = distance * std::sin(p);
+        if (pitch > 89.0f) c.up[0] = -std::sin(y), c.up[1] = std::cos(y), c.up[2] = 0; // top-down: north up
+        (void)aspect;
+        c.fovYDeg = 45;
+        c.farZ = std::max(500.0f, distance * 4);
+        return c;
+    }
+};
+
+struct GuiOptions {
+    std::string scenario;
+    std::string smokePng;      // scripted run: screenshot path
+    int64_t smokeFrames = 200; // scripted run: frames before the screenshot
+    int smokeAgent = -1;       // scripted run: agent id to select (-1: the first mobile one)
+    double quitAfter = 0;      // scripted run: seconds of UI after which to quit (0: never)
+    int width = 1600, height = 900;
+    double speed = 1.0;
+    bool paused = false;
+};
+
+std::string defaultScenario() {
+    const fs::path here = "scenarios/club_fair.json";
+    if (fs::exists(here)) return here.string();
+    return std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json";
+}
+
+bool haveDisplay() {
+    const char* x = std::getenv("DISPLAY");
+    const char* w = std::getenv("WAYLAND_DISPLAY");
+    return (x && *x) || (w && *w);
+}
+
+int headlessFallback(const std::string& scenario, const std::string& why) {
+    std::printf("crowdsim: %s; running %s headless instead (crowdsim run).\n", why.c_str(), scenario.c_str());
+    std::fflush(stdout);
+    std::vector<std::string> args = {scenario, "--frames", "6000"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    return runCommand(int(argv.size()), argv.data());
+}
+
+void glfwError(int code, const char* text) { std::fprintf(stderr, "crowdsim gui: GLFW error %d: %s\n", code, text); }
+
+// Reads the window's back buffer (RGB, rows from the top).
+render::Pixels readWindow(int w, int h) {
+    render::Pixels p;
+    p.width = w, p.height = h, p.channels = 3;
+    p.data.resize(size_t(w) * h * 3);
+    std::vector<uint8_t> rows(p.data.size());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+    for (int y = 0; y < h; ++y)
+        std::copy_n(rows.data() + size_t(h - 1 - y) * w * 3, size_t(w) * 3, p.data.data() + size_t(y) * w * 3);
+    return p;
+}
+
+} // namespace
+
+int guiCommand(int argc, char** argv) {
+    Args args(argc, argv);
+    GuiOptions o;
+    while (args.ok() && !args.done()) {
+        if (args.flag("--smoke")) o.smokePng = args.value("--smoke");
+        else if (args.flag("--frames")) o.smokeFrames = args.integer("--frames", 1, 100000000);
+        else if (args.flag("--select")) o.smokeAgent = int(args.integer("--select", 0, 1 << 30));
+        else if (args.flag("--quit-after")) o.quitAfter = double(args.integer("--quit-after", 1, 86400));
+        else if (args.flag("--size")) {
+            const std::string v = args.value("--size");
+            if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
+                o.width > 8192 || o.height > 8192)
+                args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");
+        } else if (args.flag("--paused")) o.paused = true;
+        else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
+        else if (o.scenario.empty()) o.scenario = args.next();
+        else args.fail("unexpected argument " + args.peek());
+    }
+    if (!args.ok()) {
+        std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
+                             "       [--smoke PNG [--frames N] [--select ID]] [--quit-after SECONDS]\n",
+                     args.error().c_str());
+        return 2;
+    }
+    if (o.scenario.empty()) o.scenario = defaultScenario();
+
+    ScenarioLoad load = loadScenarioFile(o.scenario);
+    if (!load.ok) {
+        for (const auto& e : load.errors) std::fprintf(stderr, "%s\n", e.text().c_str());
+        return 1;
+    }
+    auto scenario = std::make_shared<const Scenario>(std::move(load.scenario));
+
+    if (!haveDisplay()) return headlessFallback(o.scenario, "no display (DISPLAY is not set)");
+    glfwSetErrorCallback(glfwError);
+    if (!glfwInit()) return headlessFallback(o.scenario, "the display cannot be opened");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(o.width, o.height, ("crowdsim - " + scenario->name).c_str(), nullptr, nullptr);
+    if (!window) {
+        glfwTerminate();
+        return headlessFallback(o.scenario, "no OpenGL 3.3 core context on this display");
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(o.smokePng.empty() ? 1 : 0);
+    if (!gladLoadGLLoader(reinterpret_cast<GLADloadproc>(glfwGetProcAddress))) {
+        std::fprintf(stderr, "crowdsim gui: cannot load OpenGL functions\n");
+        glfwDestroyWindow(window);
+        glfwTerminate();
+        return 1;
+    }
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr; // layouts are not written into the user's working folder
+    const char* font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+    if (fs::exists(font)) io.Fonts->AddFontFromFileTTF(font, 15.0f);
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+
+    int status = 0;
+    {
+        render::Renderer renderer;
+        std::string error;
+        if (!renderer.init(&error)) {
+            std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+            status = 1;
+        }
+        RunnerOptions ro;
+        ro.brain = [](const Scenario& sc, uint64_t seed) -> std::unique_ptr<Brain> {
+            (void)sc;
+            return std::make_unique<RuleBrain>(seed);
+        };
+        ro.brainName = "rule";
+        ro.playing = !o.paused;
+        ro.speed = o.smokePng.empty() ? o.speed : 0;
+        if (!o.smokePng.empty()) ro.stopAtFrame = o.smokeFrames;
+        std::unique_ptr<SimRunner> runner = status ? nullptr : SimRunner::start(scenario, ro, &error);
+        if (!status && !runner) {
+            std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+            status = 1;
+        }
+
+        ui::UiState ui;
+        Orbit orbit;
+        {
+            const Rect b = scenario->bounds;
+            orbit.tx = (b.min.x + b.max.x) / 2, orbit.ty = (b.min.y + b.max.y) / 2;
+            orbit.distance = std::max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.25f;
+        }
+        render::Framebuffer sceneFb, viewFb;
+        render::Trails trails(150);
+        int64_t trailFrame = -1;
+        uint64_t trailGeneration = ~0ull;
+        GLuint viewTex = 0;
+        bool showRun = true, showAgent = true, showConversations = true, showMetrics = true;
+        bool dragging = false, dragMoved = false;
+        double dragX = 0, dragY = 0;
+        int uiFrame = 0;
+        std::vector<double> frameMs;
+        auto start = std::chrono::steady_clock::now(), last = start;
+        int smokeReadyFrames = 0;
+
+        while (!status && !glfwWindowShouldClose(window)) {
+            glfwPollEvents();
+            const auto now = std::chrono::steady_clock::now();
+            const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+            last = now;
+            if (uiFrame > 0) frameMs.push_back(ms);
+            ui.fps = ui.fps == 0 ? 1000.0 / std::max(ms, 0.1) : ui.fps * 0.95 + 0.05 * 1000.0 / std::max(ms, 0.1);
+            if (o.quitAfter > 0 && std::chrono::duration<double>(now - start).count() > o.quitAfter) break;
+
+            const std::shared_ptr<const Snapshot> snapPtr = runner->snapshot();
+            const Snapshot& snap = *snapPtr;
+            const Scenario& sc = *snap.scenario;
+
+            // A brain picked in the run panel.
+            if (!ui.brainRequest.empty()) {
+                if (ui.brainRequest == "rule")
+                    runner->setBrain("rule", [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); });
+                else if (ui.brainRequest == "none")
+                    runner->setBrain("none", nullptr);
+                else
+                    ui.message(1, "the " + ui.brainRequest + " brain is not available in the app yet; use crowdsim run --brain");
+                ui.brainRequest.clear();
+            }
+            if (!o.smokePng.empty() && ui.selected < 0 && snap.frame >= o.smokeFrames) {
+                for (int i = 0; i < int(sc.agents.size()); ++i)
+                    if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
+                        ui.selected = i;
+                        break;
+                    }
+                ui.selectedGeneration = snap.status.generation;
+            }
+
+            int fbw = 0, fbh = 0, ww = 0, wh = 0;
+            glfwGetFramebufferSize(window, &fbw, &fbh);
+            glfwGetWindowSize(window, &ww, &wh);
+            if (fbw <= 0 || fbh <= 0) {
+                glfwWaitEvents();
+                continue;
+            }
+            ImGui_ImplOpenGL3_NewFrame();
+            ImGui_ImplGlfw_NewFrame();
+            ImGui::NewFrame();
+
+            // Camera input on the viewport (when ImGui does not want the mouse).
+            double mx = 0, my = 0;
+            glfwGetCursorPos(window, &mx, &my);
+            const float sx = ww > 0 ? float(fbw) / float(ww) : 1, sy = wh > 0 ? float(fbh) / float(wh) : 1;
+            const int px = int(mx * sx), py = fbh - 1 - int(my * sy);
+            bool click = false;
+            if (!io.WantCaptureMouse) {
+                if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) dragging = true, dragMoved = false, dragX = mx, dragY = my;
+                if (io.MouseWheel != 0) orbit.distance = std::clamp(orbit.distance * std::pow(0.9f, io.MouseWheel), 2.0f, 800.0f);
+            }
+            if (dragging) {
+                const float dx = float(mx - dragX), dy = float(my - dragY);
+                if (std::abs(dx) + std::abs(dy) > 3) dragMoved = true;
+                if (dragMoved) {
+                    if (io.KeyShift || ImGui::IsMouseDown(ImGuiMouseButton_Middle)) { // pan
+                        const float k = orbit.distance * 0.0015f, y = orbit.yaw * kPi / 180;
+                        orbit.tx += k * (dx * std::sin(y) + dy * std::cos(y));
+                        orbit.ty += k * (-dx * std::cos(y) + dy * std::sin(y));
+                        ui.follow = false;
+                    } else if (!ui.topDown) { // orbit
+                        orbit.yaw -= dx * 0.3f;
+                        orbit.pitch = std::clamp(orbit.pitch + dy * 0.3f, 5.0f, 89.0f);
+                    }
+                    dragX = mx, dragY = my;
+                }
+                if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+                    dragging = false;
+                    click = !dragMoved;
+                }
+            }
+            if (ui.topDown) orbit.pitch = 89.9f;
+            else if (orbit.pitch > 89.0f) orbit.pitch = 60;
+            if (ui.follow && ui.selected >= 0 && ui.selected < int(snap.agentCount()))
+                orbit.tx = snap.pos[ui.selected].x, orbit.ty = snap.pos[ui.selected].y;
+            if (ui.focusGroupAgent >= 0 && ui.focusGroupAgent < int(snap.agentCount())) {
+                orbit.tx = snap.pos[ui.focusGroupAgent].x, orbit.ty = snap.pos[ui.focusGroupAgent].y;
+                orbit.distance = std::min(orbit.distance, 15.0f);
+                ui.focusGroupAgent = -1;
+            }
+
+            // The scene.
+            if (trailGeneration != snap.status.generation) trails = render::Trails(150), trailGeneration = snap.status.generation;
+            const SimState drawable = render::drawableState(snap);
+            if (snap.frame / 10 != trailFrame) trails.record(drawable), trailFrame = snap.frame / 10;
+            render::SceneOptions so;
+            so.colorBy = render::ColorBy(std::clamp(ui.colorBy, 0, 2));
+            so.paths = ui.overlays.paths;
+            so.goals = ui.overlays.goals;
+            so.locations = ui.overlays.locations;
+            so.cohesionLinks = ui.overlays.cohesionLinks;
+            so.dialogGroups = ui.overlays.dialogGroups;
+            so.speechBubbles = ui.overlays.speechBubbles;
+            so.idLabels = ui.overlays.idLabels;
+            so.trails = ui.overlays.trails ? &trails : nullptr;
+            so.env = sc.envMesh;
+            const render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
+            if (sceneFb.width() != fbw || sceneFb.height() != fbh) {
+                if (!sceneFb.create(fbw, fbh, &error)) {
+                    std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+                    status = 1;
+                    break;
+                }
+            }
+            sceneFb.bind();
+            render::DrawOptions dopt;
+            dopt.textScale = 2.0f;
+            renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, fbw, fbh, dopt);
+            // Hover and click: the ID attachment under the mouse.
+            ui.hovered = -1;
+            if (!io.WantCaptureMouse && px >= 0 && py >= 0 && px < fbw && py < fbh) {
+                GLuint id = 0;
+                glReadBuffer(GL_COLOR_ATTACHMENT1);
+                glReadPixels(px, py, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
+                if ((id & render::pick::kKindMask) == render::pick::kAgent) ui.hovered = int(id & render::pick::kIndexMask);
+                if (click) {
+                    ui.selected = ui.hovered;
+                    ui.selectedGeneration = snap.status.generation;
+                }
+            }
+            glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+            glReadBuffer(GL_COLOR_ATTACHMENT0);
+            glBlitFramebuffer(0, 0, fbw, fbh, 0, 0, fbw, fbh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            if (ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
+                const int h = ui.hovered;
+                ImGui::SetTooltip("%s (%s)\nstate: %s\ngoal: %s", ui::agentLabel(sc, h).c_str(), sc.agents[h].role.c_str(),
+                                  snap.minds[h]->state.empty() ? "-" : snap.minds[h]->state.c_str(),
+                                  snap.goal[h] >= 0 ? sc.locations[snap.goal[h]].name.c_str() : "-");
+            }
+
+            // The selected agent's first-person view, every few UI frames.
+            if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) && (uiFrame % 5 == 0 || ui.viewFrame < 0)) {
+                const int vw = 320, vh = 240;
+                if (viewFb.width() != vw && !viewFb.create(vw, vh, &error)) ui.message(2, error);
+                if (viewFb.width() == vw) {
+                    const Vec2 h = heading(sc, drawable, ui.selected);
+                    render::Camera eye = render::eyeCamera(snap.pos[ui.selected], h, 1.6f, 90.0f, float(vw) / vh, 60.0f);
+                    render::DrawOptions vo;
+                    vo.overlays = false, vo.text = false, vo.skipAgent = ui.selected;
+                    render::SceneOptions vso;
+                    vso.env = sc.envMesh;
+                    vso.dialogGroups = vso.speechBubbles = vso.idLabels = vso.locations = false;
+                    const render::RenderScene eyeScene = render::buildRenderScene(sc, drawable, vso);
+                    viewFb.bind();
+                    renderer.draw(eyeScene, eye, 0, 0, vw, vh, vo);
+                    render::Pixels px3;
+                    viewFb.readColor(0, 0, vw, vh, px3);
+                    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+                    if (!viewTex) glGenTextures(1, &viewTex);
+                    glBindTexture(GL_TEXTURE_2D, viewTex);
+                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+                    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+                    glTexImage2D(GL_TEXTURE_2D, 0, px3.channels == 4 ? GL_RGBA8 : GL_RGB8, px3.width, px3.height, 0,
+                                 px3.channels == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE, px3.data.data());
+                    ui.viewTexture = viewTex, ui.viewWidth = vw, ui.viewHeight = vh, ui.viewFrame = snap.frame;
+                }
+            }
+            glViewport(0, 0, fbw, fbh);
+
+            // Panels.
+            if (ImGui::BeginMainMenuBar()) {
+                if (ImGui::BeginMenu("Windows")) {
+                    ImGui::MenuItem("Run", nullptr, &showRun);
+                    ImGui::MenuItem("Agent", nullptr, &showAgent);
+                    ImGui::MenuItem("Conversations", nullptr, &showConversations);
+                    ImGui::MenuItem("Metrics", nullptr, &showMetrics);
+                    ImGui::EndMenu();
+                }
+                if (ImGui::BeginMenu("View")) {
+                    ImGui::MenuItem("top-down", "T", &ui.topDown);
+                    ImGui::MenuItem("follow selected agent", "F", &ui.follow);
+                    ImGui::Separator();
+                    ImGui::MenuItem("paths", nullptr, &ui.overlays.paths);
+                    ImGui::MenuItem("goals", nullptr, &ui.overlays.goals);
+                    ImGui::MenuItem("cohesion links", nullptr, &ui.overlays.cohesionLinks);
+                    ImGui::MenuItem("dialog groups", nullptr, &ui.overlays.dialogGroups);
+                    ImGui::MenuItem("trails", nullptr, &ui.overlays.trails);
+                    ImGui::MenuItem("id labels", nullptr, &ui.overlays.idLabels);
+                    ImGui::MenuItem("speech bubbles", nullptr, &ui.overlays.speechBubbles);
+                    ImGui::MenuItem("locations", nullptr, &ui.overlays.locations);
+                    ImGui::Separator();
+                    const char* colours[] = {"colour by role", "colour by state", "colour by group"};
+                    for (int c = 0; c < 3; ++c)
+                        if (ImGui::MenuItem(colours[c], nullptr, ui.colorBy == c)) ui.colorBy = c;
+                    ImGui::EndMenu();
+                }
+                ImGui::TextDisabled("   %s: %s", sc.name.c_str(), sc.description.c_str());
+                ImGui::EndMainMenuBar();
+            }
+            // Debian's ImGui 1.86 with its GLFW backend indexes keys by GLFW key code.
+            if (!io.WantCaptureKeyboard) {
+                if (ImGui::IsKeyPressed(GLFW_KEY_SPACE)) snap.status.playing ? runner->pause() : runner->play();
+                if (ImGui::IsKeyPressed(GLFW_KEY_T)) ui.topDown = !ui.topDown;
+                if (ImGui::IsKeyPressed(GLFW_KEY_F)) ui.follow = !ui.follow;
+                if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD)) runner->stepFrames(1);
+            }
+            const float W = float(ww), H = float(wh);
+            ImGui::SetNextWindowPos(ImVec2(8, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(430, 250), ImGuiCond_FirstUseEver);
+            if (showRun) ui::runControls(snap, *runner, ui, &showRun);
+            ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(440, H - 70), ImGuiCond_FirstUseEver);
+            if (!o.smokePng.empty() && ui.selected >= 0) showAgent = true;
+            if (showAgent) ui::agentInspector(snap, *runner, ui, &showAgent);
+            ImGui::SetNextWindowPos(ImVec2(8, H - 330), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(430, 290), ImGuiCond_FirstUseEver);
+            if (showConversations) ui::conversations(snap, ui, &showConversations);
+            ImGui::SetNextWindowPos(ImVec2(W - 800, H - 330), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(340, 290), ImGuiCond_FirstUseEver);
+            if (showMetrics) ui::metricsPanel(snap, ui, &showMetrics);
+            ImGui::SetNextWindowPos(ImVec2(0, H - 28));
+            ImGui::SetNextWindowSize(ImVec2(W, 28));
+            ImGui::Begin("##status", nullptr,
+                         ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                             ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
+            ui::statusLine(snap, ui);
+            ImGui::End();
+
+            ImGui::Render();
+            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+            // Scripted run: once the frame is reached and the inspector has shown the agent
+            // (and its view) for a few UI frames, save the window and quit.
+            if (!o.smokePng.empty() && snap.frame >= o.smokeFrames && ui.selected >= 0 && ui.viewFrame >= 0 &&
+                ++smokeReadyFrames > 3) {
+                const render::Pixels shot = readWindow(fbw, fbh);
+                if (!render::writePng(o.smokePng, shot, &error)) {
+                    std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+                    status = 1;
+                }
+                std::printf("crowdsim gui: frame %lld, agent %s selected; screenshot %s (%dx%d)\n", (long long)snap.frame,
+                            ui::agentLabel(sc, ui.selected).c_str(), o.smokePng.c_str(), fbw, fbh);
+                break;
+            }
+            glfwSwapBuffers(window);
+            ++uiFrame;
+        }
+        if (!frameMs.empty()) {
+            std::vector<double> s = frameMs;
+            std::sort(s.begin(), s.end());
+            const double median = s[s.size() / 2], p95 = s[std::min(s.size() - 1, s.size() * 95 / 100)];
+            const auto snap = runner ? runner->snapshot() : nullptr;
+            std::printf("crowdsim gui: %zu UI frames, median %.1f ms (%.0f FPS), p95 %.1f ms (%.0f FPS); %zu agents, sim frame %lld\n",
+                        s.size(), median, 1000.0 / median, p95, 1000.0 / p95, snap ? snap->agentCount() : size_t(0),
+                        snap ? (long long)snap->frame : 0LL);
+        }
+        runner.reset();
+        if (viewTex) glDeleteTextures(1, &viewTex);
+    }
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return status;
+}
+
+} // namespace crowd::app

@@ -1,0 +1,17 @@
+// Render scenes from immutable snapshots (the desktop app's view of a running world).
+#pragma once
+
+#include "render/render_scene.h"
+#include "sim/snapshot.h"
+
+namespace crowd::render {
+
+/// The parts of a SimState the render-scene builder and Trails read, filled from a
+/// snapshot (positions, velocities, goals, flags, remaining paths, cohesion, latest
+/// dialogs, objects, open locations). Not a state to step.
+sim::SimState drawableState(const sim::Snapshot& snap);
+
+/// buildRenderScene() of a snapshot.
+RenderScene buildRenderScene(const sim::Snapshot& snap, const SceneOptions& options = {});
+
+} // namespace crowd::render
