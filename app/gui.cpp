@@ -208,6 +208,9 @@ int guiCommand(int argc, char** argv) {
             orbit.distance = std::max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.25f;
         }
         render::Framebuffer sceneFb, viewFb;
+        bool autoScale = true;
+        float renderScale = 1.0f; // 3D view resolution / window resolution [0.5..1]
+        double lastMx = -1, lastMy = -1;
         render::Trails trails(150);
         int64_t trailFrame = -1;
         uint64_t trailGeneration = ~0ull;
@@ -217,6 +220,16 @@ int guiCommand(int argc, char** argv) {
         double dragX = 0, dragY = 0;
         int uiFrame = 0;
         std::vector<double> frameMs;
+        // Where a UI frame's time goes [ms, summed]: scene build, 3D draw + pick + blit,
+        // first-person view, panels, ImGui draw, swap.
+        enum Stage { kBuild, kDraw, kView, kPanels, kImgui, kSwap, kStages };
+        double stageMs[kStages] = {};
+        auto tick = std::chrono::steady_clock::now();
+        auto lap = [&](int stage) {
+            const auto t = std::chrono::steady_clock::now();
+            stageMs[stage] += std::chrono::duration<double, std::milli>(t - tick).count();
+            tick = t;
+        };
         auto start = std::chrono::steady_clock::now(), last = start;
         int smokeReadyFrames = 0;
 
@@ -304,6 +317,7 @@ int guiCommand(int argc, char** argv) {
             }
 
             // The scene.
+            tick = std::chrono::steady_clock::now();
             if (trailGeneration != snap.status.generation) trails = render::Trails(150), trailGeneration = snap.status.generation;
             const SimState drawable = render::drawableState(snap);
             if (snap.frame / 10 != trailFrame) trails.record(drawable), trailFrame = snap.frame / 10;
@@ -319,24 +333,40 @@ int guiCommand(int argc, char** argv) {
             so.trails = ui.overlays.trails ? &trails : nullptr;
             so.env = sc.envMesh;
             const render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
-            if (sceneFb.width() != fbw || sceneFb.height() != fbh) {
-                if (!sceneFb.create(fbw, fbh, &error)) {
+            // Dynamic resolution: on a software renderer the 3D view's fill rate decides the
+            // frame rate, so its resolution follows the measured UI frame time (the panels
+            // stay sharp; they are drawn at full size).
+            if (autoScale && o.smokePng.empty() && frameMs.size() >= 30 && uiFrame % 30 == 0) {
+                std::vector<double> recent(frameMs.end() - 30, frameMs.end());
+                std::nth_element(recent.begin(), recent.begin() + 15, recent.end());
+                if (recent[15] > 30.0 && renderScale > 0.5f) renderScale -= 0.125f;
+                else if (recent[15] < 20.0 && renderScale < 1.0f) renderScale += 0.125f;
+            }
+            const float scale = autoScale ? renderScale : 1.0f;
+            const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
+            if (sceneFb.width() != rw || sceneFb.height() != rh) {
+                if (!sceneFb.create(rw, rh, &error)) {
                     std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
                     status = 1;
                     break;
                 }
             }
+            lap(kBuild);
             sceneFb.bind();
             render::DrawOptions dopt;
-            dopt.textScale = 2.0f;
-            renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, fbw, fbh, dopt);
-            // Hover and click: the ID attachment under the mouse.
-            ui.hovered = -1;
-            if (!io.WantCaptureMouse && px >= 0 && py >= 0 && px < fbw && py < fbh) {
+            dopt.textScale = std::max(1.0f, 2.0f * scale);
+            renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
+            // Hover and click: the ID attachment under the mouse (read when the mouse moved,
+            // on a click, or every few frames as agents walk under a still mouse).
+            const int qx = int(float(px) * scale), qy = int(float(py) * scale);
+            const bool look = click || mx != lastMx || my != lastMy || uiFrame % 6 == 0;
+            lastMx = mx, lastMy = my;
+            if (io.WantCaptureMouse) ui.hovered = -1;
+            else if (look && qx >= 0 && qy >= 0 && qx < rw && qy < rh) {
                 GLuint id = 0;
                 glReadBuffer(GL_COLOR_ATTACHMENT1);
-                glReadPixels(px, py, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
-                if ((id & render::pick::kKindMask) == render::pick::kAgent) ui.hovered = int(id & render::pick::kIndexMask);
+                glReadPixels(qx, qy, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
+                ui.hovered = (id & render::pick::kKindMask) == render::pick::kAgent ? int(id & render::pick::kIndexMask) : -1;
                 if (click) {
                     ui.selected = ui.hovered;
                     ui.selectedGeneration = snap.status.generation;
@@ -344,7 +374,7 @@ int guiCommand(int argc, char** argv) {
             }
             glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
             glReadBuffer(GL_COLOR_ATTACHMENT0);
-            glBlitFramebuffer(0, 0, fbw, fbh, 0, 0, fbw, fbh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            glBlitFramebuffer(0, 0, rw, rh, 0, 0, fbw, fbh, GL_COLOR_BUFFER_BIT, scale < 1.0f ? GL_LINEAR : GL_NEAREST);
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
             if (ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
                 const int h = ui.hovered;
@@ -353,6 +383,7 @@ int guiCommand(int argc, char** argv) {
                                   snap.goal[h] >= 0 ? sc.locations[snap.goal[h]].name.c_str() : "-");
             }
 
+            lap(kDraw);
             // The selected agent's first-person view, every few UI frames.
             if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) && (uiFrame % 5 == 0 || ui.viewFrame < 0)) {
                 const int vw = 320, vh = 240;
@@ -382,6 +413,7 @@ int guiCommand(int argc, char** argv) {
                 }
             }
             glViewport(0, 0, fbw, fbh);
+            lap(kView);
 
             // Panels.
             if (ImGui::BeginMainMenuBar()) {
@@ -404,6 +436,9 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("id labels", nullptr, &ui.overlays.idLabels);
                     ImGui::MenuItem("speech bubbles", nullptr, &ui.overlays.speechBubbles);
                     ImGui::MenuItem("locations", nullptr, &ui.overlays.locations);
+                    ImGui::Separator();
+                    ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &autoScale);
+                    ImGui::TextDisabled("3D view at %.0f%% of the window", (autoScale ? renderScale : 1.0f) * 100);
                     ImGui::Separator();
                     const char* colours[] = {"colour by role", "colour by state", "colour by group"};
                     for (int c = 0; c < 3; ++c)
@@ -443,7 +478,9 @@ int guiCommand(int argc, char** argv) {
             ImGui::End();
 
             ImGui::Render();
+            lap(kPanels);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            lap(kImgui);
 
             // Scripted run: once the frame is reached and the inspector has shown the agent
             // (and its view) for a few UI frames, save the window and quit.
@@ -459,6 +496,7 @@ int guiCommand(int argc, char** argv) {
                 break;
             }
             glfwSwapBuffers(window);
+            lap(kSwap);
             ++uiFrame;
         }
         if (!frameMs.empty()) {
@@ -469,6 +507,12 @@ int guiCommand(int argc, char** argv) {
             std::printf("crowdsim gui: %zu UI frames, median %.1f ms (%.0f FPS), p95 %.1f ms (%.0f FPS); %zu agents, sim frame %lld\n",
                         s.size(), median, 1000.0 / median, p95, 1000.0 / p95, snap ? snap->agentCount() : size_t(0),
                         snap ? (long long)snap->frame : 0LL);
+            const double n = double(uiFrame > 0 ? uiFrame : 1);
+            std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", (autoScale ? renderScale : 1.0f) * 100);
+            std::printf("crowdsim gui: per UI frame: scene build %.1f ms, 3D draw %.1f ms, first-person view %.1f ms, "
+                        "panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
+                        stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,
+                        stageMs[kImgui] / n, stageMs[kSwap] / n);
         }
         runner.reset();
         if (viewTex) glDeleteTextures(1, &viewTex);
