@@ -3,6 +3,7 @@ add_executable(crowdsim
   run.cpp
   bench.cpp
   gui.cpp
+  view_worker.cpp
 )
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)

@@ -3,9 +3,9 @@
 // runs on the SimRunner's thread and is only ever seen through its snapshots; a mind's
 // network traffic runs on that mind's own worker. The UI never waits for the simulation.
 //
-// The inspector's first-person view is rendered here, in the window's context, from the
-// latest snapshot: one small view every few UI frames. (The glad loader's function
-// pointers are process-wide, so the app does not mix in an OSMesa context.)
+// The inspector's first-person view is rendered on a view thread in a hidden window's GL
+// context (app/view_worker.h). (The glad loader's function pointers are process-wide, so
+// the app does not mix in an OSMesa context: both contexts come from the window's driver.)
 #include <glad/glad.h>
 
 #include <GLFW/glfw3.h>
@@ -24,6 +24,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/view_worker.h"
 #include "render/image.h"
 #include "render/renderer.h"
 #include "render/snapshot_scene.h"
@@ -207,7 +208,14 @@ int guiCommand(int argc, char** argv) {
             orbit.tx = (b.min.x + b.max.x) / 2, orbit.ty = (b.min.y + b.max.y) / 2;
             orbit.distance = std::max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.25f;
         }
-        render::Framebuffer sceneFb, viewFb;
+        render::Framebuffer sceneFb;
+        // First-person views render on their own thread in a hidden window's context.
+        glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+        GLFWwindow* viewContext = glfwCreateWindow(16, 16, "crowdsim views", nullptr, nullptr);
+        glfwMakeContextCurrent(window);
+        std::unique_ptr<ViewWorker> views;
+        if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240);
+        else ui.message(1, "no second GL context: first-person views are off");
         bool autoScale = true;
         float renderScale = 1.0f; // 3D view resolution / window resolution [0.5..1]
         double lastMx = -1, lastMy = -1;
@@ -384,24 +392,15 @@ int guiCommand(int argc, char** argv) {
             }
 
             lap(kDraw);
-            // The selected agent's first-person view, every few UI frames.
-            if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) && (uiFrame % 5 == 0 || ui.viewFrame < 0)) {
-                const int vw = 320, vh = 240;
-                if (viewFb.width() != vw && !viewFb.create(vw, vh, &error)) ui.message(2, error);
-                if (viewFb.width() == vw) {
-                    const Vec2 h = heading(sc, drawable, ui.selected);
-                    render::Camera eye = render::eyeCamera(snap.pos[ui.selected], h, 1.6f, 90.0f, float(vw) / vh, 60.0f);
-                    render::DrawOptions vo;
-                    vo.overlays = false, vo.text = false, vo.skipAgent = ui.selected;
-                    render::SceneOptions vso;
-                    vso.env = sc.envMesh;
-                    vso.dialogGroups = vso.speechBubbles = vso.idLabels = vso.locations = false;
-                    const render::RenderScene eyeScene = render::buildRenderScene(sc, drawable, vso);
-                    viewFb.bind();
-                    renderer.draw(eyeScene, eye, 0, 0, vw, vh, vo);
-                    render::Pixels px3;
-                    viewFb.readColor(0, 0, vw, vh, px3);
-                    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            // The selected agent's first-person view: asked of the view thread every few UI
+            // frames, shown when it is done.
+            if (views) {
+                if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) && uiFrame % 4 == 0)
+                    views->request(snapPtr, ui.selected);
+                render::Pixels px3;
+                int64_t viewFrame = -1;
+                int viewAgent = -1;
+                if (views->take(px3, &viewFrame, &viewAgent) && viewAgent == ui.selected) {
                     if (!viewTex) glGenTextures(1, &viewTex);
                     glBindTexture(GL_TEXTURE_2D, viewTex);
                     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
@@ -409,8 +408,11 @@ int guiCommand(int argc, char** argv) {
                     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
                     glTexImage2D(GL_TEXTURE_2D, 0, px3.channels == 4 ? GL_RGBA8 : GL_RGB8, px3.width, px3.height, 0,
                                  px3.channels == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE, px3.data.data());
-                    ui.viewTexture = viewTex, ui.viewWidth = vw, ui.viewHeight = vh, ui.viewFrame = snap.frame;
+                    ui.viewTexture = viewTex, ui.viewWidth = px3.width, ui.viewHeight = px3.height, ui.viewFrame = viewFrame;
                 }
+                if (ui.selected < 0) ui.viewFrame = -1, ui.viewTexture = 0;
+                if (const std::string e = views->error(); !e.empty() && (ui.messages.empty() || ui.messages.back().second != e))
+                    ui.message(2, e);
             }
             glViewport(0, 0, fbw, fbh);
             lap(kView);
@@ -515,6 +517,8 @@ int guiCommand(int argc, char** argv) {
                         stageMs[kImgui] / n, stageMs[kSwap] / n);
         }
         runner.reset();
+        views.reset();
+        if (viewContext) glfwDestroyWindow(viewContext);
         if (viewTex) glDeleteTextures(1, &viewTex);
     }
     ImGui_ImplOpenGL3_Shutdown();

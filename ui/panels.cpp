@@ -409,7 +409,7 @@ void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
     auto plot = [&](const std::string& label, auto get, float lo, float hi) {
         for (size_t k = 0; k < ms.size(); ++k) v[k] = float(get(ms[k]));
         const std::string overlay = label + ": " + std::to_string(int(std::lround(v.back())));
-        ImGui::PlotLines(("##" + label).c_str(), v.data(), int(v.size()), 0, overlay.c_str(), lo, hi, ImVec2(-1, 60));
+        ImGui::PlotLines(("##" + label).c_str(), v.data(), int(v.size()), 0, overlay.c_str(), lo, hi, ImVec2(0, 60));
     };
     const float n = float(snap.agentCount());
     ImGui::TextDisabled("one sample per decision tick; %zu samples up to frame %" PRId64, ms.size(), ms.back().frame);
@@ -421,7 +421,7 @@ void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
     for (size_t k = 0; k < ms.size(); ++k) v[k] = ms[k].meanSpeed;
     char speed[64];
     std::snprintf(speed, sizeof speed, "mean speed: %.2f m/s", v.back());
-    ImGui::PlotLines("##speed", v.data(), int(v.size()), 0, speed, 0, 2, ImVec2(-1, 60));
+    ImGui::PlotLines("##speed", v.data(), int(v.size()), 0, speed, 0, 2, ImVec2(0, 60));
     if (ImGui::CollapsingHeader("occupancy of locations", ImGuiTreeNodeFlags_DefaultOpen))
         for (size_t l = 0; l < sc.locations.size(); ++l)
             plot("at " + sc.locations[l].name, [l](const sim::MetricSample& m) { return m.atLocation[l]; }, 0, n / 2);

@@ -1,0 +1,53 @@
+// The desktop app's first-person views (DESIGN §8): rendered on a thread of their own, in a
+// GL context of their own (a hidden GLFW window's), so the UI never waits for them. The UI
+// asks for a view of an agent in a snapshot; it picks the latest finished one up later.
+#pragma once
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "render/image.h"
+#include "sim/snapshot.h"
+
+struct GLFWwindow;
+
+namespace crowd::app {
+
+class ViewWorker {
+public:
+    /// `context`: a hidden window whose context this worker makes current on its thread (the
+    /// window itself must be created on the main thread, as GLFW requires).
+    ViewWorker(GLFWwindow* context, int width, int height);
+    /// Stops and joins the thread; the caller then destroys the hidden window.
+    ~ViewWorker();
+    ViewWorker(const ViewWorker&) = delete;
+    ViewWorker& operator=(const ViewWorker&) = delete;
+
+    /// Asks for agent `agent`'s view in `snap` (replacing a request not yet started).
+    void request(std::shared_ptr<const sim::Snapshot> snap, int agent);
+    /// Moves the newest finished view into `out` (RGB, rows from the top); false when none
+    /// is new since the last call. `frame` and `agent` tell what it shows.
+    bool take(render::Pixels& out, int64_t* frame, int* agent);
+    /// An error the worker met (no GL context, shader failure); empty when fine.
+    std::string error() const;
+
+private:
+    void loop();
+    GLFWwindow* mContext;
+    int mWidth, mHeight;
+    mutable std::mutex mMutex;
+    std::condition_variable mWake;
+    std::shared_ptr<const sim::Snapshot> mSnap;
+    int mAgent = -1;
+    bool mStop = false, mFresh = false;
+    render::Pixels mDone;
+    int64_t mDoneFrame = -1;
+    int mDoneAgent = -1;
+    std::string mError;
+    std::thread mThread;
+};
+
+} // namespace crowd::app
