@@ -2,6 +2,7 @@ add_executable(crowdsim
   main.cpp
   run.cpp
   bench.cpp
+  run_render.cpp
 )
 target_include_directories(crowdsim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})
 target_link_libraries(crowdsim PRIVATE crowd_sim crowd_render nlohmann_json::nlohmann_json ${DETOUR_CROWD_LIB} ${DETOUR_LIB})

@@ -16,6 +16,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/run_render.h"
 #include "sim/rule_brain.h"
 #include "sim/world.h"
 
@@ -83,7 +84,9 @@ int runCommand(int argc, char** argv) {
     int threads = 1;
     bool quiet = false;
     std::string brainName = "rule", scheduleName = "lockstep";
+    RenderFlags renderFlags;
     while (args.ok() && !args.done()) {
+        if (renderFlags.parse(args)) continue;
         if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
         else if (args.flag("--seed")) seed = args.integer("--seed", 0, INT64_MAX);
         else if (args.flag("--out")) outDir = args.value("--out");
@@ -105,8 +108,8 @@ int runCommand(int argc, char** argv) {
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
                              "[--seed S] [--out DIR] [--threads T] [--every N] [--brain rule|none]\n"
-                             "       [--schedule lockstep|realtime] [--quiet]\n",
-                     args.error().c_str());
+                             "       [--schedule lockstep|realtime] [--quiet]\n%s",
+                     args.error().c_str(), RenderFlags::usage());
         return 2;
     }
 
@@ -143,6 +146,11 @@ int runCommand(int argc, char** argv) {
         return 1;
     }
     if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed));
+    std::unique_ptr<RunRendering> rendering;
+    if (renderFlags.any() && !(rendering = RunRendering::create(renderFlags, sc, *world, outDir, &error))) {
+        std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+        return 1;
+    }
     std::vector<std::string> logLines;
     scenarioOut << scenarioToJson(sc);
     scenarioOut.close();
@@ -229,10 +237,12 @@ int runCommand(int argc, char** argv) {
     auto previous = std::signal(SIGINT, onSigint);
     Progress progress(!quiet);
     writeFrame(world->state());
+    bool renderOk = !rendering || rendering->afterFrame(sc, world->state(), &error);
     int64_t done = 0;
-    for (; done < frames && !gInterrupted.load(); ++done) {
+    for (; done < frames && !gInterrupted.load() && renderOk; ++done) {
         world->step();
         writeFrame(world->state());
+        renderOk = !rendering || rendering->afterFrame(sc, world->state(), &error);
         progress.update(done + 1, frames);
     }
     progress.finish();
@@ -294,6 +304,11 @@ int runCommand(int argc, char** argv) {
         provenance[sc.facts[f].key] = {{"known_at_start", roots}, {"told", told}};
     }
     summary["fact_provenance"] = provenance;
+    if (rendering && !rendering->finish(summary, &error)) renderOk = false;
+    if (!renderOk) {
+        std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+        summary["render_error"] = error;
+    }
     summary["navmesh_build_ms"] = world->navMesh().info().buildMs;
     summary["navmesh_polygons"] = world->navMesh().info().polygons;
     char hash[32];
@@ -329,8 +344,10 @@ int runCommand(int argc, char** argv) {
                 gInterrupted.load() ? " (interrupted)" : "", sc.agents.size(), arrived,
                 (long long)s.counters.exited, world->stuckNow(),
                 (long long)s.counters.overlapEvents);
-    std::printf("output: %s/ (scenario.json, trajectories.csv, metrics.csv, events.jsonl, summary.json)\n",
-                fs::absolute(dir).lexically_normal().string().c_str());
+    std::printf("output: %s/ (scenario.json, trajectories.csv, metrics.csv, events.jsonl, summary.json%s)\n",
+                fs::absolute(dir).lexically_normal().string().c_str(),
+                rendering ? rendering->outputs().c_str() : "");
+    if (!renderOk) return 1;
     return gInterrupted.load() ? 130 : 0;
 }
 

@@ -1,0 +1,116 @@
+#include "app/run_render.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "render/video.h"
+#include "render/vision.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+bool parseSize(Args& args, const std::string& flag, int& w, int& h) {
+    const std::string v = args.value(flag);
+    if (!args.ok()) return false;
+    int a = 0, b = 0;
+    char tail = 0;
+    if (std::sscanf(v.c_str(), "%dx%d%c", &a, &b, &tail) != 2 || a < 16 || b < 16 || a > 4096 || b > 4096) {
+        args.fail(flag + " expects WIDTHxHEIGHT in pixels, each 16..4096, got '" + v + "'");
+        return false;
+    }
+    w = a;
+    h = b;
+    return true;
+}
+} // namespace
+
+bool RenderFlags::parse(Args& args) {
+    if (args.flag("--video")) video = true;
+    else if (args.flag("--video-every")) videoEvery = args.integer("--video-every", 1, 1000000);
+    else if (args.flag("--vision")) vision = true;
+    else if (args.flag("--save-views")) saveViews = vision = true;
+    else if (args.flag("--view-size")) parseSize(args, "--view-size", viewWidth, viewHeight);
+    else if (args.flag("--video-size")) parseSize(args, "--video-size", videoWidth, videoHeight);
+    else if (args.flag("--view-fov")) viewFov = float(args.integer("--view-fov", 1, 160));
+    else return false;
+    return true;
+}
+
+const char* RenderFlags::usage() {
+    return "       [--video] [--video-every N] [--video-size WxH]\n"
+           "       [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n";
+}
+
+RunRendering::~RunRendering() = default;
+
+std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, const sim::Scenario& sc,
+                                                   sim::World& world, const std::string& dir, std::string* error) {
+    std::unique_ptr<RunRendering> r(new RunRendering);
+    r->mFlags = flags;
+    if (flags.vision) {
+        render::VisionOptions vo;
+        vo.width = flags.viewWidth;
+        vo.height = flags.viewHeight;
+        vo.fovDeg = flags.viewFov;
+        if (flags.saveViews) vo.saveDir = (fs::path(dir) / "views").string();
+        r->mVision = render::VisionRenderer::create(vo, error);
+        if (!r->mVision) return nullptr;
+        // The rule brain reads no images; they are encoded only when kept (saveDir).
+        world.setViewSource(r->mVision, false);
+    }
+    if (flags.video) {
+        render::VideoOptions o;
+        o.width = flags.videoWidth;
+        o.height = flags.videoHeight;
+        o.scene.goals = true;
+        // Locations are named already (the museum names them after the paintings).
+        o.scene.objectLabels = false;
+        o.scene.outerWallHeight = 1.0f;
+        const int fps = std::max<int>(1, int(sc.params.fps / flags.videoEvery));
+        r->mVideo = render::VideoRecorder::create(dir, sc.bounds, fps, o, error);
+        if (!r->mVideo) return nullptr;
+        if (!r->mVideo->writer().usingFfmpeg())
+            std::fprintf(stderr, "crowdsim run: ffmpeg not found on PATH; the video is written as PNG frames "
+                                 "into %s/\n", r->mVideo->writer().output().c_str());
+    }
+    return r;
+}
+
+bool RunRendering::afterFrame(const sim::Scenario& sc, const sim::SimState& s, std::string* error) {
+    if (!mVideo || s.frame % mFlags.videoEvery != 0) return true;
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = mVideo->addFrame(sc, s, error);
+    mVideoMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return ok;
+}
+
+bool RunRendering::finish(nlohmann::ordered_json& summary, std::string* error) {
+    bool ok = true;
+    if (mVideo) {
+        ok = mVideo->finish(error);
+        const auto& w = mVideo->writer();
+        summary["video"] = {{"output", fs::path(w.output()).filename().string()},
+                            {"format", w.usingFfmpeg() ? "mp4" : "png frames"},
+                            {"frames", w.frames()},
+                            {"every", mFlags.videoEvery},
+                            {"render_ms", mVideoMs}};
+    }
+    if (mVision)
+        summary["vision"] = {{"views", mVision->viewsRendered()},
+                             {"size", std::to_string(mVision->options().width) + "x" +
+                                          std::to_string(mVision->options().height)},
+                             {"saved", mFlags.saveViews ? "views/" : ""}};
+    return ok;
+}
+
+std::string RunRendering::outputs() const {
+    std::string s;
+    if (mVideo) s += mVideo->writer().usingFfmpeg() ? ", video.mp4" : ", frames/";
+    if (mFlags.saveViews) s += ", views/";
+    return s;
+}
+
+} // namespace crowd::app
