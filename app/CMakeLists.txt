@@ -3,6 +3,7 @@ add_executable(crowdsim
   run.cpp
   bench.cpp
   run_render.cpp
+  bench_vision.cpp
 )
 target_include_directories(crowdsim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})
 target_link_libraries(crowdsim PRIVATE crowd_sim crowd_render nlohmann_json::nlohmann_json ${DETOUR_CROWD_LIB} ${DETOUR_LIB})

@@ -185,16 +185,18 @@ int benchCommand(int argc, char** argv) {
         else if (args.flag("--no-baseline")) baseline = false;
         else args.fail("unknown option " + args.peek());
     }
-    if (what != "steering" && what != "minds")
-        args.fail(what.empty() ? "missing what to bench (steering or minds)" : "unknown bench '" + what + "'");
+    if (what != "steering" && what != "minds" && what != "vision")
+        args.fail(what.empty() ? "missing what to bench (steering, minds or vision)" : "unknown bench '" + what + "'");
     if (!args.ok()) {
-        std::fprintf(stderr, "crowdsim bench: %s\nusage: crowdsim bench steering|minds [--agents N] "
+        std::fprintf(stderr, "crowdsim bench: %s\nusage: crowdsim bench steering|minds|vision [--agents N] "
                              "[--frames F] [--ticks T] [--seed S] [--threads T] [--json] [--no-baseline]\n",
                      args.error().c_str());
         return 2;
     }
 
     if (what == "minds") return benchMinds(agents, ticks, seed, json);
+    // vision: --agents views per round (default 200), --ticks rounds (default 5).
+    if (what == "vision") return benchVision(args.ok() && agents != 10000 ? agents : 200, ticks, seed, json);
     auto scenario = std::make_shared<const Scenario>(benchScene(agents, seed));
     const Scenario& sc = *scenario;
     std::string error;

@@ -1,10 +1,14 @@
 // Subcommands of the crowdsim executable (DESIGN §13). Each returns the process exit code.
 #pragma once
 
+#include <cstdint>
+
 namespace crowd::app {
 
 int runCommand(int argc, char** argv);      ///< crowdsim run SCENARIO [...]
 int validateCommand(int argc, char** argv); ///< crowdsim validate SCENARIO
 int benchCommand(int argc, char** argv);    ///< crowdsim bench steering [...]
+/// crowdsim bench vision: first-person views/s and overview frames/s (app/bench_vision.cpp).
+int benchVision(int agents, int rounds, uint64_t seed, bool json);
 
 } // namespace crowd::app

@@ -272,8 +272,8 @@ void frustum(std::vector<Vertex>& v, std::vector<uint32_t>& idx, float z0, float
 }
 
 /// A UV sphere of radius r at c.
-void sphere(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 c, float r, float tag) {
-    const int rings = 8, sides = 12;
+void sphere(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 c, float r, float tag, int rings = 8,
+            int sides = 12) {
     const uint32_t base = uint32_t(v.size());
     for (int i = 0; i <= rings; ++i) {
         const float t = kPi * float(i) / float(rings);
@@ -293,12 +293,14 @@ void sphere(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 c, flo
 
 /// The agent: legs, torso and shoulders in the instance colour, a head, and a nose that
 /// points along +x (its heading). Sized for a 0.25 m body radius; instances scale it.
-void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx) {
-    frustum(v, idx, 0.0f, 0.14f, 0.80f, 0.18f, 0);   // legs
-    frustum(v, idx, 0.80f, 0.20f, 1.30f, 0.25f, 0);  // torso
-    frustum(v, idx, 1.30f, 0.25f, 1.42f, 0.10f, 0);  // shoulders
-    frustum(v, idx, 1.42f, 0.06f, 1.52f, 0.06f, 1);  // neck
-    sphere(v, idx, {0, 0, 1.62f}, 0.12f, 1);         // head
+/// `sides`: facets around the body (12 for overviews, 6 for small first-person views,
+/// where vertex work is what costs).
+void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx, int sides) {
+    frustum(v, idx, 0.0f, 0.14f, 0.80f, 0.18f, 0, sides);   // legs
+    frustum(v, idx, 0.80f, 0.20f, 1.30f, 0.25f, 0, sides);  // torso
+    frustum(v, idx, 1.30f, 0.25f, 1.42f, 0.10f, 0, sides);  // shoulders
+    frustum(v, idx, 1.42f, 0.06f, 1.52f, 0.06f, 1, sides);                   // neck
+    sphere(v, idx, {0, 0, 1.62f}, 0.12f, 1, sides >= 8 ? 8 : 4, sides);     // head
     box(v, idx, {0.09f, -0.025f, 1.58f}, {0.17f, 0.025f, 1.64f}, 2); // nose
 }
 
@@ -419,6 +421,7 @@ void Framebuffer::release() {
     if (mDepth) glDeleteRenderbuffers(1, &mDepth);
     if (mPbo) glDeleteBuffers(1, &mPbo);
     mFbo = mColor = mIds = mDepth = mPbo = 0;
+    mPboBytes = 0;
     mWidth = mHeight = 0;
 }
 
@@ -481,6 +484,14 @@ void Framebuffer::readColor(int x, int y, int w, int h, Pixels& out) const {
     for (int r = 0; r < h; ++r) std::memcpy(&out.data[size_t(r) * row], &raw[size_t(h - 1 - r) * row], row);
 }
 
+void Framebuffer::reservePbo(size_t bytes) const {
+    // Storage is kept between reads: reallocating a buffer of megabytes per batch costs
+    // more than the read.
+    if (bytes <= mPboBytes) return;
+    glBufferData(GL_PIXEL_PACK_BUFFER, GLsizeiptr(bytes), nullptr, GL_STREAM_READ);
+    mPboBytes = bytes;
+}
+
 void Framebuffer::readColorRaw(std::vector<uint8_t>& out, int rows) const {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, mFbo);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
@@ -489,7 +500,7 @@ void Framebuffer::readColorRaw(std::vector<uint8_t>& out, int rows) const {
     out.resize(size_t(mWidth) * rows * 4);
     // Through a pixel-pack buffer: the copy out of the driver happens once, in one map.
     glBindBuffer(GL_PIXEL_PACK_BUFFER, mPbo);
-    glBufferData(GL_PIXEL_PACK_BUFFER, GLsizeiptr(out.size()), nullptr, GL_STREAM_READ);
+    reservePbo(out.size());
     glReadPixels(0, 0, mWidth, rows, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
     if (const void* p = glMapBuffer(GL_PIXEL_PACK_BUFFER, GL_READ_ONLY)) {
         std::memcpy(out.data(), p, out.size());
@@ -505,7 +516,7 @@ void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
     rows = rows < 0 || rows > mHeight ? mHeight : rows;
     out.resize(size_t(mWidth) * rows);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, mPbo);
-    glBufferData(GL_PIXEL_PACK_BUFFER, GLsizeiptr(out.size() * 4), nullptr, GL_STREAM_READ);
+    reservePbo(out.size() * 4);
     glReadPixels(0, 0, mWidth, rows, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
     if (const void* p = glMapBuffer(GL_PIXEL_PACK_BUFFER, GL_READ_ONLY)) {
         std::memcpy(out.data(), p, out.size() * 4);
@@ -519,7 +530,7 @@ void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
 struct Renderer::Impl {
     GLuint meshProgram = 0, flatProgram = 0;
     GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, flatViewProj = -1;
-    Mesh cube, agent, canvas;
+    Mesh cube, agent, agentLow, canvas;
     GLuint flatVao = 0, flatVbo = 0;
     GLuint whiteTexture = 0;
     // Environment mesh, uploaded once per EnvMesh.
@@ -597,6 +608,7 @@ Renderer::~Renderer() {
     if (!r.meshProgram) return;
     freeMesh(r.cube);
     freeMesh(r.agent);
+    freeMesh(r.agentLow);
     freeMesh(r.canvas);
     r.freeEnv();
     glDeleteVertexArrays(1, &r.flatVao);
@@ -633,8 +645,12 @@ bool Renderer::init(std::string* error) {
     r.cube = makeMesh(v, idx);
     v.clear();
     idx.clear();
-    agentMesh(v, idx);
+    agentMesh(v, idx, 12);
     r.agent = makeMesh(v, idx);
+    v.clear();
+    idx.clear();
+    agentMesh(v, idx, 6);
+    r.agentLow = makeMesh(v, idx);
     v.clear();
     idx.clear();
     // The canvas: the plane x = 0 facing +x, y and z in [-0.5, 0.5], u along -y (left to
@@ -712,8 +728,20 @@ void Renderer::upload(const RenderScene& scene) {
     }
     r.setInstances(r.canvas, inst);
 
+    uploadAgents(scene.agents);
+
+    r.uploadEnv(scene.env);
+
+    r.lineVerts.clear();
+    for (const SceneLine& l : scene.lines) ribbon(l, r.lineVerts);
+    r.texts = scene.texts;
+}
+
+void Renderer::uploadAgents(const std::vector<SceneAgent>& agents) {
+    Impl& r = *mImpl;
+    std::vector<Instance>& inst = r.scratch;
     inst.clear();
-    for (const SceneAgent& a : scene.agents) {
+    for (const SceneAgent& a : agents) {
         Instance i{};
         glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(a.position.x, a.position.y, 0));
         m = glm::rotate(m, std::atan2(a.heading.y, a.heading.x), glm::vec3(0, 0, 1));
@@ -726,12 +754,23 @@ void Renderer::upload(const RenderScene& scene) {
         inst.push_back(i);
     }
     r.setInstances(r.agent, inst);
+    // The low-detail mesh draws the same instances.
+    glBindVertexArray(r.agentLow.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
+    instanceLayout();
+    glBindVertexArray(0);
+    r.agentLow.instances = r.agent.instances;
+}
 
-    r.uploadEnv(scene.env);
-
-    r.lineVerts.clear();
-    for (const SceneLine& l : scene.lines) ribbon(l, r.lineVerts);
-    r.texts = scene.texts;
+void Renderer::clearAll(const Color& sky, int w, int h) {
+    glDisable(GL_SCISSOR_TEST);
+    glViewport(0, 0, w, h);
+    const float c[4] = {sky.r, sky.g, sky.b, 1};
+    const GLuint none[4] = {0, 0, 0, 0};
+    glDepthMask(GL_TRUE);
+    glClearBufferfv(GL_COLOR, 0, c);
+    glClearBufferuiv(GL_COLOR, 1, none);
+    glClear(GL_DEPTH_BUFFER_BIT);
 }
 
 void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, const DrawOptions& o) {
@@ -767,7 +806,24 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     };
     drawMesh(r.cube, 0);
     drawMesh(r.canvas, 1);
-    drawMesh(r.agent, 3);
+    const Mesh& agentMesh = o.lowDetail ? r.agentLow : r.agent;
+    if (o.agentCount < 0) {
+        drawMesh(agentMesh, 3);
+    } else if (o.agentCount > 0 && o.agentFirst >= 0 && o.agentFirst + o.agentCount <= r.agent.instances) {
+        // GL 3.3 has no base instance: point the instance attributes at the range instead.
+        glBindVertexArray(agentMesh.vao);
+        glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
+        const size_t base = size_t(o.agentFirst) * sizeof(Instance);
+        for (GLuint c = 0; c < 4; ++c)
+            glVertexAttribPointer(3 + c, 4, GL_FLOAT, GL_FALSE, sizeof(Instance),
+                                  (void*)(base + offsetof(Instance, model) + c * 4 * sizeof(float)));
+        glVertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), (void*)(base + offsetof(Instance, color)));
+        glVertexAttribPointer(8, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), (void*)(base + offsetof(Instance, color2)));
+        glVertexAttribIPointer(9, 1, GL_UNSIGNED_INT, sizeof(Instance), (void*)(base + offsetof(Instance, id)));
+        glUniform1i(r.meshMode, 3);
+        glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr, o.agentCount);
+        instanceLayout(); // back to the whole buffer
+    }
     if (r.envSource) {
         // Environment primitives are drawn one instance each, with the instance attributes
         // as constants: identity transform, material colour, the primitive's pick ID.

@@ -58,7 +58,9 @@ public:
 
 private:
     void release();
+    void reservePbo(size_t bytes) const;
     unsigned mFbo = 0, mColor = 0, mIds = 0, mDepth = 0, mPbo = 0;
+    mutable size_t mPboBytes = 0;
     int mWidth = 0, mHeight = 0;
 };
 
@@ -70,6 +72,10 @@ struct DrawOptions {
     int skipAgent = -1;       ///< Agent index not drawn (the eye of a first-person view).
     Color sky{0.62f, 0.74f, 0.86f, 1};
     bool clear = true;        ///< Clears the viewport (colour, IDs, depth) first.
+    /// Draws only the uploaded agents [agentFirst, agentFirst + agentCount) (all when
+    /// agentCount < 0): first-person batches upload each view's candidates back to back.
+    int agentFirst = 0, agentCount = -1;
+    bool lowDetail = false;   ///< Coarser agent meshes (small first-person views).
 };
 
 /// Draws render scenes. Thread rule: every call with its context current; GL objects are
@@ -86,6 +92,11 @@ public:
     /// Uploads the scene's instances, environment mesh and overlay geometry; the next
     /// drawUploaded() calls draw it (many cameras, one upload: the first-person batches).
     void upload(const RenderScene& scene);
+    /// Replaces the uploaded agents (instances in this order; DrawOptions::agentFirst and
+    /// agentCount select a range of them).
+    void uploadAgents(const std::vector<SceneAgent>& agents);
+    /// Clears the whole bound framebuffer (colour `sky`, IDs, depth).
+    void clearAll(const Color& sky, int w, int h);
     /// Draws the uploaded scene into the viewport (x, y, w, h) [px] of the bound
     /// framebuffer.
     void drawUploaded(const Camera& camera, int x, int y, int w, int h, const DrawOptions& o);

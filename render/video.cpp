@@ -80,6 +80,7 @@ std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, in
         // A dying ffmpeg must give a write error, not kill the run.
         std::signal(SIGPIPE, SIG_IGN);
         v->mPid = pid;
+        v->mFfmpeg = true;
         v->mPipe = fds[1];
         return v;
     }

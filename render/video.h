@@ -27,7 +27,7 @@ public:
     bool write(const Pixels& rgb, std::string* error);
     /// Ends the video (waits for ffmpeg); false with `error` if ffmpeg failed.
     bool close(std::string* error);
-    bool usingFfmpeg() const { return mPid > 0; }
+    bool usingFfmpeg() const { return mFfmpeg; }
     /// The MP4 file or the PNG folder.
     const std::string& output() const { return mOutput; }
     long long frames() const { return mFrames; }
@@ -39,6 +39,7 @@ private:
     std::string mOutput;
     long long mFrames = 0;
     bool mClosed = false;
+    bool mFfmpeg = false;
 };
 
 /// Full path of `program` found on PATH, or empty.

@@ -181,7 +181,8 @@ bool VisionRenderer::renderDetailed(const sim::Scenario& sc, const sim::SimState
     so.speechBubbles = so.idLabels = so.objectLabels = false;
     so.trails = nullptr;
     so.env = m.env;
-    m.renderer.upload(buildRenderScene(sc, s, so));
+    const RenderScene scene = buildRenderScene(sc, s, so);
+    m.renderer.upload(scene);
 
     const int w = mOptions.width, h = mOptions.height;
     const float fov = std::clamp(mOptions.fovDeg > 0 ? mOptions.fovDeg : params.fovDeg, 1.0f, 160.0f);
@@ -190,6 +191,7 @@ bool VisionRenderer::renderDetailed(const sim::Scenario& sc, const sim::SimState
     DrawOptions d;
     d.overlays = false;
     d.text = false;
+    d.lowDetail = mOptions.width * mOptions.height <= 320 * 240;
     const int perBatch = m.cols * m.rows;
     out.resize(agents.size());
     if (pixels) pixels->resize(agents.size());
@@ -200,6 +202,34 @@ bool VisionRenderer::renderDetailed(const sim::Scenario& sc, const sim::SimState
         const int n = int(std::min(agents.size() - first, size_t(perBatch)));
         const int usedRows = (n + m.cols - 1) / m.cols;
         m.atlas.bind();
+        // Each view draws only the agents that can appear in it (in range, inside the field
+        // of view widened by a body's angular size), uploaded back to back for the batch:
+        // a crowd costs triangles per view, not per agent in the scene.
+        std::vector<SceneAgent> candidates;
+        std::vector<std::pair<int, int>> ranges(static_cast<size_t>(n));
+        const float halfFov = fov * 0.5f * kPi / 180.0f;
+        for (int k = 0; k < n; ++k) {
+            const int a = agents[first + size_t(k)];
+            ranges[size_t(k)].first = int(candidates.size());
+            if (a < 0 || a >= int(s.size())) continue;
+            const Vec2 p = s.pos[a], hd = sim::heading(sc, s, a);
+            for (const SceneAgent& other : scene.agents) {
+                if (other.index == a) continue;
+                const Vec2 dv{other.position.x - p.x, other.position.y - p.y};
+                const float dist = length(dv);
+                const float reach = other.radius + 0.3f; // body and nose, with a margin
+                if (dist > range + reach) continue;
+                if (dist > reach) {
+                    const float angle = std::fabs(std::atan2(hd.x * dv.y - hd.y * dv.x, hd.x * dv.x + hd.y * dv.y));
+                    if (angle > halfFov + std::asin(std::min(1.0f, reach / dist)) + 0.02f) continue;
+                }
+                candidates.push_back(other);
+            }
+            ranges[size_t(k)].second = int(candidates.size()) - ranges[size_t(k)].first;
+        }
+        m.renderer.uploadAgents(candidates);
+        m.renderer.clearAll(d.sky, m.atlas.width(), usedRows * h);
+        d.clear = false;
         for (int k = 0; k < n; ++k) {
             const int a = agents[first + size_t(k)];
             const int tx = (k % m.cols) * w, ty = (k / m.cols) * h;
@@ -207,6 +237,8 @@ bool VisionRenderer::renderDetailed(const sim::Scenario& sc, const sim::SimState
             const Camera cam = eyeCamera(s.pos[a], sim::heading(sc, s, a), mOptions.eyeHeight, fov,
                                          float(w) / float(h), range);
             d.skipAgent = a;
+            d.agentFirst = ranges[size_t(k)].first;
+            d.agentCount = ranges[size_t(k)].second;
             m.renderer.drawUploaded(cam, tx, ty, w, h, d);
         }
         m.atlas.readIds(m.ids, usedRows * h);
