@@ -4,6 +4,8 @@ add_executable(crowdsim
   bench.cpp
   gui.cpp
   view_worker.cpp
+  run_render.cpp
+  bench_vision.cpp
 )
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
