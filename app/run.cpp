@@ -144,7 +144,16 @@ int runCommand(int argc, char** argv) {
     }
     if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed));
     std::vector<std::string> logLines;
-    scenarioOut << scenarioToJson(sc);
+    {
+        // The copy's glTF path is relative to the copy, so the run folder's scenario.json loads.
+        Scenario copy = sc;
+        if (!copy.environmentGltf.empty())
+            copy.environmentGltf =
+                fs::relative(fs::absolute(fs::path(scenarioPath).parent_path() / sc.environmentGltf),
+                             fs::absolute(dir), ec)
+                    .generic_string();
+        scenarioOut << scenarioToJson(copy);
+    }
     scenarioOut.close();
 
     const double dt = 1.0 / sc.params.fps;

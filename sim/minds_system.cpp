@@ -95,6 +95,12 @@ void World::fireEvents() {
             j["kind"] = "object_state";
             j["object"] = o.name;
             j["state"] = o.state;
+            // Its pose after the change, so a viewer of the log can redraw it (to the mm and
+            // the 0.001°, not the float's binary tail).
+            auto tidy = [](float v) { return std::round(double(v) * 1000.0) / 1000.0; };
+            j["position"] = Json::array({tidy(o.position.x), tidy(o.position.y)});
+            j["elevation"] = tidy(o.elevation);
+            j["tilt"] = tidy(o.tilt);
             // Whoever sees it happen notices at once.
             Json noticed = Json::array();
             for (size_t i = 0; i < s.size(); ++i) {
