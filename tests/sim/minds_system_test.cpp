@@ -81,7 +81,7 @@ const char* kRoom = R"({
   "events": [
     {"frame": 15, "kind": "environment", "text": "A small gallery; an alarm is ringing."},
     {"frame": 15, "kind": "announcement", "text": "Please stay calm.", "position": [5, 5], "radius": 3},
-    {"frame": 15, "kind": "object_state", "object": "The Starry Night", "state": "fallen on the floor and cracked", "elevation": 0}
+    {"frame": 15, "kind": "object_state", "object": "The Starry Night", "state": "fallen on the floor and cracked", "elevation": 0, "tilt": 90}
   ]
 })";
 
@@ -193,6 +193,7 @@ TEST_CASE("scheduled events change the world and reach those who see or hear the
     CHECK(s.environmentText == "A small gallery; an alarm is ringing.");
     CHECK(s.objects[0].state == "fallen on the floor and cracked");
     CHECK(s.objects[0].elevation == 0.0f);
+    CHECK(s.objects[0].tilt == 90.0f); // lying face up: a pose change, not only text
     auto heard = [&](int a, const char* what) {
         for (const auto& e : s.history[a].ordered())
             if (e.text.find(what) != std::string::npos) return true;
