@@ -398,6 +398,63 @@ TEST_CASE("bad, truncated and hostile files are clear errors") {
 
 } // TEST_SUITE
 
+TEST_SUITE("gltf") {
+
+TEST_CASE("damaged .glb files (bytes flipped, cut anywhere) load or fail cleanly, never crash") {
+    TempDir dir("mutate");
+    json g;
+    auto bin = quadBuffer(g);
+    const auto texture = png(2, 2, std::vector<unsigned char>(16, 128));
+    // The texture as a second bufferView, referenced by an image.
+    while (bin.size() % 4)
+        bin.push_back(0);
+    const size_t at = bin.size();
+    bin.insert(bin.end(), texture.begin(), texture.end());
+    g["buffers"][0]["byteLength"] = bin.size();
+    g["bufferViews"].push_back(json{{"buffer", 0}, {"byteOffset", at}, {"byteLength", texture.size()}});
+    g["images"] = json::array({json{{"bufferView", 4}, {"mimeType", "image/png"}}});
+    g["textures"] = json::array({json{{"source", 0}}});
+    g["materials"] = json::array({json{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    g["meshes"][0]["primitives"][0]["material"] = 0;
+    const std::vector<unsigned char> good = glb(g, bin);
+    const std::string path = dir.file("m.glb");
+    writeBytes(path, good);
+    {
+        const sim::GltfLoad r = sim::loadGltfEnv(path, "m.glb");
+        INFO(r.error);
+        REQUIRE(r.ok);
+        REQUIRE(r.mesh.textures.size() == 1);
+    }
+    uint64_t state = 12345;
+    auto next = [&] { return (state = state * 6364136223846793005ull + 1442695040888963407ull) >> 33; };
+    int failed = 0, loaded = 0;
+    for (int i = 0; i < 300; ++i) {
+        std::vector<unsigned char> bad = good;
+        if (i % 3 == 0) {
+            bad.resize(next() % bad.size());
+        } else {
+            for (int k = 0; k < 1 + i % 4; ++k)
+                bad[next() % bad.size()] ^= static_cast<unsigned char>(1u << (next() % 8));
+        }
+        writeBytes(path, bad);
+        const sim::GltfLoad r = sim::loadGltfEnv(path, "m.glb");
+        if (r.ok) {
+            ++loaded;
+            for (const sim::EnvPrimitive& p : r.mesh.primitives)
+                for (uint32_t ix : p.indices)
+                    REQUIRE(ix < p.positions.size() / 3);
+        } else {
+            ++failed;
+            CHECK(r.error.rfind("m.glb: ", 0) == 0);
+            CHECK(r.mesh.primitives.empty());
+        }
+    }
+    MESSAGE("damaged files: " << failed << " refused, " << loaded << " still loaded");
+    CHECK(failed > 100);
+}
+
+} // TEST_SUITE
+
 // ---------------------------------------------------------------------------------------
 // Scenarios with a glTF environment, and the navmesh built from it.
 
