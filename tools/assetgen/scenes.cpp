@@ -105,11 +105,14 @@ bool writeClubFair(const sim::Scenario& sc, const std::string& outDir, std::stri
     const float gapY = entrance >= 0 ? sc.locations[size_t(entrance)].position.y : 0.0f;
     outerWalls(g, sc.bounds, wallMat, 4.0f, gapY, entrance >= 0 ? 3.0f : 0.0f);
 
-    // Tablecloth colours per booth from its name: the same booth always looks the same.
+    // Tablecloth colours by booth order, so neighbouring booths differ.
     const Rgb palette[] = {{0.75f, 0.15f, 0.15f}, {0.15f, 0.45f, 0.75f}, {0.20f, 0.60f, 0.30f},
-                           {0.85f, 0.60f, 0.10f}, {0.50f, 0.25f, 0.65f}, {0.10f, 0.55f, 0.60f}};
-    for (const sim::Obstacle& o : sc.obstacles) {
-        const Rgb cloth = palette[hashText(o.name) % 6];
+                           {0.85f, 0.60f, 0.10f}, {0.50f, 0.25f, 0.65f}, {0.10f, 0.55f, 0.60f},
+                           {0.80f, 0.35f, 0.55f}, {0.45f, 0.35f, 0.20f}, {0.30f, 0.30f, 0.70f},
+                           {0.55f, 0.65f, 0.15f}};
+    for (size_t oi = 0; oi < sc.obstacles.size(); ++oi) {
+        const sim::Obstacle& o = sc.obstacles[oi];
+        const Rgb cloth = palette[oi % std::size(palette)];
         const int mat = g.addMaterial(o.name, cloth);
         if (o.name == "notice board") {
             // A board with notes pinned on both faces.
