@@ -232,7 +232,8 @@ struct ScenarioLoad {
 /// `seedOverride` >= 0 replaces parameters.seed before spawn groups are expanded.
 ScenarioLoad loadScenarioFile(const std::string& path, int64_t seedOverride = -1);
 
-/// Same, from JSON text; `fileName` is used in error messages.
+/// Same, from JSON text; `fileName` is used in error messages, and its folder is where
+/// environment.gltf is looked for (none: the working directory).
 ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileName,
                               int64_t seedOverride = -1);
 
