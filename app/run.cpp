@@ -16,6 +16,9 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/llm_cli.h"
+#include "sim/llm/llm_brain.h"
+#include "sim/llm/transport.h"
 #include "sim/rule_brain.h"
 #include "sim/world.h"
 
@@ -83,6 +86,7 @@ int runCommand(int argc, char** argv) {
     int threads = 1;
     bool quiet = false;
     std::string brainName = "rule", scheduleName = "lockstep";
+    LlmOptions llmOptions;
     while (args.ok() && !args.done()) {
         if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
         else if (args.flag("--seed")) seed = args.integer("--seed", 0, INT64_MAX);
@@ -92,21 +96,22 @@ int runCommand(int argc, char** argv) {
         else if (args.flag("--quiet")) quiet = true;
         else if (args.flag("--brain")) brainName = args.value("--brain");
         else if (args.flag("--schedule")) scheduleName = args.value("--schedule");
+        else if (llmOptions.parse(args)) {}
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (scenarioPath.empty()) scenarioPath = args.next();
         else args.fail("unexpected argument " + args.peek());
     }
     if (args.ok() && scenarioPath.empty()) args.fail("missing SCENARIO");
-    if (args.ok() && brainName != "rule" && brainName != "none")
-        args.fail("--brain expects rule or none, got '" + brainName +
-                  "' (the LLM brain and replay are not built into this version)");
+    const bool replay = brainName.rfind("replay:", 0) == 0 && brainName.size() > 7;
+    if (args.ok() && brainName != "rule" && brainName != "none" && brainName != "llm" && !replay)
+        args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + brainName + "'");
     if (args.ok() && scheduleName != "lockstep" && scheduleName != "realtime")
         args.fail("--schedule expects lockstep or realtime, got '" + scheduleName + "'");
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
-                             "[--seed S] [--out DIR] [--threads T] [--every N] [--brain rule|none]\n"
-                             "       [--schedule lockstep|realtime] [--quiet]\n",
-                     args.error().c_str());
+                             "[--seed S] [--out DIR] [--threads T] [--every N]\n"
+                             "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--quiet]\n%s",
+                     args.error().c_str(), llmUsage());
         return 2;
     }
 
@@ -143,6 +148,39 @@ int runCommand(int argc, char** argv) {
         return 1;
     }
     if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed));
+    llm::LlmBrain* llmBrain = nullptr;
+    llm::ReplayBrain* replayBrain = nullptr;
+    if (brainName == "llm" || replay) {
+        if (!llmOptions.finish(&error)) {
+            std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+            return 2;
+        }
+    }
+    if (brainName == "llm") {
+        auto b = llm::LlmBrain::create(llmOptions.config, outDir, &error);
+        if (!b) {
+            std::fprintf(stderr, "crowdsim run: the LLM brain cannot start:\n%s\n", error.c_str());
+            return 2;
+        }
+        for (const llm::Endpoint& ep : llmOptions.config.endpoints) {
+            std::string warning;
+            if (llmOptions.probe && !llm::probeEndpoint(llmOptions.config, ep, &error, &warning)) {
+                std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+                return 2;
+            }
+            if (!warning.empty()) std::fprintf(stderr, "crowdsim run: warning: %s\n", warning.c_str());
+        }
+        llmBrain = b.get();
+        world->setBrain(std::move(b));
+    } else if (replay) {
+        auto b = llm::ReplayBrain::create(brainName.substr(7), llmOptions.config.promptDir, &error);
+        if (!b) {
+            std::fprintf(stderr, "crowdsim run: cannot replay: %s\n", error.c_str());
+            return 2;
+        }
+        replayBrain = b.get();
+        world->setBrain(std::move(b));
+    }
     std::vector<std::string> logLines;
     scenarioOut << scenarioToJson(sc);
     scenarioOut.close();
@@ -275,6 +313,14 @@ int runCommand(int argc, char** argv) {
     summary["decisions"] = s.counters.decisions;
     summary["mind_failures"] = s.counters.mindFailures;
     summary["view_failures"] = s.counters.viewFailures;
+    if (llmBrain || replayBrain) {
+        summary["llm"] = llmBrain ? llmBrain->stats().toJson() : replayBrain->stats().toJson();
+        if (replayBrain && !replayBrain->firstMismatch().empty())
+            std::fprintf(stderr, "crowdsim run: warning: replayed requests differ from the record (prompts or scenario "
+                                 "changed?); first: %s\n", replayBrain->firstMismatch().c_str());
+        // The brain goes first: it writes the exchanges still in flight to llm.jsonl.
+        world->setBrain(nullptr);
+    }
     nlohmann::ordered_json knowledge;
     for (size_t f = 0; f < sc.facts.size(); ++f) {
         int c = 0;

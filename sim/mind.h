@@ -131,6 +131,12 @@ public:
     virtual void submitMovement(uint64_t request, const Scenario& sc, const MovementRequest& r) = 0;
     /// Moves every answer that is ready into `out` (appending).
     virtual void poll(std::vector<Answer>& out) = 0;
+    /// The frame the World is at; called before every poll(). A replaying brain holds an
+    /// answer back until the frame it was applied at in the recorded run.
+    virtual void setFrame(int64_t frame) { (void)frame; }
+    /// The answer to `request` (ok or failed) took effect at `frame`; called once per
+    /// request, in request order within a frame. A recording brain notes it for replay.
+    virtual void applied(uint64_t request, int64_t frame) { (void)request, (void)frame; }
 };
 
 } // namespace crowd::sim

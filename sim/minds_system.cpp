@@ -275,6 +275,7 @@ void World::applyAnswers(bool wait) {
     std::map<uint64_t, Brain::Answer> ready;
     for (;;) {
         mAnswers.clear();
+        mBrain->setFrame(mState.frame);
         mBrain->poll(mAnswers);
         for (Brain::Answer& a : mAnswers) ready.emplace(a.request, std::move(a));
         if (wait && ready.size() < mPending.size()) {
@@ -293,6 +294,7 @@ void World::applyAnswers(bool wait) {
                 continue;
             }
             Brain::Answer& a = it->second;
+            mBrain->applied(id, mState.frame);
             if (!a.ok) {
                 ++mState.counters.mindFailures;
                 log(Json{{"frame", mState.frame}, {"type", "mind_failure"}, {"request", id},

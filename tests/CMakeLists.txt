@@ -8,6 +8,11 @@ target_include_directories(crowd_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR} ${V
 target_compile_definitions(crowd_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CROWDSIM_EXE="$<TARGET_FILE:crowdsim>")
 target_link_libraries(crowd_tests PRIVATE crowd_sim nlohmann_json::nlohmann_json)
+# The LLM suites: crowd_llm against a real local server (tests/llm/fake_server.*).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(crowd_tests PRIVATE crowd_llm PkgConfig::HTTPLIB)
+target_include_directories(crowd_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(crowd_tests crowdsim)
 crowd_warnings(crowd_tests)
 # GCC 12 at -O3 reports a false -Wrestrict inside std::string code that valijson
@@ -15,7 +20,7 @@ crowd_warnings(crowd_tests)
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes)
+set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes llm_protocol llm_transport llm_replay)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

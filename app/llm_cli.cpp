@@ -1,0 +1,81 @@
+#include "app/llm_cli.h"
+
+#include <cstdlib>
+
+namespace crowd::app {
+
+namespace {
+
+double number(Args& args, const std::string& flag, double lo, double hi) {
+    const std::string v = args.value(flag);
+    if (!args.ok()) return lo;
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end || !(x >= lo && x <= hi)) {
+        args.fail(flag + " expects a number in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" + v + "'");
+        return lo;
+    }
+    return x;
+}
+
+} // namespace
+
+bool LlmOptions::parse(Args& args) {
+    llm::LlmConfig& c = config;
+    if (args.flag("--model")) c.dialogModel = c.movementModel = args.value("--model");
+    else if (args.flag("--dialog-model")) c.dialogModel = args.value("--dialog-model");
+    else if (args.flag("--movement-model")) c.movementModel = args.value("--movement-model");
+    else if (args.flag("--endpoint")) {
+        // The first --endpoint replaces OPENAI_BASE_URL; more add servers.
+        static bool replaced = false;
+        if (!replaced) c.endpoints.clear(), replaced = true;
+        llm::Endpoint ep;
+        std::string error;
+        if (llm::parseEndpoint(args.value("--endpoint"), ep, &error)) c.endpoints.push_back(ep);
+        else args.fail(error);
+    } else if (args.flag("--concurrency")) {
+        const int n = int(args.integer("--concurrency", 1, 1024));
+        for (llm::Endpoint& ep : c.endpoints) ep.maxInFlight = n;
+    } else if (args.flag("--temperature")) c.temperature = number(args, "--temperature", 0, 2);
+    else if (args.flag("--max-tokens")) c.maxTokens = int(args.integer("--max-tokens", 16, 32768));
+    else if (args.flag("--llm-seed")) c.seed = args.integer("--llm-seed", 0, INT32_MAX);
+    else if (args.flag("--vision")) {
+        const std::string v = args.value("--vision");
+        if (v == "on" || v == "off") c.vision = v == "on";
+        else args.fail("--vision expects on or off, got '" + v + "'");
+    } else if (args.flag("--structured")) {
+        const std::string v = args.value("--structured");
+        if (v == "json_schema") c.structured = llm::StructuredMode::JsonSchema;
+        else if (v == "json_object") c.structured = llm::StructuredMode::JsonObject;
+        else args.fail("--structured expects json_schema or json_object, got '" + v + "'");
+    } else if (args.flag("--repair")) c.repair = true;
+    else if (args.flag("--timeout")) c.totalTimeout = number(args, "--timeout", 0.05, 3600);
+    else if (args.flag("--connect-timeout")) c.connectTimeout = number(args, "--connect-timeout", 0.05, 600);
+    else if (args.flag("--retries")) c.maxRetries = int(args.integer("--retries", 0, 20));
+    else if (args.flag("--backoff")) c.backoffBase = number(args, "--backoff", 0, 60);
+    else if (args.flag("--cache")) c.cacheDir = args.value("--cache");
+    else if (args.flag("--prices")) pricesFile = args.value("--prices");
+    else if (args.flag("--budget")) c.budgetUsd = number(args, "--budget", 0, 1e9);
+    else if (args.flag("--prompts")) c.promptDir = args.value("--prompts");
+    else if (args.flag("--no-probe")) probe = false;
+    else return false;
+    return true;
+}
+
+bool LlmOptions::finish(std::string* error) {
+    if (config.promptDir.empty()) config.promptDir = CROWD_PROMPT_DIR;
+    if (!pricesFile.empty() && !llm::loadPrices(pricesFile, config.prices, error)) return false;
+    return true;
+}
+
+const char* llmUsage() {
+    return "  LLM brain (--brain llm; OPENAI_BASE_URL, OPENAI_API_KEY, CROWD_LLM_MODEL from the environment):\n"
+           "    [--model M] [--dialog-model M] [--movement-model M] [--endpoint URL[,LIMIT]]...\n"
+           "    [--concurrency N] [--temperature T] [--max-tokens N] [--llm-seed S] [--vision on|off]\n"
+           "    [--structured json_schema|json_object] [--repair] [--timeout S] [--connect-timeout S]\n"
+           "    [--retries N] [--backoff S] [--cache DIR] [--prices FILE] [--budget USD] [--prompts DIR]\n"
+           "    [--no-probe]\n"
+           "  Replay (--brain replay:RUN_DIR): [--prompts DIR]\n";
+}
+
+} // namespace crowd::app

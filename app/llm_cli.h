@@ -1,0 +1,27 @@
+// The LLM flags of `crowdsim run` and `crowdsim bench llm`: settings on top of the
+// environment (OPENAI_BASE_URL, OPENAI_API_KEY, CROWD_LLM_MODEL).
+#pragma once
+
+#include <string>
+
+#include "app/args.h"
+#include "sim/llm/config.h"
+
+namespace crowd::app {
+
+struct LlmOptions {
+    llm::LlmConfig config = llm::configFromEnvironment();
+    bool probe = true;      ///< Ask {endpoint}/models before the run.
+    std::string pricesFile;
+
+    /// Consumes one LLM flag (and its value) at the parser's position; false when the next
+    /// token is not an LLM flag.
+    bool parse(Args& args);
+    /// Loads the price table and fills defaults; false with `error` set on a bad file.
+    bool finish(std::string* error);
+};
+
+/// The usage lines of the LLM flags.
+const char* llmUsage();
+
+} // namespace crowd::app

@@ -1,0 +1,333 @@
+#include "sim/llm/transport.h"
+
+#include <curl/curl.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+namespace crowd::llm {
+
+using Clock = std::chrono::steady_clock;
+
+const char* outcomeName(Outcome o) {
+    switch (o) {
+    case Outcome::Ok: return "ok";
+    case Outcome::HttpError: return "http_error";
+    case Outcome::Timeout: return "timeout";
+    case Outcome::Network: return "network";
+    }
+    return "?";
+}
+
+namespace {
+
+size_t appendBody(char* data, size_t size, size_t n, void* user) {
+    static_cast<std::string*>(user)->append(data, size * n);
+    return size * n;
+}
+
+void initCurlOnce() {
+    static std::once_flag once;
+    std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+}
+
+// The options every request shares: timeouts, TLS verification, no signals (threads).
+void commonOptions(CURL* h, const LlmConfig& c, curl_slist* headers, std::string* body) {
+    curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers);
+    curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, appendBody);
+    curl_easy_setopt(h, CURLOPT_WRITEDATA, body);
+    curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS, long(c.connectTimeout * 1000));
+    curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, long(c.totalTimeout * 1000));
+    curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
+    curl_easy_setopt(h, CURLOPT_SSL_VERIFYPEER, 1L);
+    curl_easy_setopt(h, CURLOPT_SSL_VERIFYHOST, 2L);
+    curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+}
+
+curl_slist* headersFor(const LlmConfig& c) {
+    curl_slist* h = curl_slist_append(nullptr, "Content-Type: application/json");
+    // Large bodies (images) would otherwise wait up to a second for "100 Continue".
+    h = curl_slist_append(h, "Expect:");
+    if (!c.apiKey.empty()) h = curl_slist_append(h, ("Authorization: Bearer " + c.apiKey).c_str());
+    return h;
+}
+
+std::string statusMessage(long status, const std::string& body) {
+    std::string m = "HTTP " + std::to_string(status);
+    if (status == 401 || status == 403) m += " (the server refused the API key: check OPENAI_API_KEY)";
+    if (status == 404) m += " (wrong base URL or model name?)";
+    // The server's own message, if it gave one; bodies never contain our key.
+    const auto j = nlohmann::json::parse(body, nullptr, false);
+    if (j.is_object() && j.contains("error")) {
+        const auto& e = j["error"];
+        const std::string text = e.is_object() && e.contains("message") && e["message"].is_string() ? e["message"].get<std::string>()
+                                 : e.is_string() ? e.get<std::string>() : e.dump();
+        m += ": " + text.substr(0, 300);
+    } else if (!body.empty()) {
+        m += ": " + body.substr(0, 200);
+    }
+    return m;
+}
+
+} // namespace
+
+struct Transport::Impl {
+    LlmConfig config;
+    curl_slist* headers = nullptr;
+    CURLM* multi = nullptr;
+
+    struct Job {
+        uint64_t id = 0;
+        std::string body;           ///< Kept alive while curl sends it.
+        std::string reply;
+        CURL* easy = nullptr;
+        int endpoint = -1;
+        int attempts = 0;
+        Clock::time_point submitted, due;
+    };
+
+    // Shared with the sim thread.
+    mutable std::mutex mutex;
+    std::deque<std::unique_ptr<Job>> incoming;
+    std::vector<TransportResult> done;
+    std::vector<int> loadShared;
+    std::atomic<int64_t> retries{0};
+    std::atomic<bool> stop{false};
+    int outstanding = 0; ///< Sim thread only.
+    uint64_t nextJob = 1;
+
+    // Worker only.
+    std::deque<std::unique_ptr<Job>> waiting;
+    std::vector<std::unique_ptr<Job>> running;
+    std::vector<int> load;
+    std::mt19937_64 jitter{0x6a09e667f3bcc908ull};
+    std::thread worker;
+
+    int pickEndpoint() const {
+        int best = -1;
+        double bestLoad = 2;
+        for (size_t e = 0; e < config.endpoints.size(); ++e) {
+            const double l = double(load[e]) / config.endpoints[e].maxInFlight;
+            if (load[e] < config.endpoints[e].maxInFlight && l < bestLoad) best = int(e), bestLoad = l;
+        }
+        return best;
+    }
+
+    void start(std::unique_ptr<Job> job, int ep) {
+        job->endpoint = ep;
+        job->reply.clear();
+        ++job->attempts;
+        CURL* h = curl_easy_init();
+        job->easy = h;
+        const std::string url = config.endpoints[size_t(ep)].baseUrl + "/chat/completions";
+        curl_easy_setopt(h, CURLOPT_URL, url.c_str());
+        curl_easy_setopt(h, CURLOPT_POST, 1L);
+        curl_easy_setopt(h, CURLOPT_POSTFIELDS, job->body.c_str());
+        curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, curl_off_t(job->body.size()));
+        commonOptions(h, config, headers, &job->reply);
+        curl_easy_setopt(h, CURLOPT_PRIVATE, job.get());
+        ++load[size_t(ep)];
+        curl_multi_add_handle(multi, h);
+        running.push_back(std::move(job));
+    }
+
+    void finished(CURL* h, CURLcode code) {
+        Job* raw = nullptr;
+        curl_easy_getinfo(h, CURLINFO_PRIVATE, reinterpret_cast<char**>(&raw));
+        auto it = std::find_if(running.begin(), running.end(), [&](const auto& j) { return j.get() == raw; });
+        std::unique_ptr<Job> job = std::move(*it);
+        running.erase(it);
+        --load[size_t(job->endpoint)];
+        long status = 0;
+        curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
+        curl_off_t retryAfter = -1;
+        curl_easy_getinfo(h, CURLINFO_RETRY_AFTER, &retryAfter);
+        curl_multi_remove_handle(multi, h);
+        curl_easy_cleanup(h);
+        job->easy = nullptr;
+
+        TransportResult r;
+        r.job = job->id;
+        r.status = status;
+        r.attempts = job->attempts;
+        r.endpoint = job->endpoint;
+        bool retryable = false;
+        if (code == CURLE_OK && status >= 200 && status < 300) {
+            r.outcome = Outcome::Ok;
+        } else if (code == CURLE_OK) {
+            r.outcome = Outcome::HttpError;
+            r.error = statusMessage(status, job->reply);
+            retryable = status == 429 || status == 408 || status >= 500;
+        } else {
+            r.outcome = code == CURLE_OPERATION_TIMEDOUT ? Outcome::Timeout : Outcome::Network;
+            r.error = std::string(curl_easy_strerror(code)) + " (" + config.endpoints[size_t(job->endpoint)].baseUrl + ")";
+            retryable = code != CURLE_UNSUPPORTED_PROTOCOL && code != CURLE_URL_MALFORMAT &&
+                        code != CURLE_PEER_FAILED_VERIFICATION && code != CURLE_SSL_CACERT_BADFILE;
+        }
+        if (retryable && job->attempts <= config.maxRetries && !stop.load()) {
+            // Exponential backoff with full jitter in [0.5, 1.5) of the step; a server's
+            // Retry-After wins when it asks for longer.
+            const double step = std::min(config.backoffMax, config.backoffBase * std::ldexp(1.0, job->attempts - 1));
+            double delay = step * std::uniform_real_distribution<double>(0.5, 1.5)(jitter);
+            if (retryAfter >= 0) delay = std::max(delay, double(retryAfter));
+            job->due = Clock::now() + std::chrono::microseconds(int64_t(delay * 1e6));
+            ++retries;
+            waiting.push_back(std::move(job));
+            return;
+        }
+        r.body = std::move(job->reply);
+        r.seconds = std::chrono::duration<double>(Clock::now() - job->submitted).count();
+        std::lock_guard lock(mutex);
+        done.push_back(std::move(r));
+    }
+
+    void run() {
+        while (!stop.load()) {
+            {
+                std::lock_guard lock(mutex);
+                while (!incoming.empty()) {
+                    waiting.push_back(std::move(incoming.front()));
+                    incoming.pop_front();
+                }
+            }
+            const auto now = Clock::now();
+            auto nextDue = now + std::chrono::milliseconds(100);
+            // Start what is due, in submission order, while an endpoint has room.
+            for (auto it = waiting.begin(); it != waiting.end();) {
+                if ((*it)->due > now) {
+                    nextDue = std::min(nextDue, (*it)->due);
+                    ++it;
+                    continue;
+                }
+                const int ep = pickEndpoint();
+                if (ep < 0) break;
+                std::unique_ptr<Job> job = std::move(*it);
+                it = waiting.erase(it);
+                start(std::move(job), ep);
+            }
+            {
+                std::lock_guard lock(mutex);
+                loadShared = load;
+            }
+            int still = 0;
+            curl_multi_perform(multi, &still);
+            int left = 0;
+            while (CURLMsg* m = curl_multi_info_read(multi, &left))
+                if (m->msg == CURLMSG_DONE) finished(m->easy_handle, m->data.result);
+            const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(nextDue - Clock::now()).count();
+            curl_multi_poll(multi, nullptr, 0, int(std::clamp<int64_t>(wait, 0, 100)), nullptr);
+        }
+        for (auto& j : running) {
+            curl_multi_remove_handle(multi, j->easy);
+            curl_easy_cleanup(j->easy);
+        }
+        running.clear();
+    }
+};
+
+Transport::Transport(const LlmConfig& config) : mImpl(std::make_unique<Impl>()) {
+    initCurlOnce();
+    Impl& m = *mImpl;
+    m.config = config;
+    m.headers = headersFor(config);
+    m.multi = curl_multi_init();
+    m.load.assign(config.endpoints.size(), 0);
+    m.loadShared = m.load;
+    m.worker = std::thread([&m] { m.run(); });
+}
+
+Transport::~Transport() {
+    mImpl->stop.store(true);
+    curl_multi_wakeup(mImpl->multi);
+    mImpl->worker.join();
+    curl_multi_cleanup(mImpl->multi);
+    curl_slist_free_all(mImpl->headers);
+}
+
+uint64_t Transport::submit(std::string body) {
+    auto job = std::make_unique<Impl::Job>();
+    job->id = mImpl->nextJob++;
+    job->body = std::move(body);
+    job->submitted = job->due = Clock::now();
+    const uint64_t id = job->id;
+    {
+        std::lock_guard lock(mImpl->mutex);
+        mImpl->incoming.push_back(std::move(job));
+    }
+    ++mImpl->outstanding;
+    curl_multi_wakeup(mImpl->multi);
+    return id;
+}
+
+void Transport::poll(std::vector<TransportResult>& out) {
+    std::lock_guard lock(mImpl->mutex);
+    mImpl->outstanding -= int(mImpl->done.size());
+    for (TransportResult& r : mImpl->done) out.push_back(std::move(r));
+    mImpl->done.clear();
+}
+
+int Transport::outstanding() const { return mImpl->outstanding; }
+int64_t Transport::retries() const { return mImpl->retries.load(); }
+std::vector<int> Transport::inFlight() const {
+    std::lock_guard lock(mImpl->mutex);
+    return mImpl->loadShared;
+}
+
+bool probeEndpoint(const LlmConfig& config, const Endpoint& ep, std::string* error, std::string* warning) {
+    initCurlOnce();
+    CURL* h = curl_easy_init();
+    curl_slist* headers = headersFor(config);
+    std::string body;
+    LlmConfig quick = config;
+    quick.totalTimeout = std::min(config.totalTimeout, 10.0);
+    quick.connectTimeout = std::min(config.connectTimeout, 5.0);
+    const std::string url = ep.baseUrl + "/models";
+    curl_easy_setopt(h, CURLOPT_URL, url.c_str());
+    commonOptions(h, quick, headers, &body);
+    const CURLcode code = curl_easy_perform(h);
+    long status = 0;
+    curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
+    curl_easy_cleanup(h);
+    curl_slist_free_all(headers);
+    if (code != CURLE_OK) {
+        *error = "cannot reach the LLM server at " + ep.baseUrl + ": " + curl_easy_strerror(code) +
+                 " (is it running? is OPENAI_BASE_URL right, including /v1?)";
+        return false;
+    }
+    if (status == 401 || status == 403) {
+        *error = "the LLM server at " + ep.baseUrl + " refused the API key (HTTP " + std::to_string(status) +
+                 "): check OPENAI_API_KEY";
+        return false;
+    }
+    if (status < 200 || status >= 300) {
+        *warning = ep.baseUrl + "/models answered HTTP " + std::to_string(status) + "; the model names are not checked";
+        return true;
+    }
+    const auto j = nlohmann::json::parse(body, nullptr, false);
+    if (!j.is_object() || !j.contains("data") || !j["data"].is_array()) {
+        *warning = ep.baseUrl + "/models gave no model list; the model names are not checked";
+        return true;
+    }
+    std::vector<std::string> listed;
+    for (const auto& m : j["data"])
+        if (m.is_object() && m.contains("id") && m["id"].is_string()) listed.push_back(m["id"].get<std::string>());
+    for (const std::string& want : {config.dialogModel, config.movementModel})
+        if (std::find(listed.begin(), listed.end(), want) == listed.end()) {
+            std::string names;
+            for (const std::string& n : listed) names += (names.empty() ? "" : ", ") + n;
+            *warning = "model '" + want + "' is not listed by " + ep.baseUrl + "/models (it lists: " +
+                       (names.empty() ? "nothing" : names) + ")";
+        }
+    return true;
+}
+
+} // namespace crowd::llm
