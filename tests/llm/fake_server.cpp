@@ -119,7 +119,7 @@ struct FakeLlmServer::Impl {
     std::map<uint64_t, int> seen;
     std::map<Fault, int> served;
     std::set<std::string> auth;
-    std::vector<double> arrivals;
+    std::vector<std::pair<double, uint64_t>> arrivals;
     int requests = 0;
 
     void sleepMs(int ms) {
@@ -130,9 +130,9 @@ struct FakeLlmServer::Impl {
     Fault choose(const std::string& raw, const Json& body) {
         std::lock_guard lock(mutex);
         const int n = requests++;
-        arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-        if (script) return script(body, n);
         const uint64_t h = fnv(raw);
+        arrivals.push_back({std::chrono::duration<double>(Clock::now() - start).count(), h});
+        if (script) return script(body, n);
         const uint64_t r = mix(options.seed ^ h ^ mix(uint64_t(seen[h]++)));
         if (options.faults.empty() || double(r >> 11) / double(1ull << 53) >= options.faultRate) return Fault::None;
         return options.faults[mix(r) % options.faults.size()];
@@ -215,7 +215,12 @@ FakeLlmServer::FakeLlmServer(FakeLlmOptions options) : mImpl(std::make_unique<Im
     m.server.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     m.server.set_keep_alive_max_count(100000);
     m.server.Post("/v1/chat/completions", [&m](const httplib::Request& q, httplib::Response& r) { m.chat(q, r); });
-    m.server.Get("/v1/models", [](const httplib::Request&, httplib::Response& r) {
+    m.server.Get("/v1/models", [&m](const httplib::Request& q, httplib::Response& r) {
+        if (!m.options.requireKey.empty() && q.get_header_value("Authorization") != "Bearer " + m.options.requireKey) {
+            r.status = 401;
+            r.set_content(R"({"error":{"message":"Incorrect API key provided."}})", "application/json");
+            return;
+        }
         r.set_content(R"({"object":"list","data":[{"id":"fake-model","object":"model"},{"id":"fake-vision","object":"model"}]})",
                       "application/json");
     });
@@ -252,7 +257,7 @@ std::vector<std::string> FakeLlmServer::authorizations() const {
     return {mImpl->auth.begin(), mImpl->auth.end()};
 }
 
-std::vector<double> FakeLlmServer::arrivals() const {
+std::vector<std::pair<double, uint64_t>> FakeLlmServer::arrivals() const {
     std::lock_guard lock(mImpl->mutex);
     return mImpl->arrivals;
 }

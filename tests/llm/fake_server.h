@@ -54,8 +54,9 @@ public:
     int requests() const;                  ///< Chat requests received.
     std::map<Fault, int> served() const;   ///< Replies by fault.
     std::vector<std::string> authorizations() const; ///< Authorization headers seen (distinct).
-    /// Seconds since start at which each chat request arrived, in arrival order.
-    std::vector<double> arrivals() const;
+    /// Each chat request in arrival order: seconds since start, and a hash of its body
+    /// (equal for a retry of the same request).
+    std::vector<std::pair<double, uint64_t>> arrivals() const;
 
 private:
     struct Impl;

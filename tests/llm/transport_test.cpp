@@ -1,0 +1,332 @@
+// The LLM brain against a real local server with scripted faults: the run continues, the
+// fault is counted, and the outputs are complete (llm.jsonl, summary.json, the API key
+// nowhere).
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/llm/llm_brain.h"
+#include "sim/llm/transport.h"
+#include "tests/llm/llm_test_support.h"
+
+using namespace crowd;
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace {
+
+struct Outcome {
+    llm::LlmStats stats;
+    int64_t mindFailures = 0, decisions = 0;
+};
+
+// Runs the room for `frames` with the LLM brain; the first request the server sees gets `first`.
+Outcome runRoom(test::FakeLlmServer&, llm::LlmConfig c, int frames = 40,
+                sim::Schedule schedule = sim::Schedule::Lockstep) {
+    auto w = test::llmWorld(test::inlineScene(test::kLlmRoom), schedule);
+    std::string error;
+    auto b = llm::LlmBrain::create(c, "", &error);
+    INFO(error);
+    REQUIRE(b);
+    llm::LlmBrain* brain = b.get();
+    w->setBrain(std::move(b));
+    for (int f = 0; f < frames; ++f) w->step();
+    Outcome o;
+    o.stats = brain->stats();
+    o.mindFailures = w->state().counters.mindFailures;
+    o.decisions = w->state().counters.decisions;
+    return o;
+}
+
+test::FakeLlmServer& firstFaults(test::FakeLlmServer& s, test::Fault f, int count = 1) {
+    s.script([f, count](const nlohmann::json&, int n) { return n < count ? f : test::Fault::None; });
+    return s;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+int sh(const std::string& args, std::string& out) {
+    const std::string cmd = std::string(CROWDSIM_EXE) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p);
+    char buf[4096];
+    size_t n;
+    out.clear();
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    const int status = pclose(p);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+fs::path tempDir(const std::string& name) {
+    fs::path d = fs::temp_directory_path() / ("crowdsim-llm-" + name + "-" + std::to_string(getpid()));
+    fs::remove_all(d);
+    return d;
+}
+
+// Every line of llm.jsonl parses; returns the exchange lines (after the header).
+std::vector<Json> recordLines(const fs::path& dir) {
+    std::ifstream in(dir / "llm.jsonl");
+    std::vector<Json> lines;
+    std::string line;
+    bool header = true;
+    while (std::getline(in, line)) {
+        const Json j = Json::parse(line, nullptr, false);
+        REQUIRE_FALSE(j.is_discarded());
+        if (header) CHECK(j["format"] == "crowdsim-llm-record");
+        else lines.push_back(j);
+        header = false;
+    }
+    return lines;
+}
+
+} // namespace
+
+TEST_SUITE("llm_transport") {
+
+TEST_CASE("a clean run: every request answered, tokens counted per agent") {
+    test::FakeLlmServer server;
+    const Outcome o = runRoom(server, test::testConfig(server));
+    CHECK(o.stats.requests > 0);
+    CHECK(o.stats.answered == o.stats.requests);
+    CHECK(o.stats.failed == 0);
+    CHECK(o.mindFailures == 0);
+    CHECK(o.decisions > 0);
+    CHECK(server.requests() == o.stats.requests);
+    CHECK(o.stats.promptTokens > 0);
+    CHECK(o.stats.tokensByAgent.size() == 3);
+    int64_t sum = 0;
+    for (auto& [id, t] : o.stats.tokensByAgent) sum += t.first;
+    CHECK(sum == o.stats.promptTokens);
+}
+
+TEST_CASE("invalid answers fail the request, counted by kind; the run goes on") {
+    struct Case {
+        test::Fault fault;
+        const char* kind;
+    };
+    for (const Case& k : {Case{test::Fault::MalformedJson, "malformed_json"}, Case{test::Fault::WrongNames, "unknown_name"},
+                          Case{test::Fault::EmptyContent, "empty_content"}}) {
+        CAPTURE(k.kind);
+        test::FakeLlmServer server;
+        const Outcome o = runRoom(firstFaults(server, k.fault), test::testConfig(server));
+        CHECK(o.stats.failures.at(k.kind) == 1);
+        CHECK(o.stats.failed == 1);
+        CHECK(o.mindFailures == 1);
+        CHECK(o.stats.answered == o.stats.requests - 1);
+        CHECK(o.decisions > 0);
+    }
+}
+
+TEST_CASE("one repair retry turns an invalid answer into a valid one") {
+    test::FakeLlmServer server;
+    llm::LlmConfig c = test::testConfig(server);
+    c.repair = true;
+    const Outcome o = runRoom(firstFaults(server, test::Fault::WrongNames), c);
+    CHECK(o.stats.repairs == 1);
+    CHECK(o.stats.failed == 0);
+    CHECK(o.stats.answered == o.stats.requests);
+    CHECK(server.requests() == o.stats.requests + 1);
+}
+
+TEST_CASE("429, 500, timeouts and dropped connections are retried, then answered") {
+    for (test::Fault f : {test::Fault::RateLimited, test::Fault::ServerError, test::Fault::Timeout, test::Fault::Drop,
+                          test::Fault::Slow}) {
+        CAPTURE(test::faultName(f));
+        test::FakeLlmOptions opt;
+        opt.retryAfterS = 0;
+        test::FakeLlmServer server(opt);
+        const Outcome o = runRoom(firstFaults(server, f), test::testConfig(server));
+        CHECK(o.stats.failed == 0);
+        CHECK(o.stats.answered == o.stats.requests);
+        CHECK(o.stats.retries == (f == test::Fault::Slow ? 0 : 1));
+        CHECK(server.served().at(f) == 1);
+    }
+}
+
+TEST_CASE("Retry-After is honoured: the retry of a 429 comes no sooner than the server asked") {
+    test::FakeLlmOptions opt;
+    opt.retryAfterS = 1;
+    test::FakeLlmServer server(opt);
+    server.script([](const nlohmann::json&, int n) { return n == 0 ? test::Fault::RateLimited : test::Fault::None; });
+    const Outcome o = runRoom(server, test::testConfig(server), 12);
+    CHECK(o.stats.retries == 1);
+    CHECK(o.stats.failed == 0);
+    const auto t = server.arrivals();
+    REQUIRE(t.size() >= 2);
+    size_t retry = 1;
+    while (retry < t.size() && t[retry].second != t[0].second) ++retry;
+    REQUIRE(retry < t.size()); // the same body came again
+    CHECK(t[retry].first - t[0].first >= 1.0);
+}
+
+TEST_CASE("retries run out: the request fails as http_error and the run continues") {
+    test::FakeLlmServer server;
+    llm::LlmConfig c = test::testConfig(server);
+    c.maxRetries = 2;
+    // Always 500 for the first request seen, however often it comes back.
+    auto first = std::make_shared<std::string>();
+    server.script([first](const nlohmann::json& body, int) {
+        if (first->empty()) *first = body.dump();
+        return body.dump() == *first ? test::Fault::ServerError : test::Fault::None;
+    });
+    const Outcome o = runRoom(server, c);
+    CHECK(o.stats.failures.at("http_error") == 1);
+    CHECK(o.stats.retries >= 2);
+    CHECK(o.mindFailures == 1);
+    CHECK(o.decisions > 0);
+}
+
+TEST_CASE("a server that is not there: every request fails as network, nothing blocks") {
+    test::FakeLlmServer server;
+    llm::LlmConfig c = test::testConfig(server);
+    c.endpoints[0].baseUrl = "http://127.0.0.1:9/v1"; // discard port: refused
+    c.maxRetries = 1;
+    const Outcome o = runRoom(server, c, 25);
+    CHECK(o.stats.failed == o.stats.requests);
+    CHECK(o.stats.failures.at("network") == o.stats.requests);
+    std::string error, warning;
+    CHECK_FALSE(llm::probeEndpoint(c, c.endpoints[0], &error, &warning));
+    CHECK(error.find("cannot reach the LLM server at http://127.0.0.1:9/v1") != std::string::npos);
+}
+
+TEST_CASE("several endpoints share the load, each within its limit") {
+    test::FakeLlmOptions opt;
+    opt.latencyMs = 20;
+    test::FakeLlmServer a(opt), b(opt);
+    llm::LlmConfig c = test::testConfig(a);
+    c.endpoints = {{a.baseUrl(), 1}, {b.baseUrl(), 1}};
+    const Outcome o = runRoom(a, c, 40);
+    CHECK(o.stats.failed == 0);
+    CHECK(a.requests() > 0);
+    CHECK(b.requests() > 0);
+    CHECK(a.requests() + b.requests() == o.stats.requests);
+}
+
+TEST_CASE("the cache answers identical requests without a call") {
+    const fs::path cache = tempDir("cache");
+    test::FakeLlmServer server;
+    llm::LlmConfig c = test::testConfig(server);
+    c.cacheDir = cache.string();
+    const Outcome first = runRoom(server, c);
+    CHECK(first.stats.cacheHits == 0);
+    const int sent = server.requests();
+    const Outcome second = runRoom(server, c);
+    CHECK(second.stats.cacheHits == second.stats.requests);
+    CHECK(server.requests() == sent);
+    fs::remove_all(cache);
+}
+
+TEST_CASE("the budget cap stops new requests with failures counted as budget") {
+    test::FakeLlmServer server;
+    llm::LlmConfig c = test::testConfig(server);
+    c.prices["fake-model"] = {1000.0, 1000.0}; // absurd prices: the first replies exhaust it
+    c.budgetUsd = 0.5;
+    const Outcome o = runRoom(server, c, 60);
+    CHECK(o.stats.budgetStopped);
+    CHECK(o.stats.costUsd >= 0.5);
+    CHECK(o.stats.failures.at("budget") > 0);
+    CHECK(server.requests() < o.stats.requests);
+}
+
+TEST_CASE("crowdsim run --brain llm: the key is sent to the server and appears nowhere else") {
+    const std::string secret = "sk-test-7f3a9c1e5b2d4680SECRET";
+    test::FakeLlmOptions opt;
+    opt.requireKey = secret;
+    opt.faultRate = 0.2;
+    opt.retryAfterS = 0;
+    opt.timeoutMs = 600;
+    test::FakeLlmServer server(opt);
+    const fs::path out = tempDir("key");
+    setenv("OPENAI_BASE_URL", server.baseUrl().c_str(), 1);
+    setenv("OPENAI_API_KEY", secret.c_str(), 1);
+    std::string text;
+    const std::string scene = std::string(CROWD_SOURCE_DIR) + "/scenarios/museum.json";
+    const int code = sh("run " + scene + " --frames 300 --quiet --brain llm --model fake-model --timeout 0.3 --backoff 0.01 --out " +
+                            out.string(), text);
+    INFO(text);
+    CHECK(code == 0);
+    CHECK(text.find(secret) == std::string::npos);
+    CHECK(server.authorizations() == std::vector<std::string>{"Bearer " + secret});
+    for (const auto& e : fs::recursive_directory_iterator(out))
+        if (e.is_regular_file()) CHECK_MESSAGE(slurp(e.path()).find(secret) == std::string::npos, e.path().string());
+    const Json summary = Json::parse(slurp(out / "summary.json"));
+    CHECK(summary["llm"]["requests"].get<int>() > 0);
+    CHECK(summary["llm"]["requests"].get<size_t>() == recordLines(out).size());
+
+    // A wrong key: a clear message at start, still without the key.
+    setenv("OPENAI_API_KEY", "sk-wrong-0000WRONGKEY", 1);
+    const int bad = sh("run " + scene + " --frames 10 --quiet --brain llm --model fake-model --out " + out.string(), text);
+    CHECK(bad == 2);
+    CHECK(text.find("refused the API key") != std::string::npos);
+    CHECK(text.find("WRONGKEY") == std::string::npos);
+    // No server configured at all.
+    unsetenv("OPENAI_BASE_URL");
+    unsetenv("OPENAI_API_KEY");
+    CHECK(sh("run " + scene + " --frames 10 --quiet --brain llm --out " + out.string(), text) == 2);
+    CHECK(text.find("set OPENAI_BASE_URL") != std::string::npos);
+    CHECK(text.find("--model") != std::string::npos);
+    fs::remove_all(out);
+}
+
+TEST_CASE("soak: the club fair for 5000 frames with 30% faulty replies; outputs complete") {
+    test::FakeLlmOptions opt;
+    opt.faultRate = 0.3;
+    opt.retryAfterS = 0;
+    opt.slowMs = 30;
+    opt.timeoutMs = 400;
+    test::FakeLlmServer server(opt);
+    const fs::path out = tempDir("soak");
+    setenv("OPENAI_BASE_URL", server.baseUrl().c_str(), 1);
+    std::string text;
+    const int code = sh("run " + std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json --frames 5000 --quiet --brain llm "
+                        "--model fake-model --concurrency 32 --timeout 0.2 --backoff 0.01 --retries 3 --out " + out.string(),
+                        text);
+    unsetenv("OPENAI_BASE_URL");
+    INFO(text);
+    REQUIRE(code == 0);
+    const Json summary = Json::parse(slurp(out / "summary.json"));
+    CHECK(summary["frames"] == 5000);
+    const Json& l = summary["llm"];
+    CHECK(l["requests"].get<int>() > 1000);
+    CHECK(l["failed"].get<int>() > 0);
+    CHECK(l["retries"].get<int>() > 0);
+    for (const char* kind : {"malformed_json", "unknown_name", "empty_content"}) CHECK(l["failures"].contains(kind));
+    CHECK(summary["mind_failures"] == l["failed"]);
+    CHECK(summary["decisions"].get<int>() > 1000);
+    // Every exchange recorded once, each with its frames; every event line complete.
+    const std::vector<Json> lines = recordLines(out);
+    CHECK(lines.size() == l["requests"].get<size_t>());
+    for (const Json& j : lines) {
+        CHECK(j["applied_frame"].get<int64_t>() >= j["issued_frame"].get<int64_t>());
+        CHECK(j["hash"].get<std::string>().size() == 64);
+    }
+    std::ifstream events(out / "events.jsonl");
+    std::string line;
+    int n = 0;
+    while (std::getline(events, line)) {
+        CHECK_FALSE(Json::parse(line, nullptr, false).is_discarded());
+        ++n;
+    }
+    CHECK(n > 0);
+    std::ifstream traj(out / "trajectories.csv");
+    int rows = 0;
+    while (std::getline(traj, line)) ++rows;
+    CHECK(rows == 1 + 5001 * summary["agents"].get<int>());
+    fs::remove_all(out);
+}
+
+} // TEST_SUITE
