@@ -333,6 +333,16 @@ struct ReplayBrain::Impl {
         Answer answer;
     };
     std::vector<Held> held; ///< In submission order.
+
+    void release(Answer& a, std::vector<Answer>& out) {
+        if (a.ok) {
+            ++stats.answered;
+        } else {
+            ++stats.failed;
+            ++stats.failures[a.error.substr(0, a.error.find(':'))];
+        }
+        out.push_back(std::move(a));
+    }
     int64_t frame = 0;
 
     void submit(uint64_t id, const BuiltRequest& b) {
@@ -342,8 +352,6 @@ struct ReplayBrain::Impl {
         auto it = records.find(id);
         if (it == records.end()) {
             ++stats.replayMissing;
-            ++stats.failed;
-            ++stats.failures["replay_missing"];
             a.error = "replay_missing: request " + std::to_string(id) + " is not in the record (the recorded run was shorter)";
             held.push_back({frame, std::move(a)});
             return;
@@ -357,18 +365,13 @@ struct ReplayBrain::Impl {
         if (r.status == "ok" || r.status == "cache") {
             const Checked c = checkAnswer(b, r.content);
             if (c.ok) {
-                ++stats.answered;
                 a.ok = true;
                 a.dialog = c.dialog;
                 a.movement = c.movement;
             } else {
-                ++stats.failed;
-                ++stats.failures[c.kind];
                 a.error = failureText(c.kind, c.error, r.content);
             }
         } else {
-            ++stats.failed;
-            ++stats.failures[r.error.substr(0, r.error.find(':'))];
             a.error = r.error;
         }
         // Never applied in the recording (it ended first): hold it past any frame.
@@ -454,8 +457,8 @@ void ReplayBrain::poll(std::vector<Answer>& out) {
     auto& held = mImpl->held;
     size_t keep = 0;
     for (size_t i = 0; i < held.size(); ++i) {
-        if (held[i].due <= mImpl->frame) out.push_back(std::move(held[i].answer));
-        else held[keep++] = std::move(held[i]);
+        if (held[i].due <= mImpl->frame) mImpl->release(held[i].answer, out);
+        else if (keep++ != i) held[keep - 1] = std::move(held[i]); // never self-move: it empties the answer
     }
     held.resize(keep);
 }
