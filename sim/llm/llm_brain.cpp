@@ -314,6 +314,7 @@ void LlmBrain::applied(uint64_t request, int64_t frame) {
 
 const LlmStats& LlmBrain::stats() const { return mImpl->stats; }
 int LlmBrain::inFlight() const { return int(mImpl->jobs.size()); }
+double LlmBrain::transportCpuSeconds() const { return mImpl->transport->workerCpuSeconds(); }
 
 // ---------------------------------------------------------------------------------------
 // Replay.

@@ -65,6 +65,8 @@ public:
     const LlmStats& stats() const;
     /// Requests sent and not answered yet.
     int inFlight() const;
+    /// CPU time of the transport's worker thread so far [s].
+    double transportCpuSeconds() const;
 
 private:
     LlmBrain();

@@ -12,6 +12,8 @@
 #include <random>
 #include <thread>
 
+#include <time.h>
+
 #include <nlohmann/json.hpp>
 
 namespace crowd::llm {
@@ -102,6 +104,7 @@ struct Transport::Impl {
     std::vector<int> loadShared;
     std::atomic<int64_t> retries{0};
     std::atomic<bool> stop{false};
+    std::atomic<int64_t> cpuNs{0};
     int outstanding = 0; ///< Sim thread only.
     uint64_t nextJob = 1;
 
@@ -225,6 +228,9 @@ struct Transport::Impl {
                 if (m->msg == CURLMSG_DONE) finished(m->easy_handle, m->data.result);
             const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(nextDue - Clock::now()).count();
             curl_multi_poll(multi, nullptr, 0, int(std::clamp<int64_t>(wait, 0, 100)), nullptr);
+            timespec ts{};
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+            cpuNs.store(int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec);
         }
         for (auto& j : running) {
             curl_multi_remove_handle(multi, j->easy);
@@ -240,6 +246,11 @@ Transport::Transport(const LlmConfig& config) : mImpl(std::make_unique<Impl>()) 
     m.config = config;
     m.headers = headersFor(config);
     m.multi = curl_multi_init();
+    // Keep one open connection per slot between rounds (curl's default cache shrinks with
+    // the handles attached, so a lockstep round would reconnect every time).
+    long slots = 0;
+    for (const Endpoint& ep : config.endpoints) slots += ep.maxInFlight;
+    curl_multi_setopt(m.multi, CURLMOPT_MAXCONNECTS, slots + 4);
     m.load.assign(config.endpoints.size(), 0);
     m.loadShared = m.load;
     m.worker = std::thread([&m] { m.run(); });
@@ -274,6 +285,8 @@ void Transport::poll(std::vector<TransportResult>& out) {
     for (TransportResult& r : mImpl->done) out.push_back(std::move(r));
     mImpl->done.clear();
 }
+
+double Transport::workerCpuSeconds() const { return double(mImpl->cpuNs.load()) * 1e-9; }
 
 int Transport::outstanding() const { return mImpl->outstanding; }
 int64_t Transport::retries() const { return mImpl->retries.load(); }

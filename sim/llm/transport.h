@@ -57,6 +57,8 @@ public:
     int64_t retries() const;
     /// Requests in flight per endpoint now (for the UI and bench).
     std::vector<int> inFlight() const;
+    /// CPU time the worker thread has used so far [s] (bench: client cost per request).
+    double workerCpuSeconds() const;
 
 private:
     struct Impl;

@@ -2,6 +2,10 @@
 
 #include <httplib.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -98,6 +102,27 @@ Json schemaOf(const Json& body) {
         if (b != std::string::npos) return Json::parse(c.substr(a + 8, b - a - 8), nullptr, false);
     }
     return Json();
+}
+
+// Debian's compiled cpp-httplib listens with a backlog of 5: a burst of new connections
+// (a lockstep round opening one per slot) overflows it, the kernel drops the SYNs and the
+// clients retry a second later, which is the test server's artefact, not the client's.
+// Linux lets listen() be called again on a listening socket to raise the backlog; find ours
+// by its port.
+void widenBacklog(int port) {
+    for (int fd = 3; fd < 4096; ++fd) {
+        sockaddr_in a{};
+        socklen_t len = sizeof a;
+        int listening = 0;
+        socklen_t optLen = sizeof listening;
+        if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0 || a.sin_family != AF_INET ||
+            ntohs(a.sin_port) != port)
+            continue;
+        if (getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &optLen) == 0 && listening) {
+            ::listen(fd, 1024);
+            return;
+        }
+    }
 }
 
 } // namespace
@@ -225,6 +250,7 @@ FakeLlmServer::FakeLlmServer(FakeLlmOptions options) : mImpl(std::make_unique<Im
                       "application/json");
     });
     m.port = m.server.bind_to_any_port("127.0.0.1");
+    widenBacklog(m.port);
     m.thread = std::thread([&m] { m.server.listen_after_bind(); });
     while (!m.server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }

@@ -7,6 +7,7 @@
 #include <thread>
 #include <fstream>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -138,6 +139,67 @@ TEST_CASE("a damaged record is refused with file and line") {
     CHECK_FALSE(llm::ReplayBrain::create(dir.string(), std::string(CROWD_SOURCE_DIR) + "/prompts", &error));
     CHECK(error.find("llm.jsonl:1: /config") != std::string::npos);
     fs::remove_all(dir);
+}
+
+} // TEST_SUITE
+
+namespace {
+
+int runCrowdsim(const std::string& args, std::string& out) {
+    FILE* p = popen((std::string(CROWDSIM_EXE) + " " + args + " 2>&1").c_str(), "r");
+    REQUIRE(p);
+    char buf[4096];
+    size_t n;
+    out.clear();
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    const int status = pclose(p);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string fileText(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+} // namespace
+
+TEST_SUITE("llm_replay") {
+
+TEST_CASE("crowdsim run --brain replay:RUN_DIR reproduces a recorded run's trajectories with no server") {
+    for (const char* schedule : {"lockstep", "realtime"}) {
+        CAPTURE(schedule);
+        const fs::path rec = fs::temp_directory_path() / ("crowdsim-cli-rec-" + std::to_string(getpid()));
+        const fs::path rep = fs::temp_directory_path() / ("crowdsim-cli-rep-" + std::to_string(getpid()));
+        fs::remove_all(rec), fs::remove_all(rep);
+        const std::string scene = std::string(CROWD_SOURCE_DIR) + "/scenarios/museum.json";
+        std::string out;
+        {
+            test::FakeLlmOptions opt;
+            opt.faultRate = 0.2;
+            opt.latencyMs = 5;
+            opt.retryAfterS = 0;
+            opt.timeoutMs = 400;
+            test::FakeLlmServer server(opt);
+            setenv("OPENAI_BASE_URL", server.baseUrl().c_str(), 1);
+            const int code = runCrowdsim("run " + scene + " --frames 600 --quiet --brain llm --model fake-model --timeout 0.2 "
+                                         "--backoff 0.01 --schedule " + schedule + " --out " + rec.string(), out);
+            unsetenv("OPENAI_BASE_URL");
+            INFO(out);
+            REQUIRE(code == 0);
+        } // the server is gone
+        const int code = runCrowdsim("run " + scene + " --frames 600 --quiet --brain replay:" + rec.string() + " --schedule " +
+                                         schedule + " --out " + rep.string(), out);
+        INFO(out);
+        REQUIRE(code == 0);
+        CHECK(fileText(rec / "trajectories.csv") == fileText(rep / "trajectories.csv"));
+        CHECK(fileText(rec / "events.jsonl") == fileText(rep / "events.jsonl"));
+        const auto a = nlohmann::json::parse(fileText(rec / "summary.json"));
+        const auto b = nlohmann::json::parse(fileText(rep / "summary.json"));
+        CHECK(a["state_hash"] == b["state_hash"]);
+        CHECK(b["llm"]["replay_mismatches"] == 0);
+        CHECK(a["mind_failures"] == b["mind_failures"]);
+        fs::remove_all(rec), fs::remove_all(rep);
+    }
 }
 
 } // TEST_SUITE
