@@ -13,3 +13,8 @@ crowd_warnings(crowdsim)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(crowdsim PRIVATE PkgConfig::HTTPLIB)
+
+add_executable(crowdsim-fake-llm fake_llm_main.cpp ${PROJECT_SOURCE_DIR}/tests/llm/fake_server.cpp)
+target_include_directories(crowdsim-fake-llm PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(crowdsim-fake-llm PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
+crowd_warnings(crowdsim-fake-llm)

@@ -11,11 +11,12 @@ void usage(FILE* out) {
     std::fprintf(out,
                  "usage:\n"
                  "  crowdsim run SCENARIO [--frames N] [--seed S] [--out DIR] [--threads T]\n"
-                 "                        [--every N] [--brain rule|none]\n"
+                 "                        [--every N] [--brain rule|none|llm|replay:RUN_DIR]\n"
                  "                        [--schedule lockstep|realtime] [--quiet]\n"
                  "  crowdsim validate SCENARIO\n"
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
                  "  crowdsim bench minds [--agents N] [--ticks T] [--seed S] [--json]\n"
+                 "  crowdsim bench llm [--agents N] [--concurrency C] [--latency-ms L] [--ticks T] [--frames F] [--json]\n"
                  "  crowdsim --help\n"
                  "\n"
                  "run writes scenario.json, trajectories.csv, metrics.csv, events.jsonl and\n"
