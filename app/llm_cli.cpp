@@ -27,15 +27,19 @@ bool LlmOptions::parse(Args& args) {
     else if (args.flag("--movement-model")) c.movementModel = args.value("--movement-model");
     else if (args.flag("--endpoint")) {
         // The first --endpoint replaces OPENAI_BASE_URL; more add servers.
-        static bool replaced = false;
-        if (!replaced) c.endpoints.clear(), replaced = true;
+        if (!endpointFlags) c.endpoints.clear(), explicitLimit.clear(), endpointFlags = true;
         llm::Endpoint ep;
         std::string error;
-        if (llm::parseEndpoint(args.value("--endpoint"), ep, &error)) c.endpoints.push_back(ep);
-        else args.fail(error);
+        const std::string text = args.value("--endpoint");
+        if (llm::parseEndpoint(text, ep, &error)) {
+            c.endpoints.push_back(ep);
+            explicitLimit.resize(c.endpoints.size() - 1, false);
+            explicitLimit.push_back(text.find(',') != std::string::npos);
+        } else {
+            args.fail(error);
+        }
     } else if (args.flag("--concurrency")) {
-        const int n = int(args.integer("--concurrency", 1, 1024));
-        for (llm::Endpoint& ep : c.endpoints) ep.maxInFlight = n;
+        concurrency = int(args.integer("--concurrency", 1, 1024));
     } else if (args.flag("--temperature")) c.temperature = number(args, "--temperature", 0, 2);
     else if (args.flag("--max-tokens")) c.maxTokens = int(args.integer("--max-tokens", 16, 32768));
     else if (args.flag("--llm-seed")) c.seed = args.integer("--llm-seed", 0, INT32_MAX);
@@ -64,6 +68,9 @@ bool LlmOptions::parse(Args& args) {
 
 bool LlmOptions::finish(std::string* error) {
     if (config.promptDir.empty()) config.promptDir = CROWD_PROMPT_DIR;
+    explicitLimit.resize(config.endpoints.size(), false);
+    for (size_t e = 0; e < config.endpoints.size(); ++e)
+        if (!explicitLimit[e] && concurrency > 0) config.endpoints[e].maxInFlight = concurrency;
     if (!pricesFile.empty() && !llm::loadPrices(pricesFile, config.prices, error)) return false;
     return true;
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "app/args.h"
 #include "sim/llm/config.h"
@@ -13,6 +14,9 @@ struct LlmOptions {
     llm::LlmConfig config = llm::configFromEnvironment();
     bool probe = true;      ///< Ask {endpoint}/models before the run.
     std::string pricesFile;
+    int concurrency = 0;    ///< --concurrency: the limit of endpoints given without one (0: 8).
+    bool endpointFlags = false;      ///< An --endpoint replaced OPENAI_BASE_URL.
+    std::vector<bool> explicitLimit; ///< Per endpoint: its limit came with the URL.
 
     /// Consumes one LLM flag (and its value) at the parser's position; false when the next
     /// token is not an LLM flag.

@@ -231,7 +231,6 @@ struct LlmBrain::Impl {
         if (config.repair && !e.repaired && !stats.budgetStopped && c.kind != "empty_content") {
             e.repaired = true;
             ++stats.repairs;
-            ++stats.failures["repaired_" + c.kind];
             const BuiltRequest repair = buildRepair(templates, e.built, content, c.error);
             return send(id, e, repair);
         }
