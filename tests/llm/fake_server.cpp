@@ -146,6 +146,7 @@ struct FakeLlmServer::Impl {
     std::set<std::string> auth;
     std::vector<std::pair<double, uint64_t>> arrivals;
     int requests = 0;
+    int imageRequests = 0;
 
     void sleepMs(int ms) {
         const auto until = Clock::now() + std::chrono::milliseconds(ms);
@@ -180,6 +181,14 @@ struct FakeLlmServer::Impl {
             return;
         }
         const Fault f = choose(req.body, body);
+        for (const Json& m : body["messages"])
+            if (m["content"].is_array())
+                for (const Json& part : m["content"])
+                    if (part.value("type", "") == "image_url" &&
+                        part["image_url"].value("url", "").rfind("data:image/png;base64,", 0) == 0) {
+                        std::lock_guard lock(mutex);
+                        ++imageRequests;
+                    }
         {
             std::lock_guard lock(mutex);
             ++served[f];
@@ -271,6 +280,11 @@ void FakeLlmServer::script(std::function<Fault(const Json&, int)> f) {
 int FakeLlmServer::requests() const {
     std::lock_guard lock(mImpl->mutex);
     return mImpl->requests;
+}
+
+int FakeLlmServer::imageRequests() const {
+    std::lock_guard lock(mImpl->mutex);
+    return mImpl->imageRequests;
 }
 
 std::map<Fault, int> FakeLlmServer::served() const {

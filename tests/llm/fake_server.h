@@ -52,6 +52,7 @@ public:
     void script(std::function<Fault(const nlohmann::json& body, int n)> f);
 
     int requests() const;                  ///< Chat requests received.
+    int imageRequests() const;             ///< Of those, requests carrying a PNG data URL image.
     std::map<Fault, int> served() const;   ///< Replies by fault.
     std::vector<std::string> authorizations() const; ///< Authorization headers seen (distinct).
     /// Each chat request in arrival order: seconds since start, and a hash of its body

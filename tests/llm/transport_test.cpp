@@ -16,6 +16,7 @@
 
 #include "sim/llm/llm_brain.h"
 #include "sim/llm/transport.h"
+#include "sim/view_source.h"
 #include "tests/llm/llm_test_support.h"
 
 using namespace crowd;
@@ -327,6 +328,83 @@ TEST_CASE("soak: the club fair for 5000 frames with 30% faulty replies; outputs 
     while (std::getline(traj, line)) ++rows;
     CHECK(rows == 1 + 5001 * summary["agents"].get<int>());
     fs::remove_all(out);
+}
+
+} // TEST_SUITE
+
+namespace {
+
+// A stand-in for the renderer: no agents seen, and PNG bytes per view (the signature and the
+// agent index; the client forwards them without decoding, the protocol suite uses a real PNG).
+class PngViews final : public sim::ViewSource {
+public:
+    int calls = 0;
+    bool render(const sim::Scenario&, const sim::SimState&, const sim::PerceptionParams&, const std::vector<int>& agents,
+                bool images, std::vector<sim::RenderedView>& out, std::string*) override {
+        ++calls;
+        out.clear();
+        for (int a : agents) {
+            sim::RenderedView v;
+            v.agent = a;
+            v.perception.agent = a;
+            if (images) {
+                auto img = std::make_shared<sim::Image>();
+                img->width = img->height = 1;
+                img->png = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a, uint8_t(a)};
+                v.image = img;
+            }
+            out.push_back(std::move(v));
+        }
+        return true;
+    }
+};
+
+} // namespace
+
+TEST_SUITE("llm_transport") {
+
+TEST_CASE("vision on: views go to the server as PNG data URLs and are stored by hash beside llm.jsonl") {
+    test::FakeLlmServer server;
+    const fs::path dir = tempDir("vision");
+    fs::create_directories(dir);
+    llm::LlmConfig c = test::testConfig(server);
+    c.vision = true;
+    {
+        auto w = test::llmWorld(test::inlineScene(test::kLlmRoom), sim::Schedule::Lockstep);
+        auto views = std::make_shared<PngViews>();
+        w->setViewSource(views, true);
+        std::string error;
+        auto b = llm::LlmBrain::create(c, dir.string(), &error);
+        REQUIRE(b);
+        w->setBrain(std::move(b));
+        for (int f = 0; f < 25; ++f) w->step();
+        CHECK(views->calls == 2);
+        CHECK(w->state().counters.decisions > 0);
+    }
+    CHECK(server.imageRequests() > 0);
+    int withImage = 0;
+    for (const Json& j : recordLines(dir)) {
+        if (!j.contains("image")) continue;
+        ++withImage;
+        CHECK(fs::exists(dir / j["image"].get<std::string>()));
+        const std::string url = j["exchanges"][0]["request"]["messages"][1]["content"][1]["image_url"]["url"];
+        CHECK(url.rfind("image:", 0) == 0); // the record keeps the hash, the pixels are in the file
+    }
+    CHECK(withImage == server.imageRequests());
+    fs::remove_all(dir);
+}
+
+TEST_CASE("vision off: the same views are described in text only") {
+    test::FakeLlmServer server;
+    auto w = test::llmWorld(test::inlineScene(test::kLlmRoom), sim::Schedule::Lockstep);
+    w->setViewSource(std::make_shared<PngViews>(), true);
+    std::string error;
+    auto b = llm::LlmBrain::create(test::testConfig(server), "", &error);
+    REQUIRE(b);
+    w->setBrain(std::move(b));
+    for (int f = 0; f < 25; ++f) w->step();
+    CHECK(server.requests() > 0);
+    CHECK(server.imageRequests() == 0);
 }
 
 } // TEST_SUITE
