@@ -11,5 +11,6 @@ int benchCommand(int argc, char** argv);    ///< crowdsim bench steering [...]
 int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]: the desktop app
 /// crowdsim bench vision: first-person views/s and overview frames/s (app/bench_vision.cpp).
 int benchVision(int agents, int rounds, uint64_t seed, bool json);
+int benchLlmCommand(int argc, char** argv); ///< crowdsim bench llm [...] (bench_llm.cpp)
 
 } // namespace crowd::app

@@ -10,6 +10,11 @@ target_compile_definitions(crowd_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURC
   CROWDSIM_EXE="$<TARGET_FILE:crowdsim>")
 target_link_libraries(crowd_tests PRIVATE crowd_sim crowd_render nlohmann_json::nlohmann_json)
 target_link_libraries(crowd_tests PRIVATE crowd_assetgen)
+# The LLM suites: crowd_llm against a real local server (tests/llm/fake_server.*).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(crowd_tests PRIVATE crowd_llm PkgConfig::HTTPLIB)
+target_include_directories(crowd_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(crowd_tests crowdsim)
 crowd_warnings(crowd_tests)
 # GCC 12 at -O3 reports a false -Wrestrict inside std::string code that valijson
@@ -17,7 +22,7 @@ crowd_warnings(crowd_tests)
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui)
+set(CROWD_SUITES scenario scenarios navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui llm_protocol llm_transport llm_replay)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
