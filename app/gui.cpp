@@ -14,6 +14,9 @@
 #include <backends/imgui_impl_opengl3.h>
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,8 +27,11 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/llm_cli.h"
 #include "app/view_worker.h"
 #include "render/image.h"
+#include "sim/llm/llm_brain.h"
+#include "sim/llm/transport.h"
 #include "render/renderer.h"
 #include "render/snapshot_scene.h"
 #include "sim/perception.h"
@@ -111,6 +117,44 @@ render::Pixels readWindow(int w, int h) {
         std::copy_n(rows.data() + size_t(h - 1 - y) * w * 3, size_t(w) * 3, p.data.data() + size_t(y) * w * 3);
     return p;
 }
+
+// Tests the LLM endpoints of the environment's settings without blocking the UI.
+struct Probe {
+    std::mutex mutex;
+    std::string result;
+    std::atomic<bool> running{false};
+    std::thread thread;
+    ~Probe() {
+        if (thread.joinable()) thread.join();
+    }
+    void start() {
+        if (thread.joinable()) thread.join();
+        running = true;
+        result = "testing...";
+        thread = std::thread([this] {
+            LlmOptions lo;
+            std::string e, text;
+            std::vector<std::string> problems;
+            if (!lo.finish(&e)) problems.push_back(e);
+            for (const std::string& p : lo.config.check()) problems.push_back(p);
+            for (const std::string& p : problems) text += (text.empty() ? "" : "\n") + p;
+            if (problems.empty())
+                for (const llm::Endpoint& ep : lo.config.endpoints) {
+                    std::string error, warning;
+                    const bool ok = llm::probeEndpoint(lo.config, ep, &error, &warning);
+                    text += (text.empty() ? "" : "\n") + ep.baseUrl + ": " + (ok ? "ok" : error) + (warning.empty() ? "" : " (" + warning + ")");
+                }
+            std::lock_guard<std::mutex> lock(mutex);
+            result = text;
+            running = false;
+        });
+    }
+    void copyTo(ui::UiState& ui) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ui.llmProbe = result;
+        ui.llmProbing = running;
+    }
+};
 
 } // namespace
 
@@ -223,7 +267,8 @@ int guiCommand(int argc, char** argv) {
         int64_t trailFrame = -1;
         uint64_t trailGeneration = ~0ull;
         GLuint viewTex = 0;
-        bool showRun = true, showAgent = true, showConversations = true, showMetrics = true;
+        bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = false;
+        Probe probe;
         bool dragging = false, dragMoved = false;
         double dragX = 0, dragY = 0;
         int uiFrame = 0;
@@ -254,16 +299,58 @@ int guiCommand(int argc, char** argv) {
             const Snapshot& snap = *snapPtr;
             const Scenario& sc = *snap.scenario;
 
-            // A brain picked in the run panel.
+            // A brain picked in the run panel. Settings are checked here, on the UI thread,
+            // so a bad one is a message, not a silent mind-less world.
             if (!ui.brainRequest.empty()) {
-                if (ui.brainRequest == "rule")
-                    runner->setBrain("rule", [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); });
-                else if (ui.brainRequest == "none")
-                    runner->setBrain("none", nullptr);
-                else
-                    ui.message(1, "the " + ui.brainRequest + " brain is not available in the app yet; use crowdsim run --brain");
+                const std::string want = ui.brainRequest;
                 ui.brainRequest.clear();
+                if (want == "rule") {
+                    runner->setBrain("rule", [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); });
+                } else if (want == "none") {
+                    runner->setBrain("none", nullptr);
+                } else if (want == "llm") {
+                    LlmOptions lo;
+                    std::string problem;
+                    std::vector<std::string> problems;
+                    if (!lo.finish(&problem)) problems.push_back(problem);
+                    for (const std::string& p : lo.config.check()) problems.push_back(p);
+                    if (!problems.empty()) {
+                        for (const std::string& p : problems) ui.message(2, "LLM: " + p);
+                    } else {
+                        const llm::LlmConfig cfg = lo.config;
+                        const std::string dir = (fs::path("out") / ("gui-" + fs::path(o.scenario).stem().string())).string();
+                        std::error_code ec;
+                        fs::create_directories(dir, ec);
+                        runner->setBrain("llm", [cfg, dir](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
+                            std::string e;
+                            return llm::LlmBrain::create(cfg, dir, &e);
+                        });
+                        ui.message(0, "LLM brain on; exchanges recorded in " + dir + "/llm.jsonl");
+                    }
+                } else if (want == "replay") {
+                    const std::string dir = ui.replayDir, prompts = LlmOptions{}.config.promptDir;
+                    LlmOptions lo;
+                    std::string e;
+                    lo.finish(&e);
+                    const std::string promptDir = lo.config.promptDir.empty() ? prompts : lo.config.promptDir;
+                    if (dir.empty()) ui.message(1, "replay: type the folder of a recorded run (it holds llm.jsonl)");
+                    else if (!llm::ReplayBrain::create(dir, promptDir, &e)) ui.message(2, "replay: " + e);
+                    else {
+                        runner->setBrain("replay:" + dir, [dir, promptDir](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
+                            std::string err;
+                            return llm::ReplayBrain::create(dir, promptDir, &err);
+                        });
+                        runner->reset(); // a replay reproduces a run from its start
+                        ui.message(0, "replaying " + dir);
+                    }
+                }
             }
+            // The LLM panel's test-connection button: probes on a thread of its own.
+            if (ui.llmProbeRequested && !probe.running) {
+                ui.llmProbeRequested = false;
+                probe.start();
+            }
+            probe.copyTo(ui);
             if (!o.smokePng.empty() && ui.selected < 0 && snap.frame >= o.smokeFrames) {
                 for (int i = 0; i < int(sc.agents.size()); ++i)
                     if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
@@ -424,6 +511,7 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("Agent", nullptr, &showAgent);
                     ImGui::MenuItem("Conversations", nullptr, &showConversations);
                     ImGui::MenuItem("Metrics", nullptr, &showMetrics);
+                    ImGui::MenuItem("LLM", nullptr, &showLlm);
                     ImGui::EndMenu();
                 }
                 if (ImGui::BeginMenu("View")) {
@@ -471,6 +559,9 @@ int guiCommand(int argc, char** argv) {
             ImGui::SetNextWindowPos(ImVec2(W - 800, H - 330), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(340, 290), ImGuiCond_FirstUseEver);
             if (showMetrics) ui::metricsPanel(snap, ui, &showMetrics);
+            ImGui::SetNextWindowPos(ImVec2(440, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
+            if (showLlm) ui::llmPanel(snap, ui, &showLlm);
             ImGui::SetNextWindowPos(ImVec2(0, H - 28));
             ImGui::SetNextWindowSize(ImVec2(W, 28));
             ImGui::Begin("##status", nullptr,

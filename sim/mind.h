@@ -137,6 +137,10 @@ public:
     /// The answer to `request` (ok or failed) took effect at `frame`; called once per
     /// request, in request order within a frame. A recording brain notes it for replay.
     virtual void applied(uint64_t request, int64_t frame) { (void)request, (void)frame; }
+    /// The mind's live status for the UI's panels, as a JSON object's text (empty: nothing to
+    /// show). The LLM brain gives its model, endpoints, whether a key is set (never the key),
+    /// requests in flight, latencies, tokens, cost, failures by kind and its latest exchanges.
+    virtual std::string statusJson() const { return {}; }
 };
 
 } // namespace crowd::sim

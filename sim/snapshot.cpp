@@ -70,6 +70,8 @@ void SnapshotBuilder::reset() {
     mOpenChunk.reset();
     mMetrics = std::make_shared<std::vector<MetricSample>>();
     mLastSampleFrame = -1;
+    mBrainStatus.reset();
+    mBrainStatusFrame = -1;
 }
 
 std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const RunStatus& status,
@@ -159,6 +161,17 @@ std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const Run
         }
     }
     snap->metrics = mMetrics;
+    // The mind's status: every 10 frames, and whenever the run is paused (commands then
+    // publish single snapshots) so a panel never shows a stale one for long.
+    if (const Brain* b = w.brain(); b && (mBrainStatusFrame < 0 || s.frame - mBrainStatusFrame >= 10 ||
+                                         s.frame < mBrainStatusFrame || !status.playing)) {
+        std::string text = b->statusJson();
+        mBrainStatus = text.empty() ? nullptr : std::make_shared<const std::string>(std::move(text));
+        mBrainStatusFrame = s.frame;
+    } else if (!b) {
+        mBrainStatus.reset();
+    }
+    snap->brainStatus = mBrainStatus;
     mPrevious = snap;
     return snap;
 }

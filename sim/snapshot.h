@@ -86,6 +86,9 @@ struct Snapshot {
     SystemTimes times;
 
     std::shared_ptr<const LogBook> log;                       ///< events.jsonl so far.
+    /// Brain::statusJson() of the world's mind, refreshed a few times a second of simulated
+    /// time (null: no mind, or it reports nothing).
+    std::shared_ptr<const std::string> brainStatus;
     std::shared_ptr<const std::vector<MetricSample>> metrics; ///< Every sample so far.
     size_t agentCount() const { return pos.size(); }
 };
@@ -106,6 +109,8 @@ private:
     std::shared_ptr<std::vector<std::string>> mOpenChunk;
     std::shared_ptr<std::vector<MetricSample>> mMetrics = std::make_shared<std::vector<MetricSample>>();
     int64_t mLastSampleFrame = -1;
+    std::shared_ptr<const std::string> mBrainStatus;
+    int64_t mBrainStatusFrame = -1;
 };
 
 /// The metric sample of a world's current frame.

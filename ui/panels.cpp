@@ -61,6 +61,21 @@ constexpr SteeringField kSteering[] = {
     {"max speed", &sim::SteeringParams::maxSpeed, 0, 3, "clamp on speed [m/s]"},
 };
 
+// The parsed brain status of `snap` (re-parsed only when it changed), or null.
+const Json* brainStatus(const sim::Snapshot& snap, UiState& ui) {
+    if (ui.brainStatusText != snap.brainStatus) {
+        ui.brainStatusText = snap.brainStatus;
+        ui.brainStatus.reset();
+        if (snap.brainStatus) {
+            auto j = std::make_shared<Json>(Json::parse(*snap.brainStatus, nullptr, false));
+            if (!j->is_discarded() && j->is_object()) ui.brainStatus = j;
+        }
+    }
+    return static_cast<const Json*>(ui.brainStatus.get());
+}
+
+std::string text(const Json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); }
+
 } // namespace
 
 std::string agentLabel(const sim::Scenario& sc, int agent) {
@@ -160,7 +175,16 @@ void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui,
     for (int i = 0; i < 4; ++i)
         if (st.brain.rfind(brains[i], 0) == 0) brain = i;
     ImGui::SetNextItemWidth(120);
-    if (ImGui::Combo("brain", &brain, brains, 4)) ui.brainRequest = brains[brain];
+    if (ImGui::Combo("brain", &brain, brains, 4)) {
+        ui.replayPicking = brain == 3;
+        if (brain != 3) ui.brainRequest = brains[brain];
+    }
+    if (ui.replayPicking) {
+        ImGui::SetNextItemWidth(260);
+        ImGui::InputTextWithHint("##replaydir", "run folder with llm.jsonl", &ui.replayDir);
+        ImGui::SameLine();
+        if (ImGui::Button("Replay")) ui.brainRequest = "replay", ui.replayPicking = false;
+    }
     ImGui::SameLine();
     int schedule = st.schedule == sim::Schedule::Realtime ? 1 : 0;
     const char* schedules[] = {"lockstep", "realtime"};
@@ -329,6 +353,40 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         }
         if (!shown) ImGui::TextDisabled("no decisions yet");
     }
+    if (const Json* st = brainStatus(snap, ui); st && st->contains("recent") && ImGui::CollapsingHeader("LLM exchanges")) {
+        int shown = 0;
+        const Json& recent = (*st)["recent"];
+        for (auto it = recent.rbegin(); it != recent.rend(); ++it) {
+            const Json& x = *it;
+            bool mine = false;
+            for (const Json& id : x.value("agents", Json::array())) mine = mine || (id.is_number() && id.get<int>() == a.id);
+            if (!mine) continue;
+            ++shown;
+            ImGui::PushID(shown);
+            const std::string head = x.value("kind", std::string("?")) + " asked at frame " +
+                                     std::to_string(x.value("issued_frame", int64_t(0))) + ", " + x.value("status", std::string("?")) +
+                                     ", " + std::to_string(int(x.value("latency_ms", 0.0))) + " ms, " +
+                                     std::to_string(x.value("prompt_tokens", 0)) + "+" + std::to_string(x.value("completion_tokens", 0)) + " tokens";
+            if (ImGui::TreeNode("x", "%s", head.c_str())) {
+                if (x.contains("error")) ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", text(x["error"]).c_str());
+                if (ImGui::TreeNode("prompt")) {
+                    ImGui::TextWrapped("%s", text(x.value("prompt", Json(""))).c_str());
+                    ImGui::TreePop();
+                }
+                if (ImGui::TreeNode("raw reply")) {
+                    ImGui::TextWrapped("%s", text(x.value("reply", Json(""))).c_str());
+                    ImGui::TreePop();
+                }
+                if (x.contains("parsed") && ImGui::TreeNode("parsed result")) {
+                    ImGui::TextWrapped("%s", x["parsed"].dump(2).c_str());
+                    ImGui::TreePop();
+                }
+                ImGui::TreePop();
+            }
+            ImGui::PopID();
+        }
+        if (!shown) ImGui::TextDisabled("no exchanges of this agent among the latest");
+    }
     if (ImGui::CollapsingHeader("History (50 events)")) {
         if (ImGui::BeginTable("history", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
                                                 ImGuiTableFlags_Resizable,
@@ -425,6 +483,48 @@ void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
     if (ImGui::CollapsingHeader("occupancy of locations", ImGuiTreeNodeFlags_DefaultOpen))
         for (size_t l = 0; l < sc.locations.size(); ++l)
             plot("at " + sc.locations[l].name, [l](const sim::MetricSample& m) { return m.atLocation[l]; }, 0, n / 2);
+    ImGui::End();
+}
+
+void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open) {
+    if (!ImGui::Begin("LLM", open)) {
+        ImGui::End();
+        return;
+    }
+    const Json* st = brainStatus(snap, ui);
+    ImGui::Text("brain: %s", snap.status.brain.c_str());
+    if (!st) {
+        ImGui::TextWrapped("The current mind is not a language model. Pick \"llm\" in the Run panel (settings from "
+                           "OPENAI_BASE_URL, OPENAI_API_KEY and CROWD_LLM_MODEL) or \"replay\" with a run folder.");
+    } else {
+        const Json& models = st->value("model", Json::object());
+        ImGui::Text("dialog model: %s   movement model: %s", text(models.value("dialog", Json("-"))).c_str(),
+                    text(models.value("movement", Json("-"))).c_str());
+        ImGui::Text("API key: %s", st->value("key_set", false) ? "set (not shown)" : "not set");
+        for (const Json& e : st->value("endpoints", Json::array()))
+            ImGui::BulletText("%s  (%d in flight, limit %d)", text(e.value("url", Json(""))).c_str(), e.value("in_flight", 0),
+                              e.value("limit", 0));
+        const Json& lat = st->value("latency_ms", Json::object());
+        ImGui::Text("in flight: %d   latency p50 %.0f ms, p95 %.0f ms (%d samples)", st->value("in_flight", 0),
+                    lat.value("p50", 0.0), lat.value("p95", 0.0), lat.value("samples", 0));
+        const Json& s2 = st->value("stats", Json::object());
+        ImGui::Text("requests %lld   answered %lld   failed %lld   retries %lld   repairs %lld   cache hits %lld",
+                    (long long)s2.value("requests", 0), (long long)s2.value("answered", 0), (long long)s2.value("failed", 0),
+                    (long long)s2.value("retries", 0), (long long)s2.value("repairs", 0), (long long)s2.value("cache_hits", 0));
+        ImGui::Text("tokens: %lld prompt + %lld completion   cost estimate $%.4f%s", (long long)s2.value("prompt_tokens", 0),
+                    (long long)s2.value("completion_tokens", 0), s2.value("cost_usd", 0.0),
+                    s2.value("budget_stopped", false) ? "   BUDGET REACHED: no new requests" : "");
+        const Json& f = s2.value("failures", Json::object());
+        if (f.empty()) ImGui::TextDisabled("no failures");
+        for (auto it = f.begin(); it != f.end(); ++it)
+            ImGui::TextColored(ImVec4(1, 0.7f, 0.4f, 1), "failures %s: %lld", it.key().c_str(), (long long)it.value().get<int64_t>());
+    }
+    ImGui::Separator();
+    ImGui::BeginDisabled(ui.llmProbing);
+    if (ImGui::Button(ui.llmProbing ? "testing..." : "Test connection")) ui.llmProbeRequested = true;
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::TextWrapped("%s", ui.llmProbe.c_str());
     ImGui::End();
 }
 

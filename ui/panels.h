@@ -76,6 +76,16 @@ struct UiState {
     int64_t viewFrame = -1;
     /// Set by the run-controls panel when the user picks a brain; the app builds it.
     std::string brainRequest;
+    std::string replayDir;          ///< Run folder the run panel's "replay" brain reads.
+    bool replayPicking = false;     ///< The run panel shows the replay folder field.
+    /// The LLM panel's test-connection result (written by the app's probe thread, read here;
+    /// the app guards it with its own mutex and copies it in once per frame).
+    std::string llmProbe;
+    bool llmProbing = false;
+    bool llmProbeRequested = false; ///< Set by the LLM panel's button; the app starts the probe.
+    /// Parsed Snapshot::brainStatus, re-parsed only when the pointer changes.
+    std::shared_ptr<const std::string> brainStatusText;
+    std::shared_ptr<const void> brainStatus; ///< A nlohmann::json, type-erased to keep this header light.
     double fps = 0;                 ///< UI frames per second (shown in the status line).
 };
 
@@ -93,6 +103,11 @@ void conversations(const sim::Snapshot& snap, UiState& ui, bool* open);
 
 /// Live plots: knowledge of each fact, walking groups, occupancy of locations, mean speed.
 void metricsPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
+
+/// The language model: endpoints and models, whether a key is set (never the key), requests
+/// in flight, latency p50/p95, tokens and cost, failures by kind, cache hits, and a
+/// test-connection button.
+void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
 
 /// One line at the bottom: frame, time, FPS, counters and the latest warning or error.
 void statusLine(const sim::Snapshot& snap, UiState& ui);
