@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 #include "sim/grouping.h"
 #include "sim/perception.h"
@@ -186,6 +191,38 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
         }
     }
 
+    // Environment primitives: a node named like a scene object belongs to it and moves with
+    // its state (translated by the object's displacement; laid flat, face up, when it has
+    // fallen, as the pictures below are).
+    std::vector<uint8_t> objectInMesh(s.objects.size(), 0);
+    if (rs.env) {
+        for (size_t k = 0; k < rs.env->primitives.size(); ++k) {
+            EnvPlacement pl;
+            pl.id = pick::kEnv + uint32_t(k);
+            const std::string& node = rs.env->primitives[k].node;
+            for (size_t j = 0; j < s.objects.size() && j < sc.objects.size(); ++j) {
+                if (node.empty() || node != sc.objects[j].name) continue;
+                objectInMesh[j] = 1;
+                pl.id = pick::kObject + uint32_t(j);
+                const sim::SceneObject &was = sc.objects[j], &now = s.objects[j];
+                const glm::vec3 from(was.position.x, was.position.y, was.elevation);
+                glm::vec3 to(now.position.x, now.position.y, now.elevation);
+                glm::mat4 m(1);
+                const bool fallen = now.elevation < now.size.y * 0.5f && !(was.elevation < was.size.y * 0.5f);
+                if (fallen) to.z = 0.03f;
+                m = glm::translate(m, to);
+                if (fallen) {
+                    const float f = was.facing * kPi / 180.0f;
+                    m = glm::rotate(m, -kPi * 0.5f, glm::vec3(-std::sin(f), std::cos(f), 0));
+                }
+                m = glm::translate(m, -from);
+                std::memcpy(pl.model, glm::value_ptr(m), sizeof pl.model);
+                break;
+            }
+            rs.envPlacements.push_back(pl);
+        }
+    }
+
     for (size_t k = 0; k < s.objects.size(); ++k) {
         const sim::SceneObject& ob = s.objects[k];
         ScenePicture p;
@@ -213,7 +250,7 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
             t.color = {1, 1, 1, 1};
             rs.texts.push_back(std::move(t));
         }
-        rs.pictures.push_back(p);
+        if (!objectInMesh[k]) rs.pictures.push_back(p);
     }
 
     const int n = int(s.size());

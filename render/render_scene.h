@@ -86,12 +86,21 @@ struct SceneText {
     bool bubble = false; ///< A speech bubble: a light box behind dark text, with a tail.
 };
 
+/// Where one environment-mesh primitive is drawn and what its pixels are in the ID
+/// attachment. Primitives of a node named like a scene object follow that object's state.
+struct EnvPlacement {
+    float model[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; ///< Column-major.
+    uint32_t id = pick::kNone; ///< pick::kObject + object, else pick::kEnv + primitive.
+};
+
 /// Everything the renderer draws, in world coordinates (x east, y north, z up, metres).
 struct RenderScene {
     sim::Rect bounds;                    ///< World extent [m] (overview cameras frame it).
     std::vector<SceneBox> boxes;         ///< Floors, walls, obstacles.
     std::vector<ScenePicture> pictures;  ///< Paintings and other scene objects.
-    std::shared_ptr<const sim::EnvMesh> env; ///< Optional glTF environment (drawn as is).
+    std::shared_ptr<const sim::EnvMesh> env; ///< Optional glTF environment; when set, it
+                                             ///< replaces the floor, wall and obstacle boxes.
+    std::vector<EnvPlacement> envPlacements; ///< One per env primitive.
     std::vector<SceneAgent> agents;
     std::vector<SceneLine> lines;        ///< Overlays: paths, goals, links, groups, trails.
     std::vector<SceneText> texts;        ///< Overlays: id labels, speech bubbles, names.

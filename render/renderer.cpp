@@ -543,6 +543,7 @@ struct Renderer::Impl {
     std::vector<EnvPart> envParts;
     std::vector<GLuint> envTextures;
     // The uploaded scene.
+    std::vector<EnvPlacement> envPlacements;
     std::vector<FlatVertex> lineVerts;
     std::vector<SceneText> texts;
     std::vector<Instance> scratch;
@@ -732,6 +733,7 @@ void Renderer::upload(const RenderScene& scene) {
 
     r.uploadEnv(scene.env);
 
+    r.envPlacements = scene.envPlacements;
     r.lineVerts.clear();
     for (const SceneLine& l : scene.lines) ribbon(l, r.lineVerts);
     r.texts = scene.texts;
@@ -835,11 +837,11 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             glBindVertexArray(part.mesh.vao);
             for (GLuint c = 0; c < 4; ++c) glDisableVertexAttribArray(3 + c);
             for (GLuint a = 7; a <= 9; ++a) glDisableVertexAttribArray(a);
-            for (GLuint c = 0; c < 4; ++c)
-                glVertexAttrib4f(3 + c, c == 0 ? 1.f : 0.f, c == 1 ? 1.f : 0.f, c == 2 ? 1.f : 0.f, c == 3 ? 1.f : 0.f);
+            const EnvPlacement place = k < r.envPlacements.size() ? r.envPlacements[k] : EnvPlacement{};
+            for (GLuint c = 0; c < 4; ++c) glVertexAttrib4fv(3 + c, place.model + 4 * c);
             const float* bc = mat ? mat->baseColor : nullptr;
             glVertexAttrib4f(7, bc ? bc[0] : 0.7f, bc ? bc[1] : 0.7f, bc ? bc[2] : 0.7f, 1);
-            glVertexAttribI1ui(9, pick::kEnv + uint32_t(k));
+            glVertexAttribI1ui(9, k < r.envPlacements.size() ? place.id : pick::kEnv + uint32_t(k));
             const int tex = mat ? mat->texture : -1;
             glBindTexture(GL_TEXTURE_2D, tex >= 0 && tex < int(r.envTextures.size()) ? r.envTextures[tex] : r.whiteTexture);
             glUniform1i(r.meshMode, 2);

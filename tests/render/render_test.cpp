@@ -409,3 +409,79 @@ TEST_CASE("image helpers: PNG round trip and the diff metric") {
 }
 
 }
+
+TEST_SUITE("render") {
+
+TEST_CASE("an environment mesh replaces the primitives; an object's node follows its state") {
+    auto sc = test::inlineScene(kRoom);
+    auto w = test::world(sc);
+    auto env = std::make_shared<sim::EnvMesh>();
+    // A textured floor over the room and the painting as a node of its own, hanging on the
+    // east wall facing west (as the scenario's object does).
+    sim::EnvTexture checker;
+    checker.name = "checker";
+    checker.width = checker.height = 2;
+    checker.rgba = {250, 250, 250, 255, 40, 40, 40, 255, 40, 40, 40, 255, 250, 250, 250, 255};
+    env->textures.push_back(checker);
+    env->materials.push_back({"floor", {1, 1, 1, 1}, 0, false});
+    sim::EnvPrimitive floor;
+    floor.node = "floor";
+    floor.walkable = true;
+    floor.positions = {0, 0, 0, 12, 0, 0, 12, 8, 0, 0, 8, 0};
+    floor.uvs = {0, 0, 6, 0, 6, 4, 0, 4};
+    floor.indices = {0, 1, 2, 0, 2, 3};
+    floor.material = 0;
+    env->primitives.push_back(floor);
+    sim::EnvPrimitive painting;
+    painting.node = "The Test Painting";
+    painting.positions = {11.85f, 6.3f, 1.0f, 11.85f, 4.7f, 1.0f, 11.85f, 4.7f, 2.2f, 11.85f, 6.3f, 2.2f};
+    painting.indices = {0, 1, 2, 0, 2, 3};
+    env->primitives.push_back(painting);
+
+    SceneOptions o;
+    o.env = env;
+    sim::SimState s = w->state();
+    RenderScene rs = buildRenderScene(*sc, s, o);
+    CHECK(rs.boxes.empty());
+    CHECK(rs.pictures.empty()); // drawn by its node instead
+    REQUIRE(rs.envPlacements.size() == 2);
+    CHECK(rs.envPlacements[0].id == pick::kEnv + 0);
+    CHECK(rs.envPlacements[1].id == pick::kObject + 0);
+    CHECK(rs.envPlacements[1].model[0] == 1.0f); // not moved yet
+
+    // Fallen: the node lies flat on the floor.
+    s.objects[0].elevation = 0.3f;
+    rs = buildRenderScene(*sc, s, o);
+    const float* m = rs.envPlacements[1].model;
+    for (size_t v = 0; v < 4; ++v) {
+        const float* p = &painting.positions[3 * v];
+        const float z = m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14];
+        // 3 cm above the floor, plus the 5 cm the canvas stood in front of the object's point.
+        CHECK(z == doctest::Approx(0.08f).epsilon(1e-3));
+    }
+
+    // The views see the painting through its node's pick ID.
+    std::string error;
+    VisionOptions vo;
+    auto v = VisionRenderer::create(vo, &error);
+    INFO(error);
+    REQUIRE(v);
+    v->setEnvironment(env);
+    std::vector<sim::RenderedView> views;
+    std::vector<ViewPixels> pixels;
+    REQUIRE(v->renderDetailed(*sc, w->state(), {}, {0}, false, views, &pixels, &error));
+    REQUIRE(views[0].perception.objects.size() == 1);
+    CHECK(views[0].perception.obstacles.empty()); // the table is not in this mesh
+    // The checker texture shows: floor pixels of both tones.
+    int light = 0, dark = 0;
+    for (size_t k = 0; k < pixels[0].ids.size(); ++k)
+        if (pixels[0].ids[k] == pick::kEnv + 0) {
+            const int g = pixels[0].color.data[3 * k + 1];
+            light += g > 150;
+            dark += g < 60;
+        }
+    CHECK(light > 100);
+    CHECK(dark > 100);
+}
+
+}
