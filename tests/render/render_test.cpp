@@ -352,6 +352,15 @@ TEST_CASE("a world perceives through the rendered views and saves them") {
     for (const auto& e : fs::directory_iterator(vo.saveDir)) files += e.path().extension() == ".png";
     CHECK(files == v->viewsRendered());
     CHECK(w->state().counters.decisions > 0);
+
+    // Determinism: a second world with its own renderer reaches the same state.
+    auto w2 = test::world(sc);
+    w2->setBrain(std::make_unique<sim::RuleBrain>(sc->params.seed));
+    std::shared_ptr<VisionRenderer> v2 = VisionRenderer::create(VisionOptions{}, &error);
+    REQUIRE(v2);
+    w2->setViewSource(v2, false);
+    for (int f = 0; f < 2 * sc->params.decisionInterval + 1; ++f) w2->step();
+    CHECK(w2->hash() == w->hash());
 }
 
 TEST_CASE("video frames go to ffmpeg as MP4, or to PNGs without it") {
