@@ -66,6 +66,9 @@ std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, in
             return nullptr;
         }
         if (pid == 0) {
+            // Its own process group: Ctrl-C stops the run, which then closes the pipe so
+            // ffmpeg finishes a playable file, instead of killing ffmpeg mid-file.
+            ::setpgid(0, 0);
             ::dup2(fds[0], 0);
             ::close(fds[0]);
             ::close(fds[1]);
