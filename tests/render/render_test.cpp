@@ -200,6 +200,48 @@ TEST_CASE("the render scene holds the museum's geometry, agents and overlays") {
     CHECK(bubbles == 0);
 }
 
+TEST_CASE("overlays and colour modes of the render scene") {
+    auto sc = test::scene("museum.json");
+    auto w = test::world(sc);
+    w->setBrain(std::make_unique<sim::RuleBrain>(sc->params.seed));
+    Trails trails(10);
+    for (int f = 0; f < 150; ++f) {
+        w->step();
+        if (f % 10 == 9) trails.record(w->state());
+    }
+    const sim::SimState& s = w->state();
+    SceneOptions o;
+    o.locations = o.dialogGroups = o.idLabels = o.speechBubbles = false;
+    CHECK(buildRenderScene(*sc, s, o).lines.empty());
+    o.paths = true;
+    const size_t paths = buildRenderScene(*sc, s, o).lines.size();
+    CHECK(paths > 0);
+    o.trails = &trails;
+    const RenderScene withTrails = buildRenderScene(*sc, s, o);
+    // One trail of the last 10 recorded points per agent.
+    CHECK(withTrails.lines.size() == paths + sc->agents.size());
+    CHECK(trails.points(0).size() == 10);
+    CHECK(trails.points(0).back().x == s.pos[0].x);
+
+    // Role colours: staff orange, visitors blue; by state and by group other colours.
+    o = SceneOptions{};
+    const RenderScene byRole = buildRenderScene(*sc, s, o);
+    int staff = 0;
+    for (const auto& a : byRole.agents) {
+        const bool isStaff = sc->agents[a.index].role.find("staff") != std::string::npos;
+        staff += isStaff;
+        CHECK(a.color.r == doctest::Approx(isStaff ? 0.95f : 0.20f));
+    }
+    CHECK(staff == 2);
+    o.colorBy = ColorBy::State;
+    const RenderScene byState = buildRenderScene(*sc, s, o);
+    int walking = 0;
+    for (const auto& a : byState.agents) walking += a.color.b == doctest::Approx(0.90f);
+    CHECK(walking > 0);
+    o.colorBy = ColorBy::Group;
+    CHECK(buildRenderScene(*sc, s, o).agents.size() == byRole.agents.size());
+}
+
 TEST_CASE("the ID attachment gives true occlusion: agents and walls hide what is behind them") {
     auto sc = test::inlineScene(kRoom);
     auto w = test::world(sc);
