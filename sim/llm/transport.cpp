@@ -63,9 +63,18 @@ curl_slist* headersFor(const LlmConfig& c) {
     return h;
 }
 
+// Replaces every occurrence of the key (a server may echo it) so no message, record or
+// screen ever shows it.
+void redact(std::string& text, const std::string& key) {
+    if (key.size() < 4) return;
+    for (size_t p = text.find(key); p != std::string::npos; p = text.find(key, p)) text.replace(p, key.size(), "[redacted]");
+}
+
 std::string statusMessage(long status, const std::string& body) {
     std::string m = "HTTP " + std::to_string(status);
-    if (status == 401 || status == 403) m += " (the server refused the API key: check OPENAI_API_KEY)";
+    // The server's text for a refused key may quote part of it (OpenAI masks the middle):
+    // leave it out.
+    if (status == 401 || status == 403) return m + " (the server refused the API key: check OPENAI_API_KEY)";
     if (status == 404) m += " (wrong base URL or model name?)";
     // The server's own message, if it gave one; bodies never contain our key.
     const auto j = nlohmann::json::parse(body, nullptr, false);
@@ -188,6 +197,8 @@ struct Transport::Impl {
             return;
         }
         r.body = std::move(job->reply);
+        redact(r.body, config.apiKey);
+        redact(r.error, config.apiKey);
         r.seconds = std::chrono::duration<double>(Clock::now() - job->submitted).count();
         std::lock_guard lock(mutex);
         done.push_back(std::move(r));

@@ -196,6 +196,8 @@ struct FakeLlmServer::Impl {
         sleepMs(options.latencyMs);
         const Json schema = schemaOf(body);
         Json answer = schema.is_object() ? exampleOf(schema, fnv(req.body) ^ options.seed) : Json::object();
+        if (options.echoKey && answer.contains("observation"))
+            answer["observation"] = "I saw " + req.get_header_value("Authorization");
         std::string content = answer.dump();
         switch (f) {
         case Fault::None: break;

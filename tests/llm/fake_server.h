@@ -35,6 +35,7 @@ struct FakeLlmOptions {
     int timeoutMs = 1500;     ///< Delay of a Timeout reply [ms] (over the client's timeout).
     int retryAfterS = 1;      ///< Retry-After of a 429 [s].
     std::string requireKey;   ///< When set, requests without "Authorization: Bearer <key>" get 401.
+    bool echoKey = false;     ///< Quote the Authorization header in every answer (a leaky server).
     int threads = 64;         ///< Requests served at once.
     uint64_t seed = 1;
 };

@@ -247,6 +247,7 @@ TEST_CASE("crowdsim run --brain llm: the key is sent to the server and appears n
     const std::string secret = "sk-test-7f3a9c1e5b2d4680SECRET";
     test::FakeLlmOptions opt;
     opt.requireKey = secret;
+    opt.echoKey = true; // a server that repeats the key back: crowdsim still writes it nowhere
     opt.faultRate = 0.2;
     opt.retryAfterS = 0;
     opt.timeoutMs = 600;
@@ -267,6 +268,7 @@ TEST_CASE("crowdsim run --brain llm: the key is sent to the server and appears n
     const Json summary = Json::parse(slurp(out / "summary.json"));
     CHECK(summary["llm"]["requests"].get<int>() > 0);
     CHECK(summary["llm"]["requests"].get<size_t>() == recordLines(out).size());
+    CHECK(slurp(out / "llm.jsonl").find("Bearer [redacted]") != std::string::npos);
 
     // A wrong key: a clear message at start, still without the key.
     setenv("OPENAI_API_KEY", "sk-wrong-0000WRONGKEY", 1);
