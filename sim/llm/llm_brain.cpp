@@ -187,7 +187,9 @@ struct LlmBrain::Impl {
     }
 
     void send(uint64_t id, Entry& e, const BuiltRequest& b) {
-        Json x{{"hash", b.hash}, {"request", recordedBody(b)}};
+        // The copy of the body is only worth making when there is a record to keep it in.
+        Json x{{"hash", b.hash}};
+        if (record.is_open()) x["request"] = recordedBody(b);
         e.exchanges.push_back(std::move(x));
         jobs[transport->submit(b.text)] = id;
     }
@@ -205,7 +207,7 @@ struct LlmBrain::Impl {
         x["endpoint"] = r.endpoint;
         x["seconds"] = r.seconds;
         const Json reply = Json::parse(r.body, nullptr, false);
-        x["reply"] = reply.is_discarded() ? Json(r.body) : reply;
+        if (record.is_open()) x["reply"] = reply.is_discarded() ? Json(r.body) : reply;
         if (r.outcome != Outcome::Ok) {
             if (!r.error.empty()) x["error"] = r.error;
             return fail(id, e, outcomeName(r.outcome), r.error, "");
