@@ -1,6 +1,8 @@
 #include "sim/llm/llm_brain.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -82,6 +84,43 @@ struct LlmBrain::Impl {
     std::map<uint64_t, Entry> entries; ///< Until applied.
     std::map<uint64_t, uint64_t> jobs; ///< Transport job → request.
     std::vector<Answer> ready;
+    // For the UI (statusJson): reply latencies and the latest exchanges, bounded.
+    std::deque<double> latencies;  ///< [ms]
+    std::deque<Json> recent;
+
+    // The user-visible text of a request: its messages' text parts, images named.
+    static std::string promptText(const Json& body) {
+        std::string t;
+        for (const Json& m : body.value("messages", Json::array())) {
+            // append() rather than a chain of operator+: GCC 12 warns falsely (-Wrestrict) on the latter.
+            t.append("[").append(m.value("role", std::string("?"))).append("]\n");
+            const Json& c = m.value("content", Json());
+            if (c.is_string()) t.append(c.get<std::string>());
+            else if (c.is_array())
+                for (const Json& part : c)
+                    t.append(part.value("type", "") == "text" ? part.value("text", "") : std::string("(image)"));
+            t.append("\n");
+        }
+        return t;
+    }
+    void remember(uint64_t id, const Entry& e, int64_t applied) {
+        Json x{{"request", id},
+               {"kind", e.built.kind == BuiltRequest::Dialog ? "dialog" : "movement"},
+               {"agents", e.agents},
+               {"issued_frame", e.issued},
+               {"applied_frame", applied},
+               {"status", e.status},
+               {"prompt_tokens", e.prompt},
+               {"completion_tokens", e.completion}};
+        if (!e.exchanges.empty()) x["latency_ms"] = e.exchanges.back().value("seconds", 0.0) * 1000.0;
+        if (!e.kind.empty()) x["error"] = e.error;
+        x["prompt"] = promptText(e.built.body);
+        x["reply"] = e.content;
+        const Json parsed = Json::parse(e.content, nullptr, false);
+        if (!parsed.is_discarded()) x["parsed"] = parsed;
+        recent.push_back(std::move(x));
+        while (recent.size() > 100) recent.pop_front();
+    }
 
     void writeLine(uint64_t id, Entry& e, const Json& applied) {
         if (!record.is_open()) return;
@@ -206,6 +245,8 @@ struct LlmBrain::Impl {
         x["attempts"] = r.attempts;
         x["endpoint"] = r.endpoint;
         x["seconds"] = r.seconds;
+        latencies.push_back(r.seconds * 1000.0);
+        while (latencies.size() > 1000) latencies.pop_front();
         const Json reply = Json::parse(r.body, nullptr, false);
         if (record.is_open()) x["reply"] = reply.is_discarded() ? Json(r.body) : reply;
         if (r.outcome != Outcome::Ok) {
@@ -309,11 +350,37 @@ void LlmBrain::poll(std::vector<Answer>& out) {
 void LlmBrain::applied(uint64_t request, int64_t frame) {
     auto it = mImpl->entries.find(request);
     if (it == mImpl->entries.end()) return;
+    mImpl->remember(request, it->second, frame);
     mImpl->writeLine(request, it->second, Json(frame));
     mImpl->entries.erase(it);
 }
 
 const LlmStats& LlmBrain::stats() const { return mImpl->stats; }
+
+std::string LlmBrain::statusJson() const {
+    const Impl& m = *mImpl;
+    Json j;
+    j["model"] = {{"dialog", m.config.dialogModel}, {"movement", m.config.movementModel}};
+    j["key_set"] = !m.config.apiKey.empty(); // never the key itself
+    const std::vector<int> load = m.transport->inFlight();
+    Json eps = Json::array();
+    for (size_t k = 0; k < m.config.endpoints.size(); ++k)
+        eps.push_back({{"url", m.config.endpoints[k].baseUrl},
+                       {"limit", m.config.endpoints[k].maxInFlight},
+                       {"in_flight", k < load.size() ? load[k] : 0}});
+    j["endpoints"] = eps;
+    j["in_flight"] = int(m.jobs.size());
+    std::vector<double> l(m.latencies.begin(), m.latencies.end());
+    std::sort(l.begin(), l.end());
+    auto pct = [&](double q) { return l.empty() ? 0.0 : l[std::min(l.size() - 1, size_t(q * double(l.size())))]; };
+    j["latency_ms"] = {{"p50", pct(0.5)}, {"p95", pct(0.95)}, {"samples", l.size()}};
+    j["stats"] = m.stats.toJson();
+    Json recent = Json::array();
+    for (const Json& x : m.recent) recent.push_back(x);
+    j["recent"] = std::move(recent);
+    return j.dump();
+}
+
 int LlmBrain::inFlight() const { return int(mImpl->jobs.size()); }
 double LlmBrain::transportCpuSeconds() const { return mImpl->transport->workerCpuSeconds(); }
 
@@ -463,6 +530,15 @@ void ReplayBrain::poll(std::vector<Answer>& out) {
         else if (keep++ != i) held[keep - 1] = std::move(held[i]); // never self-move: it empties the answer
     }
     held.resize(keep);
+}
+
+std::string ReplayBrain::statusJson() const {
+    Json j;
+    j["replay"] = true;
+    j["in_flight"] = 0;
+    j["stats"] = stats().toJson();
+    j["first_mismatch"] = firstMismatch();
+    return j.dump();
 }
 
 const LlmStats& ReplayBrain::stats() const { return mImpl->stats; }
