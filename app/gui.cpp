@@ -78,6 +78,7 @@ struct GuiOptions {
     int width = 1600, height = 900;
     double speed = 1.0;
     bool paused = false;
+    std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
 };
 
 std::string defaultScenario() {
@@ -172,6 +173,11 @@ int guiCommand(int argc, char** argv) {
                 o.width > 8192 || o.height > 8192)
                 args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");
         } else if (args.flag("--paused")) o.paused = true;
+        else if (args.flag("--brain")) {
+            o.brain = args.value("--brain");
+            if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
+                args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
+        }
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (o.scenario.empty()) o.scenario = args.next();
         else args.fail("unexpected argument " + args.peek());
@@ -236,7 +242,9 @@ int guiCommand(int argc, char** argv) {
             return std::make_unique<RuleBrain>(seed);
         };
         ro.brainName = "rule";
-        ro.playing = !o.paused;
+        // With another mind asked for, the run waits for it (first UI frame) before playing.
+        ro.playing = !o.paused && o.brain == "rule";
+        bool startWhenSwitched = !o.paused && o.brain != "rule";
         ro.speed = o.smokePng.empty() ? o.speed : 0;
         if (!o.smokePng.empty()) ro.stopAtFrame = o.smokeFrames;
         std::unique_ptr<SimRunner> runner = status ? nullptr : SimRunner::start(scenario, ro, &error);
@@ -246,6 +254,12 @@ int guiCommand(int argc, char** argv) {
         }
 
         ui::UiState ui;
+        if (o.brain != "rule") {
+            // The world starts with the rule brain; the first UI frame switches (with the
+            // settings checked and any problem shown in the status line).
+            if (o.brain.rfind("replay:", 0) == 0) ui.replayDir = o.brain.substr(7), ui.brainRequest = "replay";
+            else ui.brainRequest = o.brain;
+        }
         Orbit orbit;
         {
             const Rect b = scenario->bounds;
@@ -267,7 +281,7 @@ int guiCommand(int argc, char** argv) {
         int64_t trailFrame = -1;
         uint64_t trailGeneration = ~0ull;
         GLuint viewTex = 0;
-        bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = false;
+        bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
         bool dragging = false, dragMoved = false;
         double dragX = 0, dragY = 0;
@@ -344,6 +358,10 @@ int guiCommand(int argc, char** argv) {
                         ui.message(0, "replaying " + dir);
                     }
                 }
+            }
+            if (startWhenSwitched) {
+                startWhenSwitched = false;
+                runner->play();
             }
             // The LLM panel's test-connection button: probes on a thread of its own.
             if (ui.llmProbeRequested && !probe.running) {

@@ -43,10 +43,10 @@ bool LlmOptions::parse(Args& args) {
     } else if (args.flag("--temperature")) c.temperature = number(args, "--temperature", 0, 2);
     else if (args.flag("--max-tokens")) c.maxTokens = int(args.integer("--max-tokens", 16, 32768));
     else if (args.flag("--llm-seed")) c.seed = args.integer("--llm-seed", 0, INT32_MAX);
-    else if (args.flag("--vision")) {
-        const std::string v = args.value("--vision");
+    else if (args.flag("--llm-vision")) {
+        const std::string v = args.value("--llm-vision");
         if (v == "on" || v == "off") c.vision = v == "on";
-        else args.fail("--vision expects on or off, got '" + v + "'");
+        else args.fail("--llm-vision expects on or off, got '" + v + "'");
     } else if (args.flag("--structured")) {
         const std::string v = args.value("--structured");
         if (v == "json_schema") c.structured = llm::StructuredMode::JsonSchema;
@@ -78,7 +78,7 @@ bool LlmOptions::finish(std::string* error) {
 const char* llmUsage() {
     return "  LLM brain (--brain llm; OPENAI_BASE_URL, OPENAI_API_KEY, CROWD_LLM_MODEL from the environment):\n"
            "    [--model M] [--dialog-model M] [--movement-model M] [--endpoint URL[,LIMIT]]...\n"
-           "    [--concurrency N] [--temperature T] [--max-tokens N] [--llm-seed S] [--vision on|off]\n"
+           "    [--concurrency N] [--temperature T] [--max-tokens N] [--llm-seed S] [--llm-vision on|off]\n"
            "    [--structured json_schema|json_object] [--repair] [--timeout S] [--connect-timeout S]\n"
            "    [--retries N] [--backoff S] [--cache DIR] [--prices FILE] [--budget USD] [--prompts DIR]\n"
            "    [--no-probe]\n"

@@ -186,6 +186,9 @@ int runCommand(int argc, char** argv) {
         world->setBrain(std::move(b));
     }
     std::unique_ptr<RunRendering> rendering;
+    // A vision-capable model (--llm-vision on) gets each deciding agent's rendered view, so
+    // it turns the rendered perception (--vision) on.
+    if (brainName == "llm" && llmOptions.config.vision) renderFlags.vision = renderFlags.images = true;
     if (renderFlags.any() && !(rendering = RunRendering::create(renderFlags, sc, *world, outDir, &error))) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;

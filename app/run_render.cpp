@@ -58,8 +58,9 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         if (flags.saveViews) vo.saveDir = (fs::path(dir) / "views").string();
         r->mVision = render::VisionRenderer::create(vo, error);
         if (!r->mVision) return nullptr;
-        // The rule brain reads no images; they are encoded only when kept (saveDir).
-        world.setViewSource(r->mVision, false);
+        // The rule brain reads no images: they are encoded only when kept (saveDir) or when
+        // the mind is a vision-capable model (flags.images).
+        world.setViewSource(r->mVision, flags.images);
     }
     if (flags.video) {
         render::VideoOptions o;

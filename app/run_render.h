@@ -24,6 +24,7 @@ struct RenderFlags {
     int64_t videoEvery = 1;    ///< --video-every N: one video frame every N frames.
     bool vision = false;       ///< --vision: decisions perceive through rendered views.
     bool saveViews = false;    ///< --save-views: keep every view as DIR/views/f<frame>_a<id>.png
+    bool images = false;       ///< Movement requests carry the views as PNG (a vision-capable mind reads them).
                                ///< (implies --vision).
     int viewWidth = 160, viewHeight = 120; ///< --view-size WxH [px]
     float viewFov = 0;         ///< --view-fov DEG; 0: the perception's field of view.
