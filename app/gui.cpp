@@ -79,6 +79,7 @@ struct GuiOptions {
     double speed = 1.0;
     bool paused = false;
     std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
+    std::string show;           // overlays to turn on at start, comma-separated
 };
 
 std::string defaultScenario() {
@@ -173,6 +174,7 @@ int guiCommand(int argc, char** argv) {
                 o.width > 8192 || o.height > 8192)
                 args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");
         } else if (args.flag("--paused")) o.paused = true;
+        else if (args.flag("--show")) o.show = args.value("--show");
         else if (args.flag("--brain")) {
             o.brain = args.value("--brain");
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
@@ -254,6 +256,18 @@ int guiCommand(int argc, char** argv) {
         }
 
         ui::UiState ui;
+        for (size_t at = 0; at < o.show.size();) {
+            const size_t end = std::min(o.show.find(',', at), o.show.size());
+            const std::string what = o.show.substr(at, end - at);
+            at = end + 1;
+            bool* flag = what == "paths" ? &ui.overlays.paths : what == "goals" ? &ui.overlays.goals
+                       : what == "links" ? &ui.overlays.cohesionLinks : what == "groups" ? &ui.overlays.dialogGroups
+                       : what == "trails" ? &ui.overlays.trails : what == "labels" ? &ui.overlays.idLabels
+                       : what == "bubbles" ? &ui.overlays.speechBubbles : what == "navmesh" ? &ui.overlays.navmesh
+                       : what == "locations" ? &ui.overlays.locations : nullptr;
+            if (flag) *flag = true;
+            else ui.message(1, "--show: no overlay '" + what + "' (paths, goals, links, groups, trails, labels, bubbles, navmesh, locations)");
+        }
         if (o.brain != "rule") {
             // The world starts with the rule brain; the first UI frame switches (with the
             // settings checked and any problem shown in the status line).
@@ -445,7 +459,17 @@ int guiCommand(int argc, char** argv) {
             so.idLabels = ui.overlays.idLabels;
             so.trails = ui.overlays.trails ? &trails : nullptr;
             so.env = sc.envMesh;
-            const render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
+            render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
+            if (ui.overlays.navmesh && snap.navPolygons)
+                for (const std::vector<Vec2>& poly : *snap.navPolygons) {
+                    render::SceneLine l;
+                    l.points = poly;
+                    l.closed = true;
+                    l.width = 0.04f;
+                    l.z = 0.03f;
+                    l.color = {0.1f, 0.75f, 0.3f, 0.8f};
+                    scene.lines.push_back(std::move(l));
+                }
             // Dynamic resolution: on a software renderer the 3D view's fill rate decides the
             // frame rate, so its resolution follows the measured UI frame time (the panels
             // stay sharp; they are drawn at full size).
@@ -544,6 +568,7 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("id labels", nullptr, &ui.overlays.idLabels);
                     ImGui::MenuItem("speech bubbles", nullptr, &ui.overlays.speechBubbles);
                     ImGui::MenuItem("locations", nullptr, &ui.overlays.locations);
+                    ImGui::MenuItem("navmesh", nullptr, &ui.overlays.navmesh);
                     ImGui::Separator();
                     ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &autoScale);
                     ImGui::TextDisabled("3D view at %.0f%% of the window", (autoScale ? renderScale : 1.0f) * 100);

@@ -46,6 +46,26 @@ NavMesh::~NavMesh() = default;
 
 dtNavMesh* NavMesh::detourMesh() const { return mImpl->mesh; }
 
+std::vector<std::vector<Vec2>> NavMesh::polygons() const {
+    std::vector<std::vector<Vec2>> out;
+    const dtNavMesh* mesh = mImpl->mesh;
+    for (int t = 0; t < mesh->getMaxTiles(); ++t) {
+        const dtMeshTile* tile = mesh->getTile(t);
+        if (!tile || !tile->header) continue;
+        for (int i = 0; i < tile->header->polyCount; ++i) {
+            const dtPoly& poly = tile->polys[i];
+            if (poly.getType() != DT_POLYTYPE_GROUND) continue;
+            std::vector<Vec2> outline;
+            for (int k = 0; k < poly.vertCount; ++k) {
+                const float* v = &tile->verts[poly.verts[k] * 3];
+                outline.push_back({v[0], v[2]}); // Detour is y-up: its z is our y
+            }
+            out.push_back(std::move(outline));
+        }
+    }
+    return out;
+}
+
 std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
                                         std::string* error) {
     const auto t0 = std::chrono::steady_clock::now();

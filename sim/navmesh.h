@@ -51,6 +51,9 @@ public:
 
     const NavMeshInfo& info() const { return mInfo; }
 
+    /// Every polygon's outline on the floor plan [m] (for the UI's navmesh overlay).
+    std::vector<std::vector<Vec2>> polygons() const;
+
     /// The underlying Detour mesh, for the DetourCrowd baseline in `bench`.
     dtNavMesh* detourMesh() const;
 

@@ -72,6 +72,7 @@ void SnapshotBuilder::reset() {
     mLastSampleFrame = -1;
     mBrainStatus.reset();
     mBrainStatusFrame = -1;
+    mNavPolygons.reset();
 }
 
 std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const RunStatus& status,
@@ -172,6 +173,8 @@ std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const Run
         mBrainStatus.reset();
     }
     snap->brainStatus = mBrainStatus;
+    if (!mNavPolygons) mNavPolygons = std::make_shared<const std::vector<std::vector<Vec2>>>(w.navMesh().polygons());
+    snap->navPolygons = mNavPolygons;
     mPrevious = snap;
     return snap;
 }

@@ -86,6 +86,8 @@ struct Snapshot {
     SystemTimes times;
 
     std::shared_ptr<const LogBook> log;                       ///< events.jsonl so far.
+    /// The navmesh's polygon outlines [m], shared by every snapshot of one world.
+    std::shared_ptr<const std::vector<std::vector<Vec2>>> navPolygons;
     /// Brain::statusJson() of the world's mind, refreshed a few times a second of simulated
     /// time (null: no mind, or it reports nothing).
     std::shared_ptr<const std::string> brainStatus;
@@ -111,6 +113,7 @@ private:
     int64_t mLastSampleFrame = -1;
     std::shared_ptr<const std::string> mBrainStatus;
     int64_t mBrainStatusFrame = -1;
+    std::shared_ptr<const std::vector<std::vector<Vec2>>> mNavPolygons;
 };
 
 /// The metric sample of a world's current frame.
