@@ -340,6 +340,8 @@ int guiCommand(int argc, char** argv) {
                     LlmOptions lo;
                     std::string problem;
                     std::vector<std::string> problems;
+                    if (lo.config.dialogModel.empty()) lo.config.dialogModel = sc.params.llmModel;
+                    if (lo.config.movementModel.empty()) lo.config.movementModel = sc.params.llmModel;
                     if (!lo.finish(&problem)) problems.push_back(problem);
                     for (const std::string& p : lo.config.check()) problems.push_back(p);
                     if (!problems.empty()) {

@@ -155,6 +155,10 @@ int runCommand(int argc, char** argv) {
     llm::LlmBrain* llmBrain = nullptr;
     llm::ReplayBrain* replayBrain = nullptr;
     if (brainName == "llm" || replay) {
+        // The scene may name its model; the command line and the environment come first.
+        llm::LlmConfig& c = llmOptions.config;
+        if (c.dialogModel.empty()) c.dialogModel = sc.params.llmModel;
+        if (c.movementModel.empty()) c.movementModel = sc.params.llmModel;
         if (!llmOptions.finish(&error)) {
             std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
             return 2;

@@ -498,7 +498,7 @@ void readBody(Reader& rd, const Json& v, const std::string& p, BodyParams& out) 
 void readParameters(Reader& rd, const Json& v, const std::string& p, Parameters& out) {
     if (!rd.object(v, p,
                    {"fps", "decision_interval", "decision_stagger", "history_length",
-                    "dialog_radius", "group_max", "seed", "path_budget"}))
+                    "dialog_radius", "group_max", "seed", "path_budget", "llm_model"}))
         return;
     rd.intField(v, p, "fps", 10, 240, out.fps);
     rd.intField(v, p, "decision_interval", 1, 100000, out.decisionInterval);
@@ -511,6 +511,7 @@ void readParameters(Reader& rd, const Json& v, const std::string& p, Parameters&
         if (auto seed = rd.integer(*s, at(p, "seed"), 0, std::numeric_limits<int64_t>::max()))
             out.seed = static_cast<uint64_t>(*seed);
     rd.intField(v, p, "path_budget", 1, 100000, out.pathBudget);
+    rd.stringField(v, p, "llm_model", out.llmModel);
 }
 
 /// Names seen so far in one list, to report duplicates where the second one stands.
@@ -1879,6 +1880,7 @@ std::string scenarioToJson(const Scenario& s) {
     Json params{{"fps", p.fps},
                 {"decision_interval", p.decisionInterval},
                 {"decision_stagger", p.decisionStagger},
+                {"llm_model", p.llmModel},
                 {"history_length", p.historyLength},
                 {"dialog_radius", floatToJson(p.dialogRadius)},
                 {"group_max", p.groupMax},

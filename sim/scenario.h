@@ -168,6 +168,9 @@ struct Parameters {
     int groupMax = 6;          ///< g_max: most agents in one dialog group. [Limit: 2..32]
     uint64_t seed = 1;         ///< Seeds every random choice of the run.
     int pathBudget = 128;      ///< Path plans per frame. [Limit: 1..100000]
+    /// Chat model the LLM brain uses for this scene unless --model or CROWD_LLM_MODEL says
+    /// otherwise (empty: none named here).
+    std::string llmModel;
 };
 
 /// The static model of a run.

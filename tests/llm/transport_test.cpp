@@ -285,6 +285,30 @@ TEST_CASE("crowdsim run --brain llm: the key is sent to the server and appears n
     fs::remove_all(out);
 }
 
+TEST_CASE("the scene may name its model; --model comes first") {
+    test::FakeLlmServer server;
+    const fs::path out = tempDir("scene-model");
+    fs::create_directories(out);
+    // The museum with parameters.llm_model set.
+    Json scene = Json::parse(slurp(std::string(CROWD_SOURCE_DIR) + "/scenarios/museum.json"));
+    scene["parameters"]["llm_model"] = "scene-model";
+    scene["environment"].erase("gltf"); // the copy lives elsewhere; the scene's own walls serve
+    const fs::path file = out / "museum_model.json";
+    std::ofstream(file) << scene.dump(1);
+    setenv("OPENAI_BASE_URL", server.baseUrl().c_str(), 1);
+    unsetenv("CROWD_LLM_MODEL");
+    std::string text;
+    CHECK(sh("run " + file.string() + " --frames 120 --quiet --brain llm --out " + (out / "a").string(), text) == 0);
+    INFO(text);
+    CHECK(slurp(out / "a" / "llm.jsonl").find("\"model\":\"scene-model\"") != std::string::npos);
+    CHECK(sh("run " + file.string() + " --frames 120 --quiet --brain llm --model flag-model --out " + (out / "b").string(), text) == 0);
+    const std::string b = slurp(out / "b" / "llm.jsonl");
+    CHECK(b.find("\"model\":\"flag-model\"") != std::string::npos);
+    CHECK(b.find("scene-model") == std::string::npos);
+    unsetenv("OPENAI_BASE_URL");
+    fs::remove_all(out);
+}
+
 TEST_CASE("soak: the club fair for 5000 frames with 30% faulty replies; outputs complete") {
     test::FakeLlmOptions opt;
     opt.faultRate = 0.3;

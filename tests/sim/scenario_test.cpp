@@ -483,7 +483,8 @@ TEST_SUITE("scenario") {
         CHECK_ERROR(
             r,
             R"(x.json: /parameters/velocity: unknown key; allowed keys are "fps", "decision_interval", )"
-            R"("decision_stagger", "history_length", "dialog_radius", "group_max", "seed", "path_budget")");
+            R"("decision_stagger", "history_length", "dialog_radius", "group_max", "seed", "path_budget", )"
+            R"("llm_model")");
     }
 
     TEST_CASE("pointers escape ~ and / (RFC 6901)") {
