@@ -79,7 +79,7 @@ struct GuiOptions {
     double speed = 1.0;
     bool paused = false;
     std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
-    std::string show;           // overlays to turn on at start, comma-separated
+    std::string show;           // the overlays shown at start, comma-separated ("none"; empty: the defaults)
 };
 
 std::string defaultScenario() {
@@ -256,7 +256,8 @@ int guiCommand(int argc, char** argv) {
         }
 
         ui::UiState ui;
-        for (size_t at = 0; at < o.show.size();) {
+        if (!o.show.empty()) ui.overlays = ui::Overlays{false, false, false, false, false, false, false, false, false};
+        for (size_t at = 0; at < o.show.size() && o.show != "none";) {
             const size_t end = std::min(o.show.find(',', at), o.show.size());
             const std::string what = o.show.substr(at, end - at);
             at = end + 1;
@@ -472,6 +473,17 @@ int guiCommand(int argc, char** argv) {
                     l.color = {0.1f, 0.75f, 0.3f, 0.8f};
                     scene.lines.push_back(std::move(l));
                 }
+            // Hundreds of labels and bubbles are unreadable and, on a software renderer, slow:
+            // keep the ones nearest the camera's target (the selected agent's always).
+            constexpr size_t kMaxTexts = 150;
+            if (scene.texts.size() > kMaxTexts) {
+                auto d2 = [&](const render::SceneText& t) {
+                    return (t.x - orbit.tx) * (t.x - orbit.tx) + (t.y - orbit.ty) * (t.y - orbit.ty);
+                };
+                std::nth_element(scene.texts.begin(), scene.texts.begin() + kMaxTexts, scene.texts.end(),
+                                 [&](const render::SceneText& a, const render::SceneText& b) { return d2(a) < d2(b); });
+                scene.texts.resize(kMaxTexts);
+            }
             // Dynamic resolution: on a software renderer the 3D view's fill rate decides the
             // frame rate, so its resolution follows the measured UI frame time (the panels
             // stay sharp; they are drawn at full size).
@@ -494,6 +506,8 @@ int guiCommand(int argc, char** argv) {
             sceneFb.bind();
             render::DrawOptions dopt;
             dopt.textScale = std::max(1.0f, 2.0f * scale);
+            // Hundreds of bodies: the coarse mesh (on a software renderer vertices dominate).
+            dopt.lowDetail = snap.agentCount() > 300;
             renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
             // Hover and click: the ID attachment under the mouse (read when the mouse moved,
             // on a click, or every few frames as agents walk under a still mouse).
