@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -263,6 +264,7 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
     std::vector<int> groupOf;
     if (o.colorBy == ColorBy::Group) groupOf = walkingGroups(s);
 
+    std::set<uint64_t> goalRings; // (goal, colour) drawn already
     for (int i = 0; i < n; ++i) {
         if (!s.active[i] || !std::isfinite(s.pos[i].x) || !std::isfinite(s.pos[i].y)) continue;
         SceneAgent a;
@@ -299,9 +301,15 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
                 rs.lines.push_back(std::move(l));
             }
         }
+        // One ring per goal and colour, however many walk to it (a thousand agents drew a
+        // thousand coincident rings).
         if (o.goals && s.goal[i] >= 0 && !s.arrived[i]) {
-            const sim::Location& L = sc.locations[s.goal[i]];
-            rs.lines.push_back(ring(L.position, std::max(0.3f, L.radius * 0.9f), 0.06f, withAlpha(a.color, 0.8f), 0.03f));
+            const uint64_t key = uint64_t(uint32_t(s.goal[i])) << 32 |
+                                 (uint32_t(a.color.r * 255) << 16 | uint32_t(a.color.g * 255) << 8 | uint32_t(a.color.b * 255));
+            if (goalRings.insert(key).second) {
+                const sim::Location& L = sc.locations[s.goal[i]];
+                rs.lines.push_back(ring(L.position, std::max(0.3f, L.radius * 0.9f), 0.06f, withAlpha(a.color, 0.8f), 0.03f));
+            }
         }
         if (o.cohesionLinks)
             for (int j : s.cohesion[i]) {
