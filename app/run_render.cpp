@@ -58,6 +58,7 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         if (flags.saveViews) vo.saveDir = (fs::path(dir) / "views").string();
         r->mVision = render::VisionRenderer::create(vo, error);
         if (!r->mVision) return nullptr;
+        r->mVision->setEnvironment(sc.envMesh); // the glTF environment, when the scene has one
         // The rule brain reads no images: they are encoded only when kept (saveDir) or when
         // the mind is a vision-capable model (flags.images).
         world.setViewSource(r->mVision, flags.images);
@@ -70,6 +71,7 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         // Locations are named already (the museum names them after the paintings).
         o.scene.objectLabels = false;
         o.scene.outerWallHeight = 1.0f;
+        o.scene.env = sc.envMesh;
         const int fps = std::max<int>(1, int(sc.params.fps / flags.videoEvery));
         r->mVideo = render::VideoRecorder::create(dir, sc.bounds, fps, o, error);
         if (!r->mVideo) return nullptr;
