@@ -62,7 +62,11 @@ TEST_CASE("under Xvfb: club fair, select an agent, inspector, screenshot, clean 
     REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
     const fs::path dir = tempDir("smoke");
     const fs::path png = dir / "shot.png";
-    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x720x24' " + std::string(CROWDSIM_EXE) + " gui " +
+    // Leak checking is off for this one process (ASan's other checks stay on): Mesa's GL
+    // driver, loaded by GLX and unloaded at exit, leaves allocations whose frames
+    // LeakSanitizer can only show as an unknown module, so they cannot be suppressed by name.
+    const std::string cmd = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+                            "xvfb-run -a -s '-screen 0 1280x720x24' " + std::string(CROWDSIM_EXE) + " gui " +
                             std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json --size 1280x720 --smoke " +
                             png.string() + " --frames 300 --select 25";
     const Run r = shell(cmd);

@@ -124,9 +124,9 @@ TEST_CASE("playing, reading and posting from other threads at once") {
     std::thread poster([&] {
         for (int k = 0; k < 200 && !done; ++k) {
             r->post({"nudge", [k](World& w) {
-                         SteeringParams p = w.state().steer[21 + k % 30];
+                         SteeringParams p = w.state().steer[20 + k % 30]; // visitors: indices 20..49
                          p.maxSpeed = 1.0f + 0.001f * float(k);
-                         w.setSteering(21 + k % 30, p);
+                         w.setSteering(20 + k % 30, p);
                      }});
             std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
