@@ -45,6 +45,7 @@ find_library(RECAST_LIB Recast REQUIRED)
 find_library(DETOUR_LIB Detour REQUIRED)
 find_library(DETOUR_CROWD_LIB DetourCrowd REQUIRED)
 
+add_subdirectory(gltf)
 add_subdirectory(sim)
 add_subdirectory(third_party/glad)
 add_subdirectory(render)

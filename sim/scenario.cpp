@@ -1,7 +1,7 @@
 // Scenario file format (version 1): JSON text -> Scenario, every error collected, and back.
 // The format is documented in scenarios/README.md and described by scenarios/schema.json.
 #include "sim/scenario.h"
-#include "sim/gltf_env.h"
+#include "gltf/gltf_env.h"
 
 #include <nlohmann/json.hpp>
 
@@ -1679,7 +1679,7 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         namespace fs = std::filesystem;
         const fs::path folder = fs::path(fileName).parent_path();
         const fs::path file = (folder.empty() ? fs::path(".") : folder) / s.environmentGltf;
-        GltfLoad g = loadGltfEnv(file.string(), s.environmentGltf);
+        gltf::GltfLoad g = gltf::loadGltfEnv(file.string(), s.environmentGltf);
         if (!g.ok)
             rd.error("/environment/gltf", "cannot load the glTF environment: " + g.error +
                                               " (the path is relative to the scenario file's folder)");

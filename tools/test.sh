@@ -5,10 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 # Layering (DESIGN §1): sim/ outside sim/llm/ includes no GL, windowing, UI or HTTP header,
-# and tinygltf (no GL, but heavy) only in the one file that loads glTF environments.
+# and no tinygltf (glTF loading is crowd_gltf, in gltf/).
 if grep -rnE '#[[:space:]]*include[[:space:]]*[<"](GL/|GLFW/|glad/|imgui|backends/imgui|curl/|osmesa|tiny_gltf)' \
-     sim --include='*.h' --include='*.cpp' | grep -v '^sim/llm/' | grep -vE '^sim/gltf_env\.cpp:[0-9]+:#include <tiny_gltf\.h>$'; then
-  echo "layering: sim/ must not include GL, glad, GLFW, ImGui or curl headers, nor tinygltf outside sim/gltf_env.cpp" >&2
+     sim --include='*.h' --include='*.cpp' | grep -v '^sim/llm/'; then
+  echo "layering: sim/ must not include GL, glad, GLFW, ImGui, curl or tinygltf headers" >&2
   exit 1
 fi
 cmake --preset release >/dev/null

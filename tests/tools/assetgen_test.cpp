@@ -10,7 +10,7 @@
 
 #include "../support.h"
 #include "sim/env_mesh.h"
-#include "sim/gltf_env.h"
+#include "gltf/gltf_env.h"
 #include "sim/navmesh.h"
 #include "tools/assetgen/scenes.h"
 
@@ -42,7 +42,7 @@ struct Box3 {
 };
 
 sim::EnvMesh loadAsset(const std::string& name) {
-    const sim::GltfLoad r = sim::loadGltfEnv(kRoot + "/assets/" + name, name);
+    const gltf::GltfLoad r = gltf::loadGltfEnv(kRoot + "/assets/" + name, name);
     INFO(r.error);
     REQUIRE(r.ok);
     return r.mesh;

@@ -1,4 +1,4 @@
-#include "sim/gltf_env.h"
+#include "gltf/gltf_env.h"
 
 // tinygltf is included here only. Debian's build takes nlohmann json and stb from the
 // system; images are decoded by our own callback (limits first), so tinygltf's stb
@@ -19,7 +19,9 @@
 #include <map>
 #include <system_error>
 
-namespace crowd::sim {
+namespace crowd::gltf {
+
+using namespace crowd::sim;
 
 namespace {
 
@@ -697,4 +699,4 @@ GltfLoad loadGltfEnv(const std::string& path, const std::string& displayName,
     return result;
 }
 
-} // namespace crowd::sim
+} // namespace crowd::gltf

@@ -1,4 +1,4 @@
-// sim/gltf_env: glTF 2.0 environments into EnvMesh; confinement of URIs; hostile files.
+// gltf/gltf_env: glTF 2.0 environments into EnvMesh; confinement of URIs; hostile files.
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/gltf_env.h"
+#include "gltf/gltf_env.h"
 
 using namespace crowd;
 using nlohmann::json;
@@ -154,8 +154,8 @@ std::string base64(const std::vector<unsigned char>& in) {
 }
 
 /// Loads and expects failure whose message names the file and contains `needle`.
-void expectError(const std::string& path, const std::string& needle, const sim::GltfLimits& lim = {}) {
-    const sim::GltfLoad r = sim::loadGltfEnv(path, "env.gltf", lim);
+void expectError(const std::string& path, const std::string& needle, const gltf::GltfLimits& lim = {}) {
+    const gltf::GltfLoad r = gltf::loadGltfEnv(path, "env.gltf", lim);
     INFO(needle);
     INFO(r.error);
     CHECK_FALSE(r.ok);
@@ -186,7 +186,7 @@ TEST_SUITE("gltf") {
 
 TEST_CASE("a .gltf with an external .bin loads into the simulation's z-up frame") {
     TempDir dir("basic");
-    const sim::GltfLoad r = sim::loadGltfEnv(writeQuad(dir), "env.gltf");
+    const gltf::GltfLoad r = gltf::loadGltfEnv(writeQuad(dir), "env.gltf");
     INFO(r.error);
     REQUIRE(r.ok);
     CHECK(r.mesh.sourcePath == "env.gltf");
@@ -200,14 +200,14 @@ TEST_CASE("the same model as .glb and with a data: URI buffer gives the same mes
     json g;
     const auto bin = quadBuffer(g);
     writeBytes(dir.file("model.glb"), glb(g, bin));
-    const sim::GltfLoad a = sim::loadGltfEnv(dir.file("model.glb"), "env.gltf");
+    const gltf::GltfLoad a = gltf::loadGltfEnv(dir.file("model.glb"), "env.gltf");
     INFO(a.error);
     REQUIRE(a.ok);
     checkQuadZUp(a.mesh);
 
     g["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin);
     writeText(dir.file("inline.gltf"), g.dump());
-    const sim::GltfLoad b = sim::loadGltfEnv(dir.file("inline.gltf"), "env.gltf");
+    const gltf::GltfLoad b = gltf::loadGltfEnv(dir.file("inline.gltf"), "env.gltf");
     INFO(b.error);
     REQUIRE(b.ok);
     CHECK(b.mesh.primitives[0].positions == a.mesh.primitives[0].positions);
@@ -225,7 +225,7 @@ TEST_CASE("node transforms compose down the hierarchy; a mirror flips the windin
         g["nodes"].push_back(json{{"name", "mirror"}, {"mesh", 0}, {"scale", {-1, 1, 1}}});
         g["scenes"][0]["nodes"].push_back(2);
     });
-    const sim::GltfLoad r = sim::loadGltfEnv(path, "env.gltf");
+    const gltf::GltfLoad r = gltf::loadGltfEnv(path, "env.gltf");
     INFO(r.error);
     REQUIRE(r.ok);
     REQUIRE(r.mesh.primitives.size() == 2);
@@ -255,7 +255,7 @@ TEST_CASE("materials keep the base colour factor and the base-colour texture") {
                    {{"baseColorFactor", {0.5, 0.25, 1, 1}}, {"baseColorTexture", {{"index", 0}}}}}}});
         g["meshes"][0]["primitives"][0]["material"] = 0;
     });
-    const sim::GltfLoad r = sim::loadGltfEnv(path, "env.gltf");
+    const gltf::GltfLoad r = gltf::loadGltfEnv(path, "env.gltf");
     INFO(r.error);
     REQUIRE(r.ok);
     REQUIRE(r.mesh.materials.size() == 1);
@@ -290,7 +290,7 @@ TEST_CASE("URIs are confined to the glTF file's folder") {
     };
     // Inside, even through a folder and back: fine.
     {
-        const sim::GltfLoad ok = sim::loadGltfEnv(with("sub/../sub/model.bin"), "env.gltf");
+        const gltf::GltfLoad ok = gltf::loadGltfEnv(with("sub/../sub/model.bin"), "env.gltf");
         INFO(ok.error);
         CHECK(ok.ok);
     }
@@ -355,7 +355,7 @@ TEST_CASE("bad, truncated and hostile files are clear errors") {
     // A node cycle, and a hierarchy deeper than allowed.
     expectError(writeQuad(dir, [](json& g) { g["nodes"][0]["children"] = {0}; }), "reached twice");
     {
-        sim::GltfLimits lim;
+        gltf::GltfLimits lim;
         lim.maxNodeDepth = 3;
         expectError(writeQuad(dir, [](json& g) {
                         for (int i = 1; i <= 5; ++i)
@@ -378,16 +378,16 @@ TEST_CASE("bad, truncated and hostile files are clear errors") {
         };
         expectError(writeQuad(dir, textured), "image 0");
         writeBytes(dir.file("fake.png"), png(4, 4, std::vector<unsigned char>(64, 200)));
-        sim::GltfLimits lim;
+        gltf::GltfLimits lim;
         lim.maxTextureSide = 2;
         expectError(writeQuad(dir, textured), "4x4 px", lim);
-        const sim::GltfLoad ok = sim::loadGltfEnv(writeQuad(dir, textured), "env.gltf");
+        const gltf::GltfLoad ok = gltf::loadGltfEnv(writeQuad(dir, textured), "env.gltf");
         INFO(ok.error);
         CHECK(ok.ok);
     }
     // Size limits: the file itself, the files it names, and the triangle count.
     {
-        sim::GltfLimits lim;
+        gltf::GltfLimits lim;
         lim.maxFileBytes = 100;
         expectError(writeQuad(dir), "more than the limit", lim);
         lim = {};
@@ -420,7 +420,7 @@ TEST_CASE("damaged .glb files (bytes flipped, cut anywhere) load or fail cleanly
     const std::string path = dir.file("m.glb");
     writeBytes(path, good);
     {
-        const sim::GltfLoad r = sim::loadGltfEnv(path, "m.glb");
+        const gltf::GltfLoad r = gltf::loadGltfEnv(path, "m.glb");
         INFO(r.error);
         REQUIRE(r.ok);
         REQUIRE(r.mesh.textures.size() == 1);
@@ -437,7 +437,7 @@ TEST_CASE("damaged .glb files (bytes flipped, cut anywhere) load or fail cleanly
                 bad[next() % bad.size()] ^= static_cast<unsigned char>(1u << (next() % 8));
         }
         writeBytes(path, bad);
-        const sim::GltfLoad r = sim::loadGltfEnv(path, "m.glb");
+        const gltf::GltfLoad r = gltf::loadGltfEnv(path, "m.glb");
         if (r.ok) {
             ++loaded;
             for (const sim::EnvPrimitive& p : r.mesh.primitives)

@@ -1,5 +1,6 @@
 // glTF 2.0 environment files (.gltf with external or data: buffers and images, or .glb)
-// loaded into an EnvMesh (sim/env_mesh.h). tinygltf does the parsing; everything it reads
+// loaded into an EnvMesh (sim/env_mesh.h). It lives outside sim/ (which may not include
+// tinygltf, DESIGN §1); the scenario loader calls it through this small header. tinygltf does the parsing; everything it reads
 // from disk goes through callbacks that vet the path first.
 //
 // Trust: a glTF file is untrusted input. Every URI in it must name a file inside the
@@ -15,7 +16,7 @@
 
 #include "sim/env_mesh.h"
 
-namespace crowd::sim {
+namespace crowd::gltf {
 
 /// Caps on what one environment file may hold.
 struct GltfLimits {
@@ -29,7 +30,7 @@ struct GltfLimits {
 /// Result of loading: a mesh, or an error ("file: what is wrong").
 struct GltfLoad {
     bool ok = false;
-    EnvMesh mesh;
+    sim::EnvMesh mesh;
     std::string error;
 };
 
@@ -39,4 +40,4 @@ struct GltfLoad {
 GltfLoad loadGltfEnv(const std::string& path, const std::string& displayName = {},
                      const GltfLimits& limits = {});
 
-} // namespace crowd::sim
+} // namespace crowd::gltf
