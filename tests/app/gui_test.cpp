@@ -15,6 +15,7 @@
 
 #include "render/image.h"
 
+#include "../shell.h"
 namespace fs = std::filesystem;
 
 namespace {
@@ -25,14 +26,8 @@ struct Run {
 };
 
 Run shell(const std::string& cmd) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    REQUIRE(p);
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+    crowd::test::ShellResult r = crowd::test::shell(cmd);
+    return {r.code, std::move(r.out)};
 }
 
 fs::path tempDir(const std::string& name) {

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../shell.h"
 namespace fs = std::filesystem;
 
 namespace {
@@ -26,15 +27,8 @@ struct Result {
 
 // Runs the binary through the shell, capturing stdout and stderr together.
 Result sh(const std::string& args) {
-    const std::string cmd = std::string(CROWDSIM_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p);
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+    crowd::test::ShellResult r = crowd::test::shell(std::string(CROWDSIM_EXE) + " " + args);
+    return {r.code, std::move(r.out)};
 }
 
 std::string scenario(const std::string& rel) {

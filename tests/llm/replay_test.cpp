@@ -15,6 +15,7 @@
 #include "sim/llm/llm_brain.h"
 #include "tests/llm/llm_test_support.h"
 
+#include "../shell.h"
 using namespace crowd;
 namespace fs = std::filesystem;
 
@@ -146,14 +147,9 @@ TEST_CASE("a damaged record is refused with file and line") {
 namespace {
 
 int runCrowdsim(const std::string& args, std::string& out) {
-    FILE* p = popen((std::string(CROWDSIM_EXE) + " " + args + " 2>&1").c_str(), "r");
-    REQUIRE(p);
-    char buf[4096];
-    size_t n;
-    out.clear();
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    test::ShellResult r = test::shell(std::string(CROWDSIM_EXE) + " " + args);
+    out = std::move(r.out);
+    return r.code;
 }
 
 std::string fileText(const fs::path& p) {

@@ -19,6 +19,7 @@
 #include "sim/view_source.h"
 #include "tests/llm/llm_test_support.h"
 
+#include "../shell.h"
 using namespace crowd;
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
@@ -61,15 +62,9 @@ std::string slurp(const fs::path& p) {
 }
 
 int sh(const std::string& args, std::string& out) {
-    const std::string cmd = std::string(CROWDSIM_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p);
-    char buf[4096];
-    size_t n;
-    out.clear();
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    test::ShellResult r = test::shell(std::string(CROWDSIM_EXE) + " " + args);
+    out = std::move(r.out);
+    return r.code;
 }
 
 fs::path tempDir(const std::string& name) {

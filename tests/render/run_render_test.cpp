@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../shell.h"
 #include "render/video.h"
 
 namespace fs = std::filesystem;
@@ -24,15 +25,8 @@ struct Result {
 
 /// Runs the binary through the shell with `env` prefixed (e.g. "PATH=/nonexistent").
 Result run(const std::string& env, const std::string& args) {
-    const std::string cmd = env + " " + std::string(CROWDSIM_EXE) + " run " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p);
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+    crowd::test::ShellResult r = crowd::test::shell(env + " " + std::string(CROWDSIM_EXE) + " run " + args);
+    return {r.code, std::move(r.out)};
 }
 
 fs::path freshDir(const std::string& name) {
