@@ -2,7 +2,7 @@ add_library(crowd_sim STATIC
   scenario.cpp
   navmesh.cpp
   steering.cpp
-  world.cpp
+  world.cpp world_edit.cpp edit.cpp
   perception.cpp grouping.cpp
   mind.cpp minds_system.cpp
   rule_brain.cpp

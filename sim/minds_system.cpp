@@ -82,13 +82,20 @@ MindProfile World::profile(int i) const {
     return p;
 }
 
-// Whether agent i can see point p now: in range, in its field of view, in line of sight.
 void World::fireEvents() {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
-    while (s.nextEvent < sc.events.size() && sc.events[s.nextEvent].frame <= s.frame) {
-        const ScheduledEvent& e = sc.events[s.nextEvent++];
+    while (s.nextEvent < sc.events.size() && sc.events[s.nextEvent].frame <= s.frame)
+        fireEvent(sc.events[s.nextEvent++], false);
+}
+
+void World::fireEvent(const ScheduledEvent& e, bool injected) {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    if (mPerceptions.size() != s.size()) mPerceptions.resize(s.size());
+    {
         Json j{{"frame", s.frame}, {"type", "scenario_event"}};
+        if (injected) j["injected"] = true;
         switch (e.type) {
         case EventType::Environment:
             s.environmentText = e.text;
@@ -117,6 +124,8 @@ void World::fireEvents() {
                 if (!s.active[i] || !sees(sc, mSight, s, mOptions.perception, int(i), o.position))
                     continue;
                 remember(int(i), EventKind::Vision, "I see " + o.name + " (" + o.kind + "): " + o.state + ".");
+                // What it sees now includes the change (its next decision looks again anyway).
+                mPerceptions[i] = perceive(sc, mSight, s, mOptions.perception, int(i));
                 noticed.push_back(sc.agents[i].id);
             }
             j["noticed_by"] = noticed;

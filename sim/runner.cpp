@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include <nlohmann/json.hpp>
 
@@ -79,6 +80,34 @@ void SimRunner::load(std::shared_ptr<const Scenario> scenario) {
     post({"load scenario", [this, scenario](World&) {
               std::string error;
               if (!rebuild(scenario, scenario->params.seed, &error)) mStatus.lastError = error;
+          }});
+}
+void SimRunner::edit(std::shared_ptr<const Scenario> scenario, std::string what) {
+    post({"edit: " + what, [this, scenario](World& w) {
+              std::string error;
+              EditReport r;
+              if (!w.setScenario(scenario, &error, &r)) {
+                  mStatus.lastError = "edit not applied: " + error;
+                  return;
+              }
+              mScenario = scenario;
+              ++mStatus.edits;
+              mStatus.lastEditReport = r;
+              char b[160];
+              if (r.rebaked)
+                  std::snprintf(b, sizeof b, "navmesh rebaked in %.1f ms (%d polygons); %d agents replan", r.rebakeMs,
+                                r.polygons, r.replans);
+              else
+                  std::snprintf(b, sizeof b, "applied; %d agents replan", r.replans);
+              mStatus.lastEdit = b;
+              if (r.droppedRequests > 0)
+                  mStatus.lastEdit += "; " + std::to_string(r.droppedRequests) + " pending decisions dropped";
+          }});
+}
+void SimRunner::inject(ScheduledEvent event) {
+    post({"inject event", [this, event](World& w) {
+              std::string error;
+              if (!w.inject(event, &error)) mStatus.lastError = "event not injected: " + error;
           }});
 }
 void SimRunner::setBrain(std::string name, BrainFactory factory) {

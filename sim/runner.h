@@ -63,6 +63,11 @@ public:
     void reset(std::optional<uint64_t> seed = std::nullopt);
     /// Replaces the scenario (editor, file open) and rebuilds the world.
     void load(std::shared_ptr<const Scenario> scenario);
+    /// Continues the run on an edited scenario (World::setScenario): no restart; a later
+    /// reset starts from it. On failure the world runs on and lastError says why.
+    void edit(std::shared_ptr<const Scenario> scenario, std::string what);
+    /// Fires an event now (World::inject); it is also logged as injected.
+    void inject(ScheduledEvent event);
     void setBrain(std::string name, BrainFactory factory); ///< Takes effect at once (pending requests are dropped).
     void setSchedule(Schedule schedule);                  ///< Rebuilds the world (a schedule is a property of a run).
 

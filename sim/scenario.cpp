@@ -1541,7 +1541,7 @@ Json bodyJson(const BodyParams& b) {
 } // namespace
 
 ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileName,
-                              int64_t seedOverride) {
+                              int64_t seedOverride, const Scenario* reuse) {
     ScenarioLoad result;
     Reader rd(fileName, result.errors);
     auto fail = [&]() {
@@ -1675,7 +1675,10 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         return fail();
 
     // The glTF last: it is the expensive part, and only worth it for an otherwise valid file.
-    if (!s.environmentGltf.empty()) {
+    if (!s.environmentGltf.empty() && reuse && reuse->envMesh &&
+        reuse->environmentGltf == s.environmentGltf) {
+        s.envMesh = reuse->envMesh;
+    } else if (!s.environmentGltf.empty()) {
         namespace fs = std::filesystem;
         const fs::path folder = fs::path(fileName).parent_path();
         const fs::path file = (folder.empty() ? fs::path(".") : folder) / s.environmentGltf;

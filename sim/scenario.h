@@ -236,9 +236,11 @@ struct ScenarioLoad {
 ScenarioLoad loadScenarioFile(const std::string& path, int64_t seedOverride = -1);
 
 /// Same, from JSON text; `fileName` is used in error messages, and its folder is where
-/// environment.gltf is looked for (none: the working directory).
+/// environment.gltf is looked for (none: the working directory). `reuse`: a scenario from
+/// the same folder whose loaded glTF environment is taken as is when the path is the same
+/// (the editor recompiles on every edit; the file is not read again).
 ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileName,
-                              int64_t seedOverride = -1);
+                              int64_t seedOverride = -1, const Scenario* reuse = nullptr);
 
 /// Serialises a scenario (spawn groups expanded) in the file format; loading the result
 /// gives an identical scenario.

@@ -173,7 +173,10 @@ std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const Run
         mBrainStatus.reset();
     }
     snap->brainStatus = mBrainStatus;
-    if (!mNavPolygons) mNavPolygons = std::make_shared<const std::vector<std::vector<Vec2>>>(w.navMesh().polygons());
+    if (!mNavPolygons || mNavFor != &w.navMesh()) { // new world, or an edit rebaked it
+        mNavFor = &w.navMesh();
+        mNavPolygons = std::make_shared<const std::vector<std::vector<Vec2>>>(w.navMesh().polygons());
+    }
     snap->navPolygons = mNavPolygons;
     mPrevious = snap;
     return snap;

@@ -57,6 +57,9 @@ struct RunStatus {
     uint64_t generation = 0;     ///< Bumped on every reset or new scenario: selections made
                                  ///< against an older generation refer to another world.
     std::string lastError;       ///< Latest error a command produced (empty if none).
+    std::string lastEdit;        ///< What the latest scenario edit did, e.g. "navmesh rebaked in 12.3 ms; 40 agents replan".
+    EditReport lastEditReport;   ///< Its figures.
+    int64_t edits = 0;           ///< Scenario edits applied to this world.
     int64_t commandsApplied = 0;
 };
 
@@ -114,6 +117,7 @@ private:
     std::shared_ptr<const std::string> mBrainStatus;
     int64_t mBrainStatusFrame = -1;
     std::shared_ptr<const std::vector<std::vector<Vec2>>> mNavPolygons;
+    const NavMesh* mNavFor = nullptr; ///< The navmesh mNavPolygons outline.
 };
 
 /// The metric sample of a world's current frame.

@@ -99,6 +99,11 @@ struct SimState {
     size_t size() const { return pos.size(); }
 };
 
+/// Rearranges every per-agent array of `s`: slot j takes the old slot src[j], or a default
+/// value when src[j] < 0 (the caller initialises those). pathQueue and other lists of
+/// indices are the caller's to remap.
+void permuteAgents(SimState& s, const std::vector<int>& src);
+
 /// 64-bit FNV-1a hash of the state that determines the future (positions, velocities,
 /// goals, paths, flags, RNG). Equal hashes ⇒ equal runs from here on.
 uint64_t stateHash(const SimState& s);

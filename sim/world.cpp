@@ -91,56 +91,98 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     w->mWalls.build(sc);
 
     SimState& s = w->mState;
-    const size_t n = sc.agents.size();
-    s.pos.resize(n);
-    s.vel.assign(n, {0, 0});
-    s.force.assign(n, {0, 0});
-    s.steer.resize(n);
-    s.cohesion.resize(n);
-    s.goal.resize(n);
-    s.active.assign(n, 1);
-    s.arrived.assign(n, 0);
-    s.arrivedFrame.assign(n, -1);
-    s.needPath.assign(n, 0);
-    s.strayed.assign(n, 0);
-    s.path.resize(n);
-    s.stuckAnchor.resize(n);
-    s.stuckSince.assign(n, 0);
-    s.stuck.assign(n, 0);
-    s.overlap.assign(n, 0);
-    s.overlapPairs.assign(n, 0);
-    s.numericFault.assign(n, 0);
     s.rng.s = sc.params.seed * 0x2545F4914F6CDD1Dull + 0x1234567ull;
-    // Minds: empty state, empty history, facts as the scenario says.
-    s.mindState.assign(n, std::string());
-    s.history.assign(n, History(sc.params.historyLength));
-    s.knows.assign(n, {});
-    for (size_t f = 0; f < sc.facts.size(); ++f)
-        for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
-    s.lastDialog.assign(n, {});
-    s.lastDialogFrame.assign(n, -1);
-    s.lastGroupFrame.assign(n, -1);
-    s.mindRevision.assign(n, 0);
-    s.lastSummary.assign(n, std::string());
-    s.lastVision.assign(n, std::string());
-    s.lastReasoning.assign(n, std::string());
     s.environmentText = sc.environmentText;
     s.objects = sc.objects;
     s.locationOpen.assign(sc.locations.size(), 1);
     w->mSight.build(sc);
-    for (size_t i = 0; i < n; ++i) {
-        const AgentDef& a = sc.agents[i];
-        s.pos[i] = a.position;
-        s.stuckAnchor[i] = a.position;
-        s.steer[i] = clampSteering(a.steering);
-        s.cohesion[i] = a.cohesionNeighbours;
-        s.goal[i] = a.goal;
-        if (a.mobile && a.goal >= 0) {
-            s.needPath[i] = 1;
-            s.pathQueue.push_back(int(i));
-        }
-    }
+    permuteAgents(s, std::vector<int>(sc.agents.size(), -1));
+    for (size_t i = 0; i < sc.agents.size(); ++i) w->initAgent(i);
+    // Minds: facts as the scenario says.
+    for (size_t f = 0; f < sc.facts.size(); ++f)
+        for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
     return w;
+}
+
+void World::initAgent(size_t i) {
+    // Agent i's state before it has moved; the one place that says so (create, and agents
+    // an edit adds). The per-agent arrays already have its slot.
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    const AgentDef& a = sc.agents[i];
+    s.pos[i] = a.position;
+    s.vel[i] = {0, 0};
+    s.force[i] = {0, 0};
+    s.steer[i] = clampSteering(a.steering);
+    s.cohesion[i] = a.cohesionNeighbours;
+    s.goal[i] = a.goal;
+    s.active[i] = 1;
+    s.arrived[i] = 0;
+    s.arrivedFrame[i] = -1;
+    s.needPath[i] = 0;
+    s.strayed[i] = 0;
+    s.path[i] = AgentPath{};
+    s.stuckAnchor[i] = a.position;
+    s.stuckSince[i] = s.frame;
+    s.stuck[i] = 0;
+    s.overlap[i] = 0;
+    s.overlapPairs[i] = 0;
+    s.numericFault[i] = 0;
+    s.mindState[i].clear();
+    s.history[i] = History(sc.params.historyLength);
+    s.knows[i].clear();
+    s.lastDialog[i].clear();
+    s.lastDialogFrame[i] = -1;
+    s.lastGroupFrame[i] = -1;
+    ++s.mindRevision[i];
+    s.lastSummary[i].clear();
+    s.lastVision[i].clear();
+    s.lastReasoning[i].clear();
+    if (a.mobile && a.goal >= 0) {
+        s.needPath[i] = 1;
+        s.pathQueue.push_back(int(i));
+    }
+}
+
+namespace {
+// Moves v[src[j]] into slot j; src[j] < 0 leaves a default value there.
+template <class T> void permute(std::vector<T>& v, const std::vector<int>& src) {
+    std::vector<T> out;
+    out.reserve(src.size());
+    for (int i : src) out.push_back(i >= 0 ? std::move(v[size_t(i)]) : T{});
+    v = std::move(out);
+}
+} // namespace
+
+void permuteAgents(SimState& s, const std::vector<int>& src) {
+    permute(s.pos, src);
+    permute(s.vel, src);
+    permute(s.force, src);
+    permute(s.steer, src);
+    permute(s.cohesion, src);
+    permute(s.goal, src);
+    permute(s.active, src);
+    permute(s.arrived, src);
+    permute(s.arrivedFrame, src);
+    permute(s.needPath, src);
+    permute(s.strayed, src);
+    permute(s.path, src);
+    permute(s.stuckAnchor, src);
+    permute(s.stuckSince, src);
+    permute(s.stuck, src);
+    permute(s.overlap, src);
+    permute(s.overlapPairs, src);
+    permute(s.numericFault, src);
+    permute(s.mindState, src);
+    permute(s.history, src);
+    permute(s.knows, src);
+    permute(s.lastDialog, src);
+    permute(s.lastDialogFrame, src);
+    permute(s.lastGroupFrame, src);
+    permute(s.mindRevision, src);
+    permute(s.lastSummary, src);
+    permute(s.lastVision, src);
+    permute(s.lastReasoning, src);
 }
 
 World::~World() = default;

@@ -30,6 +30,17 @@ struct WorldOptions {
     bool dialogs = true; ///< False: no dialog groups form (an ablation: minds decide alone).
 };
 
+/// What continuing a run on an edited scenario did (World::setScenario).
+struct EditReport {
+    bool rebaked = false;     ///< The geometry changed and the navmesh was rebuilt.
+    double rebakeMs = 0;      ///< That build's wall-clock time [ms].
+    int polygons = 0;         ///< Polygons of the rebuilt navmesh.
+    int replans = 0;          ///< Agents queued for a new path.
+    int added = 0;            ///< Agents new in the edit.
+    int removed = 0;          ///< Agents the edit removed.
+    int droppedRequests = 0;  ///< Pending decisions dropped because agent or location indices moved.
+};
+
 /// Wall-clock time of each system [ms]: of the last frame and summed over all frames.
 struct SystemTimes {
     enum System { Commands, Events, Decisions, Tactical, Operational, Integrate, Metrics, Count };
@@ -72,6 +83,25 @@ public:
     /// Requests sent to the brain and not yet applied.
     int pendingDecisions() const { return int(mPending.size()); }
 
+    /// Continues the run on an edited version of its scenario (DESIGN §10, edits while
+    /// running). Agents are matched by id, locations and objects by name, facts by key. What
+    /// the edit changed in a definition overrides the running value (a moved agent jumps, a
+    /// new goal or a moved location replans, a changed object takes its new state, a new
+    /// knower learns the fact); what it left alone keeps running. Geometry edits (bounds,
+    /// floor, walls, obstacles, glTF, body radii) rebuild the navmesh and every walking
+    /// agent replans. Scheduled events later than the current frame fire as the new list
+    /// says. False with `error` set, and the world unchanged, when the new geometry gives
+    /// no navmesh.
+    bool setScenario(std::shared_ptr<const Scenario> next, std::string* error, EditReport* report = nullptr);
+    /// Fires `event` now (its frame is ignored), exactly as a scheduled event fires: the
+    /// agents who see (object state) or hear (announcement) it get it in their history and
+    /// perception at once. False with `error` set when it refers to no object, location or
+    /// agent of the scenario.
+    bool inject(const ScheduledEvent& event, std::string* error);
+    /// An agent's latest perception: of its latest decision tick, or refreshed when it
+    /// noticed an event since. Empty (agent -1) before its first.
+    const Perception& perception(int agent) const;
+
     /// Replaces an agent's steering parameters d (values are clamped to their limits).
     void setSteering(int agent, const SteeringParams& params);
     /// Replaces an agent's cohesion neighbours κⁿ (agent indices; itself, duplicates and
@@ -95,6 +125,8 @@ private:
     void tactical();
     void metrics();
     void fireEvents();
+    void fireEvent(const ScheduledEvent& e, bool injected);
+    void initAgent(size_t i);
     void decisionTick();
     void applyAnswers(bool wait);
     void applyDialog(const std::vector<int>& members, const DialogResult& r);
