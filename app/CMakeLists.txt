@@ -2,7 +2,7 @@ add_executable(crowdsim
   main.cpp
   run.cpp
   bench.cpp
-  gui.cpp
+  gui.cpp ui_script.cpp
   view_worker.cpp
   run_render.cpp
   bench_vision.cpp

@@ -28,6 +28,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/llm_cli.h"
+#include "app/ui_script.h"
 #include "app/view_worker.h"
 #include "render/image.h"
 #include "sim/llm/llm_brain.h"
@@ -37,6 +38,7 @@
 #include "sim/perception.h"
 #include "sim/rule_brain.h"
 #include "sim/runner.h"
+#include "ui/editor.h"
 #include "ui/panels.h"
 
 namespace crowd::app {
@@ -78,6 +80,7 @@ struct GuiOptions {
     int width = 1600, height = 900;
     double speed = 1.0;
     bool paused = false;
+    std::string script;        // UI script to play (GUI tests)
     std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
     std::string show;           // the overlays shown at start, comma-separated ("none"; empty: the defaults)
 };
@@ -175,6 +178,7 @@ int guiCommand(int argc, char** argv) {
                 args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");
         } else if (args.flag("--paused")) o.paused = true;
         else if (args.flag("--show")) o.show = args.value("--show");
+        else if (args.flag("--script")) o.script = args.value("--script");
         else if (args.flag("--brain")) {
             o.brain = args.value("--brain");
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
@@ -186,7 +190,7 @@ int guiCommand(int argc, char** argv) {
     }
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
-                             "       [--smoke PNG [--frames N] [--select ID]] [--quit-after SECONDS]\n",
+                             "       [--smoke PNG [--frames N] [--select ID]] [--quit-after SECONDS] [--script FILE]\n",
                      args.error().c_str());
         return 2;
     }
@@ -275,6 +279,19 @@ int guiCommand(int argc, char** argv) {
             if (o.brain.rfind("replay:", 0) == 0) ui.replayDir = o.brain.substr(7), ui.brainRequest = "replay";
             else ui.brainRequest = o.brain;
         }
+        // The editor works on its own document of the scene; the run gets each valid version.
+        auto editor = std::make_unique<ui::EditorState>();
+        ui::EditorState& ed = *editor;
+        ui::editorInit(ed, *scenario, o.scenario);
+        UiScript script;
+        if (!o.script.empty()) {
+            if (!script.load(o.script, &error)) {
+                std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+                status = 2;
+            }
+            ed.items.recording = true;
+        }
+        std::string title;
         Orbit orbit;
         {
             const Rect b = scenario->bounds;
@@ -404,15 +421,34 @@ int guiCommand(int argc, char** argv) {
             }
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
+            if (script.active()) {
+                const render::Camera cam = orbit.camera(float(fbw) / float(fbh));
+                script.feed(io, ed.items, [&](float x, float y, float* wx, float* wy) {
+                    const float p[3] = {x, y, 0};
+                    return render::projectToWindow(cam, ww, wh, p, wx, wy);
+                }, (long long)snap.frame);
+                ed.items.centre.clear(); // recorded afresh by this frame's widgets
+            }
             ImGui::NewFrame();
 
             // Camera input on the viewport (when ImGui does not want the mouse).
-            double mx = 0, my = 0;
-            glfwGetCursorPos(window, &mx, &my);
+            // ImGui's mouse, not GLFW's: a UI script drives both the panels and the viewport.
+            const bool mouseKnown = io.MousePos.x > -1e30f && io.MousePos.y > -1e30f;
+            const double mx = mouseKnown ? double(io.MousePos.x) : -1, my = mouseKnown ? double(io.MousePos.y) : -1;
             const float sx = ww > 0 ? float(fbw) / float(ww) : 1, sy = wh > 0 ? float(fbh) / float(wh) : 1;
             const int px = int(mx * sx), py = fbh - 1 - int(my * sy);
             bool click = false;
-            if (!io.WantCaptureMouse) {
+            // The editor's viewport tools come first; what they use, the camera ignores.
+            bool editorUsed = false;
+            if (!io.WantCaptureMouse || ed.dragging) {
+                Vec2 ground;
+                if (mouseKnown && render::floorUnderPixel(orbit.camera(float(fbw) / float(fbh)), ww, wh, float(mx), float(my), &ground))
+                    editorUsed = ui::editorViewport(ed, ui, ground, ui.hovered, ImGui::IsMouseClicked(ImGuiMouseButton_Left),
+                                                    ImGui::IsMouseDown(ImGuiMouseButton_Left),
+                                                    ImGui::IsMouseReleased(ImGuiMouseButton_Left));
+            }
+            if (editorUsed) dragging = false;
+            if (!io.WantCaptureMouse && !editorUsed) {
                 if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) dragging = true, dragMoved = false, dragX = mx, dragY = my;
                 if (io.MouseWheel != 0) orbit.distance = std::clamp(orbit.distance * std::pow(0.9f, io.MouseWheel), 2.0f, 800.0f);
             }
@@ -473,6 +509,44 @@ int guiCommand(int argc, char** argv) {
                     l.color = {0.1f, 0.75f, 0.3f, 0.8f};
                     scene.lines.push_back(std::move(l));
                 }
+            // The editor: the wall being drawn and the picked thing.
+            if (!ed.wallDraft.empty()) {
+                render::SceneLine l;
+                l.points = ed.wallDraft;
+                l.width = 0.12f;
+                l.z = 0.05f;
+                l.color = {1.0f, 0.85f, 0.2f, 0.9f};
+                scene.lines.push_back(std::move(l));
+            }
+            if (ed.pick != ui::Pick::None) {
+                const Scenario& doc = ed.doc.current();
+                const int k = ed.pickIndex;
+                Vec2 c{};
+                float r = 0.6f;
+                bool any = true;
+                if (ed.pick == ui::Pick::Location && k < int(doc.locations.size())) c = doc.locations[k].position, r = doc.locations[k].radius + 0.2f;
+                else if (ed.pick == ui::Pick::Obstacle && k < int(doc.obstacles.size())) c = doc.obstacles[k].center, r = 0.5f * std::hypot(doc.obstacles[k].size.x, doc.obstacles[k].size.y) + 0.2f;
+                else if (ed.pick == ui::Pick::Object && k < int(doc.objects.size())) c = doc.objects[k].position, r = 0.5f;
+                else if (ed.pick == ui::Pick::Wall && k < int(doc.walls.size())) {
+                    render::SceneLine l;
+                    l.points = doc.walls[k].points;
+                    l.width = doc.walls[k].thickness + 0.15f;
+                    l.z = 0.06f;
+                    l.color = {1.0f, 0.85f, 0.2f, 0.7f};
+                    scene.lines.push_back(std::move(l));
+                    any = false;
+                } else any = false;
+                if (any) {
+                    render::SceneLine l;
+                    for (int s = 0; s < 40; ++s)
+                        l.points.push_back({c.x + r * std::cos(s * 2 * kPi / 40), c.y + r * std::sin(s * 2 * kPi / 40)});
+                    l.closed = true;
+                    l.width = 0.08f;
+                    l.z = 0.06f;
+                    l.color = {1.0f, 0.85f, 0.2f, 0.9f};
+                    scene.lines.push_back(std::move(l));
+                }
+            }
             // Hundreds of labels and bubbles are unreadable and, on a software renderer, slow:
             // keep the ones nearest the camera's target (the selected agent's always).
             constexpr size_t kMaxTexts = 150;
@@ -520,7 +594,7 @@ int guiCommand(int argc, char** argv) {
                 glReadBuffer(GL_COLOR_ATTACHMENT1);
                 glReadPixels(qx, qy, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
                 ui.hovered = (id & render::pick::kKindMask) == render::pick::kAgent ? int(id & render::pick::kIndexMask) : -1;
-                if (click) {
+                if (click && !editorUsed && ed.tool == ui::Tool::Select) {
                     ui.selected = ui.hovered;
                     ui.selectedGeneration = snap.status.generation;
                 }
@@ -564,11 +638,33 @@ int guiCommand(int argc, char** argv) {
 
             // Panels.
             if (ImGui::BeginMainMenuBar()) {
-                if (ImGui::BeginMenu("Windows")) {
+                ui::editorMenus(ed, ui);
+                const bool editorMenu = ImGui::BeginMenu("Editor");
+                ed.items.note("menu/editor");
+                if (editorMenu) {
+                    ImGui::MenuItem("Environment", nullptr, &ed.showEnvironment);
+                    ed.items.note("editor/environment");
+                    ImGui::MenuItem("People", nullptr, &ed.showPeople);
+                    ed.items.note("editor/people");
+                    ImGui::MenuItem("Relations", nullptr, &ed.showRelations);
+                    ed.items.note("editor/relations");
+                    ImGui::MenuItem("Facts", nullptr, &ed.showFacts);
+                    ed.items.note("editor/facts");
+                    ImGui::MenuItem("Events", nullptr, &ed.showEvents);
+                    ed.items.note("editor/events");
+                    ImGui::EndMenu();
+                }
+                const bool windowsMenu = ImGui::BeginMenu("Windows");
+                ed.items.note("menu/windows");
+                if (windowsMenu) {
                     ImGui::MenuItem("Run", nullptr, &showRun);
+                    ed.items.note("windows/run");
                     ImGui::MenuItem("Agent", nullptr, &showAgent);
+                    ed.items.note("windows/agent");
                     ImGui::MenuItem("Conversations", nullptr, &showConversations);
+                    ed.items.note("windows/conversations");
                     ImGui::MenuItem("Metrics", nullptr, &showMetrics);
+                    ed.items.note("windows/metrics");
                     ImGui::MenuItem("LLM", nullptr, &showLlm);
                     ImGui::EndMenu();
                 }
@@ -621,6 +717,15 @@ int guiCommand(int argc, char** argv) {
             ImGui::SetNextWindowPos(ImVec2(440, 30), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
             if (showLlm) ui::llmPanel(snap, ui, &showLlm);
+            // The editor's windows, opened from the Editor menu.
+            ImGui::SetNextWindowPos(ImVec2(446, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(380, std::min(620.0f, H - 80)), ImGuiCond_FirstUseEver);
+            if (ed.showEnvironment) ui::environmentPanel(ed, snap, ui, &ed.showEnvironment);
+            ImGui::SetNextWindowPos(ImVec2(834, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(380, std::min(640.0f, H - 80)), ImGuiCond_FirstUseEver);
+            if (ed.showPeople) ui::peoplePanel(ed, snap, ui, &ed.showPeople);
+            ui::editorDialogs(ed, ui);
+            ui::editorSync(ed, *runner, ui);
             ImGui::SetNextWindowPos(ImVec2(0, H - 28));
             ImGui::SetNextWindowSize(ImVec2(W, 28));
             ImGui::Begin("##status", nullptr,
@@ -647,6 +752,33 @@ int guiCommand(int argc, char** argv) {
                             ui::agentLabel(sc, ui.selected).c_str(), o.smokePng.c_str(), fbw, fbh);
                 break;
             }
+            if (const std::string shot = script.takeScreenshot(); !shot.empty()) {
+                if (!render::writePng(shot, readWindow(fbw, fbh), &error)) {
+                    std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+                    status = 1;
+                } else {
+                    std::printf("crowdsim gui: screenshot %s (%dx%d)\n", shot.c_str(), fbw, fbh);
+                }
+            }
+            if (script.quit()) {
+                if (!script.error().empty()) {
+                    std::fprintf(stderr, "crowdsim gui: script: %s\n", script.error().c_str());
+                    status = 3;
+                }
+                break;
+            }
+            if (ed.quitRequested) break;
+            // Closing the window with unsaved edits asks first (not in scripted runs).
+            if (glfwWindowShouldClose(window) && ed.doc.dirty() && o.script.empty() && o.smokePng.empty() && o.quitAfter == 0) {
+                glfwSetWindowShouldClose(window, GLFW_FALSE);
+                ed.pendingAfterPrompt = "quit";
+                ed.promptUnsaved = true;
+            }
+            {
+                const std::string name = ed.doc.path().empty() ? std::string("untitled") : fs::path(ed.doc.path()).filename().string();
+                const std::string want = "crowdsim - " + name + (ed.doc.dirty() ? " *" : "");
+                if (want != title) glfwSetWindowTitle(window, want.c_str()), title = want;
+            }
             glfwSwapBuffers(window);
             lap(kSwap);
             ++uiFrame;
@@ -666,6 +798,9 @@ int guiCommand(int argc, char** argv) {
                         stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,
                         stageMs[kImgui] / n, stageMs[kSwap] / n);
         }
+        // What the editor holds at exit (scripts and their tests read it).
+        std::printf("crowdsim gui: scene %s: %zu agents, %s\n", ed.doc.path().empty() ? "untitled" : ed.doc.path().c_str(),
+                    ed.doc.current().agents.size(), ed.doc.dirty() ? "unsaved changes" : "saved");
         runner.reset();
         views.reset();
         if (viewContext) glfwDestroyWindow(viewContext);

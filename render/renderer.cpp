@@ -938,4 +938,25 @@ bool renderToPixels(Renderer& renderer, const RenderScene& scene, const Camera& 
     return true;
 }
 
+bool projectToWindow(const Camera& c, int w, int h, const float point[3], float* px, float* py) {
+    const glm::vec4 q = viewProj(c, float(w) / float(std::max(h, 1))) * glm::vec4(point[0], point[1], point[2], 1);
+    if (q.w <= 1e-6f) return false;
+    *px = (q.x / q.w * 0.5f + 0.5f) * float(w);
+    *py = (1.0f - (q.y / q.w * 0.5f + 0.5f)) * float(h);
+    return true;
+}
+
+bool floorUnderPixel(const Camera& c, int w, int h, float px, float py, sim::Vec2* out) {
+    const glm::mat4 inv = glm::inverse(viewProj(c, float(w) / float(std::max(h, 1))));
+    const float nx = px / float(std::max(w, 1)) * 2 - 1, ny = 1 - py / float(std::max(h, 1)) * 2;
+    glm::vec4 a = inv * glm::vec4(nx, ny, -1, 1), b = inv * glm::vec4(nx, ny, 1, 1);
+    a /= a.w, b /= b.w;
+    const float dz = b.z - a.z;
+    if (std::abs(dz) < 1e-9f) return false;
+    const float t = -a.z / dz;
+    if (t < 0) return false;
+    *out = {a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+    return true;
+}
+
 } // namespace crowd::render

@@ -27,6 +27,12 @@ struct Camera {
 /// horizon [Limit: 10..89]. `aspect`: width / height of the viewport.
 Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60);
 
+/// Where world point (x, y, z) [m] appears in a w × h window, in pixels from the top-left
+/// (GLFW's and ImGui's convention); false when it is behind the camera.
+bool projectToWindow(const Camera& c, int w, int h, const float point[3], float* px, float* py);
+/// The floor point (z = 0) under window pixel (px, py) [m]; false when that ray misses the floor.
+bool floorUnderPixel(const Camera& c, int w, int h, float px, float py, sim::Vec2* out);
+
 /// An agent's first-person camera: eye `eyeHeight` above `position`, looking level along
 /// `heading`, with horizontal field of view `hfovDeg` [Limit: 1..160] at `aspect`, seeing
 /// to `range` [m].

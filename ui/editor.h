@@ -21,8 +21,9 @@ namespace crowd::ui {
 
 struct UiState;
 
-/// What a click in the viewport does.
-enum class Tool : uint8_t { Select, AddAgent, AddLocation, AddObstacle, AddObject, DrawWall };
+/// What a click in the viewport does. Select: the camera and agent picking as when watching;
+/// Move: drag agents, locations, obstacles, objects and wall points.
+enum class Tool : uint8_t { Select, Move, AddAgent, AddLocation, AddObstacle, AddObject, DrawWall };
 
 /// What the editor has selected (besides agents, which UiState::selected holds).
 enum class Pick : uint8_t { None, Location, Obstacle, Object, Wall };
@@ -60,7 +61,7 @@ struct EditorState {
     std::string fileMessage;    ///< Result of the latest file action.
 
     // Windows.
-    bool showEnvironment = true, showPeople = true, showRelations = false, showFacts = false, showEvents = true;
+    bool showEnvironment = false, showPeople = false, showRelations = false, showFacts = false, showEvents = false; // the Editor menu opens them
 
     // People.
     char peopleFilter[64] = {};

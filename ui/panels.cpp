@@ -15,6 +15,16 @@ namespace crowd::ui {
 
 using Json = nlohmann::json;
 
+const SteeringField kSteeringFields[7] = {
+    {"path following (gamma)", &sim::SteeringParams::pathFollowing, 0, 5, "weight of walking the path", "path_following"},
+    {"avoidance (phi)", &sim::SteeringParams::avoidance, 0, 5, "weight of PAM collision avoidance", "avoidance"},
+    {"cohesion (kappa)", &sim::SteeringParams::cohesion, 0, 5, "pull toward cohesion neighbours [1/s^2]", "cohesion"},
+    {"alignment (alpha)", &sim::SteeringParams::alignment, 0, 5, "match neighbours' mean velocity", "alignment"},
+    {"separation (rho)", &sim::SteeringParams::separation, 0, 5, "push away from close bodies", "separation"},
+    {"max force", &sim::SteeringParams::maxForce, 0.1f, 20, "clamp on steering force [m/s^2]", "max_force"},
+    {"max speed", &sim::SteeringParams::maxSpeed, 0, 3, "clamp on speed [m/s]", "max_speed"},
+};
+
 namespace {
 
 int indexOfId(const sim::Scenario& sc, int id) {
@@ -43,23 +53,6 @@ std::string str(const Json& j, const char* key) {
 const char* locationName(const sim::Scenario& sc, int l) {
     return l >= 0 && l < int(sc.locations.size()) ? sc.locations[l].name.c_str() : "(none)";
 }
-
-// Steering parameters with their documented limits (docs/steering.md).
-struct SteeringField {
-    const char* label;
-    float sim::SteeringParams::*field;
-    float lo, hi;
-    const char* help;
-};
-constexpr SteeringField kSteering[] = {
-    {"path following (gamma)", &sim::SteeringParams::pathFollowing, 0, 5, "weight of walking the path"},
-    {"avoidance (phi)", &sim::SteeringParams::avoidance, 0, 5, "weight of PAM collision avoidance"},
-    {"cohesion (kappa)", &sim::SteeringParams::cohesion, 0, 5, "pull toward cohesion neighbours [1/s^2]"},
-    {"alignment (alpha)", &sim::SteeringParams::alignment, 0, 5, "match neighbours' mean velocity"},
-    {"separation (rho)", &sim::SteeringParams::separation, 0, 5, "push away from close bodies"},
-    {"max force", &sim::SteeringParams::maxForce, 0.1f, 20, "clamp on steering force [m/s^2]"},
-    {"max speed", &sim::SteeringParams::maxSpeed, 0, 3, "clamp on speed [m/s]"},
-};
 
 // The parsed brain status of `snap` (re-parsed only when it changed), or null.
 const Json* brainStatus(const sim::Snapshot& snap, UiState& ui) {
@@ -279,7 +272,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
     if (ImGui::CollapsingHeader("Steering (live)", ImGuiTreeNodeFlags_DefaultOpen)) {
         sim::SteeringParams p = snap.steer[i];
         bool changed = false;
-        for (const SteeringField& f : kSteering) {
+        for (const SteeringField& f : kSteeringFields) {
             changed |= ImGui::SliderFloat(f.label, &(p.*f.field), f.lo, f.hi, "%.2f");
             if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", f.help);
         }
@@ -339,7 +332,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             ImGui::PushID(shown);
             if (ImGui::TreeNode("d", "frame %" PRId64 " (asked %" PRId64 "): %s -> %s", d.frame, d.issued,
                                 d.goalBefore.c_str(), d.goalAfter.c_str())) {
-                for (const SteeringField& f : kSteering) {
+                for (const SteeringField& f : kSteeringFields) {
                     const float b = d.before.*f.field, x = d.after.*f.field;
                     if (b != x) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s: %.2f -> %.2f", f.label, b, x);
                     else ImGui::TextDisabled("%s: %.2f", f.label, b);

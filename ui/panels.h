@@ -112,6 +112,16 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
 /// One line at the bottom: frame, time, FPS, counters and the latest warning or error.
 void statusLine(const sim::Snapshot& snap, UiState& ui);
 
+/// The steering parameters d with their documented limits, in the paper's order.
+struct SteeringField {
+    const char* label;
+    float sim::SteeringParams::*field;
+    float lo, hi;      ///< Limits (sim/scenario.h).
+    const char* help;
+    const char* key;   ///< Its name in the scenario file's "steering" object.
+};
+extern const SteeringField kSteeringFields[7];
+
 /// A name for agent i: "#id name".
 std::string agentLabel(const sim::Scenario& sc, int agent);
 
