@@ -718,12 +718,23 @@ int guiCommand(int argc, char** argv) {
             ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
             if (showLlm) ui::llmPanel(snap, ui, &showLlm);
             // The editor's windows, opened from the Editor menu.
-            ImGui::SetNextWindowPos(ImVec2(446, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(380, std::min(620.0f, H - 80)), ImGuiCond_FirstUseEver);
+            // Default places keep the middle of the hall free for the viewport tools: the
+            // environment under Run on the left, people over the inspector's place on the right.
+            ImGui::SetNextWindowPos(ImVec2(8, 290), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(430, std::max(240.0f, H - 330)), ImGuiCond_FirstUseEver);
             if (ed.showEnvironment) ui::environmentPanel(ed, snap, ui, &ed.showEnvironment);
-            ImGui::SetNextWindowPos(ImVec2(834, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(380, std::min(640.0f, H - 80)), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(440, std::min(700.0f, H - 70)), ImGuiCond_FirstUseEver);
             if (ed.showPeople) ui::peoplePanel(ed, snap, ui, &ed.showPeople);
+            ImGui::SetNextWindowPos(ImVec2(W / 2 - 330, 60), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(660, std::min(600.0f, H - 120)), ImGuiCond_FirstUseEver);
+            if (ed.showRelations) ui::relationsPanel(ed, ui, &ed.showRelations);
+            ImGui::SetNextWindowPos(ImVec2(W - 900, 30), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(440, 420), ImGuiCond_FirstUseEver);
+            if (ed.showFacts) ui::factsPanel(ed, ui, &ed.showFacts);
+            ImGui::SetNextWindowPos(ImVec2(W / 2 - 380, H - 360), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(760, 320), ImGuiCond_FirstUseEver);
+            if (ed.showEvents) ui::eventsPanel(ed, snap, *runner, ui, &ed.showEvents);
             ui::editorDialogs(ed, ui);
             ui::editorSync(ed, *runner, ui);
             ImGui::SetNextWindowPos(ImVec2(0, H - 28));
@@ -798,9 +809,20 @@ int guiCommand(int argc, char** argv) {
                         stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,
                         stageMs[kImgui] / n, stageMs[kSwap] / n);
         }
-        // What the editor holds at exit (scripts and their tests read it).
+        // What the editor holds and what the run did at exit (scripts and their tests read it).
         std::printf("crowdsim gui: scene %s: %zu agents, %s\n", ed.doc.path().empty() ? "untitled" : ed.doc.path().c_str(),
                     ed.doc.current().agents.size(), ed.doc.dirty() ? "unsaved changes" : "saved");
+        if (const auto last = runner ? runner->snapshot() : nullptr) {
+            int events = 0, injected = 0;
+            for (size_t i = 0; i < last->log->size(); ++i) {
+                const std::string& line = last->log->at(i);
+                if (line.find("\"type\":\"scenario_event\"") == std::string::npos) continue;
+                ++events;
+                injected += line.find("\"injected\":true") != std::string::npos;
+            }
+            std::printf("crowdsim gui: run at frame %lld: %d scenario events (%d injected), %lld edits applied\n",
+                        (long long)last->frame, events, injected, (long long)last->status.edits);
+        }
         runner.reset();
         views.reset();
         if (viewContext) glfwDestroyWindow(viewContext);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 
@@ -14,6 +15,7 @@
 #include <unistd.h>
 
 #include "render/image.h"
+#include "sim/scenario.h"
 
 #include "../shell.h"
 namespace fs = std::filesystem;
@@ -48,6 +50,31 @@ double share(const crowd::render::Pixels& img, int x0, int y0, int x1, int y1, P
         }
     return all ? double(hit) / double(all) : 0;
 }
+
+
+// Runs the app under Xvfb on `scene` with a UI script; HOME is the test's folder, so the
+// recent-files list lands there.
+Run scripted(const fs::path& dir, const std::string& scene, const std::string& script, const std::string& flags = "") {
+    const fs::path file = dir / "script.txt";
+    FILE* f = std::fopen(file.string().c_str(), "w");
+    REQUIRE(f);
+    std::fputs(script.c_str(), f);
+    std::fclose(f);
+    return shell("HOME=" + dir.string() + " XDG_CONFIG_HOME= ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+                 "xvfb-run -a -s '-screen 0 1600x900x24' " + std::string(CROWDSIM_EXE) + " gui " +
+                 std::string(CROWD_SOURCE_DIR) + "/scenarios/" + scene + " --size 1600x900 --script " +
+                 file.string() + " " + flags);
+}
+
+// Closes the watching panels that stand over the hall, so floor clicks reach the viewport.
+const char* kClearView = R"(wait 10
+click menu/windows
+click windows/conversations
+click menu/windows
+click windows/metrics
+click menu/windows
+click windows/agent
+)";
 
 } // namespace
 
@@ -102,6 +129,85 @@ TEST_CASE("without a display the app says so and runs the scene headless") {
     CHECK(r.out.find("no display") != std::string::npos);
     CHECK(r.out.find("headless") != std::string::npos);
     CHECK(fs::exists(dir / "out" / "club_fair" / "summary.json"));
+    fs::remove_all(dir);
+}
+
+TEST_CASE("under Xvfb: the editor places an agent, edits a friendship, saves and reloads") {
+    const fs::path dir = tempDir("editor");
+    const fs::path saved = dir / "edited fair.json";
+    const std::string script = std::string(kClearView) + R"(click menu/editor
+click editor/people
+click tool/agent
+click-world 18 9
+wait 3
+click menu/editor
+click editor/relations
+click relations/filter
+type 1
+wait 3
+click relations/cell 51 1
+wait 3
+click menu/file
+click file/save as
+click file/path
+key ctrl+a
+type )" + saved.string() + R"(
+click file/confirm save
+wait 3
+click menu/file
+click file/open
+click file/path
+key ctrl+a
+type )" + saved.string() + R"(
+click file/confirm open
+wait 10
+screenshot )" + (dir / "shot.png").string() + R"(
+quit
+)";
+    const Run r = scripted(dir, "club_fair.json", script, "--paused");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    // The reopened file is the document at exit, with nothing unsaved.
+    CHECK(r.out.find("scene " + saved.string() + ": 51 agents, saved") != std::string::npos);
+    CHECK(r.out.find("screenshot") != std::string::npos);
+    crowd::sim::ScenarioLoad load = crowd::sim::loadScenarioFile(saved.string());
+    REQUIRE(load.ok);
+    const crowd::sim::Scenario& sc = load.scenario;
+    REQUIRE(sc.agents.size() == 51);
+    const crowd::sim::AgentDef& added = sc.agents.back();
+    CHECK(added.id == 51);
+    // Placed where the click landed on the floor (to a few centimetres).
+    CHECK(std::abs(added.position.x - 18.0f) < 0.1f);
+    CHECK(std::abs(added.position.y - 9.0f) < 0.1f);
+    // The friendship is directed: 51 -> 1 only.
+    REQUIRE(added.friends.size() == 1);
+    CHECK(sc.agents[added.friends[0]].id == 1);
+    for (int f : sc.agents[0].friends) CHECK(sc.agents[f].id != 51);
+    // The glTF environment still loads from the new folder, and the file is in the recent list.
+    CHECK(sc.envMesh);
+    std::ifstream recent(dir / ".config" / "crowdsim" / "recent.txt");
+    std::string first;
+    std::getline(recent, first);
+    CHECK(first == saved.string());
+    fs::remove_all(dir);
+}
+
+TEST_CASE("under Xvfb: the museum's painting falls at frame 150 when injected from the events panel") {
+    const fs::path dir = tempDir("inject");
+    const std::string script = std::string(kClearView) + R"(wait-sim 150
+click menu/editor
+click editor/events
+wait 5
+click events/marker 0
+click events/inject
+wait 30
+quit
+)";
+    const Run r = scripted(dir, "museum.json", script);
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    // Frame 799 is not reached: the only fired event is the injected one.
+    CHECK(r.out.find("1 scenario events (1 injected)") != std::string::npos);
     fs::remove_all(dir);
 }
 
