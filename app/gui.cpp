@@ -253,6 +253,12 @@ int guiCommand(int argc, char** argv) {
         bool startWhenSwitched = !o.paused && o.brain != "rule";
         ro.speed = o.smokePng.empty() ? o.speed : 0;
         if (!o.smokePng.empty()) ro.stopAtFrame = o.smokeFrames;
+        // The editor works on its own document of the scene; the run starts on that very
+        // version (one shared scenario) and then gets each valid edited one.
+        auto editor = std::make_unique<ui::EditorState>();
+        ui::EditorState& ed = *editor;
+        ui::editorInit(ed, *scenario, o.scenario);
+        if (auto same = ed.doc.valid()) scenario = same;
         std::unique_ptr<SimRunner> runner = status ? nullptr : SimRunner::start(scenario, ro, &error);
         if (!status && !runner) {
             std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
@@ -279,10 +285,6 @@ int guiCommand(int argc, char** argv) {
             if (o.brain.rfind("replay:", 0) == 0) ui.replayDir = o.brain.substr(7), ui.brainRequest = "replay";
             else ui.brainRequest = o.brain;
         }
-        // The editor works on its own document of the scene; the run gets each valid version.
-        auto editor = std::make_unique<ui::EditorState>();
-        ui::EditorState& ed = *editor;
-        ui::editorInit(ed, *scenario, o.scenario);
         UiScript script;
         if (!o.script.empty()) {
             if (!script.load(o.script, &error)) {
@@ -293,11 +295,13 @@ int guiCommand(int argc, char** argv) {
         }
         std::string title;
         Orbit orbit;
-        {
-            const Rect b = scenario->bounds;
+        Rect framed{{0, 0}, {0, 0}}; // bounds the camera was last framed on: a new scene re-frames
+        auto frame = [&](const Rect& b) {
             orbit.tx = (b.min.x + b.max.x) / 2, orbit.ty = (b.min.y + b.max.y) / 2;
             orbit.distance = std::max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.25f;
-        }
+            framed = b;
+        };
+        frame(scenario->bounds);
         render::Framebuffer sceneFb;
         // First-person views render on their own thread in a hidden window's context.
         glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
@@ -344,6 +348,9 @@ int guiCommand(int argc, char** argv) {
             const std::shared_ptr<const Snapshot> snapPtr = runner->snapshot();
             const Snapshot& snap = *snapPtr;
             const Scenario& sc = *snap.scenario;
+            if (sc.bounds.min.x != framed.min.x || sc.bounds.min.y != framed.min.y || sc.bounds.max.x != framed.max.x ||
+                sc.bounds.max.y != framed.max.y)
+                frame(sc.bounds);
 
             // A brain picked in the run panel. Settings are checked here, on the UI thread,
             // so a bad one is a message, not a silent mind-less world.
