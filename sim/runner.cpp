@@ -83,7 +83,11 @@ void SimRunner::load(std::shared_ptr<const Scenario> scenario) {
           }});
 }
 void SimRunner::edit(std::shared_ptr<const Scenario> scenario, std::string what) {
-    post({"edit: " + what, [this, scenario](World& w) {
+    const uint64_t seq = ++mLatestEdit;
+    post({"edit: " + what, [this, scenario, seq](World& w) {
+              // Each edit is a whole version: when a newer one is already queued (a drag
+              // sends one per UI frame), this one is skipped and the newer carries it.
+              if (seq != mLatestEdit.load()) return;
               std::string error;
               EditReport r;
               if (!w.setScenario(scenario, &error, &r)) {

@@ -64,7 +64,8 @@ public:
     /// Replaces the scenario (editor, file open) and rebuilds the world.
     void load(std::shared_ptr<const Scenario> scenario);
     /// Continues the run on an edited scenario (World::setScenario): no restart; a later
-    /// reset starts from it. On failure the world runs on and lastError says why.
+    /// reset starts from it. On failure the world runs on and lastError says why. An edit
+    /// still queued when a newer one is posted is skipped (the newer holds all its changes).
     void edit(std::shared_ptr<const Scenario> scenario, std::string what);
     /// Fires an event now (World::inject); it is also logged as injected.
     void inject(ScheduledEvent event);
@@ -101,6 +102,7 @@ private:
     std::shared_ptr<const Snapshot> mSnapshot;
     bool mStop = false;
     std::atomic<bool> mAbort{false}; ///< Raised on destruction: ends a lockstep wait.
+    std::atomic<uint64_t> mLatestEdit{0}; ///< Sequence number of the newest posted edit.
     std::thread mThread;
 };
 

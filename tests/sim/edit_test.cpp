@@ -9,6 +9,7 @@
 
 #include "../support.h"
 #include "sim/edit.h"
+#include "sim/rule_brain.h"
 #include "sim/runner.h"
 
 using namespace crowd;
@@ -400,6 +401,34 @@ TEST_CASE("a geometry edit rebakes the navmesh and walkers replan around the new
     }
 }
 
+TEST_CASE("club fair: a table dropped mid-run rebakes the glTF navmesh and the walkers replan") {
+    for (const char* name : {"club_fair.json", "museum.json"}) {
+        CAPTURE(name);
+        ScenarioDocument d = openDoc(name);
+        auto w = test::world(d.valid());
+        w->setBrain(std::make_unique<RuleBrain>(1));
+        for (int f = 0; f < 400; ++f) w->step();
+        const Vec2 c = d.current().locations[0].position;
+        REQUIRE(d.apply("table", [&](Scenario& s) {
+            const int o = edit::addObstacle(s, {c.x + 2.5f, c.y});
+            s.obstacles[o].size = {1.2f, 0.6f};
+        }));
+        requireValid(d);
+        std::string error;
+        EditReport r;
+        REQUIRE(w->setScenario(d.valid(), &error, &r));
+        CHECK(r.rebaked);
+        int walking = 0;
+        for (size_t i = 0; i < w->state().size(); ++i)
+            walking += d.current().agents[i].mobile && w->state().goal[i] >= 0 && w->state().active[i];
+        CHECK(r.replans == walking);
+        MESSAGE(std::string(name) << ": navmesh rebaked in " << r.rebakeMs << " ms, " << r.polygons << " polygons, " << r.replans
+                     << " agents replan");
+        for (int f = 0; f < 600; ++f) w->step();
+        test::checkNoWarnings(*w);
+    }
+}
+
 TEST_CASE("an injected event reaches the perception and history of exactly those who notice it") {
     auto w = test::world(test::inlineScene(kNotice));
     w->step();
@@ -482,6 +511,19 @@ TEST_CASE("the runner applies edits and injections as commands while it plays") 
     for (size_t i = 0; i < snap->log->size(); ++i)
         logged = logged || snap->log->at(i).find("\"injected\":true") != std::string::npos;
     CHECK(logged);
+
+    // A drag posts a version per UI frame; queued ones are superseded by the newest.
+    r->pause();
+    std::shared_ptr<const Scenario> last;
+    for (int k = 1; k <= 5; ++k) {
+        REQUIRE(d.apply("drag", [k](Scenario& s) { s.obstacles[0].center.x += 0.01f * float(k); }, 7));
+        last = d.valid();
+        r->edit(last, "drag");
+    }
+    snap = r->waitFor([&](const Snapshot& s) { return s.scenario == last; }, 30);
+    REQUIRE(snap->scenario == last);
+    CHECK(snap->status.edits <= 5);
+    CHECK(snap->status.lastEditReport.rebaked);
 }
 
 } // TEST_SUITE
