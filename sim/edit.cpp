@@ -334,6 +334,25 @@ bool freeSpot(const Scenario& sc, Vec2 p, float radius) {
     return true;
 }
 
+Vec2 nearestFreeSpot(const Scenario& sc, Vec2 p, float radius, float within) {
+    auto clear = [&](Vec2 q) {
+        if (!freeSpot(sc, q, radius)) return false;
+        for (const AgentDef& a : sc.agents)
+            if (std::hypot(a.position.x - q.x, a.position.y - q.y) < radius + a.body.radius + 0.05f) return false;
+        return true;
+    };
+    if (clear(p)) return p;
+    for (float r = 0.25f; r <= within; r += 0.25f) {
+        const int steps = std::max(8, int(2 * 3.14159265f * r / 0.25f));
+        for (int k = 0; k < steps; ++k) {
+            const float a = 2 * 3.14159265f * float(k) / float(steps);
+            const Vec2 q{p.x + r * std::cos(a), p.y + r * std::sin(a)};
+            if (clear(q)) return q;
+        }
+    }
+    return p;
+}
+
 std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::string* message) {
     std::vector<int> added;
     const int count = std::clamp(spec.count, 0, 100000);

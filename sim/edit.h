@@ -128,6 +128,9 @@ std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::str
 /// Whether a body of `radius` at `p` stands on free floor: inside the bounds and the floor,
 /// clear of obstacles and walls [m].
 bool freeSpot(const Scenario& sc, Vec2 p, float radius);
+/// The free spot (freeSpot, and clear of every agent) nearest to `p` on rings of 0.25 m
+/// steps out to `within` [m]; `p` itself when none is found.
+Vec2 nearestFreeSpot(const Scenario& sc, Vec2 p, float radius, float within = 10.0f);
 
 /// Adds a location at `position` named "location N" (the first free N); returns its index.
 int addLocation(Scenario& sc, Vec2 position);

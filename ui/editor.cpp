@@ -612,15 +612,16 @@ void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* 
     const Vec2 centre{(sc.bounds.min.x + sc.bounds.max.x) / 2, (sc.bounds.min.y + sc.bounds.max.y) / 2};
     if (ImGui::SmallButton("add")) {
         apply(ed, "add agent", [&](Scenario& s) {
-            Vec2 p = sel >= 0 ? Vec2{s.agents[sel].position.x + 0.8f, s.agents[sel].position.y} : centre;
-            ui.selected = sim::edit::addAgent(s, p);
+            const Vec2 near = sel >= 0 ? s.agents[sel].position : centre;
+            ui.selected = sim::edit::addAgent(s, sim::edit::nearestFreeSpot(s, near, s.bodyDefaults.radius));
         });
     }
     ed.items.note("people/add");
     ImGui::SameLine();
     if (ImGui::SmallButton("duplicate") && sel >= 0)
         apply(ed, "duplicate " + agentLabel(sc, sel), [&](Scenario& s) {
-            ui.selected = sim::edit::duplicateAgent(s, sel, {s.agents[sel].position.x + 0.8f, s.agents[sel].position.y});
+            ui.selected = sim::edit::duplicateAgent(
+                s, sel, sim::edit::nearestFreeSpot(s, s.agents[sel].position, s.agents[sel].body.radius));
         });
     ImGui::SameLine();
     if (ImGui::SmallButton("remove") && sel >= 0) {

@@ -260,6 +260,10 @@ TEST_CASE("bulk generation places agents on free floor with the asked types") {
                   a.body.radius + s.agents[j].body.radius);
     }
     CHECK(intj > 20); // weight 3 of 4
+    // "add" next to a busy spot lands on the nearest free one: the notice board is at (22, 12).
+    const Vec2 q = edit::nearestFreeSpot(s, {22, 12}, 0.25f);
+    CHECK(edit::freeSpot(s, q, 0.25f));
+    CHECK(std::hypot(q.x - 22, q.y - 12) < 0.8f);
     // The world builds and every new agent is on the navmesh.
     auto w = test::world(d.valid());
     for (int f = 0; f < 100; ++f) w->step();
