@@ -508,6 +508,8 @@ int guiCommand(int argc, char** argv) {
             dopt.textScale = std::max(1.0f, 2.0f * scale);
             // Hundreds of bodies: the coarse mesh (on a software renderer vertices dominate).
             dopt.lowDetail = snap.agentCount() > 300;
+            // and the coarsest where bodies are a few pixels tall: a crowd seen whole.
+            if (dopt.lowDetail) dopt.farLodPixels = 24;
             renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
             // Hover and click: the ID attachment under the mouse (read when the mouse moved,
             // on a click, or every few frames as agents walk under a still mouse).

@@ -248,7 +248,7 @@ void box(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 lo, glm::
 
 /// A capped cylinder-like frustum around the z axis from z0 (radius r0) to z1 (radius r1).
 void frustum(std::vector<Vertex>& v, std::vector<uint32_t>& idx, float z0, float r0, float z1, float r1,
-             float tag, int sides = 12) {
+             float tag, int sides = 12, bool cap = true) {
     const uint32_t base = uint32_t(v.size());
     const float slope = (r0 - r1) / (z1 - z0);
     for (int k = 0; k <= sides; ++k) {
@@ -261,6 +261,7 @@ void frustum(std::vector<Vertex>& v, std::vector<uint32_t>& idx, float z0, float
         const uint32_t a = base + 2 * k;
         for (uint32_t q : {a, a + 2, a + 3, a, a + 3, a + 1}) idx.push_back(q);
     }
+    if (!cap) return;
     // Top cap.
     const uint32_t centre = uint32_t(v.size());
     v.push_back({{0, 0, z1}, {0, 0, 1}, {tag, 0}});
@@ -302,6 +303,16 @@ void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx, int sides) {
     frustum(v, idx, 1.42f, 0.06f, 1.52f, 0.06f, 1, sides);                   // neck
     sphere(v, idx, {0, 0, 1.62f}, 0.12f, 1, sides >= 8 ? 8 : 4, sides);     // head
     box(v, idx, {0.09f, -0.025f, 1.58f}, {0.17f, 0.025f, 1.64f}, 2); // nose
+}
+
+/// The distant agent: one five-sided body widening to the shoulders and a box for the head,
+/// in the colours and outline of agentMesh() (no nose: it would be under a pixel). 37
+/// triangles instead of 130 or more; it is drawn only where an agent is a few pixels tall,
+/// where the facets of the finer meshes cannot be told apart.
+void agentFarMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx) {
+    frustum(v, idx, 0.0f, 0.15f, 1.30f, 0.24f, 0, 5, false); // legs and torso
+    frustum(v, idx, 1.30f, 0.24f, 1.44f, 0.10f, 0, 5);       // shoulders
+    box(v, idx, {-0.1f, -0.1f, 1.52f}, {0.1f, 0.1f, 1.72f}, 1); // head
 }
 
 void toArray(const glm::mat4& m, float out[16]) { std::memcpy(out, glm::value_ptr(m), 16 * sizeof(float)); }
@@ -530,7 +541,8 @@ void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
 struct Renderer::Impl {
     GLuint meshProgram = 0, flatProgram = 0;
     GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, flatViewProj = -1;
-    Mesh cube, agent, agentLow, canvas;
+    Mesh cube, agent, agentLow, agentFar, canvas;
+    GLuint visibleInst = 0; // the agents inside the view and near enough for a full mesh
     GLuint flatVao = 0, flatVbo = 0;
     GLuint whiteTexture = 0;
     // Environment mesh, uploaded once per EnvMesh.
@@ -547,6 +559,8 @@ struct Renderer::Impl {
     std::vector<FlatVertex> lineVerts;
     std::vector<SceneText> texts;
     std::vector<Instance> scratch;
+    std::vector<Instance> agentInst;           // what uploadAgents() put in agent.inst
+    std::vector<Instance> nearInst, farInst;   // per draw: agents in view, by detail
     std::vector<char> glyphs; // stb_easy_font's vertex output
 
     void freeEnv() {
@@ -595,6 +609,46 @@ struct Renderer::Impl {
         glBindTexture(GL_TEXTURE_2D, 0);
     }
 
+    /// Splits the uploaded agents into those inside the view volume of `vp` (bounding
+    /// spheres against its six planes) drawn with the full mesh (nearInst) and those
+    /// shorter on screen than `farPixels` drawn with the far mesh (farInst). `h`: viewport
+    /// height [px]; farPixels <= 0: no far mesh.
+    void sortAgents(const glm::mat4& vp, const Camera& camera, int h, float farPixels) {
+        nearInst.clear();
+        farInst.clear();
+        // Planes of the clip volume (Gribb & Hartmann): row 3 +- row k of vp, each
+        // normalised so distances are in metres.
+        glm::vec4 planes[6];
+        const glm::mat4 t = glm::transpose(vp);
+        for (int k = 0; k < 3; ++k) {
+            planes[2 * k] = t[3] + t[k];
+            planes[2 * k + 1] = t[3] - t[k];
+        }
+        for (glm::vec4& p : planes) p /= glm::length(glm::vec3(p));
+        // Pixels per metre at distance 1 along the view axis.
+        const float fov = std::clamp(camera.fovYDeg, 1.0f, 170.0f) * kPi / 180.0f;
+        const float focal = float(h) * 0.5f / std::tan(fov * 0.5f);
+        const glm::vec3 eye(camera.eye[0], camera.eye[1], camera.eye[2]);
+        const glm::vec3 forward = glm::normalize(glm::vec3(camera.target[0], camera.target[1], camera.target[2]) - eye);
+        constexpr float kHeight = 1.7f; // agent mesh height [m]
+        for (const Instance& in : agentInst) {
+            // Model columns: x and y scaled by radius / 0.25, the translation in column 3.
+            const float s = std::sqrt(in.model[0] * in.model[0] + in.model[1] * in.model[1]);
+            const glm::vec3 c(in.model[12], in.model[13], in.model[14] + kHeight * 0.5f);
+            const float radius = std::sqrt(0.25f * s * 0.25f * s + 0.25f * kHeight * kHeight);
+            bool inside = true;
+            for (const glm::vec4& p : planes)
+                if (glm::dot(glm::vec3(p), c) + p.w < -radius) {
+                    inside = false;
+                    break;
+                }
+            if (!inside) continue;
+            const float depth = glm::dot(c - eye, forward);
+            const bool far = farPixels > 0 && depth > 0 && kHeight * focal < farPixels * depth;
+            (far ? farInst : nearInst).push_back(in);
+        }
+    }
+
     void setInstances(Mesh& m, const std::vector<Instance>& inst) {
         glBindBuffer(GL_ARRAY_BUFFER, m.inst);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(inst.size() * sizeof(Instance)), inst.data(), GL_DYNAMIC_DRAW);
@@ -610,6 +664,8 @@ Renderer::~Renderer() {
     freeMesh(r.cube);
     freeMesh(r.agent);
     freeMesh(r.agentLow);
+    freeMesh(r.agentFar);
+    glDeleteBuffers(1, &r.visibleInst);
     freeMesh(r.canvas);
     r.freeEnv();
     glDeleteVertexArrays(1, &r.flatVao);
@@ -654,6 +710,11 @@ bool Renderer::init(std::string* error) {
     r.agentLow = makeMesh(v, idx);
     v.clear();
     idx.clear();
+    agentFarMesh(v, idx);
+    r.agentFar = makeMesh(v, idx);
+    v.clear();
+    idx.clear();
+    glGenBuffers(1, &r.visibleInst);
     // The canvas: the plane x = 0 facing +x, y and z in [-0.5, 0.5], u along -y (left to
     // right as seen from the front), v up.
     v = {{{0, 0.5f, -0.5f}, {1, 0, 0}, {0, 0}}, {{0, -0.5f, -0.5f}, {1, 0, 0}, {1, 0}},
@@ -756,6 +817,7 @@ void Renderer::uploadAgents(const std::vector<SceneAgent>& agents) {
         inst.push_back(i);
     }
     r.setInstances(r.agent, inst);
+    r.agentInst = inst;
     // The low-detail mesh draws the same instances.
     glBindVertexArray(r.agentLow.vao);
     glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
@@ -809,8 +871,28 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     drawMesh(r.cube, 0);
     drawMesh(r.canvas, 1);
     const Mesh& agentMesh = o.lowDetail ? r.agentLow : r.agent;
+    // Agents are closed meshes seen from outside: their back faces are always hidden, and
+    // not rasterizing them halves the work of the most numerous triangles in the scene.
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
     if (o.agentCount < 0) {
-        drawMesh(agentMesh, 3);
+        r.sortAgents(vp, camera, h, o.farLodPixels);
+        // The agents in view, near ones from their own buffer (the uploaded one stays
+        // whole for range draws), far ones as the coarse body.
+        if (!r.nearInst.empty()) {
+            glBindVertexArray(agentMesh.vao);
+            glBindBuffer(GL_ARRAY_BUFFER, r.visibleInst);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(r.nearInst.size() * sizeof(Instance)), r.nearInst.data(),
+                         GL_STREAM_DRAW);
+            instanceLayout();
+            glUniform1i(r.meshMode, 3);
+            glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr,
+                                    GLsizei(r.nearInst.size()));
+            glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
+            instanceLayout(); // back to the whole buffer
+        }
+        r.setInstances(r.agentFar, r.farInst);
+        drawMesh(r.agentFar, 3);
     } else if (o.agentCount > 0 && o.agentFirst >= 0 && o.agentFirst + o.agentCount <= r.agent.instances) {
         // GL 3.3 has no base instance: point the instance attributes at the range instead.
         glBindVertexArray(agentMesh.vao);
@@ -826,6 +908,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
         glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr, o.agentCount);
         instanceLayout(); // back to the whole buffer
     }
+    glDisable(GL_CULL_FACE);
     if (r.envSource) {
         // Environment primitives are drawn one instance each, with the instance attributes
         // as constants: identity transform, material colour, the primitive's pick ID.

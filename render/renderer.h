@@ -76,6 +76,10 @@ struct DrawOptions {
     /// agentCount < 0): first-person batches upload each view's candidates back to back.
     int agentFirst = 0, agentCount = -1;
     bool lowDetail = false;   ///< Coarser agent meshes (small first-person views).
+    /// Agents shorter on screen than this [px] are drawn with a coarse body of about 20
+    /// triangles (crowds seen from afar); <= 0: never. Only for whole-set draws
+    /// (agentCount < 0).
+    float farLodPixels = 0;
 };
 
 /// Draws render scenes. Thread rule: every call with its context current; GL objects are
