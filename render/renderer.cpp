@@ -332,14 +332,21 @@ glm::mat4 viewProj(const Camera& c, float aspect) {
     return glm::perspective(fov, aspect, c.nearZ, c.farZ) * view;
 }
 
-/// Ribbon triangles of a polyline, flat on the plane z.
-void ribbon(const SceneLine& l, std::vector<FlatVertex>& out) {
-    const size_t n = l.points.size();
+/// An uploaded SceneLine: its points are [first, first + count) of one shared array.
+struct LineRef {
+    uint32_t first = 0, count = 0;
+    float width = 0.05f, z = 0.02f; ///< [m]
+    bool closed = false;
+    Color color;
+};
+
+/// Ribbon triangles of the polyline `points` (n of them) of `l`, flat on the plane l.z.
+void ribbon(const LineRef& l, const sim::Vec2* points, size_t n, std::vector<FlatVertex>& out) {
     if (n < 2) return;
     const size_t segs = l.closed ? n : n - 1;
     const float h = l.width * 0.5f;
     for (size_t k = 0; k < segs; ++k) {
-        const sim::Vec2 a = l.points[k], b = l.points[(k + 1) % n];
+        const sim::Vec2 a = points[k], b = points[(k + 1) % n];
         float dx = b.x - a.x, dy = b.y - a.y;
         const float len = std::sqrt(dx * dx + dy * dy);
         if (len <= 1e-6f) continue;
@@ -556,7 +563,10 @@ struct Renderer::Impl {
     std::vector<GLuint> envTextures;
     // The uploaded scene.
     std::vector<EnvPlacement> envPlacements;
-    std::vector<FlatVertex> lineVerts;
+    std::vector<sim::Vec2> linePoints; // of every uploaded line, back to back
+    std::vector<LineRef> lines;
+    std::vector<sim::Vec2> keptPoints;   // per line and draw: the points far enough apart
+    std::vector<FlatVertex> lineVerts;   // per draw
     std::vector<SceneText> texts;
     std::vector<Instance> scratch;
     std::vector<Instance> agentInst;           // what uploadAgents() put in agent.inst
@@ -607,6 +617,40 @@ struct Renderer::Impl {
             envParts.push_back({makeMesh(v, idx), p.material});
         }
         glBindTexture(GL_TEXTURE_2D, 0);
+    }
+
+    /// lineVerts for the uploaded lines seen through `vp` in a w x h viewport [px]. Points
+    /// closer on screen than a few pixels to the previous one kept are dropped: a dialog
+    /// ring around each of a thousand agents seen from afar is a few pixels across, and
+    /// 18 segments there cost vertex work but draw the same octagon as 8.
+    void buildRibbons(const glm::mat4& vp, int w, int h) {
+        constexpr float kMinPx = 3; // shortest segment kept [px]
+        lineVerts.clear();
+        for (const LineRef& l : lines) {
+            const sim::Vec2* p = linePoints.data() + l.first;
+            const size_t n = l.count;
+            keptPoints.clear();
+            glm::vec2 last(0);
+            bool lastOnScreen = false;
+            for (size_t k = 0; k < n; ++k) {
+                const glm::vec4 c = vp * glm::vec4(p[k].x, p[k].y, l.z, 1);
+                const bool onScreen = c.w > 1e-4f; // in front of the eye: measurable
+                const glm::vec2 q = onScreen ? glm::vec2(c.x / c.w * 0.5f * float(w), c.y / c.w * 0.5f * float(h))
+                                             : glm::vec2(0);
+                const bool end = !l.closed && k + 1 == n;
+                if (k == 0 || end || !onScreen || !lastOnScreen || glm::dot(q - last, q - last) >= kMinPx * kMinPx) {
+                    keptPoints.push_back(p[k]);
+                    last = q;
+                    lastOnScreen = onScreen;
+                }
+            }
+            // A ring only pixels across keeps a hexagon's corners.
+            if (l.closed && keptPoints.size() < 6 && n > 6) {
+                keptPoints.clear();
+                for (size_t k = 0; k < 6; ++k) keptPoints.push_back(p[k * n / 6]);
+            }
+            ribbon(l, keptPoints.data(), keptPoints.size(), lineVerts);
+        }
     }
 
     /// Splits the uploaded agents into those inside the view volume of `vp` (bounding
@@ -795,8 +839,14 @@ void Renderer::upload(const RenderScene& scene) {
     r.uploadEnv(scene.env);
 
     r.envPlacements = scene.envPlacements;
-    r.lineVerts.clear();
-    for (const SceneLine& l : scene.lines) ribbon(l, r.lineVerts);
+    // Lines are turned into ribbons per draw, with their points thinned out by screen size.
+    r.linePoints.clear();
+    r.lines.clear();
+    for (const SceneLine& l : scene.lines) {
+        if (l.points.size() < 2) continue;
+        r.lines.push_back({uint32_t(r.linePoints.size()), uint32_t(l.points.size()), l.width, l.z, l.closed, l.color});
+        r.linePoints.insert(r.linePoints.end(), l.points.begin(), l.points.end());
+    }
     r.texts = scene.texts;
 }
 
@@ -938,6 +988,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     glUseProgram(r.flatProgram);
     glEnable(GL_BLEND);
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    if (o.overlays) r.buildRibbons(vp, w, h);
     if (o.overlays && !r.lineVerts.empty()) {
         glUniformMatrix4fv(r.flatViewProj, 1, GL_FALSE, glm::value_ptr(vp));
         glDepthMask(GL_FALSE);
