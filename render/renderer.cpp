@@ -36,6 +36,8 @@ layout(location = 8) in vec4 iColor2;
 layout(location = 9) in uint iId;
 uniform mat4 uViewProj;
 uniform uint uSkipId;
+uniform int uBillboard;     // 1: the far agent's quad (aPos.x -1..1 across, aPos.z 0..1 up)
+uniform vec3 uEye;          // [m]
 out vec3 vNormal;
 out vec2 vUv;
 out vec4 vColor;
@@ -44,12 +46,30 @@ flat out uint vId;
 void main() {
     vNormal = normalize(mat3(iModel) * aNormal);
     vUv = aUv;
+    vec4 world = iModel * vec4(aPos, 1.0);
+    if (uBillboard == 1) {
+        // Turned about the vertical to face the eye, and leaning back so that it spans what
+        // the body covers seen from above: from the front of the feet to the back of the
+        // head. vNormal carries the horizontal direction to the eye; vUv the body
+        // coordinates (across in units of 0.25 m, height in m) the fragment shader cuts
+        // the outline from.
+        vec3 base = iModel[3].xyz;
+        float s = length(iModel[0].xyz); // body radius / 0.25
+        vec2 d = uEye.xy - base.xy;
+        vec3 back = length(d) > 1e-4 ? vec3(normalize(d), 0.0) : vec3(0.0, -1.0, 0.0);
+        vec3 right = vec3(-back.y, back.x, 0.0);
+        float z = aPos.z * 1.74;
+        world = vec4(base + right * (aPos.x * 0.25 * s) + back * (mix(0.15, -0.12, aPos.z) * s)
+                     + vec3(0.0, 0.0, z), 1.0);
+        vNormal = back;
+        vUv = vec2(aPos.x, z);
+    }
     vColor = iColor;
     vColor2 = iColor2;
     vId = iId;
     // The eye of a first-person view is not drawn: every vertex goes outside the clip box.
     gl_Position = (iId == uSkipId && uSkipId != 0u) ? vec4(2.0, 2.0, 2.0, 1.0)
-                                                     : uViewProj * iModel * vec4(aPos, 1.0);
+                                                     : uViewProj * world;
 }
 )";
 
@@ -59,7 +79,7 @@ in vec2 vUv;
 in vec4 vColor;
 in vec4 vColor2;
 flat in uint vId;
-uniform int uMode;          // 0 plain, 1 painting, 2 textured, 3 agent
+uniform int uMode;          // 0 plain, 1 painting, 2 textured, 3 agent, 4 far agent quad
 uniform sampler2D uTexture;
 layout(location = 0) out vec4 oColor;
 layout(location = 1) out uint oId;
@@ -78,6 +98,23 @@ void main() {
         else if (vUv.x > 0.5) base = vec4(0.93, 0.78, 0.64, 1.0);  // head
     }
     vec3 n = normalize(gl_FrontFacing ? vNormal : -vNormal);
+    if (uMode == 4) {
+        // The outline of agentMesh() at this height (radius r [m]), shaded as the round
+        // body it stands for: the normal turns from the eye toward the sides.
+        float x = vUv.x * 0.25, z = vUv.y, r;
+        bool head = z >= 1.42;
+        if (z < 0.80) r = mix(0.14, 0.18, z / 0.80);
+        else if (z < 1.30) r = mix(0.20, 0.25, (z - 0.80) / 0.50);
+        else if (!head) r = mix(0.25, 0.10, (z - 1.30) / 0.12);
+        else if (z < 1.52) r = 0.06;
+        else r = sqrt(max(0.0, 0.0144 - (z - 1.62) * (z - 1.62)));
+        if (abs(x) > r) discard;
+        vec3 back = normalize(vNormal), right = vec3(-back.y, back.x, 0.0);
+        float u = x / max(r, 1e-3);
+        n = right * u + back * sqrt(max(0.0, 1.0 - u * u));
+        if (z >= 1.52) n = normalize(right * x + vec3(0.0, 0.0, z - 1.62) + back * sqrt(max(0.0, 0.0144 - x * x - (z - 1.62) * (z - 1.62))));
+        base = head ? vec4(0.93, 0.78, 0.64, 1.0) : vColor;
+    }
     vec3 l = normalize(vec3(0.35, -0.5, 0.8));
     float diffuse = max(dot(n, l), 0.0);
     float hemi = 0.5 + 0.5 * n.z;
@@ -305,14 +342,15 @@ void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx, int sides) {
     box(v, idx, {0.09f, -0.025f, 1.58f}, {0.17f, 0.025f, 1.64f}, 2); // nose
 }
 
-/// The distant agent: one five-sided body widening to the shoulders and a box for the head,
-/// in the colours and outline of agentMesh() (no nose: it would be under a pixel). 37
-/// triangles instead of 130 or more; it is drawn only where an agent is a few pixels tall,
-/// where the facets of the finer meshes cannot be told apart.
+/// The distant agent: an impostor, one quad the vertex shader turns to the eye (uBillboard)
+/// and the fragment shader cuts to agentMesh()'s outline and shades as round (mode 4); no
+/// nose, which would be under a pixel. Two triangles instead of 130 or more; it is drawn
+/// only where an agent is a few pixels tall, where the facets of the meshes cannot be told
+/// apart and their vertices are most of the cost.
 void agentFarMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx) {
-    frustum(v, idx, 0.0f, 0.15f, 1.30f, 0.24f, 0, 5, false); // legs and torso
-    frustum(v, idx, 1.30f, 0.24f, 1.44f, 0.10f, 0, 5);       // shoulders
-    box(v, idx, {-0.1f, -0.1f, 1.52f}, {0.1f, 0.1f, 1.72f}, 1); // head
+    v = {{{-1, 0, 0}, {0, -1, 0}, {0, 0}}, {{1, 0, 0}, {0, -1, 0}, {0, 0}},
+         {{1, 0, 1}, {0, -1, 0}, {0, 0}}, {{-1, 0, 1}, {0, -1, 0}, {0, 0}}};
+    idx = {0, 1, 2, 0, 2, 3};
 }
 
 void toArray(const glm::mat4& m, float out[16]) { std::memcpy(out, glm::value_ptr(m), 16 * sizeof(float)); }
@@ -547,7 +585,8 @@ void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
 
 struct Renderer::Impl {
     GLuint meshProgram = 0, flatProgram = 0;
-    GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, flatViewProj = -1;
+    GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, meshBillboard = -1, meshEye = -1,
+          flatViewProj = -1;
     Mesh cube, agent, agentLow, agentFar, canvas;
     GLuint visibleInst = 0; // the agents inside the view and near enough for a full mesh
     GLuint flatVao = 0, flatVbo = 0;
@@ -738,6 +777,8 @@ bool Renderer::init(std::string* error) {
     r.meshSkip = glGetUniformLocation(r.meshProgram, "uSkipId");
     r.meshMode = glGetUniformLocation(r.meshProgram, "uMode");
     r.meshTexture = glGetUniformLocation(r.meshProgram, "uTexture");
+    r.meshBillboard = glGetUniformLocation(r.meshProgram, "uBillboard");
+    r.meshEye = glGetUniformLocation(r.meshProgram, "uEye");
     r.flatViewProj = glGetUniformLocation(r.flatProgram, "uViewProj");
 
     std::vector<Vertex> v;
@@ -910,6 +951,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     glUseProgram(r.meshProgram);
     glUniformMatrix4fv(r.meshViewProj, 1, GL_FALSE, glm::value_ptr(vp));
     glUniform1ui(r.meshSkip, o.skipAgent >= 0 ? pick::kAgent + uint32_t(o.skipAgent) : 0u);
+    glUniform1i(r.meshBillboard, 0);
     glUniform1i(r.meshTexture, 0);
     glActiveTexture(GL_TEXTURE0);
     auto drawMesh = [&](const Mesh& m, int mode) {
@@ -942,7 +984,10 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             instanceLayout(); // back to the whole buffer
         }
         r.setInstances(r.agentFar, r.farInst);
-        drawMesh(r.agentFar, 3);
+        glUniform1i(r.meshBillboard, 1);
+        glUniform3fv(r.meshEye, 1, camera.eye);
+        drawMesh(r.agentFar, 4);
+        glUniform1i(r.meshBillboard, 0);
     } else if (o.agentCount > 0 && o.agentFirst >= 0 && o.agentFirst + o.agentCount <= r.agent.instances) {
         // GL 3.3 has no base instance: point the instance attributes at the range instead.
         glBindVertexArray(agentMesh.vao);

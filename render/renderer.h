@@ -76,9 +76,9 @@ struct DrawOptions {
     /// agentCount < 0): first-person batches upload each view's candidates back to back.
     int agentFirst = 0, agentCount = -1;
     bool lowDetail = false;   ///< Coarser agent meshes (small first-person views).
-    /// Agents shorter on screen than this [px] are drawn with a coarse body of about 20
-    /// triangles (crowds seen from afar); <= 0: never. Only for whole-set draws
-    /// (agentCount < 0).
+    /// Agents shorter on screen than this [px] are drawn as impostors, one quad facing the
+    /// eye cut to the body's outline (crowds seen from afar); <= 0: never. Only for
+    /// whole-set draws (agentCount < 0).
     float farLodPixels = 0;
 };
 
