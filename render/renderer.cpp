@@ -36,6 +36,8 @@ layout(location = 8) in vec4 iColor2;
 layout(location = 9) in uint iId;
 uniform mat4 uViewProj;
 uniform uint uSkipId;
+uniform int uBillboard;     // 1: the far agent's quad (aPos.x -1..1 across, aPos.z 0..1 up)
+uniform vec3 uEye;          // [m]
 out vec3 vNormal;
 out vec2 vUv;
 out vec4 vColor;
@@ -44,12 +46,30 @@ flat out uint vId;
 void main() {
     vNormal = normalize(mat3(iModel) * aNormal);
     vUv = aUv;
+    vec4 world = iModel * vec4(aPos, 1.0);
+    if (uBillboard == 1) {
+        // Turned about the vertical to face the eye, and leaning back so that it spans what
+        // the body covers seen from above: from the front of the feet to the back of the
+        // head. vNormal carries the horizontal direction to the eye; vUv the body
+        // coordinates (across in units of 0.25 m, height in m) the fragment shader cuts
+        // the outline from.
+        vec3 base = iModel[3].xyz;
+        float s = length(iModel[0].xyz); // body radius / 0.25
+        vec2 d = uEye.xy - base.xy;
+        vec3 back = length(d) > 1e-4 ? vec3(normalize(d), 0.0) : vec3(0.0, -1.0, 0.0);
+        vec3 right = vec3(-back.y, back.x, 0.0);
+        float z = aPos.z * 1.74;
+        world = vec4(base + right * (aPos.x * 0.25 * s) + back * (mix(0.15, -0.12, aPos.z) * s)
+                     + vec3(0.0, 0.0, z), 1.0);
+        vNormal = back;
+        vUv = vec2(aPos.x, z);
+    }
     vColor = iColor;
     vColor2 = iColor2;
     vId = iId;
     // The eye of a first-person view is not drawn: every vertex goes outside the clip box.
     gl_Position = (iId == uSkipId && uSkipId != 0u) ? vec4(2.0, 2.0, 2.0, 1.0)
-                                                     : uViewProj * iModel * vec4(aPos, 1.0);
+                                                     : uViewProj * world;
 }
 )";
 
@@ -59,7 +79,7 @@ in vec2 vUv;
 in vec4 vColor;
 in vec4 vColor2;
 flat in uint vId;
-uniform int uMode;          // 0 plain, 1 painting, 2 textured, 3 agent
+uniform int uMode;          // 0 plain, 1 painting, 2 textured, 3 agent, 4 far agent quad
 uniform sampler2D uTexture;
 layout(location = 0) out vec4 oColor;
 layout(location = 1) out uint oId;
@@ -78,6 +98,23 @@ void main() {
         else if (vUv.x > 0.5) base = vec4(0.93, 0.78, 0.64, 1.0);  // head
     }
     vec3 n = normalize(gl_FrontFacing ? vNormal : -vNormal);
+    if (uMode == 4) {
+        // The outline of agentMesh() at this height (radius r [m]), shaded as the round
+        // body it stands for: the normal turns from the eye toward the sides.
+        float x = vUv.x * 0.25, z = vUv.y, r;
+        bool head = z >= 1.42;
+        if (z < 0.80) r = mix(0.14, 0.18, z / 0.80);
+        else if (z < 1.30) r = mix(0.20, 0.25, (z - 0.80) / 0.50);
+        else if (!head) r = mix(0.25, 0.10, (z - 1.30) / 0.12);
+        else if (z < 1.52) r = 0.06;
+        else r = sqrt(max(0.0, 0.0144 - (z - 1.62) * (z - 1.62)));
+        if (abs(x) > r) discard;
+        vec3 back = normalize(vNormal), right = vec3(-back.y, back.x, 0.0);
+        float u = x / max(r, 1e-3);
+        n = right * u + back * sqrt(max(0.0, 1.0 - u * u));
+        if (z >= 1.52) n = normalize(right * x + vec3(0.0, 0.0, z - 1.62) + back * sqrt(max(0.0, 0.0144 - x * x - (z - 1.62) * (z - 1.62))));
+        base = head ? vec4(0.93, 0.78, 0.64, 1.0) : vColor;
+    }
     vec3 l = normalize(vec3(0.35, -0.5, 0.8));
     float diffuse = max(dot(n, l), 0.0);
     float hemi = 0.5 + 0.5 * n.z;
@@ -248,7 +285,7 @@ void box(std::vector<Vertex>& v, std::vector<uint32_t>& idx, glm::vec3 lo, glm::
 
 /// A capped cylinder-like frustum around the z axis from z0 (radius r0) to z1 (radius r1).
 void frustum(std::vector<Vertex>& v, std::vector<uint32_t>& idx, float z0, float r0, float z1, float r1,
-             float tag, int sides = 12) {
+             float tag, int sides = 12, bool cap = true) {
     const uint32_t base = uint32_t(v.size());
     const float slope = (r0 - r1) / (z1 - z0);
     for (int k = 0; k <= sides; ++k) {
@@ -261,6 +298,7 @@ void frustum(std::vector<Vertex>& v, std::vector<uint32_t>& idx, float z0, float
         const uint32_t a = base + 2 * k;
         for (uint32_t q : {a, a + 2, a + 3, a, a + 3, a + 1}) idx.push_back(q);
     }
+    if (!cap) return;
     // Top cap.
     const uint32_t centre = uint32_t(v.size());
     v.push_back({{0, 0, z1}, {0, 0, 1}, {tag, 0}});
@@ -304,6 +342,17 @@ void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx, int sides) {
     box(v, idx, {0.09f, -0.025f, 1.58f}, {0.17f, 0.025f, 1.64f}, 2); // nose
 }
 
+/// The distant agent: an impostor, one quad the vertex shader turns to the eye (uBillboard)
+/// and the fragment shader cuts to agentMesh()'s outline and shades as round (mode 4); no
+/// nose, which would be under a pixel. Two triangles instead of 130 or more; it is drawn
+/// only where an agent is a few pixels tall, where the facets of the meshes cannot be told
+/// apart and their vertices are most of the cost.
+void agentFarMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx) {
+    v = {{{-1, 0, 0}, {0, -1, 0}, {0, 0}}, {{1, 0, 0}, {0, -1, 0}, {0, 0}},
+         {{1, 0, 1}, {0, -1, 0}, {0, 0}}, {{-1, 0, 1}, {0, -1, 0}, {0, 0}}};
+    idx = {0, 1, 2, 0, 2, 3};
+}
+
 void toArray(const glm::mat4& m, float out[16]) { std::memcpy(out, glm::value_ptr(m), 16 * sizeof(float)); }
 
 void setColor(float out[4], const Color& c) {
@@ -321,14 +370,21 @@ glm::mat4 viewProj(const Camera& c, float aspect) {
     return glm::perspective(fov, aspect, c.nearZ, c.farZ) * view;
 }
 
-/// Ribbon triangles of a polyline, flat on the plane z.
-void ribbon(const SceneLine& l, std::vector<FlatVertex>& out) {
-    const size_t n = l.points.size();
+/// An uploaded SceneLine: its points are [first, first + count) of one shared array.
+struct LineRef {
+    uint32_t first = 0, count = 0;
+    float width = 0.05f, z = 0.02f; ///< [m]
+    bool closed = false;
+    Color color;
+};
+
+/// Ribbon triangles of the polyline `points` (n of them) of `l`, flat on the plane l.z.
+void ribbon(const LineRef& l, const sim::Vec2* points, size_t n, std::vector<FlatVertex>& out) {
     if (n < 2) return;
     const size_t segs = l.closed ? n : n - 1;
     const float h = l.width * 0.5f;
     for (size_t k = 0; k < segs; ++k) {
-        const sim::Vec2 a = l.points[k], b = l.points[(k + 1) % n];
+        const sim::Vec2 a = points[k], b = points[(k + 1) % n];
         float dx = b.x - a.x, dy = b.y - a.y;
         const float len = std::sqrt(dx * dx + dy * dy);
         if (len <= 1e-6f) continue;
@@ -529,8 +585,10 @@ void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
 
 struct Renderer::Impl {
     GLuint meshProgram = 0, flatProgram = 0;
-    GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, flatViewProj = -1;
-    Mesh cube, agent, agentLow, canvas;
+    GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, meshBillboard = -1, meshEye = -1,
+          flatViewProj = -1;
+    Mesh cube, agent, agentLow, agentFar, canvas;
+    GLuint visibleInst = 0; // the agents inside the view and near enough for a full mesh
     GLuint flatVao = 0, flatVbo = 0;
     GLuint whiteTexture = 0;
     // Environment mesh, uploaded once per EnvMesh.
@@ -544,9 +602,14 @@ struct Renderer::Impl {
     std::vector<GLuint> envTextures;
     // The uploaded scene.
     std::vector<EnvPlacement> envPlacements;
-    std::vector<FlatVertex> lineVerts;
+    std::vector<sim::Vec2> linePoints; // of every uploaded line, back to back
+    std::vector<LineRef> lines;
+    std::vector<sim::Vec2> keptPoints;   // per line and draw: the points far enough apart
+    std::vector<FlatVertex> lineVerts;   // per draw
     std::vector<SceneText> texts;
     std::vector<Instance> scratch;
+    std::vector<Instance> agentInst;           // what uploadAgents() put in agent.inst
+    std::vector<Instance> nearInst, farInst;   // per draw: agents in view, by detail
     std::vector<char> glyphs; // stb_easy_font's vertex output
 
     void freeEnv() {
@@ -595,6 +658,80 @@ struct Renderer::Impl {
         glBindTexture(GL_TEXTURE_2D, 0);
     }
 
+    /// lineVerts for the uploaded lines seen through `vp` in a w x h viewport [px]. Points
+    /// closer on screen than a few pixels to the previous one kept are dropped: a dialog
+    /// ring around each of a thousand agents seen from afar is a few pixels across, and
+    /// 18 segments there cost vertex work but draw the same octagon as 8.
+    void buildRibbons(const glm::mat4& vp, int w, int h) {
+        constexpr float kMinPx = 3; // shortest segment kept [px]
+        lineVerts.clear();
+        for (const LineRef& l : lines) {
+            const sim::Vec2* p = linePoints.data() + l.first;
+            const size_t n = l.count;
+            keptPoints.clear();
+            glm::vec2 last(0);
+            bool lastOnScreen = false;
+            for (size_t k = 0; k < n; ++k) {
+                const glm::vec4 c = vp * glm::vec4(p[k].x, p[k].y, l.z, 1);
+                const bool onScreen = c.w > 1e-4f; // in front of the eye: measurable
+                const glm::vec2 q = onScreen ? glm::vec2(c.x / c.w * 0.5f * float(w), c.y / c.w * 0.5f * float(h))
+                                             : glm::vec2(0);
+                const bool end = !l.closed && k + 1 == n;
+                if (k == 0 || end || !onScreen || !lastOnScreen || glm::dot(q - last, q - last) >= kMinPx * kMinPx) {
+                    keptPoints.push_back(p[k]);
+                    last = q;
+                    lastOnScreen = onScreen;
+                }
+            }
+            // A ring only pixels across keeps a hexagon's corners.
+            if (l.closed && keptPoints.size() < 6 && n > 6) {
+                keptPoints.clear();
+                for (size_t k = 0; k < 6; ++k) keptPoints.push_back(p[k * n / 6]);
+            }
+            ribbon(l, keptPoints.data(), keptPoints.size(), lineVerts);
+        }
+    }
+
+    /// Splits the uploaded agents into those inside the view volume of `vp` (bounding
+    /// spheres against its six planes) drawn with the full mesh (nearInst) and those
+    /// shorter on screen than `farPixels` drawn with the far mesh (farInst). `h`: viewport
+    /// height [px]; farPixels <= 0: no far mesh.
+    void sortAgents(const glm::mat4& vp, const Camera& camera, int h, float farPixels) {
+        nearInst.clear();
+        farInst.clear();
+        // Planes of the clip volume (Gribb & Hartmann): row 3 +- row k of vp, each
+        // normalised so distances are in metres.
+        glm::vec4 planes[6];
+        const glm::mat4 t = glm::transpose(vp);
+        for (int k = 0; k < 3; ++k) {
+            planes[2 * k] = t[3] + t[k];
+            planes[2 * k + 1] = t[3] - t[k];
+        }
+        for (glm::vec4& p : planes) p /= glm::length(glm::vec3(p));
+        // Pixels per metre at distance 1 along the view axis.
+        const float fov = std::clamp(camera.fovYDeg, 1.0f, 170.0f) * kPi / 180.0f;
+        const float focal = float(h) * 0.5f / std::tan(fov * 0.5f);
+        const glm::vec3 eye(camera.eye[0], camera.eye[1], camera.eye[2]);
+        const glm::vec3 forward = glm::normalize(glm::vec3(camera.target[0], camera.target[1], camera.target[2]) - eye);
+        constexpr float kHeight = 1.7f; // agent mesh height [m]
+        for (const Instance& in : agentInst) {
+            // Model columns: x and y scaled by radius / 0.25, the translation in column 3.
+            const float s = std::sqrt(in.model[0] * in.model[0] + in.model[1] * in.model[1]);
+            const glm::vec3 c(in.model[12], in.model[13], in.model[14] + kHeight * 0.5f);
+            const float radius = std::sqrt(0.25f * s * 0.25f * s + 0.25f * kHeight * kHeight);
+            bool inside = true;
+            for (const glm::vec4& p : planes)
+                if (glm::dot(glm::vec3(p), c) + p.w < -radius) {
+                    inside = false;
+                    break;
+                }
+            if (!inside) continue;
+            const float depth = glm::dot(c - eye, forward);
+            const bool far = farPixels > 0 && depth > 0 && kHeight * focal < farPixels * depth;
+            (far ? farInst : nearInst).push_back(in);
+        }
+    }
+
     void setInstances(Mesh& m, const std::vector<Instance>& inst) {
         glBindBuffer(GL_ARRAY_BUFFER, m.inst);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(inst.size() * sizeof(Instance)), inst.data(), GL_DYNAMIC_DRAW);
@@ -610,6 +747,8 @@ Renderer::~Renderer() {
     freeMesh(r.cube);
     freeMesh(r.agent);
     freeMesh(r.agentLow);
+    freeMesh(r.agentFar);
+    glDeleteBuffers(1, &r.visibleInst);
     freeMesh(r.canvas);
     r.freeEnv();
     glDeleteVertexArrays(1, &r.flatVao);
@@ -638,6 +777,8 @@ bool Renderer::init(std::string* error) {
     r.meshSkip = glGetUniformLocation(r.meshProgram, "uSkipId");
     r.meshMode = glGetUniformLocation(r.meshProgram, "uMode");
     r.meshTexture = glGetUniformLocation(r.meshProgram, "uTexture");
+    r.meshBillboard = glGetUniformLocation(r.meshProgram, "uBillboard");
+    r.meshEye = glGetUniformLocation(r.meshProgram, "uEye");
     r.flatViewProj = glGetUniformLocation(r.flatProgram, "uViewProj");
 
     std::vector<Vertex> v;
@@ -654,6 +795,11 @@ bool Renderer::init(std::string* error) {
     r.agentLow = makeMesh(v, idx);
     v.clear();
     idx.clear();
+    agentFarMesh(v, idx);
+    r.agentFar = makeMesh(v, idx);
+    v.clear();
+    idx.clear();
+    glGenBuffers(1, &r.visibleInst);
     // The canvas: the plane x = 0 facing +x, y and z in [-0.5, 0.5], u along -y (left to
     // right as seen from the front), v up.
     v = {{{0, 0.5f, -0.5f}, {1, 0, 0}, {0, 0}}, {{0, -0.5f, -0.5f}, {1, 0, 0}, {1, 0}},
@@ -734,8 +880,14 @@ void Renderer::upload(const RenderScene& scene) {
     r.uploadEnv(scene.env);
 
     r.envPlacements = scene.envPlacements;
-    r.lineVerts.clear();
-    for (const SceneLine& l : scene.lines) ribbon(l, r.lineVerts);
+    // Lines are turned into ribbons per draw, with their points thinned out by screen size.
+    r.linePoints.clear();
+    r.lines.clear();
+    for (const SceneLine& l : scene.lines) {
+        if (l.points.size() < 2) continue;
+        r.lines.push_back({uint32_t(r.linePoints.size()), uint32_t(l.points.size()), l.width, l.z, l.closed, l.color});
+        r.linePoints.insert(r.linePoints.end(), l.points.begin(), l.points.end());
+    }
     r.texts = scene.texts;
 }
 
@@ -756,6 +908,7 @@ void Renderer::uploadAgents(const std::vector<SceneAgent>& agents) {
         inst.push_back(i);
     }
     r.setInstances(r.agent, inst);
+    r.agentInst = inst;
     // The low-detail mesh draws the same instances.
     glBindVertexArray(r.agentLow.vao);
     glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
@@ -798,6 +951,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     glUseProgram(r.meshProgram);
     glUniformMatrix4fv(r.meshViewProj, 1, GL_FALSE, glm::value_ptr(vp));
     glUniform1ui(r.meshSkip, o.skipAgent >= 0 ? pick::kAgent + uint32_t(o.skipAgent) : 0u);
+    glUniform1i(r.meshBillboard, 0);
     glUniform1i(r.meshTexture, 0);
     glActiveTexture(GL_TEXTURE0);
     auto drawMesh = [&](const Mesh& m, int mode) {
@@ -809,8 +963,31 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     drawMesh(r.cube, 0);
     drawMesh(r.canvas, 1);
     const Mesh& agentMesh = o.lowDetail ? r.agentLow : r.agent;
+    // Agents are closed meshes seen from outside: their back faces are always hidden, and
+    // not rasterizing them halves the work of the most numerous triangles in the scene.
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
     if (o.agentCount < 0) {
-        drawMesh(agentMesh, 3);
+        r.sortAgents(vp, camera, h, o.farLodPixels);
+        // The agents in view, near ones from their own buffer (the uploaded one stays
+        // whole for range draws), far ones as the coarse body.
+        if (!r.nearInst.empty()) {
+            glBindVertexArray(agentMesh.vao);
+            glBindBuffer(GL_ARRAY_BUFFER, r.visibleInst);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(r.nearInst.size() * sizeof(Instance)), r.nearInst.data(),
+                         GL_STREAM_DRAW);
+            instanceLayout();
+            glUniform1i(r.meshMode, 3);
+            glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr,
+                                    GLsizei(r.nearInst.size()));
+            glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
+            instanceLayout(); // back to the whole buffer
+        }
+        r.setInstances(r.agentFar, r.farInst);
+        glUniform1i(r.meshBillboard, 1);
+        glUniform3fv(r.meshEye, 1, camera.eye);
+        drawMesh(r.agentFar, 4);
+        glUniform1i(r.meshBillboard, 0);
     } else if (o.agentCount > 0 && o.agentFirst >= 0 && o.agentFirst + o.agentCount <= r.agent.instances) {
         // GL 3.3 has no base instance: point the instance attributes at the range instead.
         glBindVertexArray(agentMesh.vao);
@@ -826,6 +1003,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
         glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr, o.agentCount);
         instanceLayout(); // back to the whole buffer
     }
+    glDisable(GL_CULL_FACE);
     if (r.envSource) {
         // Environment primitives are drawn one instance each, with the instance attributes
         // as constants: identity transform, material colour, the primitive's pick ID.
@@ -855,6 +1033,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     glUseProgram(r.flatProgram);
     glEnable(GL_BLEND);
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    if (o.overlays) r.buildRibbons(vp, w, h);
     if (o.overlays && !r.lineVerts.empty()) {
         glUniformMatrix4fv(r.flatViewProj, 1, GL_FALSE, glm::value_ptr(vp));
         glDepthMask(GL_FALSE);
