@@ -31,8 +31,8 @@ endforeach()
 # The threaded suites again, in their own small binary, for the ThreadSanitizer build (the
 # tsan preset): the sim thread, command posters and snapshot readers at once.
 if(CROWD_TSAN)
-  set(CROWD_TSAN_SUITES runner llm_threads)
-  add_executable(crowd_tsan_tests main.cpp sim/runner_test.cpp llm/threads_test.cpp llm/fake_server.cpp)
+  set(CROWD_TSAN_SUITES runner edit llm_threads)
+  add_executable(crowd_tsan_tests main.cpp sim/runner_test.cpp sim/edit_test.cpp llm/threads_test.cpp llm/fake_server.cpp)
   target_include_directories(crowd_tsan_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR})
   target_include_directories(crowd_tsan_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(crowd_tsan_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
