@@ -14,6 +14,7 @@
 #include <backends/imgui_impl_opengl3.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <mutex>
 #include <thread>
@@ -327,10 +328,14 @@ int guiCommand(int argc, char** argv) {
         // first-person view, panels, ImGui draw, swap.
         enum Stage { kBuild, kDraw, kView, kPanels, kImgui, kSwap, kStages };
         double stageMs[kStages] = {};
+        std::vector<std::array<double, kStages>> frameStages; // per frame, to explain the slow ones
+        std::array<double, kStages> thisFrame{};
         auto tick = std::chrono::steady_clock::now();
         auto lap = [&](int stage) {
             const auto t = std::chrono::steady_clock::now();
-            stageMs[stage] += std::chrono::duration<double, std::milli>(t - tick).count();
+            const double d = std::chrono::duration<double, std::milli>(t - tick).count();
+            stageMs[stage] += d;
+            thisFrame[stage] += d;
             tick = t;
         };
         auto start = std::chrono::steady_clock::now(), last = start;
@@ -567,12 +572,14 @@ int guiCommand(int argc, char** argv) {
             }
             // Dynamic resolution: on a software renderer the 3D view's fill rate decides the
             // frame rate, so its resolution follows the measured UI frame time (the panels
-            // stay sharp; they are drawn at full size).
+            // stay sharp; they are drawn at full size). It steers by the slow frames (the
+            // 27th of the last 30, about the 90th percentile), not the typical one: the aim
+            // is to stay at 30 FPS, not to average it.
             if (autoScale && o.smokePng.empty() && frameMs.size() >= 30 && uiFrame % 30 == 0) {
                 std::vector<double> recent(frameMs.end() - 30, frameMs.end());
-                std::nth_element(recent.begin(), recent.begin() + 15, recent.end());
-                if (recent[15] > 30.0 && renderScale > 0.5f) renderScale -= 0.125f;
-                else if (recent[15] < 20.0 && renderScale < 1.0f) renderScale += 0.125f;
+                std::nth_element(recent.begin(), recent.begin() + 26, recent.end());
+                if (recent[26] > 33.0 && renderScale > 0.5f) renderScale -= 0.125f;
+                else if (recent[26] < 24.0 && renderScale < 1.0f) renderScale += 0.125f;
             }
             const float scale = autoScale ? renderScale : 1.0f;
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
@@ -801,6 +808,8 @@ int guiCommand(int argc, char** argv) {
             }
             glfwSwapBuffers(window);
             lap(kSwap);
+            frameStages.push_back(thisFrame);
+            thisFrame = {};
             ++uiFrame;
         }
         if (!frameMs.empty()) {
@@ -817,6 +826,20 @@ int guiCommand(int argc, char** argv) {
                         "panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
                         stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,
                         stageMs[kImgui] / n, stageMs[kSwap] / n);
+            // The slowest tenth of the frames, stage by stage: what a p95 is made of.
+            const double p90 = s[std::min(s.size() - 1, s.size() * 90 / 100)];
+            std::array<double, kStages> slow{};
+            int slowCount = 0;
+            for (size_t k = 0; k < frameMs.size() && k < frameStages.size(); ++k)
+                if (frameMs[k] >= p90) {
+                    for (int st = 0; st < kStages; ++st) slow[st] += frameStages[k][st];
+                    ++slowCount;
+                }
+            if (slowCount > 0)
+                std::printf("crowdsim gui: slowest tenth (>= %.1f ms): scene build %.1f ms, 3D draw %.1f ms, first-person "
+                            "view %.1f ms, panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
+                            p90, slow[kBuild] / slowCount, slow[kDraw] / slowCount, slow[kView] / slowCount,
+                            slow[kPanels] / slowCount, slow[kImgui] / slowCount, slow[kSwap] / slowCount);
         }
         // What the editor holds and what the run did at exit (scripts and their tests read it).
         std::printf("crowdsim gui: scene %s: %zu agents, %s\n", ed.doc.path().empty() ? "untitled" : ed.doc.path().c_str(),
