@@ -820,6 +820,25 @@ int guiCommand(int argc, char** argv) {
             std::printf("crowdsim gui: %zu UI frames, median %.1f ms (%.0f FPS), p95 %.1f ms (%.0f FPS); %zu agents, sim frame %lld\n",
                         s.size(), median, 1000.0 / median, p95, 1000.0 / p95, snap ? snap->agentCount() : size_t(0),
                         snap ? (long long)snap->frame : 0LL);
+            // Frames per second as a frame counter shows it: frames in each whole second of the
+            // run after the first (start-up) one; the lowest and the median of those seconds.
+            std::vector<int> perSecond;
+            double clock = 0;
+            int inSecond = 0;
+            for (double f : frameMs) {
+                clock += f;
+                ++inSecond;
+                if (clock >= 1000.0) {
+                    perSecond.push_back(inSecond);
+                    clock -= 1000.0, inSecond = 0;
+                }
+            }
+            if (perSecond.size() > 2) {
+                std::vector<int> seconds(perSecond.begin() + 1, perSecond.end());
+                std::sort(seconds.begin(), seconds.end());
+                std::printf("crowdsim gui: FPS per whole second over %zu s: lowest %d, median %d\n", seconds.size(),
+                            seconds.front(), seconds[seconds.size() / 2]);
+            }
             const double n = double(uiFrame > 0 ? uiFrame : 1);
             std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", (autoScale ? renderScale : 1.0f) * 100);
             std::printf("crowdsim gui: per UI frame: scene build %.1f ms, 3D draw %.1f ms, first-person view %.1f ms, "
