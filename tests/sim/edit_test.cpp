@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "../support.h"
@@ -360,6 +361,58 @@ TEST_CASE("a running world continues on an edited scenario: state by id, edits o
     CHECK(std::binary_search(s.knows[learner].begin(), s.knows[learner].end(), 0));
     for (int f = 0; f < 500; ++f) w->step();
     test::checkNoWarnings(*w);
+}
+
+// A mind that notes the profiles it is shown and keeps every agent as it is.
+struct ProfileRecorder final : Brain {
+    std::map<int, MindProfile> seen; // by agent id, the latest
+    std::vector<Answer> ready;
+    const char* name() const override { return "recorder"; }
+    void submitDialog(uint64_t request, const Scenario&, const DialogRequest& r) override {
+        for (const MindProfile& m : r.members) seen[m.id] = m;
+        Answer a;
+        a.request = request;
+        a.ok = true;
+        ready.push_back(a);
+    }
+    void submitMovement(uint64_t request, const Scenario&, const MovementRequest& r) override {
+        seen[r.self.id] = r.self;
+        Answer a;
+        a.request = request;
+        a.ok = true;
+        a.movement.steering = r.steering;
+        a.movement.cohesion = r.cohesion;
+        a.movement.state = r.self.state;
+        ready.push_back(a);
+    }
+    void poll(std::vector<Answer>& out) override {
+        for (Answer& a : ready) out.push_back(std::move(a));
+        ready.clear();
+    }
+};
+
+TEST_CASE("personality, friendship and preference edits reach the minds at their next tick") {
+    ScenarioDocument d = openDoc("club_fair.json");
+    auto w = test::world(d.valid());
+    auto recorder = std::make_unique<ProfileRecorder>();
+    ProfileRecorder* seen = recorder.get();
+    w->setBrain(std::move(recorder));
+    for (int f = 0; f < 150; ++f) w->step();
+    const int i = 30, id = d.current().agents[i].id;
+    REQUIRE(seen->seen.count(id));
+    const int newType = (seen->seen[id].mbti + 5) % 16;
+    REQUIRE(d.apply("profile", [&](Scenario& s) {
+        s.agents[i].mbti = newType;
+        s.agents[i].preferences = "loves board games";
+        edit::setFriend(s, i, 3, true);
+    }));
+    std::string error;
+    REQUIRE(w->setScenario(d.valid(), &error));
+    for (int f = 0; f < 60; ++f) w->step(); // past the tick at frame 200
+    const MindProfile& p = seen->seen[id];
+    CHECK(p.mbti == newType);
+    CHECK(p.preferences == "loves board games");
+    CHECK(std::find(p.friends.begin(), p.friends.end(), 3) != p.friends.end());
 }
 
 TEST_CASE("a geometry edit rebakes the navmesh and walkers replan around the new obstacle") {
