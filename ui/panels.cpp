@@ -420,12 +420,21 @@ void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
     ImGui::TextDisabled("%zu dialogs", ui.log.dialogs.size());
     ImGui::BeginChild("dialogs");
     int shown = 0;
+    const float width = ImGui::GetContentRegionAvail().x;
     for (auto it = ui.log.dialogs.rbegin(); it != ui.log.dialogs.rend() && shown < 300; ++it) {
-        const DialogEntry& d = *it;
+        DialogEntry& d = *it;
         if (ui.conversationFilter >= 0 &&
             std::find(d.agents.begin(), d.agents.end(), ui.conversationFilter) == d.agents.end())
             continue;
         ++shown;
+        // Scrolled out of view: keep its place with its last measured height instead of
+        // wrapping all its lines again (hundreds of dialogs cost milliseconds a frame).
+        const ImVec2 at = ImGui::GetCursorScreenPos();
+        if (d.height > 0 && !ImGui::IsRectVisible(at, ImVec2(at.x + width, at.y + d.height))) {
+            ImGui::Dummy(ImVec2(width, d.height - ImGui::GetStyle().ItemSpacing.y));
+            continue;
+        }
+        const float top = ImGui::GetCursorPosY();
         std::string who;
         for (int a : d.agents) who += (who.empty() ? "" : ", ") + agentLabel(sc, a);
         ImGui::PushID(shown);
@@ -439,6 +448,7 @@ void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
         for (const std::string& f : d.factsTold) ImGui::TextColored(ImVec4(0.5f, 1, 0.6f, 1), "told %s", f.c_str());
         ImGui::Unindent();
         ImGui::PopID();
+        d.height = ImGui::GetCursorPosY() - top;
     }
     ImGui::EndChild();
     ImGui::End();

@@ -32,6 +32,7 @@ struct DialogEntry {
     std::vector<std::pair<int, std::string>> lines;  ///< (agent index, text).
     std::vector<std::string> factsTold;              ///< "fact: from -> to".
     std::string reasoning;
+    float height = 0; ///< Its block's height in the Conversations list when last drawn [px], 0 unknown.
 };
 
 /// One applied movement decision, parsed from the log once.
