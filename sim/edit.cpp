@@ -24,7 +24,7 @@ ScenarioDocument::ScenarioDocument(Scenario scenario, std::string path) {
 void ScenarioDocument::reset(Scenario scenario, std::string path) {
     mPath = std::move(path);
     scenario.sourcePath = mPath;
-    compile(scenario);
+    compile(scenario, scenarioToJson(scenario));
     mSteps.clear();
     mSteps.push_back({"open", std::make_shared<const Scenario>(std::move(scenario)), 0, mNextId++});
     mCursor = 0;
@@ -43,16 +43,23 @@ bool ScenarioDocument::open(const std::string& path, std::vector<ScenarioError>*
     return true;
 }
 
-void ScenarioDocument::compile(Scenario& scenario) {
+void ScenarioDocument::compile(Scenario& scenario, std::string text) {
     // The file's own loader is the validator: the same checks and messages as `validate`.
     const std::string name = mPath.empty() ? std::string("untitled.json") : mPath;
     const Scenario* previous = mSteps.empty() ? nullptr : mSteps[mCursor].scenario.get();
-    ScenarioLoad load = loadScenarioText(scenarioToJson(scenario), name, -1, previous);
+    ScenarioLoad load = loadScenarioText(text, name, -1, previous);
     mErrors = std::move(load.errors);
     if (load.ok) {
-        // The compiled form is canonical (events ordered by frame, the glTF loaded).
+        // The compiled form is canonical (events ordered by frame, the glTF loaded). Loading
+        // a saved form gives an identical scenario, so its saved form is `text` again unless
+        // the load reordered the events.
+        const bool ordered = std::is_sorted(scenario.events.begin(), scenario.events.end(),
+                                            [](const ScheduledEvent& a, const ScheduledEvent& b) { return a.frame < b.frame; });
         load.scenario.sourcePath = scenario.sourcePath;
         scenario = std::move(load.scenario);
+        mJson = ordered ? std::move(text) : scenarioToJson(scenario);
+    } else {
+        mJson = std::move(text);
     }
 }
 
@@ -70,10 +77,9 @@ bool ScenarioDocument::apply(const std::string& what, const std::function<void(S
                              uint64_t merge) {
     Scenario next = current();
     change(next);
-    const std::string before = scenarioToJson(current());
-    const std::string after = scenarioToJson(next);
-    if (before == after) return false;
-    compile(next);
+    std::string after = scenarioToJson(next);
+    if (after == mJson) return false;
+    compile(next, std::move(after));
     auto version = std::make_shared<const Scenario>(std::move(next));
     const bool merging = merge != 0 && mMergeOpen && mCursor > 0 && mCursor + 1 == mSteps.size() &&
                          mSteps[mCursor].merge == merge;
@@ -96,7 +102,7 @@ bool ScenarioDocument::undo() {
     --mCursor;
     mMergeOpen = false;
     Scenario s = current();
-    compile(s); // errors of the version now current
+    compile(s, scenarioToJson(s)); // errors of the version now current
     ++mRevision;
     return true;
 }
@@ -106,7 +112,7 @@ bool ScenarioDocument::redo() {
     ++mCursor;
     mMergeOpen = false;
     Scenario s = current();
-    compile(s);
+    compile(s, scenarioToJson(s));
     ++mRevision;
     return true;
 }
@@ -173,7 +179,7 @@ bool ScenarioDocument::saveAs(const std::string& path, std::string* error) {
     if (moved) {
         // The document now lives in the new folder; its glTF path is the rewritten one.
         s.sourcePath = path;
-        compile(s);
+        compile(s, scenarioToJson(s));
         mSteps[mCursor].scenario = std::make_shared<const Scenario>(std::move(s));
     }
     mSavedId = mSteps[mCursor].id;

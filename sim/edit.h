@@ -78,11 +78,14 @@ private:
         uint64_t id = 0; ///< Unique per distinct version, for dirty().
     };
     void reset(Scenario scenario, std::string path);
-    void compile(Scenario& scenario);
+    /// Validates `scenario`, whose saved form is `text`, as a file is loaded: sets mErrors,
+    /// turns a valid one into its canonical form, and keeps that form's text in mJson.
+    void compile(Scenario& scenario, std::string text);
 
     std::vector<Step> mSteps; ///< mSteps[0] is the oldest kept version.
     size_t mCursor = 0;
     std::vector<ScenarioError> mErrors;
+    std::string mJson; ///< Saved form of current(): a change that leaves it alike is no step.
     std::string mPath;
     uint64_t mRevision = 1;
     uint64_t mNextId = 1;
