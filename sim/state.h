@@ -99,6 +99,14 @@ struct SimState {
     size_t size() const { return pos.size(); }
 };
 
+/// Moves v[src[j]] into slot j; src[j] < 0 or out of range leaves a default value there.
+template <class T> void permuteSlots(std::vector<T>& v, const std::vector<int>& src) {
+    std::vector<T> out;
+    out.reserve(src.size());
+    for (int i : src) out.push_back(i >= 0 && size_t(i) < v.size() ? std::move(v[size_t(i)]) : T{});
+    v = std::move(out);
+}
+
 /// Rearranges every per-agent array of `s`: slot j takes the old slot src[j], or a default
 /// value when src[j] < 0 (the caller initialises those). pathQueue and other lists of
 /// indices are the caller's to remap.

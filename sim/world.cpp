@@ -144,45 +144,35 @@ void World::initAgent(size_t i) {
     }
 }
 
-namespace {
-// Moves v[src[j]] into slot j; src[j] < 0 leaves a default value there.
-template <class T> void permute(std::vector<T>& v, const std::vector<int>& src) {
-    std::vector<T> out;
-    out.reserve(src.size());
-    for (int i : src) out.push_back(i >= 0 ? std::move(v[size_t(i)]) : T{});
-    v = std::move(out);
-}
-} // namespace
-
 void permuteAgents(SimState& s, const std::vector<int>& src) {
-    permute(s.pos, src);
-    permute(s.vel, src);
-    permute(s.force, src);
-    permute(s.steer, src);
-    permute(s.cohesion, src);
-    permute(s.goal, src);
-    permute(s.active, src);
-    permute(s.arrived, src);
-    permute(s.arrivedFrame, src);
-    permute(s.needPath, src);
-    permute(s.strayed, src);
-    permute(s.path, src);
-    permute(s.stuckAnchor, src);
-    permute(s.stuckSince, src);
-    permute(s.stuck, src);
-    permute(s.overlap, src);
-    permute(s.overlapPairs, src);
-    permute(s.numericFault, src);
-    permute(s.mindState, src);
-    permute(s.history, src);
-    permute(s.knows, src);
-    permute(s.lastDialog, src);
-    permute(s.lastDialogFrame, src);
-    permute(s.lastGroupFrame, src);
-    permute(s.mindRevision, src);
-    permute(s.lastSummary, src);
-    permute(s.lastVision, src);
-    permute(s.lastReasoning, src);
+    permuteSlots(s.pos, src);
+    permuteSlots(s.vel, src);
+    permuteSlots(s.force, src);
+    permuteSlots(s.steer, src);
+    permuteSlots(s.cohesion, src);
+    permuteSlots(s.goal, src);
+    permuteSlots(s.active, src);
+    permuteSlots(s.arrived, src);
+    permuteSlots(s.arrivedFrame, src);
+    permuteSlots(s.needPath, src);
+    permuteSlots(s.strayed, src);
+    permuteSlots(s.path, src);
+    permuteSlots(s.stuckAnchor, src);
+    permuteSlots(s.stuckSince, src);
+    permuteSlots(s.stuck, src);
+    permuteSlots(s.overlap, src);
+    permuteSlots(s.overlapPairs, src);
+    permuteSlots(s.numericFault, src);
+    permuteSlots(s.mindState, src);
+    permuteSlots(s.history, src);
+    permuteSlots(s.knows, src);
+    permuteSlots(s.lastDialog, src);
+    permuteSlots(s.lastDialogFrame, src);
+    permuteSlots(s.lastGroupFrame, src);
+    permuteSlots(s.mindRevision, src);
+    permuteSlots(s.lastSummary, src);
+    permuteSlots(s.lastVision, src);
+    permuteSlots(s.lastReasoning, src);
 }
 
 World::~World() = default;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -57,12 +56,8 @@ bool sameSteering(const SteeringParams& a, const SteeringParams& b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-template <class T> void permuteVector(std::vector<T>& v, const std::vector<int>& src) {
-    std::vector<T> out;
-    out.reserve(src.size());
-    for (int i : src) out.push_back(i >= 0 && i < int(v.size()) ? std::move(v[size_t(i)]) : T{});
-    v = std::move(out);
-}
+// Index i through an old -> new map (-1: gone, or not an index of the map).
+int through(const std::vector<int>& to, int i) { return i >= 0 && i < int(to.size()) ? to[size_t(i)] : -1; }
 
 } // namespace
 
@@ -105,12 +100,14 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
         return true;
     };
     const bool indicesKept = identity(agentTo) && identity(locationTo) && identity(factTo);
-    auto mapAgents = [&](std::vector<int>& list) {
+    // A list of indices through a map, dropping the gone ones.
+    auto mapList = [](std::vector<int>& list, const std::vector<int>& to) {
         std::vector<int> out;
         for (int a : list)
-            if (a >= 0 && a < int(agentTo.size()) && agentTo[a] >= 0) out.push_back(agentTo[a]);
+            if (const int b = through(to, a); b >= 0) out.push_back(b);
         list = std::move(out);
     };
+    auto mapAgents = [&](std::vector<int>& list) { mapList(list, agentTo); };
 
     // Pending decisions carry agent and location indices (in requests already sent); when
     // those move, their answers would land on the wrong agents: drop them (logged).
@@ -122,27 +119,21 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
     // Per-agent state, carried over by id; agents new in the edit start as create() starts them.
     for (int i = 0; i < int(old.agents.size()); ++i) rep.removed += agentTo[i] < 0;
     permuteAgents(s, agentSrc);
-    permuteVector(mImages, agentSrc);
+    permuteSlots(mImages, agentSrc);
     // Perceptions hold agent indices of the old numbering; each agent looks again at its next tick.
     mPerceptions.assign(n, Perception{});
-    std::vector<int> queue;
-    for (int a : s.pathQueue)
-        if (a >= 0 && a < int(agentTo.size()) && agentTo[a] >= 0) queue.push_back(agentTo[a]);
-    s.pathQueue = std::move(queue);
+    mapAgents(s.pathQueue);
     for (auto& c : s.cohesion) mapAgents(c);
     for (auto& lines : s.lastDialog) {
         std::vector<DialogLine> kept;
         for (DialogLine& l : lines)
-            if (l.speaker >= 0 && l.speaker < int(agentTo.size()) && agentTo[l.speaker] >= 0)
-                kept.push_back({agentTo[l.speaker], std::move(l.text)});
+            if (const int b = through(agentTo, l.speaker); b >= 0) kept.push_back({b, std::move(l.text)});
         lines = std::move(kept);
     }
     std::vector<SimState::FactTold> told;
     for (const SimState::FactTold& t : s.factLog) {
-        const int f = t.fact >= 0 && t.fact < int(factTo.size()) ? factTo[t.fact] : -1;
-        const int from = t.from >= 0 && t.from < int(agentTo.size()) ? agentTo[t.from] : -1;
-        const int to = t.to >= 0 && t.to < int(agentTo.size()) ? agentTo[t.to] : -1;
-        if (f >= 0 && to >= 0) told.push_back({f, from, to, t.frame});
+        const int f = through(factTo, t.fact), to = through(agentTo, t.to);
+        if (f >= 0 && to >= 0) told.push_back({f, through(agentTo, t.from), to, t.frame});
     }
     s.factLog = std::move(told);
 
@@ -180,11 +171,11 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
         const AgentDef& was = old.agents[i];
         // Goals refer to locations by index: follow the name.
         int& g = s.goal[j];
-        if (g >= 0) g = g < int(locationTo.size()) ? locationTo[g] : -1;
+        g = through(locationTo, g);
         if (g < 0) s.path[j] = AgentPath{};
         if (s.path[j].goal >= 0) s.path[j].goal = g;
         // What the edit changed in the definition overrides the running value.
-        const int wasGoal = was.goal >= 0 && was.goal < int(locationTo.size()) ? locationTo[was.goal] : -1;
+        const int wasGoal = through(locationTo, was.goal);
         if (!same(was.position, d.position)) {
             s.pos[j] = d.position;
             s.stuckAnchor[j] = d.position;
@@ -211,10 +202,7 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
             (g >= 0 && movedLocation[g]))
             replan(int(j));
         // Knowledge: fact indices follow the keys.
-        std::vector<int> k;
-        for (int f : s.knows[j])
-            if (f >= 0 && f < int(factTo.size()) && factTo[f] >= 0) k.push_back(factTo[f]);
-        s.knows[j] = std::move(k);
+        mapList(s.knows[j], factTo);
     }
     // Who knows a fact at the start: new knowers learn it now, removed ones forget it.
     for (size_t f = 0; f < next.facts.size(); ++f) {
