@@ -226,15 +226,6 @@ template <class F> int eraseEvents(Scenario& sc, F doomed) {
     return int(before - sc.events.size());
 }
 
-float segmentDistance(Vec2 p, Vec2 a, Vec2 b) {
-    const float ex = b.x - a.x, ey = b.y - a.y;
-    const float len2 = ex * ex + ey * ey;
-    float t = len2 > 0 ? ((p.x - a.x) * ex + (p.y - a.y) * ey) / len2 : 0.0f;
-    t = std::clamp(t, 0.0f, 1.0f);
-    const float dx = p.x - (a.x + t * ex), dy = p.y - (a.y + t * ey);
-    return std::sqrt(dx * dx + dy * dy);
-}
-
 } // namespace
 
 Scenario blankScenario() {
@@ -328,15 +319,19 @@ bool freeSpot(const Scenario& sc, Vec2 p, float radius) {
         }))
         return false;
     for (const Obstacle& o : sc.obstacles) {
-        // In the obstacle's frame, a box grown by the radius.
-        const float a = -o.rotation * 3.14159265358979f / 180.0f;
-        const float dx = p.x - o.center.x, dy = p.y - o.center.y;
-        const float lx = dx * std::cos(a) - dy * std::sin(a), ly = dx * std::sin(a) + dy * std::cos(a);
-        if (std::abs(lx) < o.size.x / 2 + radius && std::abs(ly) < o.size.y / 2 + radius) return false;
+        // In the footprint's own axes (from its corners, like the navmesh cut): the box grown by the radius.
+        const std::array<Vec2, 4> c = obstacleCorners(o);
+        const float ux = c[1].x - c[0].x, uy = c[1].y - c[0].y, vx = c[3].x - c[0].x, vy = c[3].y - c[0].y;
+        const float lu = std::hypot(ux, uy), lv = std::hypot(vx, vy);
+        if (lu <= 0 || lv <= 0) continue;
+        const float u = ((p.x - c[0].x) * ux + (p.y - c[0].y) * uy) / lu, v = ((p.x - c[0].x) * vx + (p.y - c[0].y) * vy) / lv;
+        if (u > -radius && u < lu + radius && v > -radius && v < lv + radius) return false;
     }
     for (const Wall& w : sc.walls)
-        for (size_t k = 0; k + 1 < w.points.size(); ++k)
-            if (segmentDistance(p, w.points[k], w.points[k + 1]) < w.thickness / 2 + radius) return false;
+        for (size_t k = 0; k + 1 < w.points.size(); ++k) {
+            const Vec2 q = closestPointOnSegment(p, w.points[k], w.points[k + 1]);
+            if (std::hypot(p.x - q.x, p.y - q.y) < w.thickness / 2 + radius) return false;
+        }
     return true;
 }
 

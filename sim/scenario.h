@@ -67,6 +67,9 @@ struct Obstacle {
 /// they agree to the last bit.
 std::array<Vec2, 4> obstacleCorners(const Obstacle& o);
 
+/// The point of segment ab nearest to p [m] (a when the segment has no length).
+Vec2 closestPointOnSegment(Vec2 p, Vec2 a, Vec2 b);
+
 /// A named place: the paper's "locations and possible goals".
 struct Location {
     std::string name;        ///< Unique; goals refer to it.

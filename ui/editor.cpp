@@ -205,8 +205,7 @@ bool nearestWallPoint(const Scenario& sc, Vec2 p, float within, Vec2* at, float*
             const Vec2 a = w.points[k], b = w.points[k + 1];
             const float ex = b.x - a.x, ey = b.y - a.y, len2 = ex * ex + ey * ey;
             if (len2 <= 0) continue;
-            const float t = std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / len2, 0.0f, 1.0f);
-            const Vec2 q{a.x + t * ex, a.y + t * ey};
+            const Vec2 q = sim::closestPointOnSegment(p, a, b);
             const float d = dist(p, q);
             if (d >= best) continue;
             best = d;
