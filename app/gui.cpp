@@ -772,7 +772,7 @@ int guiCommand(int argc, char** argv) {
             ImGui::SetNextWindowSize(ImVec2(760, 320), ImGuiCond_FirstUseEver);
             if (ed.showEvents) ui::eventsPanel(ed, snap, *runner, ui, &ed.showEvents);
             ui::editorDialogs(ed, ui);
-            ui::editorSync(ed, *runner, ui);
+            ui::editorSync(ed, *runner);
             ImGui::SetNextWindowPos(ImVec2(0, H - 28));
             ImGui::SetNextWindowSize(ImVec2(W, 28));
             ImGui::Begin("##status", nullptr,

@@ -178,6 +178,13 @@ bool saveDocument(EditorState& ed, UiState& ui, const std::string& path) {
     return true;
 }
 
+// Carries out a file action: "new", "open:PATH" or "quit".
+void runAction(EditorState& ed, UiState& ui, const std::string& action) {
+    if (action == "new") newDocument(ed, ui);
+    else if (action.rfind("open:", 0) == 0) openDocument(ed, ui, action.substr(5));
+    else if (action == "quit") ed.quitRequested = true;
+}
+
 // Runs a file action now, or after the unsaved-changes prompt when there are changes.
 void guarded(EditorState& ed, UiState& ui, const std::string& action) {
     if (ed.doc.dirty()) {
@@ -185,9 +192,7 @@ void guarded(EditorState& ed, UiState& ui, const std::string& action) {
         ed.promptUnsaved = true;
         return;
     }
-    if (action == "new") newDocument(ed, ui);
-    else if (action.rfind("open:", 0) == 0) openDocument(ed, ui, action.substr(5));
-    else if (action == "quit") ed.quitRequested = true;
+    runAction(ed, ui, action);
 }
 
 float pickRadius(const Scenario& sc) {
@@ -381,10 +386,7 @@ void editorDialogs(EditorState& ed, UiState& ui) {
         if (ImGui::Button("Discard changes")) {
             ImGui::CloseCurrentPopup();
             ed.pendingAfterPrompt.clear();
-            // Mark as saved so the guarded action proceeds, then run it.
-            if (next == "quit") ed.quitRequested = true;
-            else if (next == "new") newDocument(ed, ui);
-            else if (next.rfind("open:", 0) == 0) openDocument(ed, ui, next.substr(5));
+            runAction(ed, ui, next); // the changes are dropped with the document it replaces
         }
         ed.items.note("prompt/discard");
         ImGui::SameLine();
@@ -439,7 +441,6 @@ std::string at(const char* base, int i, const char* field = nullptr) {
 } // namespace
 
 void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* open) {
-    (void)ui;
     if (!ImGui::Begin("Environment", open)) {
         ImGui::End();
         return;
@@ -599,7 +600,6 @@ void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, b
 }
 
 void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* open) {
-    (void)snap;
     if (!ImGui::Begin("People", open)) {
         ImGui::End();
         return;
@@ -739,7 +739,6 @@ void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* 
 
 bool editorViewport(EditorState& ed, UiState& ui, Vec2 g, int hoveredAgent, bool pressed, bool down, bool released) {
     const Scenario& sc = ed.doc.current();
-    ImGuiIO& io = ImGui::GetIO();
     switch (ed.tool) {
     case Tool::Select:
         return false;
@@ -759,8 +758,8 @@ bool editorViewport(EditorState& ed, UiState& ui, Vec2 g, int hoveredAgent, bool
             if (hoveredAgent >= 0 && hoveredAgent < int(sc.agents.size())) ed.pick = Pick::None, ui.selected = hoveredAgent;
             ed.dragging = ed.pick != Pick::None || (hoveredAgent >= 0 && hoveredAgent < int(sc.agents.size()));
             if (!ed.dragging) ui.selected = -1;
-            static uint64_t drags = 0;
-            ed.dragKey = (++drags << 1) | 1;
+            ed.dragKey += 2; // odd and new for every drag: one undo step each
+            ed.dragKey |= 1;
             return ed.dragging;
         }
         if (ed.dragging && down) {
@@ -841,14 +840,13 @@ bool editorViewport(EditorState& ed, UiState& ui, Vec2 g, int hoveredAgent, bool
             return true;
         }
         if (pressed) ed.wallDraft.push_back(g);
-        (void)io;
         return pressed || !ed.wallDraft.empty();
     }
     }
     return false;
 }
 
-void editorSync(EditorState& ed, sim::SimRunner& runner, UiState& ui) {
+void editorSync(EditorState& ed, sim::SimRunner& runner) {
     if (ed.doc.revision() == ed.sentRevision) return;
     auto valid = ed.doc.valid();
     if (ed.doc.revision() == ed.openedRevision) {
@@ -860,7 +858,6 @@ void editorSync(EditorState& ed, sim::SimRunner& runner, UiState& ui) {
     if (!valid || !ed.live) return; // invalid: the run keeps the last valid version
     runner.edit(valid, ed.doc.canUndo() ? ed.doc.undoName() : std::string("edit"));
     ed.sentRevision = ed.doc.revision();
-    (void)ui;
 }
 
 } // namespace crowd::ui

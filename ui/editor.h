@@ -110,7 +110,7 @@ bool editorViewport(EditorState& ed, UiState& ui, sim::Vec2 ground, int hoveredA
 
 /// Hands a changed document to the run: a new file reloads the world, an edit continues it
 /// (when `live`). Call once per frame after the panels.
-void editorSync(EditorState& ed, sim::SimRunner& runner, UiState& ui);
+void editorSync(EditorState& ed, sim::SimRunner& runner);
 
 /// Shows the validation errors at `pointer` (and under it) in red, below the last widget.
 void fieldErrors(const EditorState& ed, const std::string& pointer);
