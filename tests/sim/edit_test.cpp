@@ -118,7 +118,9 @@ TEST_CASE("load, save, load gives an identical scenario, for both paper scenes a
         REQUIRE(again.open(out, &errors));
         // The glTF path was rewritten for the new folder and still finds the same file.
         CHECK(again.current().envMesh);
-        CHECK(again.current().environmentGltf != d.current().environmentGltf + "x");
+        const std::string original = test::scene(name)->environmentGltf; // relative to scenarios/
+        CHECK(again.current().environmentGltf != original);
+        CHECK(fs::equivalent(dir / again.current().environmentGltf, fs::path(CROWD_SOURCE_DIR) / "scenarios" / original));
         Scenario a = d.current(), b = again.current();
         CHECK(json(a) == json(b));
         // Edits survive a save too.
@@ -368,18 +370,19 @@ struct ProfileRecorder final : Brain {
     std::map<int, MindProfile> seen; // by agent id, the latest
     std::vector<Answer> ready;
     const char* name() const override { return "recorder"; }
-    void submitDialog(uint64_t request, const Scenario&, const DialogRequest& r) override {
-        for (const MindProfile& m : r.members) seen[m.id] = m;
+    static Answer done(uint64_t request) {
         Answer a;
         a.request = request;
         a.ok = true;
-        ready.push_back(a);
+        return a;
+    }
+    void submitDialog(uint64_t request, const Scenario&, const DialogRequest& r) override {
+        for (const MindProfile& m : r.members) seen[m.id] = m;
+        ready.push_back(done(request)); // silent
     }
     void submitMovement(uint64_t request, const Scenario&, const MovementRequest& r) override {
         seen[r.self.id] = r.self;
-        Answer a;
-        a.request = request;
-        a.ok = true;
+        Answer a = done(request);
         a.movement.steering = r.steering;
         a.movement.cohesion = r.cohesion;
         a.movement.state = r.self.state;
@@ -450,12 +453,11 @@ TEST_CASE("a geometry edit rebakes the navmesh and walkers replan around the new
     test::checkNoWarnings(*w);
     // Geometry with no floor left fails and changes nothing.
     REQUIRE(d.apply("block all", [](Scenario& s) { s.obstacles[0].size = {60, 60}; }));
-    if (d.valid()) {
-        const uint64_t h = w->hash();
-        CHECK_FALSE(w->setScenario(d.valid(), &error, &r));
-        CHECK_FALSE(error.empty());
-        CHECK(w->hash() == h);
-    }
+    requireValid(d); // a valid file whose floor is all covered: only the navmesh build can tell
+    const uint64_t h = w->hash();
+    CHECK_FALSE(w->setScenario(d.valid(), &error, &r));
+    CHECK_FALSE(error.empty());
+    CHECK(w->hash() == h);
 }
 
 TEST_CASE("club fair: a table dropped mid-run rebakes the glTF navmesh and the walkers replan") {
