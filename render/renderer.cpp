@@ -2,6 +2,7 @@
 // canvases, agents) or an environment primitive; overlays are flat ribbons; text is
 // stb_easy_font quads in screen space.
 #include "render/renderer.h"
+#include "render/gl_program.h"
 
 #include <glad/glad.h>
 
@@ -26,7 +27,11 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-const char* kMeshVs = R"(#version 330 core
+// The mesh shaders are compiled once per MODE (see MeshMode): a software rasterizer runs
+// every branch of a shader under masks, so one shader with a mode uniform paid for the
+// painting's sines, a texture fetch and the far body's outline on every fragment, and its
+// discard turned off the early depth test for all of them.
+const char* kMeshVs = R"(
 layout(location = 0) in vec3 aPos;
 layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec2 aUv;
@@ -36,8 +41,7 @@ layout(location = 8) in vec4 iColor2;
 layout(location = 9) in uint iId;
 uniform mat4 uViewProj;
 uniform uint uSkipId;
-uniform int uBillboard;     // 1: the far agent's quad (aPos.x -1..1 across, aPos.z 0..1 up)
-uniform vec3 uEye;          // [m]
+uniform vec3 uEye;          // [m] (MODE 4: the far agent's quad, aPos.x -1..1 across, aPos.z 0..1 up)
 out vec3 vNormal;
 out vec2 vUv;
 out vec4 vColor;
@@ -47,7 +51,8 @@ void main() {
     vNormal = normalize(mat3(iModel) * aNormal);
     vUv = aUv;
     vec4 world = iModel * vec4(aPos, 1.0);
-    if (uBillboard == 1) {
+#if MODE == 4
+    {
         // Turned about the vertical to face the eye, and leaning back so that it spans what
         // the body covers seen from above: from the front of the feet to the back of the
         // head. vNormal carries the horizontal direction to the eye; vUv the body
@@ -64,6 +69,7 @@ void main() {
         vNormal = back;
         vUv = vec2(aPos.x, z);
     }
+#endif
     vColor = iColor;
     vColor2 = iColor2;
     vId = iId;
@@ -73,32 +79,32 @@ void main() {
 }
 )";
 
-const char* kMeshFs = R"(#version 330 core
+const char* kMeshFs = R"(
 in vec3 vNormal;
 in vec2 vUv;
 in vec4 vColor;
 in vec4 vColor2;
 flat in uint vId;
-uniform int uMode;          // 0 plain, 1 painting, 2 textured, 3 agent, 4 far agent quad
 uniform sampler2D uTexture;
 layout(location = 0) out vec4 oColor;
 layout(location = 1) out uint oId;
 void main() {
     vec4 base = vColor;
-    if (uMode == 1) {
+#if MODE == 1
         // A procedural canvas: swirling bands of two colours and a bright spot.
         float w = sin(vUv.x * 17.0 + sin(vUv.y * 11.0) * 2.5) * sin(vUv.y * 9.0 + vUv.x * 4.0);
         base = mix(vColor, vColor2, smoothstep(-0.3, 0.6, w));
         float spot = length(vUv - vec2(0.72, 0.72));
         base.rgb = mix(vec3(1.0, 0.95, 0.6), base.rgb, smoothstep(0.06, 0.12, spot));
-    } else if (uMode == 2) {
+#elif MODE == 2
         base = vColor * texture(uTexture, vUv);
-    } else if (uMode == 3) {
+#elif MODE == 3
         if (vUv.x > 1.5) base = vec4(0.25, 0.12, 0.1, 1.0);        // nose
         else if (vUv.x > 0.5) base = vec4(0.93, 0.78, 0.64, 1.0);  // head
-    }
+#endif
     vec3 n = normalize(gl_FrontFacing ? vNormal : -vNormal);
-    if (uMode == 4) {
+#if MODE == 4
+    {
         // The outline of agentMesh() at this height (radius r [m]), shaded as the round
         // body it stands for: the normal turns from the eye toward the sides.
         float x = vUv.x * 0.25, z = vUv.y, r;
@@ -115,6 +121,7 @@ void main() {
         if (z >= 1.52) n = normalize(right * x + vec3(0.0, 0.0, z - 1.62) + back * sqrt(max(0.0, 0.0144 - x * x - (z - 1.62) * (z - 1.62))));
         base = head ? vec4(0.93, 0.78, 0.64, 1.0) : vColor;
     }
+#endif
     vec3 l = normalize(vec3(0.35, -0.5, 0.8));
     float diffuse = max(dot(n, l), 0.0);
     float hemi = 0.5 + 0.5 * n.z;
@@ -123,7 +130,7 @@ void main() {
 }
 )";
 
-const char* kFlatVs = R"(#version 330 core
+const char* kFlatVs = R"(
 layout(location = 0) in vec3 aPos;
 layout(location = 1) in vec4 aColor;
 uniform mat4 uViewProj;
@@ -134,7 +141,7 @@ void main() {
 }
 )";
 
-const char* kFlatFs = R"(#version 330 core
+const char* kFlatFs = R"(
 in vec4 vColor;
 layout(location = 0) out vec4 oColor;
 layout(location = 1) out uint oId;
@@ -167,48 +174,6 @@ struct Mesh {
     GLsizei indices = 0;
     GLsizei instances = 0;
 };
-
-GLuint compile(GLenum type, const char* src, std::string* error) {
-    GLuint s = glCreateShader(type);
-    glShaderSource(s, 1, &src, nullptr);
-    glCompileShader(s);
-    GLint ok = 0;
-    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048];
-        glGetShaderInfoLog(s, sizeof log, nullptr, log);
-        if (error) *error = std::string("shader compile failed: ") + log;
-        glDeleteShader(s);
-        return 0;
-    }
-    return s;
-}
-
-GLuint link(const char* vs, const char* fs, std::string* error) {
-    GLuint v = compile(GL_VERTEX_SHADER, vs, error);
-    if (!v) return 0;
-    GLuint f = compile(GL_FRAGMENT_SHADER, fs, error);
-    if (!f) {
-        glDeleteShader(v);
-        return 0;
-    }
-    GLuint p = glCreateProgram();
-    glAttachShader(p, v);
-    glAttachShader(p, f);
-    glLinkProgram(p);
-    glDeleteShader(v);
-    glDeleteShader(f);
-    GLint ok = 0;
-    glGetProgramiv(p, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[2048];
-        glGetProgramInfoLog(p, sizeof log, nullptr, log);
-        if (error) *error = std::string("shader link failed: ") + log;
-        glDeleteProgram(p);
-        return 0;
-    }
-    return p;
-}
 
 /// Per-vertex attributes 0..2 of a Vertex buffer, bound to the current VAO.
 void vertexLayout() {
@@ -342,7 +307,7 @@ void agentMesh(std::vector<Vertex>& v, std::vector<uint32_t>& idx, int sides) {
     box(v, idx, {0.09f, -0.025f, 1.58f}, {0.17f, 0.025f, 1.64f}, 2); // nose
 }
 
-/// The distant agent: an impostor, one quad the vertex shader turns to the eye (uBillboard)
+/// The distant agent: an impostor, one quad the vertex shader turns to the eye (MODE 4)
 /// and the fragment shader cuts to agentMesh()'s outline and shades as round (mode 4); no
 /// nose, which would be under a pixel. Two triangles instead of 130 or more; it is drawn
 /// only where an agent is a few pixels tall, where the facets of the meshes cannot be told
@@ -584,9 +549,16 @@ void Framebuffer::readIds(std::vector<uint32_t>& out, int rows) const {
 // ---- Renderer -------------------------------------------------------------------------
 
 struct Renderer::Impl {
-    GLuint meshProgram = 0, flatProgram = 0;
-    GLint meshViewProj = -1, meshSkip = -1, meshMode = -1, meshTexture = -1, meshBillboard = -1, meshEye = -1,
-          flatViewProj = -1;
+    // One mesh program per mode: plain, painting, textured, agent body, far agent quad.
+    enum MeshMode { kPlain, kPainting, kTextured, kBody, kFarBody, kMeshModes };
+    struct MeshProgram {
+        GLuint id = 0;
+        GLint viewProj = -1, skip = -1, texture = -1, eye = -1;
+    };
+    MeshProgram mesh[kMeshModes];
+    GLuint flatProgram = 0;
+    bool ready = false; // every program linked and the meshes built
+    GLint flatViewProj = -1;
     Mesh cube, agent, agentLow, agentFar, canvas;
     GLuint visibleInst = 0; // the agents inside the view and near enough for a full mesh
     GLuint flatVao = 0, flatVbo = 0;
@@ -743,7 +715,7 @@ Renderer::Renderer() : mImpl(std::make_unique<Impl>()) {}
 
 Renderer::~Renderer() {
     Impl& r = *mImpl;
-    if (!r.meshProgram) return;
+    if (!r.ready) return;
     freeMesh(r.cube);
     freeMesh(r.agent);
     freeMesh(r.agentLow);
@@ -754,31 +726,40 @@ Renderer::~Renderer() {
     glDeleteVertexArrays(1, &r.flatVao);
     glDeleteBuffers(1, &r.flatVbo);
     glDeleteTextures(1, &r.whiteTexture);
-    glDeleteProgram(r.meshProgram);
+    for (const Impl::MeshProgram& m : r.mesh) glDeleteProgram(m.id);
     glDeleteProgram(r.flatProgram);
 }
 
 bool Renderer::init(std::string* error) {
     Impl& r = *mImpl;
-    if (r.meshProgram) return true;
+    if (r.ready) return true;
     if (!glCreateShader) {
         if (error) *error = "no OpenGL context is current (or the GL loader did not run)";
         return false;
     }
-    r.meshProgram = link(kMeshVs, kMeshFs, error);
-    if (!r.meshProgram) return false;
-    r.flatProgram = link(kFlatVs, kFlatFs, error);
+    auto unlink = [&r] {
+        for (Impl::MeshProgram& m : r.mesh) glDeleteProgram(m.id), m = {};
+        glDeleteProgram(r.flatProgram);
+        r.flatProgram = 0;
+    };
+    for (int mode = 0; mode < Impl::kMeshModes; ++mode) {
+        Impl::MeshProgram& m = r.mesh[mode];
+        const std::string define = "#define MODE " + std::to_string(mode) + "\n";
+        m.id = linkProgram(kMeshVs, kMeshFs, error, define.c_str());
+        if (!m.id) {
+            unlink();
+            return false;
+        }
+        m.viewProj = glGetUniformLocation(m.id, "uViewProj");
+        m.skip = glGetUniformLocation(m.id, "uSkipId");
+        m.texture = glGetUniformLocation(m.id, "uTexture");
+        m.eye = glGetUniformLocation(m.id, "uEye");
+    }
+    r.flatProgram = linkProgram(kFlatVs, kFlatFs, error);
     if (!r.flatProgram) {
-        glDeleteProgram(r.meshProgram);
-        r.meshProgram = 0;
+        unlink();
         return false;
     }
-    r.meshViewProj = glGetUniformLocation(r.meshProgram, "uViewProj");
-    r.meshSkip = glGetUniformLocation(r.meshProgram, "uSkipId");
-    r.meshMode = glGetUniformLocation(r.meshProgram, "uMode");
-    r.meshTexture = glGetUniformLocation(r.meshProgram, "uTexture");
-    r.meshBillboard = glGetUniformLocation(r.meshProgram, "uBillboard");
-    r.meshEye = glGetUniformLocation(r.meshProgram, "uEye");
     r.flatViewProj = glGetUniformLocation(r.flatProgram, "uViewProj");
 
     std::vector<Vertex> v;
@@ -823,6 +804,7 @@ bool Renderer::init(std::string* error) {
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 1, 1, 0, GL_RGBA, GL_UNSIGNED_BYTE, white);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glBindTexture(GL_TEXTURE_2D, 0);
+    r.ready = true;
     return true;
 }
 
@@ -930,7 +912,7 @@ void Renderer::clearAll(const Color& sky, int w, int h) {
 
 void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, const DrawOptions& o) {
     Impl& r = *mImpl;
-    if (!r.meshProgram || w <= 0 || h <= 0) return;
+    if (!r.ready || w <= 0 || h <= 0) return;
     glViewport(x, y, w, h);
     glEnable(GL_SCISSOR_TEST);
     glScissor(x, y, w, h);
@@ -948,20 +930,24 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     glDisable(GL_CULL_FACE);
     const glm::mat4 vp = viewProj(camera, float(w) / float(h));
 
-    glUseProgram(r.meshProgram);
-    glUniformMatrix4fv(r.meshViewProj, 1, GL_FALSE, glm::value_ptr(vp));
-    glUniform1ui(r.meshSkip, o.skipAgent >= 0 ? pick::kAgent + uint32_t(o.skipAgent) : 0u);
-    glUniform1i(r.meshBillboard, 0);
-    glUniform1i(r.meshTexture, 0);
+    // Binds the program of `mode` with this view's uniforms.
+    auto use = [&](int mode) {
+        const Impl::MeshProgram& m = r.mesh[mode];
+        glUseProgram(m.id);
+        glUniformMatrix4fv(m.viewProj, 1, GL_FALSE, glm::value_ptr(vp));
+        glUniform1ui(m.skip, o.skipAgent >= 0 ? pick::kAgent + uint32_t(o.skipAgent) : 0u);
+        if (m.texture >= 0) glUniform1i(m.texture, 0);
+        if (m.eye >= 0) glUniform3fv(m.eye, 1, camera.eye);
+    };
     glActiveTexture(GL_TEXTURE0);
     auto drawMesh = [&](const Mesh& m, int mode) {
         if (m.instances == 0) return;
-        glUniform1i(r.meshMode, mode);
+        use(mode);
         glBindVertexArray(m.vao);
         glDrawElementsInstanced(GL_TRIANGLES, m.indices, GL_UNSIGNED_INT, nullptr, m.instances);
     };
-    drawMesh(r.cube, 0);
-    drawMesh(r.canvas, 1);
+    drawMesh(r.cube, Impl::kPlain);
+    drawMesh(r.canvas, Impl::kPainting);
     const Mesh& agentMesh = o.lowDetail ? r.agentLow : r.agent;
     // Agents are closed meshes seen from outside: their back faces are always hidden, and
     // not rasterizing them halves the work of the most numerous triangles in the scene.
@@ -977,17 +963,14 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(r.nearInst.size() * sizeof(Instance)), r.nearInst.data(),
                          GL_STREAM_DRAW);
             instanceLayout();
-            glUniform1i(r.meshMode, 3);
+            use(Impl::kBody);
             glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr,
                                     GLsizei(r.nearInst.size()));
             glBindBuffer(GL_ARRAY_BUFFER, r.agent.inst);
             instanceLayout(); // back to the whole buffer
         }
         r.setInstances(r.agentFar, r.farInst);
-        glUniform1i(r.meshBillboard, 1);
-        glUniform3fv(r.meshEye, 1, camera.eye);
-        drawMesh(r.agentFar, 4);
-        glUniform1i(r.meshBillboard, 0);
+        drawMesh(r.agentFar, Impl::kFarBody);
     } else if (o.agentCount > 0 && o.agentFirst >= 0 && o.agentFirst + o.agentCount <= r.agent.instances) {
         // GL 3.3 has no base instance: point the instance attributes at the range instead.
         glBindVertexArray(agentMesh.vao);
@@ -999,7 +982,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
         glVertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), (void*)(base + offsetof(Instance, color)));
         glVertexAttribPointer(8, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), (void*)(base + offsetof(Instance, color2)));
         glVertexAttribIPointer(9, 1, GL_UNSIGNED_INT, sizeof(Instance), (void*)(base + offsetof(Instance, id)));
-        glUniform1i(r.meshMode, 3);
+        use(Impl::kBody);
         glDrawElementsInstanced(GL_TRIANGLES, agentMesh.indices, GL_UNSIGNED_INT, nullptr, o.agentCount);
         instanceLayout(); // back to the whole buffer
     }
@@ -1008,6 +991,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
         // Environment primitives are drawn one instance each, with the instance attributes
         // as constants: identity transform, material colour, the primitive's pick ID.
         const sim::EnvMesh& env = *r.envSource;
+        use(Impl::kTextured);
         for (size_t k = 0; k < r.envParts.size(); ++k) {
             Impl::EnvPart& part = r.envParts[k];
             const sim::EnvMaterial* mat =
@@ -1022,7 +1006,6 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             glVertexAttribI1ui(9, k < r.envPlacements.size() ? place.id : pick::kEnv + uint32_t(k));
             const int tex = mat ? mat->texture : -1;
             glBindTexture(GL_TEXTURE_2D, tex >= 0 && tex < int(r.envTextures.size()) ? r.envTextures[tex] : r.whiteTexture);
-            glUniform1i(r.meshMode, 2);
             glDrawElements(GL_TRIANGLES, part.mesh.indices, GL_UNSIGNED_INT, nullptr);
         }
         glBindTexture(GL_TEXTURE_2D, 0);
