@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -84,6 +85,7 @@ struct GuiOptions {
     std::string script;        // UI script to play (GUI tests)
     std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
     std::string show;           // the overlays shown at start, comma-separated ("none"; empty: the defaults)
+    int renderScale = 0;        // 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS
 };
 
 std::string defaultScenario() {
@@ -180,6 +182,7 @@ int guiCommand(int argc, char** argv) {
         } else if (args.flag("--paused")) o.paused = true;
         else if (args.flag("--show")) o.show = args.value("--show");
         else if (args.flag("--script")) o.script = args.value("--script");
+        else if (args.flag("--render-scale")) o.renderScale = int(args.integer("--render-scale", 25, 100));
         else if (args.flag("--brain")) {
             o.brain = args.value("--brain");
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
@@ -191,7 +194,8 @@ int guiCommand(int argc, char** argv) {
     }
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
-                             "       [--smoke PNG [--frames N] [--select ID]] [--quit-after SECONDS] [--script FILE]\n",
+                             "       [--smoke PNG [--frames N] [--select ID]] [--quit-after SECONDS] [--script FILE]\n"
+                             "       [--brain rule|none|llm|replay:RUN_DIR] [--show OVERLAYS] [--render-scale PERCENT]\n",
                      args.error().c_str());
         return 2;
     }
@@ -311,8 +315,9 @@ int guiCommand(int argc, char** argv) {
         std::unique_ptr<ViewWorker> views;
         if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240);
         else ui.message(1, "no second GL context: first-person views are off");
-        bool autoScale = true;
-        float renderScale = 1.0f; // 3D view resolution / window resolution [0.5..1]
+        bool autoScale = o.renderScale == 0;
+        float renderScale = 1.0f; // 3D view resolution / window resolution while adapting [0.5..1]
+        const float fixedScale = o.renderScale > 0 ? float(o.renderScale) / 100.0f : 1.0f; // when not adapting
         double lastMx = -1, lastMy = -1;
         render::Trails trails(150);
         int64_t trailFrame = -1;
@@ -339,6 +344,16 @@ int guiCommand(int argc, char** argv) {
             tick = t;
         };
         auto start = std::chrono::steady_clock::now(), last = start;
+        // CPU time of the process (every thread: UI, simulation, the rasterizer's) and of
+        // this thread, for the exit report: on a software renderer it says what a frame costs
+        // when the wall clock is shared with other work.
+        auto threadCpu = [] {
+            timespec t{};
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+            return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+        };
+        const std::clock_t cpuStart = std::clock();
+        const double uiCpuStart = threadCpu();
         int smokeReadyFrames = 0;
 
         while (!status && !glfwWindowShouldClose(window)) {
@@ -601,7 +616,7 @@ int guiCommand(int argc, char** argv) {
                 if (recent[26] > 33.0 && renderScale > 0.5f) renderScale -= 0.125f;
                 else if (recent[26] < 24.0 && renderScale < 1.0f) renderScale += 0.125f;
             }
-            const float scale = autoScale ? renderScale : 1.0f;
+            const float scale = autoScale ? renderScale : fixedScale;
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
             if (sceneFb.width() != rw || sceneFb.height() != rh) {
                 if (!sceneFb.create(rw, rh, &error)) {
@@ -719,7 +734,7 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("navmesh", nullptr, &ui.overlays.navmesh);
                     ImGui::Separator();
                     ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &autoScale);
-                    ImGui::TextDisabled("3D view at %.0f%% of the window", (autoScale ? renderScale : 1.0f) * 100);
+                    ImGui::TextDisabled("3D view at %.0f%% of the window", (autoScale ? renderScale : fixedScale) * 100);
                     ImGui::Separator();
                     const char* colours[] = {"colour by role", "colour by state", "colour by group"};
                     for (int c = 0; c < 3; ++c)
@@ -860,7 +875,9 @@ int guiCommand(int argc, char** argv) {
                             seconds.front(), seconds[seconds.size() / 2]);
             }
             const double n = double(uiFrame > 0 ? uiFrame : 1);
-            std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", (autoScale ? renderScale : 1.0f) * 100);
+            std::printf("crowdsim gui: CPU per UI frame: %.1f ms in all threads, %.1f ms in the UI thread\n",
+                        double(std::clock() - cpuStart) * 1000.0 / CLOCKS_PER_SEC / n, (threadCpu() - uiCpuStart) * 1000.0 / n);
+            std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", (autoScale ? renderScale : fixedScale) * 100);
             std::printf("crowdsim gui: per UI frame: scene build %.1f ms, 3D draw %.1f ms, first-person view %.1f ms, "
                         "panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
                         stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,
