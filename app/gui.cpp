@@ -32,6 +32,7 @@
 #include "app/llm_cli.h"
 #include "app/ui_script.h"
 #include "app/view_worker.h"
+#include "render/composite.h"
 #include "render/image.h"
 #include "sim/llm/llm_brain.h"
 #include "sim/llm/transport.h"
@@ -215,6 +216,11 @@ int guiCommand(int argc, char** argv) {
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    // No depth or stencil on the window: the 3D view has its own depth (in its framebuffer),
+    // and a window depth buffer keeps llvmpipe off its fast path for 2D work (the
+    // composite of the 3D view; it needs a lone colour buffer).
+    glfwWindowHint(GLFW_DEPTH_BITS, 0);
+    glfwWindowHint(GLFW_STENCIL_BITS, 0);
     GLFWwindow* window = glfwCreateWindow(o.width, o.height, ("crowdsim - " + scenario->name).c_str(), nullptr, nullptr);
     if (!window) {
         glfwTerminate();
@@ -234,16 +240,36 @@ int guiCommand(int argc, char** argv) {
     ImGuiIO& io = ImGui::GetIO();
     io.IniFilename = nullptr; // layouts are not written into the user's working folder
     const char* font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-    if (fs::exists(font)) io.Fonts->AddFontFromFileTTF(font, 15.0f);
+    if (fs::exists(font)) {
+        // Glyphs rasterized at the size they are shown, on whole pixels: the atlas can then be
+        // sampled nearest (below) with no loss.
+        ImFontConfig config;
+        config.OversampleH = config.OversampleV = 1;
+        config.PixelSnapH = true;
+        io.Fonts->AddFontFromFileTTF(font, 15.0f, &config);
+    }
     ImGui::StyleColorsDark();
     ImGui_ImplGlfw_InitForOpenGL(window, true);
     ImGui_ImplOpenGL3_Init("#version 330 core");
+    // On a software renderer the panels' pixels are a third of a frame's work:
+    // - opaque windows, so the 3D view is not composited under them (opaqueWindowRects);
+    // - the font atlas sampled nearest (cheaper than bilinear): glyphs are drawn at 1:1 on
+    //   whole pixels, so they look the same; lines are then anti-aliased by geometry.
+    ui::setOpaqueWindows();
+    ImGui::GetStyle().AntiAliasedLinesUseTex = false;
+    if (ImGui_ImplOpenGL3_CreateDeviceObjects() && io.Fonts->TexID) {
+        glBindTexture(GL_TEXTURE_2D, GLuint(intptr_t(io.Fonts->TexID)));
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glBindTexture(GL_TEXTURE_2D, 0);
+    }
 
     int status = 0;
     {
         render::Renderer renderer;
+        render::Compositor compositor;
         std::string error;
-        if (!renderer.init(&error)) {
+        if (!renderer.init(&error) || !compositor.init(&error)) {
             std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
             status = 1;
         }
@@ -619,7 +645,7 @@ int guiCommand(int argc, char** argv) {
             const float scale = autoScale ? renderScale : fixedScale;
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
             if (sceneFb.width() != rw || sceneFb.height() != rh) {
-                if (!sceneFb.create(rw, rh, &error)) {
+                if (!sceneFb.create(rw, rh, &error, render::Framebuffer::kBgra)) {
                     std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
                     status = 1;
                     break;
@@ -634,26 +660,11 @@ int guiCommand(int argc, char** argv) {
             // and the coarsest where bodies are a few pixels tall: a crowd seen whole.
             if (dopt.lowDetail) dopt.farLodPixels = 24;
             renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
-            // Hover and click: the ID attachment under the mouse (read when the mouse moved,
-            // on a click, or every few frames as agents walk under a still mouse).
-            const int qx = int(float(px) * scale), qy = int(float(py) * scale);
-            const bool look = click || mx != lastMx || my != lastMy || uiFrame % 6 == 0;
-            lastMx = mx, lastMy = my;
-            if (io.WantCaptureMouse) ui.hovered = -1;
-            else if (look && qx >= 0 && qy >= 0 && qx < rw && qy < rh) {
-                GLuint id = 0;
-                glReadBuffer(GL_COLOR_ATTACHMENT1);
-                glReadPixels(qx, qy, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
-                ui.hovered = (id & render::pick::kKindMask) == render::pick::kAgent ? int(id & render::pick::kIndexMask) : -1;
-                if (click && !editorUsed && ed.tool == ui::Tool::Select) {
-                    ui.selected = ui.hovered;
-                    ui.selectedGeneration = snap.status.generation;
-                }
-            }
-            glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-            glReadBuffer(GL_COLOR_ATTACHMENT0);
-            glBlitFramebuffer(0, 0, rw, rh, 0, 0, fbw, fbh, GL_COLOR_BUFFER_BIT, scale < 1.0f ? GL_LINEAR : GL_NEAREST);
+            // The rasterizer starts on the 3D view now, while this thread builds the panels;
+            // the view is read (pick) and put on the window after them.
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glFlush();
+            // Hover tooltip: what the mouse was over in the last picked frame.
             if (ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
                 const int h = ui.hovered;
                 ImGui::SetTooltip("%s (%s)\nstate: %s\ngoal: %s", ui::agentLabel(sc, h).c_str(), sc.agents[h].role.c_str(),
@@ -798,6 +809,26 @@ int guiCommand(int argc, char** argv) {
 
             ImGui::Render();
             lap(kPanels);
+            // Hover and click: the ID attachment under the mouse (read when the mouse moved,
+            // on a click, or every few frames as agents walk under a still mouse).
+            const int qx = int(float(px) * scale), qy = int(float(py) * scale);
+            const bool look = click || mx != lastMx || my != lastMy || uiFrame % 6 == 0;
+            lastMx = mx, lastMy = my;
+            if (io.WantCaptureMouse) ui.hovered = -1;
+            else if (look && qx >= 0 && qy >= 0 && qx < rw && qy < rh) {
+                const uint32_t id = sceneFb.readId(qx, qy);
+                ui.hovered = (id & render::pick::kKindMask) == render::pick::kAgent ? int(id & render::pick::kIndexMask) : -1;
+                if (click && !editorUsed && ed.tool == ui::Tool::Select) {
+                    ui.selected = ui.hovered;
+                    ui.selectedGeneration = snap.status.generation;
+                }
+            }
+            // The 3D view on the window, stretched, except under the panels.
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            compositor.draw(sceneFb.colorTexture(), fbw, fbh,
+                            render::uncoveredRects(fbw, fbh, ui::opaqueWindowRects(sx, sy, fbh)), scale < 1.0f);
+            glFlush(); // the composite in a scene of its own, not binned with the panels (see Compositor)
+            lap(kDraw);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
             lap(kImgui);
 

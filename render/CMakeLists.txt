@@ -5,6 +5,7 @@ find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 find_package(ZLIB REQUIRED)
 
 add_library(crowd_render STATIC
+  composite.cpp
   gl_program.cpp
   osmesa_context.cpp
   image.cpp

@@ -446,7 +446,7 @@ void Framebuffer::release() {
     mWidth = mHeight = 0;
 }
 
-bool Framebuffer::create(int w, int h, std::string* error) {
+bool Framebuffer::create(int w, int h, std::string* error, ColorOrder order) {
     release();
     if (w < 1 || h < 1 || w > 8192 || h > 8192) {
         if (error) *error = "framebuffer size " + std::to_string(w) + "x" + std::to_string(h) + " outside 1..8192";
@@ -458,7 +458,10 @@ bool Framebuffer::create(int w, int h, std::string* error) {
     glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
     glGenTextures(1, &mColor);
     glBindTexture(GL_TEXTURE_2D, mColor);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    // Mesa keeps a sized GL_RGBA8 as R8G8B8A8 whatever the data format; the unsized
+    // GL_RGBA with BGRA data gives B8G8R8A8.
+    if (order == kBgra) glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, w, h, 0, GL_BGRA, GL_UNSIGNED_BYTE, nullptr);
+    else glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, mColor, 0);
@@ -489,6 +492,16 @@ void Framebuffer::bind() const {
     glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
     const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, bufs);
+}
+
+uint32_t Framebuffer::readId(int x, int y) const {
+    if (x < 0 || y < 0 || x >= mWidth || y >= mHeight) return pick::kNone;
+    GLuint id = pick::kNone;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, mFbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(x, y, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, &id);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    return id;
 }
 
 void Framebuffer::readColor(int x, int y, int w, int h, Pixels& out) const {

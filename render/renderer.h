@@ -47,12 +47,20 @@ public:
     ~Framebuffer();
     Framebuffer(const Framebuffer&) = delete;
     Framebuffer& operator=(const Framebuffer&) = delete;
+    /// How the colour attachment stores a pixel. kBgra (B8G8R8A8) is what llvmpipe's fast
+    /// path samples when the picture is put on a window (Compositor); kRgba reads back
+    /// as RGBA without a swizzle (first-person views, video).
+    enum ColorOrder { kRgba, kBgra };
     /// (Re)allocates at w x h [px] [Limit: 1..8192]; false with `error` if incomplete.
-    bool create(int w, int h, std::string* error);
+    bool create(int w, int h, std::string* error, ColorOrder order = kRgba);
     /// Binds it for drawing (both attachments).
     void bind() const;
     int width() const { return mWidth; }
     int height() const { return mHeight; }
+    /// The colour attachment's GL texture name (to show it: Compositor).
+    unsigned colorTexture() const { return mColor; }
+    /// The ID attachment at pixel (x, y), y from the bottom (pick::kNone outside).
+    uint32_t readId(int x, int y) const;
     /// Reads the colour attachment (RGB, rows from the top) of the rectangle (x, y, w, h),
     /// y measured from the bottom as in GL.
     void readColor(int x, int y, int w, int h, Pixels& out) const;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include <imgui.h>
+#include <imgui_internal.h> // the window list, for opaqueWindowRects
 #include <imgui_stdlib.h>
 #include <nlohmann/json.hpp>
 
@@ -546,6 +547,28 @@ void statusLine(const sim::Snapshot& snap, UiState& ui) {
         ImGui::TextColored(level >= 2 ? ImVec4(1, 0.4f, 0.4f, 1) : level == 1 ? ImVec4(1, 0.8f, 0.3f, 1) : ImVec4(0.7f, 0.7f, 0.7f, 1),
                            "  %s", text.c_str());
     }
+}
+
+std::vector<render::PixelRect> opaqueWindowRects(float scaleX, float scaleY, int framebufferHeight) {
+    std::vector<render::PixelRect> out;
+    const ImGuiContext* g = ImGui::GetCurrentContext();
+    if (!g || ImGui::GetStyle().Colors[ImGuiCol_WindowBg].w < 1.0f) return out;
+    constexpr ImGuiWindowFlags kNotFull = ImGuiWindowFlags_ChildWindow | ImGuiWindowFlags_Tooltip | ImGuiWindowFlags_Popup |
+                                          ImGuiWindowFlags_NoBackground;
+    for (const ImGuiWindow* w : g->Windows) {
+        // Active: submitted this frame and not collapsed (a collapsed one paints its title only).
+        if (!w->Active || w->Hidden || w->Collapsed || (w->Flags & kNotFull) || w->Size.x <= 0 || w->Size.y <= 0) continue;
+        // Inward to whole pixels: a partly painted pixel must still get the 3D view.
+        const int x0 = int(std::ceil(w->Pos.x * scaleX)), x1 = int(std::floor((w->Pos.x + w->Size.x) * scaleX));
+        const int top = int(std::ceil(w->Pos.y * scaleY)), bottom = int(std::floor((w->Pos.y + w->Size.y) * scaleY));
+        const render::PixelRect r{x0, framebufferHeight - bottom, x1, framebufferHeight - top};
+        if (!r.empty()) out.push_back(r);
+    }
+    return out;
+}
+
+void setOpaqueWindows() {
+    ImGui::GetStyle().Colors[ImGuiCol_WindowBg].w = 1.0f;
 }
 
 } // namespace crowd::ui

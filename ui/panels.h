@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "render/composite.h"
 #include "sim/snapshot.h"
 
 namespace crowd::sim {
@@ -109,6 +110,15 @@ void metricsPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
 /// in flight, latency p50/p95, tokens and cost, failures by kind, cache hits, and a
 /// test-connection button.
 void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
+
+/// The framebuffer rectangles [px, y up] that this frame's top-level windows paint fully
+/// (menu bar, status line, panels; not popups, tooltips or collapsed windows), shrunk to
+/// whole pixels inside them: what the 3D view need not be drawn under. Call after
+/// ImGui::Render(); `scaleX`, `scaleY` are framebuffer pixels per window unit. The window
+/// background must be opaque (setOpaqueWindows).
+std::vector<render::PixelRect> opaqueWindowRects(float scaleX, float scaleY, int framebufferHeight);
+/// Makes window backgrounds opaque, so that the 3D view is not composited under panels.
+void setOpaqueWindows();
 
 /// One line at the bottom: frame, time, FPS, counters and the latest warning or error.
 void statusLine(const sim::Snapshot& snap, UiState& ui);
