@@ -151,6 +151,48 @@ void main() {
 }
 )";
 
+// Text: one quad per character, cut from a glyph atlas of stb_easy_font's characters
+// (the same pixels as its rectangles, but one primitive per character instead of about five:
+// a software rasterizer pays per primitive).
+const char* kTextVs = R"(
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec4 aColor;
+layout(location = 2) in vec2 aUv;
+uniform mat4 uViewProj;
+out vec4 vColor;
+out vec2 vUv;
+void main() {
+    vColor = aColor;
+    vUv = aUv;
+    gl_Position = uViewProj * vec4(aPos, 1.0);
+}
+)";
+
+const char* kTextFs = R"(
+in vec4 vColor;
+in vec2 vUv;
+uniform sampler2D uGlyphs;
+layout(location = 0) out vec4 oColor;
+layout(location = 1) out uint oId;
+void main() {
+    float ink = texture(uGlyphs, vUv).r;
+    if (ink < 0.5) discard;
+    oColor = vColor;
+    oId = 0u;
+}
+)";
+
+/// The glyph atlas: stb_easy_font's printable characters (32..126) in cells of kCellW x
+/// kCellH px, kAtlasCols to a row; a character's pixels at its cell's top left, y down,
+/// exactly where stb_easy_font_print(0, 0) puts its rectangles.
+constexpr int kCellW = 8, kCellH = 10, kAtlasCols = 16, kAtlasRows = 6; // glyphs span x 0..7, y 0..9
+
+struct TextVertex {
+    float p[3];
+    float c[4];
+    float uv[2];
+};
+
 struct Vertex {
     float p[3];
     float n[3];
@@ -575,6 +617,10 @@ struct Renderer::Impl {
     Mesh cube, agent, agentLow, agentFar, canvas;
     GLuint visibleInst = 0; // the agents inside the view and near enough for a full mesh
     GLuint flatVao = 0, flatVbo = 0;
+    GLuint textProgram = 0, textVao = 0, textVbo = 0, glyphAtlas = 0;
+    GLint textViewProj = -1;
+    float glyphAdvance[95] = {}; // [px at scale 1], per character from ' '
+    std::vector<TextVertex> textVerts; // per draw
     GLuint whiteTexture = 0;
     // Environment mesh, uploaded once per EnvMesh.
     struct EnvPart {
@@ -595,7 +641,6 @@ struct Renderer::Impl {
     std::vector<Instance> scratch;
     std::vector<Instance> agentInst;           // what uploadAgents() put in agent.inst
     std::vector<Instance> nearInst, farInst;   // per draw: agents in view, by detail
-    std::vector<char> glyphs; // stb_easy_font's vertex output
 
     void freeEnv() {
         for (EnvPart& p : envParts) freeMesh(p.mesh);
@@ -739,8 +784,12 @@ Renderer::~Renderer() {
     glDeleteVertexArrays(1, &r.flatVao);
     glDeleteBuffers(1, &r.flatVbo);
     glDeleteTextures(1, &r.whiteTexture);
+    glDeleteVertexArrays(1, &r.textVao);
+    glDeleteBuffers(1, &r.textVbo);
+    glDeleteTextures(1, &r.glyphAtlas);
     for (const Impl::MeshProgram& m : r.mesh) glDeleteProgram(m.id);
     glDeleteProgram(r.flatProgram);
+    glDeleteProgram(r.textProgram);
 }
 
 bool Renderer::init(std::string* error) {
@@ -753,7 +802,8 @@ bool Renderer::init(std::string* error) {
     auto unlink = [&r] {
         for (Impl::MeshProgram& m : r.mesh) glDeleteProgram(m.id), m = {};
         glDeleteProgram(r.flatProgram);
-        r.flatProgram = 0;
+        glDeleteProgram(r.textProgram);
+        r.flatProgram = r.textProgram = 0;
     };
     for (int mode = 0; mode < Impl::kMeshModes; ++mode) {
         Impl::MeshProgram& m = r.mesh[mode];
@@ -769,11 +819,16 @@ bool Renderer::init(std::string* error) {
         m.eye = glGetUniformLocation(m.id, "uEye");
     }
     r.flatProgram = linkProgram(kFlatVs, kFlatFs, error);
-    if (!r.flatProgram) {
+    r.textProgram = r.flatProgram ? linkProgram(kTextVs, kTextFs, error) : 0;
+    if (!r.textProgram) {
         unlink();
         return false;
     }
     r.flatViewProj = glGetUniformLocation(r.flatProgram, "uViewProj");
+    r.textViewProj = glGetUniformLocation(r.textProgram, "uViewProj");
+    glUseProgram(r.textProgram);
+    glUniform1i(glGetUniformLocation(r.textProgram, "uGlyphs"), 0);
+    glUseProgram(0);
 
     std::vector<Vertex> v;
     std::vector<uint32_t> idx;
@@ -809,7 +864,47 @@ bool Renderer::init(std::string* error) {
     glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(FlatVertex), (void*)offsetof(FlatVertex, c));
     glEnableVertexAttribArray(0);
     glEnableVertexAttribArray(1);
+    glGenVertexArrays(1, &r.textVao);
+    glBindVertexArray(r.textVao);
+    glGenBuffers(1, &r.textVbo);
+    glBindBuffer(GL_ARRAY_BUFFER, r.textVbo);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(TextVertex), (void*)offsetof(TextVertex, p));
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(TextVertex), (void*)offsetof(TextVertex, c));
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(TextVertex), (void*)offsetof(TextVertex, uv));
+    for (GLuint a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
     glBindVertexArray(0);
+
+    // The glyph atlas, from stb_easy_font's own rectangles (integer corners, so a cell's
+    // pixels are exactly what its rectangles cover; drawn at scale s with nearest sampling,
+    // a screen pixel gets ink exactly when its centre is inside a rectangle scaled by s).
+    {
+        std::vector<uint8_t> atlas(size_t(kAtlasCols * kCellW) * kAtlasRows * kCellH, 0);
+        std::vector<char> quads(1 << 14);
+        for (int c = 32; c < 127; ++c) {
+            char one[2] = {char(c), 0};
+            r.glyphAdvance[c - 32] = float(stb_easy_font_width(one));
+            const int n = stb_easy_font_print(0, 0, one, nullptr, quads.data(), int(quads.size()));
+            const float* q = reinterpret_cast<const float*>(quads.data());
+            const int cx = ((c - 32) % kAtlasCols) * kCellW, cy = ((c - 32) / kAtlasCols) * kCellH;
+            for (int k = 0; k < n; ++k) {
+                // Corners 0 and 2 of the quad (x, y, z, colour per vertex).
+                const int x0 = int(std::lround(q[k * 16 + 0])), y0 = int(std::lround(q[k * 16 + 1]));
+                const int x1 = int(std::lround(q[k * 16 + 8])), y1 = int(std::lround(q[k * 16 + 9]));
+                for (int y = std::max(0, std::min(y0, y1)); y < std::min(kCellH, std::max(y0, y1)); ++y)
+                    for (int x = std::max(0, std::min(x0, x1)); x < std::min(kCellW, std::max(x0, x1)); ++x)
+                        atlas[size_t(cy + y) * (kAtlasCols * kCellW) + size_t(cx + x)] = 255;
+            }
+        }
+        glGenTextures(1, &r.glyphAtlas);
+        glBindTexture(GL_TEXTURE_2D, r.glyphAtlas);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kAtlasCols * kCellW, kAtlasRows * kCellH, 0, GL_RED, GL_UNSIGNED_BYTE,
+                     atlas.data());
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
 
     const uint8_t white[4] = {255, 255, 255, 255};
     glGenTextures(1, &r.whiteTexture);
@@ -1039,17 +1134,24 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     }
     if (o.text && !r.texts.empty()) {
         // Screen space, pixels with y down, on top of everything.
-        std::vector<FlatVertex> bg, fg;
-        std::vector<char>& glyphs = r.glyphs;
-        glyphs.resize(1 << 18);
+        std::vector<FlatVertex> bg;
+        std::vector<TextVertex>& fg = r.textVerts;
+        fg.clear();
         const float s = std::max(0.5f, o.textScale);
+        constexpr float kAtlasW = float(kAtlasCols * kCellW), kAtlasH = float(kAtlasRows * kCellH);
         for (const SceneText& t : r.texts) {
             const glm::vec4 c = vp * glm::vec4(t.x, t.y, t.z, 1);
             if (c.w <= 0.01f) continue;
             const float sx = (c.x / c.w * 0.5f + 0.5f) * float(w), sy = (0.5f - c.y / c.w * 0.5f) * float(h);
             if (sx < -w || sx > 2 * w || sy < -h || sy > 2 * h) continue;
+            // stb_easy_font has the printable ASCII characters only.
             std::string text = t.text;
-            const float tw = float(stb_easy_font_width(text.data())) * s;
+            float width = 0;
+            for (char& ch : text) {
+                if (ch < 32 || ch > 126) ch = '?';
+                width += r.glyphAdvance[ch - 32];
+            }
+            const float tw = width * s;
             const float th = 7.0f * s;
             const float pad = 2.0f * s;
             float x0 = sx - tw * 0.5f, y0 = sy - th - (t.bubble ? 4 * s : 0);
@@ -1066,26 +1168,40 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
                 screenRect(bg, x0 - pad * 0.5f, y0 - pad * 0.5f, x0 + tw + pad * 0.5f, y0 + th + pad * 0.5f,
                            {0, 0, 0, 0.45f});
             }
-            unsigned char col[4] = {255, 255, 255, 255};
-            const int quads = stb_easy_font_print(0, 0, text.data(), col, glyphs.data(), int(glyphs.size()));
-            const float* q = reinterpret_cast<const float*>(glyphs.data());
             const Color tc = t.bubble ? t.color : Color{1, 1, 1, 1};
-            for (int k = 0; k < quads; ++k) {
-                FlatVertex v[4];
-                for (int j = 0; j < 4; ++j) {
-                    const float* g = q + (k * 4 + j) * 4; // x, y, z, packed colour
-                    v[j] = {{x0 + g[0] * s, y0 + g[1] * s, 0}, {tc.r, tc.g, tc.b, 1}};
+            float pen = x0;
+            for (const char ch : text) {
+                const int g = ch - 32;
+                if (ch != ' ') {
+                    const float u0 = float((g % kAtlasCols) * kCellW) / kAtlasW, v0 = float((g / kAtlasCols) * kCellH) / kAtlasH;
+                    const float u1 = u0 + float(kCellW) / kAtlasW, v1 = v0 + float(kCellH) / kAtlasH;
+                    const float qx1 = pen + float(kCellW) * s, qy1 = y0 + float(kCellH) * s;
+                    const TextVertex v[4] = {{{pen, y0, 0}, {tc.r, tc.g, tc.b, 1}, {u0, v0}},
+                                             {{qx1, y0, 0}, {tc.r, tc.g, tc.b, 1}, {u1, v0}},
+                                             {{qx1, qy1, 0}, {tc.r, tc.g, tc.b, 1}, {u1, v1}},
+                                             {{pen, qy1, 0}, {tc.r, tc.g, tc.b, 1}, {u0, v1}}};
+                    for (int i : {0, 1, 2, 0, 2, 3}) fg.push_back(v[i]);
                 }
-                for (int i : {0, 1, 2, 0, 2, 3}) fg.push_back(v[i]);
+                pen += r.glyphAdvance[g] * s;
             }
         }
         const glm::mat4 ortho = glm::ortho(0.0f, float(w), float(h), 0.0f, -1.0f, 1.0f);
         glUniformMatrix4fv(r.flatViewProj, 1, GL_FALSE, glm::value_ptr(ortho));
         glDisable(GL_DEPTH_TEST);
-        for (const auto* layer : {&bg, &fg}) {
-            if (layer->empty()) continue;
-            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(layer->size() * sizeof(FlatVertex)), layer->data(), GL_STREAM_DRAW);
-            glDrawArrays(GL_TRIANGLES, 0, GLsizei(layer->size()));
+        if (!bg.empty()) {
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(bg.size() * sizeof(FlatVertex)), bg.data(), GL_STREAM_DRAW);
+            glDrawArrays(GL_TRIANGLES, 0, GLsizei(bg.size()));
+        }
+        if (!fg.empty()) {
+            glUseProgram(r.textProgram);
+            glUniformMatrix4fv(r.textViewProj, 1, GL_FALSE, glm::value_ptr(ortho));
+            glBindVertexArray(r.textVao);
+            glBindBuffer(GL_ARRAY_BUFFER, r.textVbo);
+            glActiveTexture(GL_TEXTURE0);
+            glBindTexture(GL_TEXTURE_2D, r.glyphAtlas);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(fg.size() * sizeof(TextVertex)), fg.data(), GL_STREAM_DRAW);
+            glDrawArrays(GL_TRIANGLES, 0, GLsizei(fg.size()));
+            glBindTexture(GL_TEXTURE_2D, 0);
         }
         glEnable(GL_DEPTH_TEST);
     }

@@ -24,6 +24,12 @@
 #include "sim/perception.h"
 #include "sim/rule_brain.h"
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <stb_easy_font.h>
+#pragma GCC diagnostic pop
+
 namespace fs = std::filesystem;
 using namespace crowd;
 using namespace crowd::render;
@@ -308,6 +314,62 @@ TEST_CASE("golden overview of the fixed room, labels and a speech bubble include
     REQUIRE(renderToPixels(r, buildRenderScene(*sc, s, so), overviewCamera(sc->bounds, 480.0f / 320), 480, 320,
                            {}, px, &error));
     checkGolden("room_overview", px);
+}
+
+TEST_CASE("labels are stb_easy_font's characters, pixel for pixel, at text scales 1, 2 and 3") {
+    context();
+    Renderer r;
+    std::string error;
+    const std::string text = "Agent 12: hello, world? (g/y_q) #5";
+    for (const float scale : {1.0f, 2.0f, 3.0f}) {
+        CAPTURE(scale);
+        RenderScene scene;
+        SceneText t;
+        t.x = 0, t.y = 0, t.z = 0;
+        t.text = text;
+        scene.texts.push_back(t);
+        Camera cam;
+        cam.eye[0] = 0, cam.eye[1] = -0.01f, cam.eye[2] = 10;
+        DrawOptions o;
+        o.textScale = scale;
+        Pixels px;
+        const int W = 800, H = 120; // room for the text at scale 3 (about 600 px)
+        REQUIRE(renderToPixels(r, scene, cam, W, H, o, px, &error));
+        // Ink: the white pixels (labels are white on a darkened sky).
+        auto ink = [&](int x, int y) {
+            const uint8_t* p = &px.data[(size_t(y) * W + x) * 3];
+            return p[0] == 255 && p[1] == 255 && p[2] == 255;
+        };
+        int minX = W, minY = H;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x)
+                if (ink(x, y)) minX = std::min(minX, x), minY = std::min(minY, y);
+        REQUIRE(minX < W);
+        // What stb_easy_font's rectangles cover, scaled, as pixel centres (rows from the top).
+        std::vector<char> quads(1 << 16);
+        const int n = stb_easy_font_print(0, 0, const_cast<char*>(text.c_str()), nullptr, quads.data(), int(quads.size()));
+        const float* q = reinterpret_cast<const float*>(quads.data());
+        std::vector<std::pair<int, int>> want;
+        int wantMinX = 1 << 20, wantMinY = 1 << 20;
+        for (int k = 0; k < n; ++k) {
+            const float x0 = q[k * 16] * scale, y0 = q[k * 16 + 1] * scale, x1 = q[k * 16 + 8] * scale, y1 = q[k * 16 + 9] * scale;
+            for (int y = int(std::floor(y0)); y < int(std::ceil(y1)); ++y)
+                for (int x = int(std::floor(x0)); x < int(std::ceil(x1)); ++x)
+                    if (x + 0.5f >= x0 && x + 0.5f < x1 && y + 0.5f >= y0 && y + 0.5f < y1) {
+                        want.push_back({x, y});
+                        wantMinX = std::min(wantMinX, x), wantMinY = std::min(wantMinY, y);
+                    }
+        }
+        std::sort(want.begin(), want.end());
+        want.erase(std::unique(want.begin(), want.end()), want.end());
+        std::vector<std::pair<int, int>> got;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x)
+                if (ink(x, y)) got.push_back({x - minX + wantMinX, y - minY + wantMinY});
+        std::sort(got.begin(), got.end());
+        CHECK(got.size() == want.size());
+        CHECK(got == want);
+    }
 }
 
 TEST_CASE("rendered and geometric perception agree on the museum scene") {
