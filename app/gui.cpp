@@ -78,7 +78,7 @@ struct GuiOptions {
     std::string scenario;
     std::string smokePng;      // scripted run: screenshot path
     int64_t smokeFrames = 200; // scripted run: frames before the screenshot
-    int smokeAgent = -1;       // scripted run: agent id to select (-1: the first mobile one)
+    int smokeAgent = -1;       // agent id to select at start (smoke run: -1 selects the first mobile one)
     double quitAfter = 0;      // scripted run: seconds of UI after which to quit (0: never)
     int width = 1600, height = 900;
     double speed = 1.0;
@@ -195,7 +195,7 @@ int guiCommand(int argc, char** argv) {
     }
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
-                             "       [--smoke PNG [--frames N] [--select ID]] [--quit-after SECONDS] [--script FILE]\n"
+                             "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--show OVERLAYS] [--render-scale PERCENT]\n",
                      args.error().c_str());
         return 2;
@@ -349,6 +349,8 @@ int guiCommand(int argc, char** argv) {
         int64_t trailFrame = -1;
         uint64_t trailGeneration = ~0ull;
         GLuint viewTex = 0;
+        int viewTexW = 0, viewTexH = 0; // its allocated size [px]
+        std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
         bool dragging = false, dragMoved = false;
@@ -379,6 +381,7 @@ int guiCommand(int argc, char** argv) {
             return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
         };
         const std::clock_t cpuStart = std::clock();
+        long long imguiTriangles = 0; // summed over UI frames: the panels' cost is per triangle
         const double uiCpuStart = threadCpu();
         int smokeReadyFrames = 0;
 
@@ -456,7 +459,10 @@ int guiCommand(int argc, char** argv) {
                 probe.start();
             }
             probe.copyTo(ui);
-            if (!o.smokePng.empty() && ui.selected < 0 && snap.frame >= o.smokeFrames) {
+            // --select: the agent is selected (and its inspector and view shown) at start; a
+            // smoke run selects at its frame.
+            const bool selectNow = o.smokePng.empty() ? o.smokeAgent >= 0 && uiFrame == 0 : snap.frame >= o.smokeFrames;
+            if (selectNow && ui.selected < 0) {
                 for (int i = 0; i < int(sc.agents.size()); ++i)
                     if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
                         ui.selected = i;
@@ -535,8 +541,43 @@ int guiCommand(int argc, char** argv) {
                 ui.focusGroupAgent = -1;
             }
 
-            // The scene.
             tick = std::chrono::steady_clock::now();
+            // The selected agent's first-person view: asked of the view thread 8 times a
+            // second, shown when it is done. On llvmpipe every context's drawing goes through
+            // the same rasterizer threads, so each view delays the main view a little; 8 Hz
+            // keeps the picture current. Uploaded before this frame's 3D view is queued:
+            // llvmpipe makes a texture upload wait for the rendering queued before it.
+            if (views) {
+                if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) &&
+                    std::chrono::duration<double>(now - lastViewRequest).count() >= 0.125) {
+                    views->request(snapPtr, ui.selected);
+                    lastViewRequest = now;
+                }
+                render::Pixels px3;
+                int64_t viewFrame = -1;
+                int viewAgent = -1;
+                if (views->take(px3, &viewFrame, &viewAgent) && viewAgent == ui.selected && px3.channels == 4) {
+                    // RGBA rows from the bottom into an RGBA texture of the same size: a copy
+                    // (the inspector shows it with v flipped).
+                    if (!viewTex) glGenTextures(1, &viewTex);
+                    glBindTexture(GL_TEXTURE_2D, viewTex);
+                    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+                    if (viewTexW != px3.width || viewTexH != px3.height) {
+                        viewTexW = px3.width, viewTexH = px3.height;
+                        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+                        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+                        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, px3.width, px3.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+                    }
+                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, px3.width, px3.height, GL_RGBA, GL_UNSIGNED_BYTE, px3.data.data());
+                    ui.viewTexture = viewTex, ui.viewWidth = px3.width, ui.viewHeight = px3.height, ui.viewFrame = viewFrame;
+                }
+                if (ui.selected < 0) ui.viewFrame = -1, ui.viewTexture = 0;
+                if (const std::string e = views->error(); !e.empty() && (ui.messages.empty() || ui.messages.back().second != e))
+                    ui.message(2, e);
+            }
+            lap(kView);
+
+            // The scene.
             if (trailGeneration != snap.status.generation) trails = render::Trails(150), trailGeneration = snap.status.generation;
             const SimState drawable = render::drawableState(snap);
             if (snap.frame / 10 != trailFrame) trails.record(drawable), trailFrame = snap.frame / 10;
@@ -635,12 +676,14 @@ int guiCommand(int argc, char** argv) {
             // frame rate, so its resolution follows the measured UI frame time (the panels
             // stay sharp; they are drawn at full size). It steers by the slow frames (the
             // 27th of the last 30, about the 90th percentile), not the typical one: the aim
-            // is to stay at 30 FPS, not to average it.
+            // is to stay at 30 FPS, not to average it. It steps down at 30 ms, leaving the
+            // slowest twentieth room below 33 ms, and up below 22 ms (one step up adds about
+            // a third of the 3D view's pixels).
             if (autoScale && o.smokePng.empty() && frameMs.size() >= 30 && uiFrame % 30 == 0) {
                 std::vector<double> recent(frameMs.end() - 30, frameMs.end());
                 std::nth_element(recent.begin(), recent.begin() + 26, recent.end());
-                if (recent[26] > 33.0 && renderScale > 0.5f) renderScale -= 0.125f;
-                else if (recent[26] < 24.0 && renderScale < 1.0f) renderScale += 0.125f;
+                if (recent[26] > 30.0 && renderScale > 0.5f) renderScale -= 0.125f;
+                else if (recent[26] < 22.0 && renderScale < 1.0f) renderScale += 0.125f;
             }
             const float scale = autoScale ? renderScale : fixedScale;
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
@@ -673,30 +716,7 @@ int guiCommand(int argc, char** argv) {
             }
 
             lap(kDraw);
-            // The selected agent's first-person view: asked of the view thread every few UI
-            // frames, shown when it is done.
-            if (views) {
-                if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) && uiFrame % 4 == 0)
-                    views->request(snapPtr, ui.selected);
-                render::Pixels px3;
-                int64_t viewFrame = -1;
-                int viewAgent = -1;
-                if (views->take(px3, &viewFrame, &viewAgent) && viewAgent == ui.selected) {
-                    if (!viewTex) glGenTextures(1, &viewTex);
-                    glBindTexture(GL_TEXTURE_2D, viewTex);
-                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-                    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-                    glTexImage2D(GL_TEXTURE_2D, 0, px3.channels == 4 ? GL_RGBA8 : GL_RGB8, px3.width, px3.height, 0,
-                                 px3.channels == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE, px3.data.data());
-                    ui.viewTexture = viewTex, ui.viewWidth = px3.width, ui.viewHeight = px3.height, ui.viewFrame = viewFrame;
-                }
-                if (ui.selected < 0) ui.viewFrame = -1, ui.viewTexture = 0;
-                if (const std::string e = views->error(); !e.empty() && (ui.messages.empty() || ui.messages.back().second != e))
-                    ui.message(2, e);
-            }
             glViewport(0, 0, fbw, fbh);
-            lap(kView);
 
             // Panels.
             if (ImGui::BeginMainMenuBar()) {
@@ -830,6 +850,7 @@ int guiCommand(int argc, char** argv) {
             glFlush(); // the composite in a scene of its own, not binned with the panels (see Compositor)
             lap(kDraw);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            imguiTriangles += ImGui::GetDrawData()->TotalIdxCount / 3;
             lap(kImgui);
 
             // Scripted run: once the frame is reached and the inspector has shown the agent
@@ -906,8 +927,9 @@ int guiCommand(int argc, char** argv) {
                             seconds.front(), seconds[seconds.size() / 2]);
             }
             const double n = double(uiFrame > 0 ? uiFrame : 1);
-            std::printf("crowdsim gui: CPU per UI frame: %.1f ms in all threads, %.1f ms in the UI thread\n",
-                        double(std::clock() - cpuStart) * 1000.0 / CLOCKS_PER_SEC / n, (threadCpu() - uiCpuStart) * 1000.0 / n);
+            std::printf("crowdsim gui: CPU per UI frame: %.1f ms in all threads, %.1f ms in the UI thread; panels: %.0f triangles\n",
+                        double(std::clock() - cpuStart) * 1000.0 / CLOCKS_PER_SEC / n, (threadCpu() - uiCpuStart) * 1000.0 / n,
+                        double(imguiTriangles) / n);
             std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", (autoScale ? renderScale : fixedScale) * 100);
             std::printf("crowdsim gui: per UI frame: scene build %.1f ms, 3D draw %.1f ms, first-person view %.1f ms, "
                         "panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",

@@ -80,10 +80,15 @@ void ViewWorker::loop() {
                                                              float(mWidth) / float(mHeight), 60.0f);
                 render::DrawOptions o;
                 o.overlays = false, o.text = false, o.skipAgent = agent;
+                // In a big crowd, the main view's detail levels: this thread shares the
+                // machine with the main view's rasterizer.
+                o.lowDetail = snap->agentCount() > 300;
+                if (o.lowDetail) o.farLodPixels = 24;
                 fb.bind();
                 renderer.draw(scene, eye, 0, 0, mWidth, mHeight, o);
                 render::Pixels px;
-                fb.readColor(0, 0, mWidth, mHeight, px);
+                fb.readColorRaw(px.data);
+                px.width = mWidth, px.height = mHeight, px.channels = 4;
                 std::lock_guard<std::mutex> lock(mMutex);
                 mDone = std::move(px);
                 mDoneFrame = snap->frame;

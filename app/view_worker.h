@@ -28,8 +28,9 @@ public:
 
     /// Asks for agent `agent`'s view in `snap` (replacing a request not yet started).
     void request(std::shared_ptr<const sim::Snapshot> snap, int agent);
-    /// Moves the newest finished view into `out` (RGB, rows from the top); false when none
-    /// is new since the last call. `frame` and `agent` tell what it shows.
+    /// Moves the newest finished view into `out` (RGBA, rows from the bottom as GL stores
+    /// them: it uploads as a plain copy); false when none is new since the last call.
+    /// `frame` and `agent` tell what it shows.
     bool take(render::Pixels& out, int64_t* frame, int* agent);
     /// An error the worker met (no GL context, shader failure); empty when fine.
     std::string error() const;

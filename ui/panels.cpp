@@ -306,8 +306,9 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
     if (ImGui::CollapsingHeader("First-person view", ImGuiTreeNodeFlags_DefaultOpen)) {
         if (ui.viewTexture && ui.viewWidth > 0) {
             const float wAvail = std::min(ImGui::GetContentRegionAvail().x, 480.0f);
+            // The texture's rows run from the bottom (GL order): v flipped.
             ImGui::Image((ImTextureID)(intptr_t)ui.viewTexture,
-                         ImVec2(wAvail, wAvail * float(ui.viewHeight) / float(ui.viewWidth)));
+                         ImVec2(wAvail, wAvail * float(ui.viewHeight) / float(ui.viewWidth)), ImVec2(0, 1), ImVec2(1, 0));
             ImGui::TextDisabled("rendered at frame %" PRId64, ui.viewFrame);
         } else {
             ImGui::TextDisabled("(no view rendered yet)");
