@@ -87,6 +87,7 @@ struct GuiOptions {
     std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
     std::string show;           // the overlays shown at start, comma-separated ("none"; empty: the defaults)
     int renderScale = 0;        // 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS
+    bool realtime = false;      // --schedule realtime: decisions land when they arrive, the run never waits
 };
 
 std::string defaultScenario() {
@@ -184,6 +185,11 @@ int guiCommand(int argc, char** argv) {
         else if (args.flag("--show")) o.show = args.value("--show");
         else if (args.flag("--script")) o.script = args.value("--script");
         else if (args.flag("--render-scale")) o.renderScale = int(args.integer("--render-scale", 25, 100));
+        else if (args.flag("--schedule")) {
+            const std::string v = args.value("--schedule");
+            if (v != "lockstep" && v != "realtime") args.fail("--schedule expects lockstep or realtime, got '" + v + "'");
+            o.realtime = v == "realtime";
+        }
         else if (args.flag("--brain")) {
             o.brain = args.value("--brain");
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
@@ -196,7 +202,8 @@ int guiCommand(int argc, char** argv) {
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
                              "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
-                             "       [--brain rule|none|llm|replay:RUN_DIR] [--show OVERLAYS] [--render-scale PERCENT]\n",
+                             "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
+                             "       [--render-scale PERCENT]\n",
                      args.error().c_str());
         return 2;
     }
@@ -284,6 +291,7 @@ int guiCommand(int argc, char** argv) {
         bool startWhenSwitched = !o.paused && o.brain != "rule";
         ro.speed = o.smokePng.empty() ? o.speed : 0;
         if (!o.smokePng.empty()) ro.stopAtFrame = o.smokeFrames;
+        ro.world.schedule = o.realtime ? Schedule::Realtime : Schedule::Lockstep;
         // The editor works on its own document of the scene; the run starts on that very
         // version (one shared scenario) and then gets each valid edited one.
         auto editor = std::make_unique<ui::EditorState>();

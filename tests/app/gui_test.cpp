@@ -121,6 +121,26 @@ TEST_CASE("under Xvfb: club fair, select an agent, inspector, screenshot, clean 
     fs::remove_all(dir);
 }
 
+TEST_CASE("under Xvfb: a timed run with an agent selected, the realtime schedule and a fixed 3D resolution") {
+    REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
+    const std::string app = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -s '-screen 0 1280x720x24' " +
+                            std::string(CROWDSIM_EXE) + " gui " + std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json --size 1280x720 ";
+    const Run r = shell(app + "--quit-after 3 --select 21 --schedule realtime --render-scale 50");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    // The exit report: frame times, the resolution kept as asked, CPU and panel figures.
+    CHECK(r.out.find("UI frames, median") != std::string::npos);
+    CHECK(r.out.find("3D view at 50% of the window") != std::string::npos);
+    CHECK(r.out.find("CPU per UI frame") != std::string::npos);
+    CHECK(r.out.find("triangles") != std::string::npos);
+    const Run bad = shell(app + "--schedule sometimes");
+    CHECK(bad.code == 2);
+    CHECK(bad.out.find("--schedule expects lockstep or realtime, got 'sometimes'") != std::string::npos);
+    const Run badScale = shell(app + "--render-scale 10");
+    CHECK(badScale.code == 2);
+    CHECK(badScale.out.find("--render-scale") != std::string::npos);
+}
+
 TEST_CASE("without a display the app says so and runs the scene headless") {
     const fs::path dir = tempDir("headless");
     const Run r = shell("cd " + dir.string() + " && env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(CROWDSIM_EXE));
