@@ -649,36 +649,17 @@ int guiCommand(int argc, char** argv) {
                     scene.lines.push_back(std::move(l));
                 }
             }
-            // Hundreds of labels and bubbles are unreadable and, on a software renderer, slow:
-            // keep the ones nearest the camera's target, at most kMaxTexts; in a big crowd
-            // also at most one per patch of the screen, so the ones shown can be read.
-            constexpr size_t kMaxTexts = 150;
-            const bool crowded = snap.agentCount() > 300;
-            if (scene.texts.size() > kMaxTexts || crowded) {
+            // Labels and bubbles: speech bubbles first, then labels, each nearest the camera's
+            // target first. The renderer draws them in this order and leaves out any that
+            // would overlap one already drawn (DrawOptions::declutterText), so what is shown
+            // can be read, and a big crowd's texts cost what the screen holds.
+            {
                 auto d2 = [&](const render::SceneText& t) {
                     return (t.x - orbit.tx) * (t.x - orbit.tx) + (t.y - orbit.ty) * (t.y - orbit.ty);
                 };
-                std::sort(scene.texts.begin(), scene.texts.end(),
-                          [&](const render::SceneText& a, const render::SceneText& b) { return d2(a) < d2(b); });
-                if (crowded) {
-                    const render::Camera cam = orbit.camera(float(fbw) / float(fbh));
-                    std::vector<std::pair<int, int>> used; // screen patches of 96 x 32 px taken
-                    std::vector<render::SceneText> kept;
-                    for (render::SceneText& t : scene.texts) {
-                        const float p3[3] = {t.x, t.y, t.z};
-                        float wx = 0, wy = 0;
-                        if (!render::projectToWindow(cam, ww, wh, p3, &wx, &wy) || wx < 0 || wy < 0 || wx > float(ww) || wy > float(wh))
-                            continue;
-                        const std::pair<int, int> patch{int(wx / 96), int(wy / 32)};
-                        if (std::find(used.begin(), used.end(), patch) != used.end()) continue;
-                        used.push_back(patch);
-                        kept.push_back(std::move(t));
-                        if (kept.size() == kMaxTexts) break;
-                    }
-                    scene.texts = std::move(kept);
-                } else {
-                    scene.texts.resize(kMaxTexts);
-                }
+                std::sort(scene.texts.begin(), scene.texts.end(), [&](const render::SceneText& a, const render::SceneText& b) {
+                    return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
+                });
             }
             // Dynamic resolution: on a software renderer the 3D view's fill rate decides the
             // frame rate, so its resolution follows the measured UI frame time (the panels
@@ -710,6 +691,7 @@ int guiCommand(int argc, char** argv) {
             dopt.lowDetail = snap.agentCount() > 300;
             // and the coarsest where bodies are a few pixels tall: a crowd seen whole.
             if (dopt.lowDetail) dopt.farLodPixels = 24;
+            dopt.declutterText = true;
             renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
             // The rasterizer starts on the 3D view now, while this thread builds the panels;
             // the view is read (pick) and put on the window after them.

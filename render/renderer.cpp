@@ -1139,6 +1139,10 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
         fg.clear();
         const float s = std::max(0.5f, o.textScale);
         constexpr float kAtlasW = float(kAtlasCols * kCellW), kAtlasH = float(kAtlasRows * kCellH);
+        struct Box {
+            float x0, y0, x1, y1;
+        };
+        std::vector<Box> kept; // declutterText: the boxes drawn so far [px]
         for (const SceneText& t : r.texts) {
             const glm::vec4 c = vp * glm::vec4(t.x, t.y, t.z, 1);
             if (c.w <= 0.01f) continue;
@@ -1157,6 +1161,17 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             float x0 = sx - tw * 0.5f, y0 = sy - th - (t.bubble ? 4 * s : 0);
             // Kept inside the frame so names near the edge stay readable.
             x0 = std::clamp(x0, pad, std::max(pad, float(w) - tw - pad));
+            if (o.declutterText) {
+                // Only texts whose anchor is in view: one kept inside the frame from outside
+                // it would take the place of one that belongs there.
+                if (sx < 0 || sx > float(w) || sy < 0 || sy > float(h)) continue;
+                const Box box{x0 - pad, y0 - pad, x0 + tw + pad, y0 + th + pad + (t.bubble ? 4 * s : 0)};
+                if (std::any_of(kept.begin(), kept.end(), [&](const Box& k) {
+                        return box.x0 < k.x1 && k.x0 < box.x1 && box.y0 < k.y1 && k.y0 < box.y1;
+                    }))
+                    continue;
+                kept.push_back(box);
+            }
             if (t.bubble) {
                 screenRect(bg, x0 - pad, y0 - pad, x0 + tw + pad, y0 + th + pad, {1, 1, 1, 0.92f});
                 // The tail points down at the speaker.

@@ -94,6 +94,10 @@ struct DrawOptions {
     /// eye cut to the body's outline (crowds seen from afar); <= 0: never. Only for
     /// whole-set draws (agentCount < 0).
     float farLodPixels = 0;
+    /// Texts are drawn in their order, and one whose box (background, bubble and tail) would
+    /// overlap a box already drawn is left out: the caller orders them by importance. Off:
+    /// every text is drawn, over one another where they meet.
+    bool declutterText = false;
 };
 
 /// Draws render scenes. Thread rule: every call with its context current; GL objects are

@@ -372,6 +372,41 @@ TEST_CASE("labels are stb_easy_font's characters, pixel for pixel, at text scale
     }
 }
 
+TEST_CASE("decluttered texts: one that would overlap a text drawn before it is left out") {
+    context();
+    Renderer r;
+    std::string error;
+    // Seen from straight above; 1 m is about 36 px at this distance and field of view.
+    Camera cam;
+    cam.eye[0] = 0, cam.eye[1] = -0.01f, cam.eye[2] = 10;
+    auto inkOf = [&](const std::vector<SceneText>& texts, bool declutter) {
+        RenderScene scene;
+        scene.texts = texts;
+        DrawOptions o;
+        o.textScale = 2;
+        o.declutterText = declutter;
+        Pixels px;
+        REQUIRE(renderToPixels(r, scene, cam, 400, 300, o, px, &error));
+        long ink = 0;
+        for (size_t k = 0; k + 2 < px.data.size(); k += 3) ink += px.data[k] == 255 && px.data[k + 1] == 255 && px.data[k + 2] == 255;
+        return ink;
+    };
+    auto text = [](float x, float y, const char* s) {
+        SceneText t;
+        t.x = x, t.y = y, t.z = 0;
+        t.text = s;
+        return t;
+    };
+    const SceneText first = text(0, 0, "first"), over = text(0.3f, 0.1f, "WWWWW"), apart = text(0, 3, "apart");
+    const long alone = inkOf({first, apart}, false);
+    REQUIRE(alone > 0);
+    CHECK(inkOf({first, over, apart}, true) == alone);  // the overlapping one is left out
+    CHECK(inkOf({first, over, apart}, false) > alone);  // without decluttering it is drawn
+    // Its anchor out of view, a text is left out rather than pushed in at the edge.
+    CHECK(inkOf({first, apart, text(8, 0, "outside")}, true) == alone);
+    CHECK(inkOf({first, apart, text(8, 0, "outside")}, false) > alone); // clamped into the frame
+}
+
 TEST_CASE("rendered and geometric perception agree on the museum scene") {
     auto sc = test::scene("museum.json");
     auto w = test::world(sc);
