@@ -264,7 +264,11 @@ int guiCommand(int argc, char** argv) {
     //   whole pixels, so they look the same; lines are then anti-aliased by geometry.
     ui::setOpaqueWindows();
     ImGui::GetStyle().AntiAliasedLinesUseTex = false;
-    if (ImGui_ImplOpenGL3_CreateDeviceObjects() && io.Fonts->TexID) {
+    int fbWidth = 0, fbHeight = 0, winWidth = 0, winHeight = 0;
+    glfwGetFramebufferSize(window, &fbWidth, &fbHeight);
+    glfwGetWindowSize(window, &winWidth, &winHeight);
+    const bool oneToOne = fbWidth == winWidth && fbHeight == winHeight; // else (HiDPI) glyphs are scaled: keep bilinear
+    if (ImGui_ImplOpenGL3_CreateDeviceObjects() && io.Fonts->TexID && oneToOne) {
         glBindTexture(GL_TEXTURE_2D, GLuint(intptr_t(io.Fonts->TexID)));
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -359,6 +363,7 @@ int guiCommand(int argc, char** argv) {
         GLuint viewTex = 0;
         int viewTexW = 0, viewTexH = 0; // its allocated size [px]
         std::chrono::steady_clock::time_point lastViewRequest{};
+        bool selectedAtStart = false; // --select applied (re-applied if a rebuild clears it early)
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
         bool dragging = false, dragMoved = false;
@@ -467,10 +472,14 @@ int guiCommand(int argc, char** argv) {
                 probe.start();
             }
             probe.copyTo(ui);
-            // --select: the agent is selected (and its inspector and view shown) at start; a
-            // smoke run selects at its frame.
-            const bool selectNow = o.smokePng.empty() ? o.smokeAgent >= 0 && uiFrame == 0 : snap.frame >= o.smokeFrames;
+            // --select: the agent is selected (and its inspector and view shown) at start, and
+            // again if the run is rebuilt in the first second (a replay resets it, which clears
+            // the selection); a smoke run selects at its frame.
+            const bool selectNow = o.smokePng.empty()
+                                       ? o.smokeAgent >= 0 && (uiFrame == 0 || (uiFrame < 60 && ui.selected < 0 && selectedAtStart))
+                                       : snap.frame >= o.smokeFrames;
             if (selectNow && ui.selected < 0) {
+                selectedAtStart = o.smokePng.empty();
                 for (int i = 0; i < int(sc.agents.size()); ++i)
                     if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
                         ui.selected = i;
@@ -697,8 +706,8 @@ int guiCommand(int argc, char** argv) {
             // the view is read (pick) and put on the window after them.
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
             glFlush();
-            // Hover tooltip: what the mouse was over in the last picked frame.
-            if (ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
+            // Hover tooltip: what the mouse was over in the last picked frame (not over a panel).
+            if (!io.WantCaptureMouse && ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
                 const int h = ui.hovered;
                 ImGui::SetTooltip("%s (%s)\nstate: %s\ngoal: %s", ui::agentLabel(sc, h).c_str(), sc.agents[h].role.c_str(),
                                   snap.minds[h]->state.empty() ? "-" : snap.minds[h]->state.c_str(),
@@ -951,8 +960,12 @@ int guiCommand(int argc, char** argv) {
                 ++events;
                 injected += line.find("\"injected\":true") != std::string::npos;
             }
-            std::printf("crowdsim gui: run at frame %lld: %d scenario events (%d injected), %lld edits applied\n",
-                        (long long)last->frame, events, injected, (long long)last->status.edits);
+            std::printf("crowdsim gui: run at frame %lld: %d scenario events (%d injected), %lld edits applied; "
+                        "brain %s, %s schedule, selected %s\n",
+                        (long long)last->frame, events, injected, (long long)last->status.edits, last->status.brain.c_str(),
+                        last->status.schedule == Schedule::Realtime ? "realtime" : "lockstep",
+                        ui.selected >= 0 && ui.selected < int(last->agentCount()) ? ui::agentLabel(*last->scenario, ui.selected).c_str()
+                                                                                   : "none");
         }
         runner.reset();
         views.reset();

@@ -136,6 +136,7 @@ void Compositor::draw(unsigned texture, int w, int h, const std::vector<PixelRec
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(mVerts.size() * sizeof(float)), mVerts.data(), GL_STREAM_DRAW);
     glDrawArrays(GL_TRIANGLES, 0, GLsizei(mVerts.size() / 2));
     glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
     glBindTexture(GL_TEXTURE_2D, 0);
     glUseProgram(0);
 }

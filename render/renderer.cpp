@@ -900,6 +900,7 @@ bool Renderer::init(std::string* error) {
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
         glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kAtlasCols * kCellW, kAtlasRows * kCellH, 0, GL_RED, GL_UNSIGNED_BYTE,
                      atlas.data());
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4); // GL's default, for whoever uploads next
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -1148,13 +1149,17 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             if (c.w <= 0.01f) continue;
             const float sx = (c.x / c.w * 0.5f + 0.5f) * float(w), sy = (0.5f - c.y / c.w * 0.5f) * float(h);
             if (sx < -w || sx > 2 * w || sy < -h || sy > 2 * h) continue;
-            // stb_easy_font has the printable ASCII characters only.
-            std::string text = t.text;
-            float width = 0;
-            for (char& ch : text) {
-                if (ch < 32 || ch > 126) ch = '?';
-                width += r.glyphAdvance[ch - 32];
+            // One line of stb_easy_font's printable ASCII: a line break becomes a space, a
+            // UTF-8 character (its lead byte and continuation bytes) one '?'.
+            std::string text;
+            text.reserve(t.text.size());
+            for (const char ch : t.text) {
+                const unsigned char u = static_cast<unsigned char>(ch);
+                if (u >= 0x80 && u < 0xC0) continue; // continuation byte
+                text.push_back(u >= 0x80 ? '?' : u == '\n' || u == '\t' ? ' ' : u < 32 || u > 126 ? '?' : ch);
             }
+            float width = 0;
+            for (const char ch : text) width += r.glyphAdvance[ch - 32];
             const float tw = width * s;
             const float th = 7.0f * s;
             const float pad = 2.0f * s;

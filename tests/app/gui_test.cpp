@@ -133,12 +133,13 @@ TEST_CASE("under Xvfb: a timed run with an agent selected, the realtime schedule
     CHECK(r.out.find("3D view at 50% of the window") != std::string::npos);
     CHECK(r.out.find("CPU per UI frame") != std::string::npos);
     CHECK(r.out.find("triangles") != std::string::npos);
+    CHECK(r.out.find("realtime schedule, selected #21") != std::string::npos);
     const Run bad = shell(app + "--schedule sometimes");
     CHECK(bad.code == 2);
     CHECK(bad.out.find("--schedule expects lockstep or realtime, got 'sometimes'") != std::string::npos);
     const Run badScale = shell(app + "--render-scale 10");
     CHECK(badScale.code == 2);
-    CHECK(badScale.out.find("--render-scale") != std::string::npos);
+    CHECK(badScale.out.find("--render-scale expects an integer in 25..100, got '10'") != std::string::npos);
 }
 
 TEST_CASE("without a display the app says so and runs the scene headless") {

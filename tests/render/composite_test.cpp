@@ -74,6 +74,13 @@ TEST_CASE("uncoveredRects: the frame minus the covers, disjoint, with strips joi
             }
         CHECK(c.covered == expected);
     }
+    SUBCASE("strips with the same cut are joined into one rectangle") {
+        // Two covers side by side along the bottom make two strips (x 0..5 and 5..10) with
+        // the same free rows 10..30: one rectangle comes out, not two.
+        const auto r = uncoveredRects(10, 30, {{0, 0, 5, 10}, {5, 0, 10, 10}});
+        REQUIRE(r.size() == 1);
+        CHECK(r[0] == PixelRect{0, 10, 10, 30});
+    }
     SUBCASE("the frame wholly covered: nothing") {
         CHECK(uncoveredRects(16, 16, {{0, 0, 8, 16}, {8, 0, 16, 16}}).empty());
         CHECK(uncoveredRects(0, 10, {}).empty());
@@ -164,7 +171,10 @@ TEST_CASE("Compositor: a bilinear stretch of a BGRA view gives glBlitFramebuffer
     REQUIRE(a.data.size() == b.data.size());
     int worst = 0;
     for (size_t k = 0; k < a.data.size(); ++k) worst = std::max(worst, std::abs(int(a.data[k]) - int(b.data[k])));
-    CHECK(worst <= 1); // llvmpipe's 8-bit fast path may round by one
+    // The same texel mapping and filter as the blit. (Here the target has depth and an ID
+    // attachment, so llvmpipe takes its general path; on the app's window, which has
+    // neither, it takes the 8-bit linear path, which may round by one.)
+    CHECK(worst <= 1);
 }
 
 } // TEST_SUITE

@@ -405,6 +405,9 @@ TEST_CASE("decluttered texts: one that would overlap a text drawn before it is l
     // Its anchor out of view, a text is left out rather than pushed in at the edge.
     CHECK(inkOf({first, apart, text(8, 0, "outside")}, true) == alone);
     CHECK(inkOf({first, apart, text(8, 0, "outside")}, false) > alone); // clamped into the frame
+    // One line of ASCII: a UTF-8 character is one '?', a line break a space.
+    CHECK(inkOf({text(0, 0, "caf\xc3\xa9 ok")}, false) == inkOf({text(0, 0, "caf? ok")}, false));
+    CHECK(inkOf({text(0, 0, "two\nlines")}, false) == inkOf({text(0, 0, "two lines")}, false));
 }
 
 TEST_CASE("rendered and geometric perception agree on the museum scene") {
