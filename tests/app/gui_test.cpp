@@ -142,6 +142,26 @@ TEST_CASE("under Xvfb: a timed run with an agent selected, the realtime schedule
     CHECK(badScale.out.find("--render-scale expects an integer in 25..100, got '10'") != std::string::npos);
 }
 
+TEST_CASE("under Xvfb: a click on an agent in the viewport selects it") {
+    REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
+    const fs::path dir = tempDir("pick");
+    // Paused at frame 0: visitor #21 (Aiden) stands at its spawn point (1.2, 7.5), in view
+    // once the panels over the hall's west side are closed.
+    const Run r = scripted(dir, "club_fair.json", R"(wait 10
+click menu/windows
+click windows/conversations
+click menu/windows
+click windows/metrics
+click-world 1.2 7.5
+wait 10
+quit
+)", "--paused");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("selected #21 Aiden") != std::string::npos);
+    fs::remove_all(dir);
+}
+
 TEST_CASE("without a display the app says so and runs the scene headless") {
     const fs::path dir = tempDir("headless");
     const Run r = shell("cd " + dir.string() + " && env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(CROWDSIM_EXE));
