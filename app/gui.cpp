@@ -350,8 +350,12 @@ int guiCommand(int argc, char** argv) {
         glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
         GLFWwindow* viewContext = glfwCreateWindow(16, 16, "crowdsim views", nullptr, nullptr);
         glfwMakeContextCurrent(window);
+        // This thread holds glLock for each frame's GL calls, from the first to the swap, and
+        // lets go between frames: the view worker draws then (see ViewWorker). Declared
+        // before the worker, so it outlives it.
+        std::mutex glLock;
         std::unique_ptr<ViewWorker> views;
-        if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240);
+        if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240, glLock);
         else ui.message(1, "no second GL context: first-person views are off");
         bool autoScale = o.renderScale == 0;
         float renderScale = 1.0f; // 3D view resolution / window resolution while adapting [0.5..1]
@@ -495,6 +499,7 @@ int guiCommand(int argc, char** argv) {
                 glfwWaitEvents();
                 continue;
             }
+            std::unique_lock<std::mutex> gl(glLock);
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
             if (script.active()) {
@@ -893,6 +898,7 @@ int guiCommand(int argc, char** argv) {
                 if (want != title) glfwSetWindowTitle(window, want.c_str()), title = want;
             }
             glfwSwapBuffers(window);
+            gl.unlock();
             lap(kSwap);
             frameStages.push_back(thisFrame);
             thisFrame = {};

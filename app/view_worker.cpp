@@ -10,8 +10,8 @@
 
 namespace crowd::app {
 
-ViewWorker::ViewWorker(GLFWwindow* context, int width, int height)
-    : mContext(context), mWidth(width), mHeight(height), mThread([this] { loop(); }) {}
+ViewWorker::ViewWorker(GLFWwindow* context, int width, int height, std::mutex& glLock)
+    : mContext(context), mGlLock(glLock), mWidth(width), mHeight(height), mThread([this] { loop(); }) {}
 
 ViewWorker::~ViewWorker() {
     {
@@ -49,12 +49,15 @@ std::string ViewWorker::error() const {
 void ViewWorker::loop() {
     // The GL function pointers were loaded with the window's context; both contexts come
     // from the same driver, so they serve this one too.
+    std::unique_lock<std::mutex> gl(mGlLock);
     glfwMakeContextCurrent(mContext);
     {
         render::Renderer renderer;
         render::Framebuffer fb;
         std::string error;
-        if (!renderer.init(&error) || !fb.create(mWidth, mHeight, &error)) {
+        const bool ready = renderer.init(&error) && fb.create(mWidth, mHeight, &error);
+        gl.unlock();
+        if (!ready) {
             std::lock_guard<std::mutex> lock(mMutex);
             mError = "first-person views: " + error;
         } else {
@@ -84,10 +87,12 @@ void ViewWorker::loop() {
                 // machine with the main view's rasterizer.
                 o.lowDetail = snap->agentCount() > 300;
                 if (o.lowDetail) o.farLodPixels = 24;
+                gl.lock();
                 fb.bind();
                 renderer.draw(scene, eye, 0, 0, mWidth, mHeight, o);
                 render::Pixels px;
                 fb.readColorRaw(px.data);
+                gl.unlock();
                 px.width = mWidth, px.height = mHeight, px.channels = 4;
                 std::lock_guard<std::mutex> lock(mMutex);
                 mDone = std::move(px);
@@ -96,6 +101,7 @@ void ViewWorker::loop() {
                 mFresh = true;
             }
         }
+        gl.lock(); // for the destructors' GL calls
     } // GL objects freed with the context current
     glfwMakeContextCurrent(nullptr);
 }

@@ -1,6 +1,11 @@
 // The desktop app's first-person views (DESIGN §8): rendered on a thread of their own, in a
 // GL context of their own (a hidden GLFW window's), so the UI never waits for them. The UI
 // asks for a view of an agent in a snapshot; it picks the latest finished one up later.
+//
+// The two contexts never make GL calls at the same time: each thread holds a shared GL lock
+// while it does. Mesa 22.3's llvmpipe is not safe with two contexts drawing at once on two
+// threads (a core dump showed the worker's first texture upload crash inside the driver
+// while the main thread drew, about once in a hundred runs).
 #pragma once
 
 #include <condition_variable>
@@ -20,7 +25,9 @@ class ViewWorker {
 public:
     /// `context`: a hidden window whose context this worker makes current on its thread (the
     /// window itself must be created on the main thread, as GLFW requires).
-    ViewWorker(GLFWwindow* context, int width, int height);
+    /// `glLock`: held by this worker around all its GL calls; the owner of the other
+    /// context holds it around its own.
+    ViewWorker(GLFWwindow* context, int width, int height, std::mutex& glLock);
     /// Stops and joins the thread; the caller then destroys the hidden window.
     ~ViewWorker();
     ViewWorker(const ViewWorker&) = delete;
@@ -38,6 +45,7 @@ public:
 private:
     void loop();
     GLFWwindow* mContext;
+    std::mutex& mGlLock;
     int mWidth, mHeight;
     mutable std::mutex mMutex;
     std::condition_variable mWake;
