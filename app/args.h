@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,20 @@ public:
     const std::string& error() const { return mError; }
     void fail(const std::string& e) {
         if (mError.empty()) mError = e;
+    }
+    /// The value of `name`, which must be one of `allowed` (else an error naming them).
+    std::string choice(const std::string& name, std::initializer_list<const char*> allowed) {
+        const std::string v = value(name);
+        if (!mError.empty()) return v;
+        std::string list;
+        size_t k = 0;
+        for (const char* a : allowed) {
+            if (v == a) return v;
+            list.append(k == 0 ? "" : k + 1 == allowed.size() ? " or " : ", ").append(a);
+            ++k;
+        }
+        fail(name + " expects " + list + ", got '" + v + "'");
+        return v;
     }
 
 private:

@@ -185,11 +185,7 @@ int guiCommand(int argc, char** argv) {
         else if (args.flag("--show")) o.show = args.value("--show");
         else if (args.flag("--script")) o.script = args.value("--script");
         else if (args.flag("--render-scale")) o.renderScale = int(args.integer("--render-scale", 25, 100));
-        else if (args.flag("--schedule")) {
-            const std::string v = args.value("--schedule");
-            if (v != "lockstep" && v != "realtime") args.fail("--schedule expects lockstep or realtime, got '" + v + "'");
-            o.realtime = v == "realtime";
-        }
+        else if (args.flag("--schedule")) o.realtime = args.choice("--schedule", {"lockstep", "realtime"}) == "realtime";
         else if (args.flag("--brain")) {
             o.brain = args.value("--brain");
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
@@ -360,6 +356,7 @@ int guiCommand(int argc, char** argv) {
         bool autoScale = o.renderScale == 0;
         float renderScale = 1.0f; // 3D view resolution / window resolution while adapting [0.5..1]
         const float fixedScale = o.renderScale > 0 ? float(o.renderScale) / 100.0f : 1.0f; // when not adapting
+        auto viewScale = [&] { return autoScale ? renderScale : fixedScale; };
         double lastMx = -1, lastMy = -1;
         render::Trails trails(150);
         int64_t trailFrame = -1;
@@ -367,7 +364,6 @@ int guiCommand(int argc, char** argv) {
         GLuint viewTex = 0;
         int viewTexW = 0, viewTexH = 0; // its allocated size [px]
         std::chrono::steady_clock::time_point lastViewRequest{};
-        bool selectedAtStart = false; // --select applied (re-applied if a rebuild clears it early)
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
         bool dragging = false, dragMoved = false;
@@ -479,11 +475,8 @@ int guiCommand(int argc, char** argv) {
             // --select: the agent is selected (and its inspector and view shown) at start, and
             // again if the run is rebuilt in the first second (a replay resets it, which clears
             // the selection); a smoke run selects at its frame.
-            const bool selectNow = o.smokePng.empty()
-                                       ? o.smokeAgent >= 0 && (uiFrame == 0 || (uiFrame < 60 && ui.selected < 0 && selectedAtStart))
-                                       : snap.frame >= o.smokeFrames;
+            const bool selectNow = o.smokePng.empty() ? o.smokeAgent >= 0 && uiFrame < 60 : snap.frame >= o.smokeFrames;
             if (selectNow && ui.selected < 0) {
-                selectedAtStart = o.smokePng.empty();
                 for (int i = 0; i < int(sc.agents.size()); ++i)
                     if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
                         ui.selected = i;
@@ -688,7 +681,7 @@ int guiCommand(int argc, char** argv) {
                 if (recent[26] > 30.0 && renderScale > 0.5f) renderScale -= 0.125f;
                 else if (recent[26] < 22.0 && renderScale < 1.0f) renderScale += 0.125f;
             }
-            const float scale = autoScale ? renderScale : fixedScale;
+            const float scale = viewScale();
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
             if (sceneFb.width() != rw || sceneFb.height() != rh) {
                 if (!sceneFb.create(rw, rh, &error, render::Framebuffer::kBgra)) {
@@ -769,7 +762,7 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("navmesh", nullptr, &ui.overlays.navmesh);
                     ImGui::Separator();
                     ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &autoScale);
-                    ImGui::TextDisabled("3D view at %.0f%% of the window", (autoScale ? renderScale : fixedScale) * 100);
+                    ImGui::TextDisabled("3D view at %.0f%% of the window", viewScale() * 100);
                     ImGui::Separator();
                     const char* colours[] = {"colour by role", "colour by state", "colour by group"};
                     for (int c = 0; c < 3; ++c)
@@ -935,7 +928,7 @@ int guiCommand(int argc, char** argv) {
             std::printf("crowdsim gui: CPU per UI frame: %.1f ms in all threads, %.1f ms in the UI thread; panels: %.0f triangles\n",
                         double(std::clock() - cpuStart) * 1000.0 / CLOCKS_PER_SEC / n, (threadCpu() - uiCpuStart) * 1000.0 / n,
                         double(imguiTriangles) / n);
-            std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", (autoScale ? renderScale : fixedScale) * 100);
+            std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", viewScale() * 100);
             std::printf("crowdsim gui: per UI frame: scene build %.1f ms, 3D draw %.1f ms, first-person view %.1f ms, "
                         "panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
                         stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,

@@ -99,7 +99,7 @@ int runCommand(int argc, char** argv) {
         else if (args.flag("--every")) every = args.integer("--every", 1, 1000000);
         else if (args.flag("--quiet")) quiet = true;
         else if (args.flag("--brain")) brainName = args.value("--brain");
-        else if (args.flag("--schedule")) scheduleName = args.value("--schedule");
+        else if (args.flag("--schedule")) scheduleName = args.choice("--schedule", {"lockstep", "realtime"});
         else if (llmOptions.parse(args)) {}
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (scenarioPath.empty()) scenarioPath = args.next();
@@ -109,8 +109,6 @@ int runCommand(int argc, char** argv) {
     const bool replay = brainName.rfind("replay:", 0) == 0 && brainName.size() > 7;
     if (args.ok() && brainName != "rule" && brainName != "none" && brainName != "llm" && !replay)
         args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + brainName + "'");
-    if (args.ok() && scheduleName != "lockstep" && scheduleName != "realtime")
-        args.fail("--schedule expects lockstep or realtime, got '" + scheduleName + "'");
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
                              "[--seed S] [--out DIR] [--threads T] [--every N]\n"

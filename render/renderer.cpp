@@ -1144,15 +1144,18 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             float x0, y0, x1, y1;
         };
         std::vector<Box> kept; // declutterText: the boxes drawn so far [px]
+        std::string text;      // per text, reused
         for (const SceneText& t : r.texts) {
             const glm::vec4 c = vp * glm::vec4(t.x, t.y, t.z, 1);
             if (c.w <= 0.01f) continue;
             const float sx = (c.x / c.w * 0.5f + 0.5f) * float(w), sy = (0.5f - c.y / c.w * 0.5f) * float(h);
             if (sx < -w || sx > 2 * w || sy < -h || sy > 2 * h) continue;
+            // Decluttered, only texts whose anchor is in view: one kept inside the frame from
+            // outside it would take the place of one that belongs there.
+            if (o.declutterText && (sx < 0 || sx > float(w) || sy < 0 || sy > float(h))) continue;
             // One line of stb_easy_font's printable ASCII: a line break becomes a space, a
             // UTF-8 character (its lead byte and continuation bytes) one '?'.
-            std::string text;
-            text.reserve(t.text.size());
+            text.clear();
             for (const char ch : t.text) {
                 const unsigned char u = static_cast<unsigned char>(ch);
                 if (u >= 0x80 && u < 0xC0) continue; // continuation byte
@@ -1167,9 +1170,6 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             // Kept inside the frame so names near the edge stay readable.
             x0 = std::clamp(x0, pad, std::max(pad, float(w) - tw - pad));
             if (o.declutterText) {
-                // Only texts whose anchor is in view: one kept inside the frame from outside
-                // it would take the place of one that belongs there.
-                if (sx < 0 || sx > float(w) || sy < 0 || sy > float(h)) continue;
                 const Box box{x0 - pad, y0 - pad, x0 + tw + pad, y0 + th + pad + (t.bubble ? 4 * s : 0)};
                 if (std::any_of(kept.begin(), kept.end(), [&](const Box& k) {
                         return box.x0 < k.x1 && k.x0 < box.x1 && box.y0 < k.y1 && k.y0 < box.y1;

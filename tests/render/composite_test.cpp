@@ -32,6 +32,15 @@ Coverage coverage(int w, int h, const std::vector<PixelRect>& rects) {
     return c;
 }
 
+/// One OSMesa context for the suite's GL cases, current on this thread.
+void context() {
+    static std::string error;
+    static std::unique_ptr<OsMesaContext> c = OsMesaContext::create(&error);
+    INFO(error);
+    REQUIRE(c);
+    REQUIRE(c->makeCurrent());
+}
+
 bool inside(const std::vector<PixelRect>& rects, int x, int y) {
     return std::any_of(rects.begin(), rects.end(), [&](const PixelRect& r) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; });
 }
@@ -88,11 +97,8 @@ TEST_CASE("uncoveredRects: the frame minus the covers, disjoint, with strips joi
 }
 
 TEST_CASE("Compositor: the texture stretched over the frame, drawn only inside the rectangles") {
+    context();
     std::string error;
-    std::unique_ptr<OsMesaContext> ctx = OsMesaContext::create(&error);
-    INFO(error);
-    REQUIRE(ctx);
-    REQUIRE(ctx->makeCurrent());
     // A 4 x 2 texture of distinct colours, shown on a 64 x 32 frame: each texel 16 x 16 px.
     const uint8_t texels[4 * 2 * 4] = {
         255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 0, 255,    // bottom row
@@ -121,9 +127,8 @@ TEST_CASE("Compositor: the texture stretched over the frame, drawn only inside t
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 64; ++x) {
             const uint8_t* p = &px.data[(size_t(31 - y) * 64 + x) * 3]; // readColor rows run from the top
-            const uint8_t* want = inside(panel, x, y) ? nullptr : &texels[(size_t(y / 16) * 4 + x / 16) * 4];
-            const uint8_t white[3] = {255, 255, 255};
-            const uint8_t* w = want ? want : white;
+            static const uint8_t white[3] = {255, 255, 255}; // the clear colour, under the panel
+            const uint8_t* w = inside(panel, x, y) ? white : &texels[(size_t(y / 16) * 4 + x / 16) * 4];
             wrong += p[0] != w[0] || p[1] != w[1] || p[2] != w[2];
         }
     CHECK(wrong == 0);
@@ -131,11 +136,8 @@ TEST_CASE("Compositor: the texture stretched over the frame, drawn only inside t
 }
 
 TEST_CASE("Compositor: a bilinear stretch of a BGRA view gives glBlitFramebuffer's picture") {
+    context();
     std::string error;
-    std::unique_ptr<OsMesaContext> ctx = OsMesaContext::create(&error);
-    INFO(error);
-    REQUIRE(ctx);
-    REQUIRE(ctx->makeCurrent());
     // A 16 x 8 view of coloured cells, drawn by scissored clears, stretched to 40 x 20 (2.5x).
     Framebuffer view;
     REQUIRE(view.create(16, 8, &error, Framebuffer::kBgra));
