@@ -35,7 +35,7 @@
 #include "render/composite.h"
 #include "render/image.h"
 #include "sim/llm/llm_brain.h"
-#include "sim/llm/transport.h"
+#include "sim/llm/probe.h"
 #include "render/renderer.h"
 #include "render/snapshot_scene.h"
 #include "sim/perception.h"
@@ -148,12 +148,12 @@ struct Probe {
             if (!lo.finish(&e)) problems.push_back(e);
             for (const std::string& p : lo.config.check()) problems.push_back(p);
             for (const std::string& p : problems) text += (text.empty() ? "" : "\n") + p;
-            if (problems.empty())
-                for (const llm::Endpoint& ep : lo.config.endpoints) {
-                    std::string error, warning;
-                    const bool ok = llm::probeEndpoint(lo.config, ep, &error, &warning);
-                    text += (text.empty() ? "" : "\n") + ep.baseUrl + ": " + (ok ? "ok" : error) + (warning.empty() ? "" : " (" + warning + ")");
-                }
+            if (problems.empty()) {
+                const llm::ProbeReport rep = llm::probeServers(lo.config);
+                for (const std::string& p : rep.passed) text += (text.empty() ? "" : "\n") + ("ok: " + p);
+                for (const std::string& w : rep.warnings) text += (text.empty() ? "" : "\n") + ("warning: " + w);
+                if (!rep.ok) text += (text.empty() ? "" : "\n") + ("failed: " + rep.error);
+            }
             std::lock_guard<std::mutex> lock(mutex);
             result = text;
             running = false;

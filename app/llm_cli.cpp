@@ -1,5 +1,6 @@
 #include "app/llm_cli.h"
 
+#include <cstdio>
 #include <cstdlib>
 
 namespace crowd::app {
@@ -41,7 +42,27 @@ bool LlmOptions::parse(Args& args) {
     } else if (args.flag("--concurrency")) {
         concurrency = int(args.integer("--concurrency", 1, 1024));
     } else if (args.flag("--temperature")) c.temperature = number(args, "--temperature", 0, 2);
-    else if (args.flag("--max-tokens")) c.maxTokens = int(args.integer("--max-tokens", 16, 32768));
+    else if (args.flag("--max-tokens")) {
+        c.maxTokens = int(args.integer("--max-tokens", 0, 32768));
+        if (args.ok() && c.maxTokens > 0 && c.maxTokens < 16) args.fail("--max-tokens expects 0 (sized per prompt) or 16..32768");
+    } else if (args.flag("--context")) {
+        c.contextTokens = int(args.integer("--context", 0, 10000000));
+        if (args.ok() && c.contextTokens > 0 && c.contextTokens < 512) args.fail("--context expects 0 (unknown) or 512..10000000 tokens");
+    } else if (args.flag("--max-reply-bytes")) c.maxReplyBytes = args.integer("--max-reply-bytes", 4096, int64_t(1) << 30);
+    else if (args.flag("--max-retry-after")) c.maxRetryAfter = number(args, "--max-retry-after", 0, 3600);
+    else if (args.flag("--schema-dialect")) {
+        const std::string v = args.choice("--schema-dialect", {"auto", "openai", "full"});
+        c.dialect = v == "openai" ? llm::SchemaDialect::OpenAI : v == "full" ? llm::SchemaDialect::Full : llm::SchemaDialect::Auto;
+    } else if (args.flag("--perception")) {
+        const std::string v = args.choice("--perception", {"auto", "text", "image", "both"});
+        c.perception = v == "text" ? llm::Perception::Text : v == "image" ? llm::Perception::Image
+                       : v == "both" ? llm::Perception::Both : llm::Perception::Auto;
+    } else if (args.flag("--llm-image-size")) {
+        const std::string v = args.value("--llm-image-size");
+        if (std::sscanf(v.c_str(), "%dx%d", &c.imageWidth, &c.imageHeight) != 2 || c.imageWidth < 16 || c.imageHeight < 16 ||
+            c.imageWidth > 4096 || c.imageHeight > 4096)
+            args.fail("--llm-image-size expects WxH with each side in 16..4096, got '" + v + "'");
+    } else if (args.flag("--llm-image-detail")) c.imageDetail = args.choice("--llm-image-detail", {"low", "high", "auto"});
     else if (args.flag("--llm-seed")) c.seed = args.integer("--llm-seed", 0, INT32_MAX);
     else if (args.flag("--llm-vision")) {
         const std::string v = args.value("--llm-vision");
@@ -78,10 +99,12 @@ bool LlmOptions::finish(std::string* error) {
 const char* llmUsage() {
     return "  LLM brain (--brain llm; OPENAI_BASE_URL, OPENAI_API_KEY, CROWD_LLM_MODEL from the environment):\n"
            "    [--model M] [--dialog-model M] [--movement-model M] [--endpoint URL[,LIMIT]]...\n"
-           "    [--concurrency N] [--temperature T] [--max-tokens N] [--llm-seed S] [--llm-vision on|off]\n"
-           "    [--structured json_schema|json_object] [--repair] [--timeout S] [--connect-timeout S]\n"
-           "    [--retries N] [--backoff S] [--cache DIR] [--prices FILE] [--budget USD] [--prompts DIR]\n"
-           "    [--no-probe]\n"
+           "    [--concurrency N] [--temperature T] [--max-tokens N] [--context TOKENS] [--llm-seed S]\n"
+           "    [--llm-vision on|off] [--perception auto|text|image|both] [--llm-image-size WxH]\n"
+           "    [--llm-image-detail low|high|auto] [--structured json_schema|json_object]\n"
+           "    [--schema-dialect auto|openai|full] [--repair] [--timeout S] [--connect-timeout S]\n"
+           "    [--retries N] [--backoff S] [--max-retry-after S] [--max-reply-bytes N] [--cache DIR]\n"
+           "    [--prices FILE] [--budget USD] [--prompts DIR] [--no-probe]\n"
            "  Replay (--brain replay:RUN_DIR): [--prompts DIR]\n";
 }
 

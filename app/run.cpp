@@ -19,7 +19,7 @@
 #include "app/run_render.h"
 #include "app/llm_cli.h"
 #include "sim/llm/llm_brain.h"
-#include "sim/llm/transport.h"
+#include "sim/llm/probe.h"
 #include "sim/rule_brain.h"
 #include "sim/snapshot.h"
 #include "sim/world.h"
@@ -163,18 +163,18 @@ int runCommand(int argc, char** argv) {
         }
     }
     if (brainName == "llm") {
-        auto b = llm::LlmBrain::create(llmOptions.config, outDir, &error);
+        auto b = llm::LlmBrain::create(llmOptions.config, outDir, &error, scheduleName);
         if (!b) {
             std::fprintf(stderr, "crowdsim run: the LLM brain cannot start:\n%s\n", error.c_str());
             return 2;
         }
-        for (const llm::Endpoint& ep : llmOptions.config.endpoints) {
-            std::string warning;
-            if (llmOptions.probe && !llm::probeEndpoint(llmOptions.config, ep, &error, &warning)) {
-                std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+        if (llmOptions.probe) {
+            const llm::ProbeReport rep = llm::probeServers(llmOptions.config);
+            for (const std::string& w : rep.warnings) std::fprintf(stderr, "crowdsim run: warning: %s\n", w.c_str());
+            if (!rep.ok) {
+                std::fprintf(stderr, "crowdsim run: %s\n(--no-probe skips this check)\n", rep.error.c_str());
                 return 2;
             }
-            if (!warning.empty()) std::fprintf(stderr, "crowdsim run: warning: %s\n", warning.c_str());
         }
         llmBrain = b.get();
         world->setBrain(std::move(b));
@@ -190,7 +190,13 @@ int runCommand(int argc, char** argv) {
     std::unique_ptr<RunRendering> rendering;
     // A vision-capable model (--llm-vision on) gets each deciding agent's rendered view, so
     // it turns the rendered perception (--vision) on.
-    if (brainName == "llm" && llmOptions.config.vision) renderFlags.vision = renderFlags.images = true;
+    if (brainName == "llm" && llmOptions.config.vision) {
+        renderFlags.vision = renderFlags.images = true;
+        // The views a model gets are the model's size (--llm-image-size, default 512x384),
+        // unless --view-size asked for another.
+        if (!renderFlags.viewSizeSet)
+            renderFlags.viewWidth = llmOptions.config.imageWidth, renderFlags.viewHeight = llmOptions.config.imageHeight;
+    }
     if (renderFlags.any() && !(rendering = RunRendering::create(renderFlags, sc, *world, outDir, &error))) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;

@@ -32,7 +32,7 @@ bool RenderFlags::parse(Args& args) {
     else if (args.flag("--video-every")) videoEvery = args.integer("--video-every", 1, 1000000);
     else if (args.flag("--vision")) vision = true;
     else if (args.flag("--save-views")) saveViews = vision = true;
-    else if (args.flag("--view-size")) parseSize(args, "--view-size", viewWidth, viewHeight);
+    else if (args.flag("--view-size")) parseSize(args, "--view-size", viewWidth, viewHeight), viewSizeSet = true;
     else if (args.flag("--video-size")) parseSize(args, "--video-size", videoWidth, videoHeight);
     else if (args.flag("--view-fov")) viewFov = float(args.integer("--view-fov", 1, 160));
     else return false;

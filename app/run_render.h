@@ -27,6 +27,7 @@ struct RenderFlags {
     bool images = false;       ///< Movement requests carry the views as PNG (a vision-capable mind reads them).
                                ///< (implies --vision).
     int viewWidth = 160, viewHeight = 120; ///< --view-size WxH [px]
+    bool viewSizeSet = false;  ///< --view-size was given.
     float viewFov = 0;         ///< --view-fov DEG; 0: the perception's field of view.
     int videoWidth = 1280, videoHeight = 720; ///< --video-size WxH [px]
     /// Consumes one renderer flag (and its value) if the next token is one.

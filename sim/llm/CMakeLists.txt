@@ -2,9 +2,11 @@ find_package(CURL REQUIRED)
 
 add_library(crowd_llm STATIC
   digest.cpp
+  untrusted.cpp
   config.cpp
   protocol.cpp
   transport.cpp
+  probe.cpp
   llm_brain.cpp
 )
 target_include_directories(crowd_llm PUBLIC ${PROJECT_SOURCE_DIR})

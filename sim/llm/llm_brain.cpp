@@ -13,6 +13,7 @@
 #include "sim/llm/digest.h"
 #include "sim/llm/protocol.h"
 #include "sim/llm/transport.h"
+#include "sim/llm/untrusted.h"
 #include "sim/view_source.h"
 
 namespace crowd::llm {
@@ -33,7 +34,11 @@ nlohmann::ordered_json LlmStats::toJson() const {
                 {"retries", retries},
                 {"repairs", repairs},
                 {"cache_hits", cacheHits},
+                {"clamped", clamped},
+                {"trimmed_events", trimmedEvents},
                 {"prompt_tokens", promptTokens},
+                {"cached_prompt_tokens", cachedPromptTokens},
+                {"prompt_tokens_max", promptTokensMax},
                 {"completion_tokens", completionTokens},
                 {"cost_usd", costUsd},
                 {"budget_stopped", budgetStopped},
@@ -47,7 +52,7 @@ namespace {
 // The error text of a failure answer: kind first (counted), then why, then the raw reply.
 std::string failureText(const std::string& kind, const std::string& error, const std::string& raw) {
     std::string t = kind + ": " + error;
-    if (!raw.empty()) t += "; raw answer: " + (raw.size() > 400 ? raw.substr(0, 400) + "..." : raw);
+    if (!raw.empty()) t += "; raw answer: " + utf8Cut(utf8Sanitize(raw), 400);
     return t;
 }
 
@@ -134,6 +139,7 @@ struct LlmBrain::Impl {
         if (!e.kind.empty()) j["error_kind"] = e.kind, j["error"] = e.error;
         j["content"] = e.content;
         j["usage"] = {{"prompt_tokens", e.prompt}, {"completion_tokens", e.completion}};
+        if (e.built.trimmedEvents) j["trimmed_events"] = e.built.trimmedEvents;
         if (!e.built.imageHash.empty()) j["image"] = "llm_images/" + e.built.imageHash + ".png";
         j["exchanges"] = e.exchanges;
         record << j.dump() << '\n';
@@ -198,6 +204,7 @@ struct LlmBrain::Impl {
 
     void submit(uint64_t id, const sim::Scenario& sc, BuiltRequest built, int64_t frame) {
         ++stats.requests;
+        stats.trimmedEvents += built.trimmedEvents;
         Entry& e = entries[id];
         e.built = std::move(built);
         e.issued = frame;
@@ -247,7 +254,9 @@ struct LlmBrain::Impl {
         x["seconds"] = r.seconds;
         latencies.push_back(r.seconds * 1000.0);
         while (latencies.size() > 1000) latencies.pop_front();
-        const Json reply = Json::parse(r.body, nullptr, false);
+        // The body is UTF-8 by now (the transport replaced invalid bytes); nesting is checked
+        // before the parser sees it.
+        const Json reply = parseUntrusted(r.body);
         if (record.is_open()) x["reply"] = reply.is_discarded() ? Json(r.body) : reply;
         if (r.outcome != Outcome::Ok) {
             if (!r.error.empty()) x["error"] = r.error;
@@ -260,12 +269,29 @@ struct LlmBrain::Impl {
         const std::string model = e.built.body.value("model", "");
         if (reply.contains("usage") && reply["usage"].is_object()) {
             const Json& u = reply["usage"];
-            account(e, model, u.value("prompt_tokens", int64_t(0)), u.value("completion_tokens", int64_t(0)));
+            auto count = [](const Json& o, const char* k) {
+                return o.is_object() && o.contains(k) && o[k].is_number_integer() ? std::max<int64_t>(0, o[k].get<int64_t>()) : 0;
+            };
+            const int64_t prompt = count(u, "prompt_tokens");
+            account(e, model, prompt, count(u, "completion_tokens"));
+            stats.promptTokensMax = std::max(stats.promptTokensMax, prompt);
+            // Prompt tokens the server took from its prefix cache: OpenAI and vLLM report
+            // usage.prompt_tokens_details.cached_tokens.
+            if (u.contains("prompt_tokens_details")) stats.cachedPromptTokens += count(u["prompt_tokens_details"], "cached_tokens");
         }
-        const Json& msg = reply["choices"][0]["message"];
-        const std::string content = msg.contains("content") && msg["content"].is_string() ? msg["content"].get<std::string>() : "";
+        const Json& choice = reply["choices"][0];
+        const Json& msg = choice["message"];
+        // Only "content" is the answer: a reasoning model's reasoning_content is not read.
+        const std::string content = msg.is_object() && msg.contains("content") && msg["content"].is_string()
+                                        ? msg["content"].get<std::string>() : "";
         e.content = content;
+        if (choice.contains("finish_reason") && choice["finish_reason"] == "length") {
+            return fail(id, e, "truncated",
+                        "the answer was cut at the token limit (max_tokens " + std::to_string(e.built.maxTokens) +
+                            "; raise --max-tokens, or leave it at 0 to size it from the schema)", content);
+        }
         const Checked c = checkAnswer(e.built, content);
+        stats.clamped += c.clamped;
         if (c.ok) {
             e.status = "ok";
             if (!config.cacheDir.empty()) storeCache(e.built.hash, content);
@@ -305,7 +331,8 @@ LlmBrain::~LlmBrain() {
     }
 }
 
-std::unique_ptr<LlmBrain> LlmBrain::create(const LlmConfig& config, const std::string& runDir, std::string* error) {
+std::unique_ptr<LlmBrain> LlmBrain::create(const LlmConfig& config, const std::string& runDir, std::string* error,
+                                           const std::string& schedule) {
     const std::vector<std::string> problems = config.check();
     if (!problems.empty()) {
         error->clear();
@@ -323,7 +350,9 @@ std::unique_ptr<LlmBrain> LlmBrain::create(const LlmConfig& config, const std::s
             *error = "cannot write " + (fs::path(runDir) / "llm.jsonl").string();
             return nullptr;
         }
-        m.record << Json{{"format", "crowdsim-llm-record"}, {"version", 1}, {"config", config.toJson()}}.dump() << '\n';
+        Json header = config.toJson();
+        header["schedule"] = schedule;
+        m.record << Json{{"format", "crowdsim-llm-record"}, {"version", 1}, {"config", header}}.dump() << '\n';
     }
     m.transport = std::make_unique<Transport>(config);
     return b;
@@ -392,6 +421,7 @@ struct ReplayBrain::Impl {
     Templates templates;
     LlmStats stats;
     std::string firstMismatch;
+    std::string schedule; ///< The schedule the record was made with, empty when it does not say.
     struct Recorded {
         std::string hash, status, content, error;
         int64_t applied = -1; ///< -1: never applied in the recorded run.
@@ -485,6 +515,14 @@ std::unique_ptr<ReplayBrain> ReplayBrain::create(const std::string& runDir, cons
                 m.config.vision = c.at("vision").get<bool>();
                 m.config.structured = c.at("structured").get<std::string>() == "json_object" ? StructuredMode::JsonObject
                                                                                             : StructuredMode::JsonSchema;
+                // Settings newer than the first records; their defaults are what those runs used.
+                m.config.contextTokens = c.value("context_tokens", 0);
+                m.config.dialect = c.value("dialect", "full") == "openai" ? SchemaDialect::OpenAI : SchemaDialect::Full;
+                const std::string perception = c.value("perception", "auto");
+                m.config.perception = perception == "text" ? Perception::Text : perception == "image" ? Perception::Image
+                                      : perception == "both" ? Perception::Both : Perception::Auto;
+                m.config.imageDetail = c.value("image_detail", "");
+                m.schedule = c.value("schedule", "");
             } catch (const std::exception& ex) {
                 *error = where + ": /config: " + ex.what();
                 return nullptr;
@@ -543,5 +581,6 @@ std::string ReplayBrain::statusJson() const {
 
 const LlmStats& ReplayBrain::stats() const { return mImpl->stats; }
 const std::string& ReplayBrain::firstMismatch() const { return mImpl->firstMismatch; }
+const std::string& ReplayBrain::recordedSchedule() const { return mImpl->schedule; }
 
 } // namespace crowd::llm

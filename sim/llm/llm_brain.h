@@ -33,12 +33,17 @@ struct LlmStats {
     int64_t requests = 0;       ///< Requests submitted by the World.
     int64_t answered = 0;       ///< Answers that passed the checks.
     int64_t failed = 0;         ///< Failure answers (the World keeps the previous parameters).
-    std::map<std::string, int64_t> failures; ///< By kind: timeout, network, http_error, bad_reply,
-                                             ///< empty_content, malformed_json, schema, unknown_name, budget.
+    std::map<std::string, int64_t> failures; ///< By kind: timeout, network, http_error, reply_too_large,
+                                             ///< bad_reply, truncated, empty_content, malformed_json, schema,
+                                             ///< unknown_name, budget, cancelled.
     int64_t retries = 0;        ///< Transport retries (429, 5xx, timeouts, drops).
     int64_t repairs = 0;        ///< Repair requests sent after an invalid answer.
     int64_t cacheHits = 0;
+    int64_t clamped = 0;        ///< Answer values mended to fit their schema (numbers out of range, texts too long).
+    int64_t trimmedEvents = 0;  ///< Memory events left out of prompts to fit the model's context.
     int64_t promptTokens = 0, completionTokens = 0;
+    int64_t cachedPromptTokens = 0; ///< Prompt tokens the servers reported served from their prefix cache.
+    int64_t promptTokensMax = 0;    ///< Largest prompt of one request, as the server counted it [tokens].
     double costUsd = 0;         ///< Estimate from the price table.
     bool budgetStopped = false;
     /// Tokens per agent id: {prompt, completion}; a dialog's tokens are split over its members.
@@ -52,8 +57,10 @@ struct LlmStats {
 class LlmBrain final : public sim::Brain {
 public:
     /// Checks the config, loads the templates and opens `runDir`/llm.jsonl (runDir empty:
-    /// no record). Returns null with every problem in `error`.
-    static std::unique_ptr<LlmBrain> create(const LlmConfig& config, const std::string& runDir, std::string* error);
+    /// no record), noting `schedule` ("lockstep" or "realtime") in its header so a replay
+    /// under the other schedule is refused. Returns null with every problem in `error`.
+    static std::unique_ptr<LlmBrain> create(const LlmConfig& config, const std::string& runDir, std::string* error,
+                                            const std::string& schedule = "lockstep");
     ~LlmBrain() override;
 
     const char* name() const override { return "llm"; }
@@ -93,6 +100,8 @@ public:
     const LlmStats& stats() const;
     /// The first request whose rebuilt hash differed from the record, with both hashes, or empty.
     const std::string& firstMismatch() const;
+    /// The schedule the record was made with ("lockstep", "realtime"), empty for records older than that note.
+    const std::string& recordedSchedule() const;
 
 private:
     ReplayBrain();

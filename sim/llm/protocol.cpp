@@ -1,6 +1,7 @@
 #include "sim/llm/protocol.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "sim/llm/digest.h"
+#include "sim/llm/untrusted.h"
 #include "sim/view_source.h"
 
 namespace crowd::llm {
@@ -191,12 +193,41 @@ Json strictObject(Json properties) {
     return Json{{"type", "object"}, {"properties", std::move(properties)}, {"required", required}, {"additionalProperties", false}};
 }
 
+// Longest free texts of an answer [characters]. The limits go into the schema (maxLength), so
+// a constrained decoder stops a rambling model in time, and size its token budget.
+constexpr int kObservationChars = 400, kReasoningChars = 600, kStateChars = 120, kSummaryChars = 240, kLineChars = 240;
+
+Json text(int maxChars) { return Json{{"type", "string"}, {"maxLength", maxChars}}; }
+
+// What the prompt's text costs [tokens], estimated at 3 bytes a token: English runs near 4,
+// numbers and JSON nearer 2.5, so this errs towards trimming a little early. An image is
+// counted as a flat 800 (OpenAI's high-detail tile count of a 512x384 view is 765).
+constexpr double kBytesPerToken = 3.0;
+constexpr int kImageTokens = 800;
+
+int estimateTokens(const Json& messages) {
+    size_t bytes = 0;
+    int images = 0;
+    for (const Json& m : messages) {
+        const Json& c = m["content"];
+        if (c.is_string()) bytes += c.get_ref<const std::string&>().size();
+        else
+            for (const Json& part : c) {
+                if (part.value("type", "") == "text") bytes += part["text"].get_ref<const std::string&>().size();
+                else ++images;
+            }
+        bytes += 8; // role and message framing
+    }
+    return int(double(bytes) / kBytesPerToken) + images * kImageTokens;
+}
+
 Json requestBody(const LlmConfig& c, const std::string& model, const std::string& name, const Json& schema,
-                 Json messages) {
-    Json b{{"model", model}, {"messages", std::move(messages)}, {"temperature", c.temperature}, {"max_tokens", c.maxTokens}};
+                 int maxTokens, Json messages) {
+    Json b{{"model", model}, {"messages", std::move(messages)}, {"temperature", c.temperature}, {"max_tokens", maxTokens}};
     if (c.seed >= 0) b["seed"] = c.seed;
     if (c.structured == StructuredMode::JsonSchema)
-        b["response_format"] = Json{{"type", "json_schema"}, {"json_schema", {{"name", name}, {"strict", true}, {"schema", schema}}}};
+        b["response_format"] = Json{{"type", "json_schema"},
+                                    {"json_schema", {{"name", name}, {"strict", true}, {"schema", schemaForDialect(schema, c.runDialect())}}}};
     else
         b["response_format"] = Json{{"type", "json_object"}};
     return b;
@@ -232,8 +263,28 @@ bool isInteger(const Json& v) {
     return std::isfinite(d) && std::floor(d) == d && std::fabs(d) < 9e15;
 }
 
-// Returns false with kind/error set; enum violations are the scene's ("unknown_name").
-bool conforms(const Json& schema, const Json& v, const std::string& path, std::string& kind, std::string& error) {
+// Code points in a UTF-8 string (what JSON Schema's maxLength counts).
+size_t codePoints(const std::string& s) {
+    size_t n = 0;
+    for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+    return n;
+}
+
+// The first `n` code points of `s`.
+std::string firstCodePoints(const std::string& s, size_t n) {
+    size_t i = 0;
+    for (size_t seen = 0; i < s.size(); ++i) {
+        if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80 && seen++ == n) break;
+    }
+    return s.substr(0, i);
+}
+
+// Checks `v` against the schema subset this file emits. Returns false with kind/error set;
+// enum violations are the scene's ("unknown_name"). What a decoder could not be made to
+// respect (llama.cpp ignores number limits; OpenAI's strict mode takes no length keywords)
+// is mended in place and counted in `clamped`: numbers out of range are clamped, strings
+// past maxLength cut, arrays past maxItems shortened.
+bool conforms(const Json& schema, Json& v, const std::string& path, std::string& kind, std::string& error, int& clamped) {
     auto fail = [&](const char* k, std::string e) {
         kind = k;
         error = (path.empty() ? std::string("/") : path) + ": " + e;
@@ -246,25 +297,26 @@ bool conforms(const Json& schema, const Json& v, const std::string& path, std::s
         for (const auto& req : schema["required"])
             if (!v.contains(req.get<std::string>())) return fail("schema", "missing field \"" + req.get<std::string>() + "\"");
         for (auto& [k, sub] : v.items()) {
-            if (!props.contains(k)) return fail("schema", "unexpected field \"" + k + "\"");
-            if (!conforms(props[k], sub, path + "/" + k, kind, error)) return false;
+            if (!props.contains(k)) return fail("schema", "unexpected field \"" + utf8Cut(k, 60) + "\"");
+            if (!conforms(props[k], sub, path + "/" + k, kind, error, clamped)) return false;
         }
         return true;
     }
     if (type == "array") {
         if (!v.is_array()) return fail("schema", std::string("expected an array, got ") + typeName(v));
         if (schema.contains("maxItems") && v.size() > schema["maxItems"].get<size_t>()) {
-            if (schema["maxItems"].get<size_t>() == 0 && !v.empty())
-                return fail("unknown_name", "must be empty here (nothing in the scene to name), got " + v.dump());
-            return fail("schema", "too many items");
+            if (schema["maxItems"].get<size_t>() == 0)
+                return fail("unknown_name", "must be empty here (nothing in the scene to name), got " + utf8Cut(v.dump(), 200));
+            v.erase(v.begin() + std::ptrdiff_t(schema["maxItems"].get<size_t>()), v.end());
+            ++clamped;
         }
         for (size_t i = 0; i < v.size(); ++i)
-            if (!conforms(schema["items"], v[i], path + "/" + std::to_string(i), kind, error)) return false;
+            if (!conforms(schema["items"], v[i], path + "/" + std::to_string(i), kind, error, clamped)) return false;
         return true;
     }
     if (type == "string" && !v.is_string()) return fail("schema", std::string("expected a string, got ") + typeName(v));
     if (type == "boolean" && !v.is_boolean()) return fail("schema", std::string("expected true or false, got ") + typeName(v));
-    if (type == "integer" && !isInteger(v)) return fail("schema", std::string("expected an integer, got ") + v.dump());
+    if (type == "integer" && !isInteger(v)) return fail("schema", std::string("expected an integer, got ") + utf8Cut(v.dump(), 60));
     if (type == "number" && (!v.is_number() || !std::isfinite(v.get<double>())))
         return fail("schema", std::string("expected a number, got ") + typeName(v));
     if (schema.contains("enum")) {
@@ -274,40 +326,142 @@ bool conforms(const Json& schema, const Json& v, const std::string& path, std::s
         if (!found) {
             std::string allowed;
             for (const auto& e : schema["enum"]) allowed += (allowed.empty() ? "" : ", ") + e.dump();
-            if (allowed.size() > 300) allowed = allowed.substr(0, 300) + "...";
-            return fail("unknown_name", v.dump() + " is not in the scene (allowed: " + allowed + ")");
+            return fail("unknown_name", utf8Cut(v.dump(), 100) + " is not in the scene (allowed: " + utf8Cut(allowed, 300) + ")");
         }
     }
-    if (schema.contains("minimum") && v.get<double>() < schema["minimum"].get<double>())
-        return fail("schema", v.dump() + " is below the minimum " + schema["minimum"].dump());
-    if (schema.contains("maximum") && v.get<double>() > schema["maximum"].get<double>())
-        return fail("schema", v.dump() + " is above the maximum " + schema["maximum"].dump());
+    if (schema.contains("minimum") && v.get<double>() < schema["minimum"].get<double>()) v = schema["minimum"], ++clamped;
+    if (schema.contains("maximum") && v.get<double>() > schema["maximum"].get<double>()) v = schema["maximum"], ++clamped;
+    if (schema.contains("maxLength") && v.is_string() && codePoints(v.get_ref<const std::string&>()) > schema["maxLength"].get<size_t>()) {
+        v = firstCodePoints(v.get<std::string>(), schema["maxLength"].get<size_t>());
+        ++clamped;
+    }
     return true;
 }
 
-std::string stripFence(std::string s) {
-    auto trim = [](std::string& t) {
-        const size_t a = t.find_first_not_of(" \t\r\n");
-        if (a == std::string::npos) return t.clear();
-        t = t.substr(a, t.find_last_not_of(" \t\r\n") - a + 1);
-    };
-    trim(s);
-    if (s.rfind("```", 0) == 0) {
-        const size_t nl = s.find('\n');
-        s = nl == std::string::npos ? "" : s.substr(nl + 1);
-        if (s.size() >= 3 && s.compare(s.size() - 3, 3, "```") == 0) s.resize(s.size() - 3);
-        trim(s);
+void trim(std::string& t) {
+    const size_t a = t.find_first_not_of(" \t\r\n");
+    if (a == std::string::npos) return t.clear();
+    t = t.substr(a, t.find_last_not_of(" \t\r\n") - a + 1);
+}
+
+// The JSON text of an answer. Reasoning models put <think>...</think> before it (an
+// unclosed one means the answer never came); json_object servers may wrap it in a code
+// fence, with or without words around the fence.
+std::string extractJson(std::string s) {
+    for (size_t a = s.find("<think>"); a != std::string::npos; a = s.find("<think>", a)) {
+        const size_t b = s.find("</think>", a);
+        if (b == std::string::npos) {
+            s.resize(a);
+            break;
+        }
+        s.erase(a, b + 8 - a);
     }
-    return s;
+    trim(s);
+    if (!s.empty() && s[0] == '{') return s;
+    const size_t fence = s.find("```");
+    if (fence == std::string::npos) return s;
+    const size_t nl = s.find('\n', fence);
+    if (nl == std::string::npos) return s;
+    const size_t close = s.find("```", nl);
+    std::string inner = s.substr(nl + 1, close == std::string::npos ? std::string::npos : close - nl - 1);
+    trim(inner);
+    return inner;
 }
 
 } // namespace
 
 bool loadTemplates(const std::string& dir, Templates& out, std::string* error) {
-    return readTemplate(dir + "/dialog.v1.txt", kDialogNames, out.dialog, error) &&
-           readTemplate(dir + "/movement.v1.txt", kMovementNames, out.movement, error) &&
-           readTemplate(dir + "/repair.v1.txt", kRepairNames, out.repair, error);
+    return readTemplate(dir + "/dialog.v2.txt", kDialogNames, out.dialog, error) &&
+           readTemplate(dir + "/movement.v2.txt", kMovementNames, out.movement, error) &&
+           readTemplate(dir + "/repair.v2.txt", kRepairNames, out.repair, error);
 }
+
+Json schemaForDialect(const Json& schema, SchemaDialect d) {
+    if (d != SchemaDialect::OpenAI) return schema;
+    if (schema.is_array()) {
+        Json a = Json::array();
+        for (const Json& x : schema) a.push_back(schemaForDialect(x, d));
+        return a;
+    }
+    if (!schema.is_object()) return schema;
+    Json out = Json::object();
+    for (auto& [k, v] : schema.items()) {
+        if (k == "minimum" || k == "maximum" || k == "maxLength" || k == "maxItems") continue;
+        // "enum" and "required" hold data, the rest may hold sub-schemas.
+        out[k] = k == "enum" || k == "required" ? v : schemaForDialect(v, d);
+    }
+    return out;
+}
+
+int tokenBudget(const Json& schema) {
+    // The longest answer the schema allows [bytes], with room for JSON's own characters and
+    // the whitespace a grammar lets through; then two bytes a token (tokens of free text in
+    // constrained decoding are often short) and a margin.
+    std::function<double(const Json&)> bytes = [&](const Json& sc) -> double {
+        const std::string type = sc.value("type", "");
+        if (sc.contains("enum")) {
+            size_t longest = 0;
+            for (const Json& e : sc["enum"]) longest = std::max(longest, e.dump().size());
+            return double(longest) + 2;
+        }
+        if (type == "object") {
+            double n = 4;
+            for (auto& [k, sub] : sc["properties"].items()) n += double(k.size()) + 6 + bytes(sub);
+            return n;
+        }
+        if (type == "array") return 4 + double(sc.value("maxItems", 8)) * (bytes(sc["items"]) + 3);
+        if (type == "string") return double(sc.value("maxLength", 400)) * 1.1 + 4;
+        if (type == "number" || type == "integer") return 24;
+        return 8;
+    };
+    return std::min(32768, int(std::ceil(bytes(schema) / 2)) + 64);
+}
+
+namespace {
+
+// The completion tokens a request may use: what its schema can need, under the user's cap.
+int completionTokens(const LlmConfig& c, const Json& schema) {
+    const int need = tokenBudget(schema);
+    return c.maxTokens > 0 ? std::min(need, c.maxTokens) : need;
+}
+
+// Builds with `history` events dropped from the oldest end until the prompt fits the
+// context (config.contextTokens, less the completion budget); `build(drop)` makes the
+// messages with the `drop` oldest events left out and returns how many events it had.
+template <class Build>
+Json fitToContext(const LlmConfig& c, int completion, int* dropped, Build&& build) {
+    int total = 0;
+    Json messages = build(0, &total);
+    *dropped = 0;
+    if (c.contextTokens <= 0) return messages;
+    const int allowed = c.contextTokens - completion;
+    // Each round drops a share of what is left in proportion to the excess: a few rounds.
+    while (*dropped < total) {
+        const int tokens = estimateTokens(messages);
+        if (tokens <= allowed) break;
+        const int left = total - *dropped;
+        const int step = std::max(1, int(std::ceil(double(left) * double(tokens - allowed) / double(std::max(tokens, 1)))));
+        *dropped = std::min(total, *dropped + step);
+        messages = build(*dropped, &total);
+    }
+    return messages;
+}
+
+// The memories of a group with the `drop` oldest events (over all members) left out.
+std::vector<std::vector<sim::HistoryEvent>> trimmedHistories(const std::vector<MindProfile>& members, int drop) {
+    std::vector<std::vector<sim::HistoryEvent>> h;
+    for (const MindProfile& m : members) h.push_back(m.history);
+    for (int k = 0; k < drop; ++k) {
+        int oldest = -1;
+        for (size_t i = 0; i < h.size(); ++i)
+            if (!h[i].empty() && (oldest < 0 || h[i].front().frame < h[size_t(oldest)].front().frame)) oldest = int(i);
+        if (oldest < 0) break;
+        h[size_t(oldest)].erase(h[size_t(oldest)].begin());
+    }
+    return h;
+}
+
+} // namespace
 
 BuiltRequest buildDialog(const LlmConfig& c, const Templates& t, const Scenario& sc, const DialogRequest& r) {
     BuiltRequest b;
@@ -329,21 +483,33 @@ BuiltRequest buildDialog(const LlmConfig& c, const Templates& t, const Scenario&
         factsText += "- " + sc.facts[size_t(f)].key + ": " + sc.facts[size_t(f)].text + "\n";
     }
     if (!factsText.empty()) factsText.pop_back();
-    Json line = strictObject(Json{{"speaker", {{"type", "integer"}, {"enum", speakers}}}, {"text", {{"type", "string"}}}});
-    b.schema = strictObject(Json{{"observation", {{"type", "string"}}},
-                                 {"reasoning", {{"type", "string"}}},
+    // Two lines a speaker: a greeting and an answer each, enough for the paper's dialogs.
+    const int maxLines = int(std::max<size_t>(2, 2 * r.members.size()));
+    Json line = strictObject(Json{{"speaker", {{"type", "integer"}, {"enum", speakers}}}, {"text", text(kLineChars)}});
+    b.schema = strictObject(Json{{"observation", text(kObservationChars)},
+                                 {"reasoning", text(kReasoningChars)},
                                  {"talk", {{"type", "boolean"}}},
-                                 {"lines", {{"type", "array"}, {"items", line}}},
+                                 {"lines", {{"type", "array"}, {"items", line}, {"maxItems", maxLines}}},
                                  {"facts_shared", enumArray(Json{{"type", "string"}}, factKeys)}});
-    std::string members;
-    for (const MindProfile& m : r.members)
-        members += (members.empty() ? "" : "\n\n") + profileText(sc, m, here) + "\nMemory (oldest first):\n" + historyText(m.history, "  ");
-    const std::map<std::string, std::string> values = {
-        {"time", timeText(sc, r.frame)},   {"environment", r.environment}, {"locations", locationsText(sc)},
-        {"members", members},              {"facts", factsText.empty() ? "(none)" : factsText},
-        {"speaker_ids", speakers.dump()},  {"schema", b.schema.dump(2)}};
-    b.body = requestBody(c, c.dialogModel, "dialog", b.schema,
-                         messagesOf(render(t.dialog.system, values), render(t.dialog.user, values)));
+    const Json sentSchema = schemaForDialect(b.schema, c.runDialect());
+    b.maxTokens = completionTokens(c, b.schema);
+    auto build = [&](int drop, int* total) {
+        const auto histories = trimmedHistories(r.members, drop);
+        *total = 0;
+        for (const MindProfile& m : r.members) *total += int(m.history.size());
+        std::string members;
+        for (size_t k = 0; k < r.members.size(); ++k)
+            members += (members.empty() ? "" : "\n\n") + profileText(sc, r.members[k], here) + "\nMemory (oldest first):\n" +
+                       historyText(histories[k], "  ");
+        const std::map<std::string, std::string> values = {
+            {"time", timeText(sc, r.frame)},  {"environment", r.environment}, {"locations", locationsText(sc)},
+            {"members", members},             {"facts", factsText.empty() ? "(none)" : factsText},
+            {"speaker_ids", speakers.dump()}, {"schema", sentSchema.dump(2)}};
+        return messagesOf(render(t.dialog.system, values), render(t.dialog.user, values));
+    };
+    Json messages = fitToContext(c, b.maxTokens, &b.trimmedEvents, build);
+    b.body = requestBody(c, c.dialogModel, "dialog", b.schema, b.maxTokens, std::move(messages));
+    b.promptTokensEstimate = estimateTokens(b.body["messages"]);
     finish(b);
     return b;
 }
@@ -362,9 +528,14 @@ BuiltRequest buildMovement(const LlmConfig& c, const Templates& t, const Scenari
             b.goals[sc.locations[l].name] = int(l);
         }
     }
-    // Cohesion neighbours: whom it knows (friends, current companions, who just spoke) or sees.
+    const Perception mode = c.perceptionMode();
+    const bool sendImage = c.vision && mode != Perception::Text && r.image && !r.image->png.empty();
+    // Without an image to look at, the text list stands in, whatever the mode.
+    const bool sendList = !sendImage || mode != Perception::Image;
+    // Cohesion neighbours: whom it knows (friends, current companions, who just spoke) or,
+    // when the list of what is in view goes along, sees.
     std::set<int> candidates(r.self.friends.begin(), r.self.friends.end());
-    candidates.insert(r.visibleAgents.begin(), r.visibleAgents.end());
+    if (sendList) candidates.insert(r.visibleAgents.begin(), r.visibleAgents.end());
     candidates.insert(r.cohesion.begin(), r.cohesion.end());
     for (const sim::DialogLine& l : r.dialog) candidates.insert(l.speaker);
     candidates.erase(r.self.agent);
@@ -376,43 +547,59 @@ BuiltRequest buildMovement(const LlmConfig& c, const Templates& t, const Scenari
     b.ids = byId;
     Json steering = Json::object();
     for (const Limit& l : kLimits) steering[l.name] = Json{{"type", "number"}, {"minimum", l.lo}, {"maximum", l.hi}};
-    b.schema = strictObject(Json{{"observation", {{"type", "string"}}},
-                                 {"reasoning", {{"type", "string"}}},
+    b.schema = strictObject(Json{{"observation", text(kObservationChars)},
+                                 {"reasoning", text(kReasoningChars)},
                                  {"goal", {{"type", "string"}, {"enum", goals}}},
                                  {"steering", strictObject(steering)},
                                  {"cohesion", enumArray(Json{{"type", "integer"}}, ids)},
-                                 {"state", {{"type", "string"}}},
-                                 {"summary", {{"type", "string"}}}});
-    const bool sendImage = c.vision && r.image && !r.image->png.empty();
+                                 {"state", text(kStateChars)},
+                                 {"summary", text(kSummaryChars)}});
+    const Json sentSchema = schemaForDialect(b.schema, c.runDialect());
+    b.maxTokens = completionTokens(c, b.schema);
     std::string dialog;
     for (const sim::DialogLine& l : r.dialog)
         dialog += (dialog.empty() ? "" : "\n") + std::string("Agent ") +
                   (l.speaker >= 0 && l.speaker < int(sc.agents.size()) ? std::to_string(sc.agents[size_t(l.speaker)].id) : "?") +
                   ": \"" + l.text + "\"";
-    std::string perception = r.perception.empty() ? "Nothing in particular." : r.perception;
-    if (sendImage) perception += "\nThe attached image is your first-person view right now.";
-    const std::map<std::string, std::string> values = {
-        {"time", timeText(sc, r.frame)},
-        {"environment", r.environment},
-        {"locations", locationsText(sc)},
-        {"agent", profileText(sc, r.self, {})},
-        {"history", historyText(r.self.history, "")},
-        {"perception", perception},
-        {"dialog", dialog.empty() ? "(no dialog)" : dialog},
-        {"steering", steeringText(r.steering)},
-        {"cohesion", idList(sc, r.cohesion)},
-        {"known_ids", ids.dump()},
-        {"limits", limitsText()},
-        {"schema", b.schema.dump(2)}};
-    Json user = render(t.movement.user, values);
+    std::string perception;
+    if (sendList) perception = r.perception.empty() ? "Nothing in particular." : r.perception;
+    if (sendImage) perception += std::string(perception.empty() ? "" : "\n") + "The attached image is your first-person view right now.";
+    std::string png, dataUrl;
     if (sendImage) {
         b.image = r.image;
-        const std::string png(r.image->png.begin(), r.image->png.end());
+        png.assign(r.image->png.begin(), r.image->png.end());
         b.imageHash = sha256Hex(png);
-        user = Json::array({Json{{"type", "text"}, {"text", user.get<std::string>()}},
-                            Json{{"type", "image_url"}, {"image_url", {{"url", "data:image/png;base64," + base64(png)}}}}});
+        dataUrl = "data:image/png;base64," + base64(png);
     }
-    b.body = requestBody(c, c.movementModel, "movement", b.schema, messagesOf(render(t.movement.system, values), user));
+    auto build = [&](int drop, int* total) {
+        *total = int(r.self.history.size());
+        const std::vector<sim::HistoryEvent> history(r.self.history.begin() + std::min<std::ptrdiff_t>(drop, *total),
+                                                     r.self.history.end());
+        const std::map<std::string, std::string> values = {
+            {"time", timeText(sc, r.frame)},
+            {"environment", r.environment},
+            {"locations", locationsText(sc)},
+            {"agent", profileText(sc, r.self, {})},
+            {"history", historyText(history, "")},
+            {"perception", perception},
+            {"dialog", dialog.empty() ? "(no dialog)" : dialog},
+            {"steering", steeringText(r.steering)},
+            {"cohesion", idList(sc, r.cohesion)},
+            {"known_ids", ids.dump()},
+            {"limits", limitsText()},
+            {"schema", sentSchema.dump(2)}};
+        Json user = render(t.movement.user, values);
+        if (sendImage) {
+            Json url{{"url", dataUrl}};
+            if (!c.imageDetail.empty()) url["detail"] = c.imageDetail;
+            user = Json::array({Json{{"type", "text"}, {"text", user.get<std::string>()}},
+                                Json{{"type", "image_url"}, {"image_url", std::move(url)}}});
+        }
+        return messagesOf(render(t.movement.system, values), std::move(user));
+    };
+    Json messages = fitToContext(c, b.maxTokens, &b.trimmedEvents, build);
+    b.body = requestBody(c, c.movementModel, "movement", b.schema, b.maxTokens, std::move(messages));
+    b.promptTokensEstimate = estimateTokens(b.body["messages"]);
     finish(b);
     return b;
 }
@@ -438,19 +625,19 @@ Json recordedBody(const BuiltRequest& r) {
 
 Checked checkAnswer(const BuiltRequest& r, const std::string& content) {
     Checked c;
-    const std::string text = stripFence(content);
+    const std::string text = extractJson(content);
     if (text.empty()) {
         c.kind = "empty_content";
         c.error = "the answer has no content";
         return c;
     }
-    const Json v = Json::parse(text, nullptr, false);
+    Json v = parseUntrusted(text);
     if (v.is_discarded()) {
         c.kind = "malformed_json";
-        c.error = "the answer is not valid JSON";
+        c.error = jsonNestingWithin(text) ? "the answer is not valid JSON" : "the answer nests deeper than 64 levels";
         return c;
     }
-    if (!conforms(r.schema, v, "", c.kind, c.error)) return c;
+    if (!conforms(r.schema, v, "", c.kind, c.error, c.clamped)) return c;
     if (r.kind == BuiltRequest::Dialog) {
         c.dialog.talk = v["talk"].get<bool>();
         for (const Json& l : v["lines"])

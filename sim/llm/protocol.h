@@ -29,12 +29,12 @@ struct Template {
 
 /// The three templates of a prompt folder.
 struct Templates {
-    Template dialog;   ///< dialog.v1.txt
-    Template movement; ///< movement.v1.txt
-    Template repair;   ///< repair.v1.txt (user part only)
+    Template dialog;   ///< dialog.v2.txt
+    Template movement; ///< movement.v2.txt
+    Template repair;   ///< repair.v2.txt (user part only)
 };
 
-/// Reads dialog.v1.txt, movement.v1.txt and repair.v1.txt from `dir`. Returns false with
+/// Reads dialog.v2.txt, movement.v2.txt and repair.v2.txt from `dir`. Returns false with
 /// `error` naming the file and the problem (missing file, no [user] section, unknown
 /// placeholder) when a template is unusable.
 bool loadTemplates(const std::string& dir, Templates& out, std::string* error);
@@ -53,7 +53,17 @@ struct BuiltRequest {
     std::map<std::string, int> goals;   ///< Movement: "keep", "none" and location names.
     std::map<long long, int> ids;       ///< Speaker ids (dialog) or cohesion ids (movement) → agent index.
     std::map<std::string, int> facts;   ///< Dialog: fact keys the members know → fact index.
+    int maxTokens = 0;                  ///< Completion tokens asked for (max_tokens).
+    int trimmedEvents = 0;              ///< Memory events left out to fit the model's context.
+    int promptTokensEstimate = 0;       ///< The prompt's size as estimated for the context check [tokens].
 };
+
+/// `schema` as sent in `dialect`: OpenAI's strict mode refuses minimum, maximum, maxLength
+/// and maxItems, so they are left out (the answer checker still applies them).
+nlohmann::ordered_json schemaForDialect(const nlohmann::ordered_json& schema, SchemaDialect dialect);
+/// Completion tokens an answer to `schema` can need: the longest conforming answer at two
+/// bytes a token, plus a margin. [Limit: <= 32768]
+int tokenBudget(const nlohmann::ordered_json& schema);
 
 /// Builds the dialog request of a group.
 BuiltRequest buildDialog(const LlmConfig& config, const Templates& t, const sim::Scenario& sc,
@@ -73,12 +83,14 @@ struct Checked {
     bool ok = false;
     std::string kind;   ///< Failure kind: empty_content, malformed_json, schema, unknown_name.
     std::string error;  ///< What was wrong, naming the field.
+    int clamped = 0;    ///< Values mended to fit the schema (numbers clamped, texts cut, lists shortened).
     sim::DialogResult dialog;
     sim::MovementResult movement;
 };
 
 /// Checks the message content of an answer against the request's schema and scene and
-/// converts it. A code fence around the JSON is tolerated (json_object servers add one).
+/// converts it. <think>...</think> blocks are ignored, and a code fence around the JSON is
+/// tolerated (json_object servers add one). Out-of-range values are mended, not refused.
 Checked checkAnswer(const BuiltRequest& r, const std::string& content);
 
 } // namespace crowd::llm

@@ -16,6 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/llm/untrusted.h"
+
 namespace crowd::llm {
 
 using Clock = std::chrono::steady_clock;
@@ -26,14 +28,45 @@ const char* outcomeName(Outcome o) {
     case Outcome::HttpError: return "http_error";
     case Outcome::Timeout: return "timeout";
     case Outcome::Network: return "network";
+    case Outcome::TooLarge: return "reply_too_large";
     }
     return "?";
 }
 
 namespace {
 
+// Where a transfer's reply goes: the body up to the cap, and whether the status line said
+// the connection must not carry another request.
+struct Sink {
+    std::string* body = nullptr;
+    int64_t cap = 0;
+    bool tooLarge = false;
+    CURL* easy = nullptr;
+};
+
 size_t appendBody(char* data, size_t size, size_t n, void* user) {
-    static_cast<std::string*>(user)->append(data, size * n);
+    Sink& s = *static_cast<Sink*>(user);
+    if (int64_t(s.body->size() + size * n) > s.cap) {
+        s.tooLarge = true;
+        return 0; // curl aborts the transfer (CURLE_WRITE_ERROR) and closes the connection
+    }
+    s.body->append(data, size * n);
+    return size * n;
+}
+
+// llama-server (cpp-httplib) answers 401 and 503 before reading the request body and keeps
+// the connection open; it then reads the rest of our body as a new request, and the next
+// request on that connection gets the answer to that garbage. So a connection that gave
+// anything but 2xx is never used again. The status line is the first header curl hands us,
+// and reuse_forbid is read when the transfer is done, so setting it here takes effect.
+size_t onHeader(char* data, size_t size, size_t n, void* user) {
+    Sink& s = *static_cast<Sink*>(user);
+    const std::string_view line(data, size * n);
+    if (line.rfind("HTTP/", 0) == 0) {
+        const size_t sp = line.find(' ');
+        const char c = sp != std::string_view::npos && sp + 1 < line.size() ? line[sp + 1] : '0';
+        if (c != '2' && c != '1') curl_easy_setopt(s.easy, CURLOPT_FORBID_REUSE, 1L);
+    }
     return size * n;
 }
 
@@ -43,16 +76,22 @@ void initCurlOnce() {
 }
 
 // The options every request shares: timeouts, TLS verification, no signals (threads).
-void commonOptions(CURL* h, const LlmConfig& c, curl_slist* headers, std::string* body) {
+void commonOptions(CURL* h, const LlmConfig& c, curl_slist* headers, Sink* sink) {
+    sink->easy = h;
+    sink->cap = c.maxReplyBytes;
     curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers);
     curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, appendBody);
-    curl_easy_setopt(h, CURLOPT_WRITEDATA, body);
+    curl_easy_setopt(h, CURLOPT_WRITEDATA, sink);
+    curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, onHeader);
+    curl_easy_setopt(h, CURLOPT_HEADERDATA, sink);
     curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS, long(c.connectTimeout * 1000));
     curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, long(c.totalTimeout * 1000));
     curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
     curl_easy_setopt(h, CURLOPT_SSL_VERIFYPEER, 1L);
     curl_easy_setopt(h, CURLOPT_SSL_VERIFYHOST, 2L);
     curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+    // A server that claims a huge body is refused before it sends it.
+    curl_easy_setopt(h, CURLOPT_MAXFILESIZE_LARGE, curl_off_t(c.maxReplyBytes));
 }
 
 curl_slist* headersFor(const LlmConfig& c) {
@@ -63,11 +102,13 @@ curl_slist* headersFor(const LlmConfig& c) {
     return h;
 }
 
-// Replaces every occurrence of the key (a server may echo it) so no message, record or
-// screen ever shows it.
-void redact(std::string& text, const std::string& key) {
-    if (key.size() < 4) return;
-    for (size_t p = text.find(key); p != std::string::npos; p = text.find(key, p)) text.replace(p, key.size(), "[redacted]");
+// Every secret of the config: the key (a server may echo it) and what the endpoint URLs
+// carry (user-info, query values), so no message, record or screen ever shows them.
+std::vector<std::string> secretsOf(const LlmConfig& c) {
+    std::vector<std::string> s{c.apiKey};
+    for (const Endpoint& ep : c.endpoints)
+        for (std::string& x : urlSecrets(ep.baseUrl)) s.push_back(std::move(x));
+    return s;
 }
 
 std::string statusMessage(long status, const std::string& body) {
@@ -76,23 +117,27 @@ std::string statusMessage(long status, const std::string& body) {
     // leave it out.
     if (status == 401 || status == 403) return m + " (the server refused the API key: check OPENAI_API_KEY)";
     if (status == 404) m += " (wrong base URL or model name?)";
-    // The server's own message, if it gave one; bodies never contain our key.
-    const auto j = nlohmann::json::parse(body, nullptr, false);
-    if (j.is_object() && j.contains("error")) {
-        const auto& e = j["error"];
-        const std::string text = e.is_object() && e.contains("message") && e["message"].is_string() ? e["message"].get<std::string>()
-                                 : e.is_string() ? e.get<std::string>() : e.dump();
-        m += ": " + text.substr(0, 300);
-    } else if (!body.empty()) {
-        m += ": " + body.substr(0, 200);
-    }
+    m += serverMessage(body);
     return m;
 }
 
 } // namespace
 
+std::string serverMessage(const std::string& body) {
+    const auto j = parseUntrusted(body);
+    if (j.is_object() && j.contains("error")) {
+        const auto& e = j["error"];
+        const std::string text = e.is_object() && e.contains("message") && e["message"].is_string() ? e["message"].get<std::string>()
+                                 : e.is_string() ? e.get<std::string>() : e.dump();
+        return ": " + utf8Cut(text, 300);
+    }
+    if (!body.empty()) return ": " + utf8Cut(utf8Sanitize(body), 200);
+    return "";
+}
+
 struct Transport::Impl {
     LlmConfig config;
+    std::vector<std::string> secrets;
     curl_slist* headers = nullptr;
     CURLM* multi = nullptr;
 
@@ -100,6 +145,7 @@ struct Transport::Impl {
         uint64_t id = 0;
         std::string body;           ///< Kept alive while curl sends it.
         std::string reply;
+        Sink sink;
         CURL* easy = nullptr;
         int endpoint = -1;
         int attempts = 0;
@@ -140,12 +186,14 @@ struct Transport::Impl {
         ++job->attempts;
         CURL* h = curl_easy_init();
         job->easy = h;
-        const std::string url = config.endpoints[size_t(ep)].baseUrl + "/chat/completions";
+        const std::string url = joinUrl(config.endpoints[size_t(ep)].baseUrl, "/chat/completions");
         curl_easy_setopt(h, CURLOPT_URL, url.c_str());
         curl_easy_setopt(h, CURLOPT_POST, 1L);
         curl_easy_setopt(h, CURLOPT_POSTFIELDS, job->body.c_str());
         curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, curl_off_t(job->body.size()));
-        commonOptions(h, config, headers, &job->reply);
+        job->sink = Sink{};
+        job->sink.body = &job->reply;
+        commonOptions(h, config, headers, &job->sink);
         curl_easy_setopt(h, CURLOPT_PRIVATE, job.get());
         ++load[size_t(ep)];
         curl_multi_add_handle(multi, h);
@@ -173,7 +221,12 @@ struct Transport::Impl {
         r.attempts = job->attempts;
         r.endpoint = job->endpoint;
         bool retryable = false;
-        if (code == CURLE_OK && status >= 200 && status < 300) {
+        if (job->sink.tooLarge || code == CURLE_FILESIZE_EXCEEDED) {
+            r.outcome = Outcome::TooLarge;
+            r.error = "the reply is larger than --max-reply-bytes (" + std::to_string(config.maxReplyBytes) + " bytes) from " +
+                      redactUrl(config.endpoints[size_t(job->endpoint)].baseUrl);
+            job->reply.clear(); // never kept, never logged
+        } else if (code == CURLE_OK && status >= 200 && status < 300) {
             r.outcome = Outcome::Ok;
         } else if (code == CURLE_OK) {
             r.outcome = Outcome::HttpError;
@@ -181,7 +234,7 @@ struct Transport::Impl {
             retryable = status == 429 || status == 408 || status >= 500;
         } else {
             r.outcome = code == CURLE_OPERATION_TIMEDOUT ? Outcome::Timeout : Outcome::Network;
-            r.error = std::string(curl_easy_strerror(code)) + " (" + config.endpoints[size_t(job->endpoint)].baseUrl + ")";
+            r.error = std::string(curl_easy_strerror(code)) + " (" + redactUrl(config.endpoints[size_t(job->endpoint)].baseUrl) + ")";
             retryable = code != CURLE_UNSUPPORTED_PROTOCOL && code != CURLE_URL_MALFORMAT &&
                         code != CURLE_PEER_FAILED_VERIFICATION && code != CURLE_SSL_CACERT_BADFILE;
         }
@@ -190,15 +243,19 @@ struct Transport::Impl {
             // Retry-After wins when it asks for longer.
             const double step = std::min(config.backoffMax, config.backoffBase * std::ldexp(1.0, job->attempts - 1));
             double delay = step * std::uniform_real_distribution<double>(0.5, 1.5)(jitter);
-            if (retryAfter >= 0) delay = std::max(delay, double(retryAfter));
+            // A server's Retry-After wins when it asks for longer, up to --max-retry-after: a
+            // gateway that says "come back in 30 years" must not hang the run.
+            if (retryAfter >= 0) delay = std::max(delay, std::min(double(retryAfter), config.maxRetryAfter));
             job->due = Clock::now() + std::chrono::microseconds(int64_t(delay * 1e6));
             ++retries;
             waiting.push_back(std::move(job));
             return;
         }
-        r.body = std::move(job->reply);
-        redact(r.body, config.apiKey);
-        redact(r.error, config.apiKey);
+        // Any bytes may come back (a model's text cut mid-character, a gateway's Latin-1
+        // page): from here on the body is UTF-8, so JSON, logs and the screen take it.
+        r.body = utf8Sanitize(job->reply);
+        scrubSecrets(r.body, secrets);
+        scrubSecrets(r.error, secrets);
         r.seconds = std::chrono::duration<double>(Clock::now() - job->submitted).count();
         std::lock_guard lock(mutex);
         done.push_back(std::move(r));
@@ -255,6 +312,7 @@ Transport::Transport(const LlmConfig& config) : mImpl(std::make_unique<Impl>()) 
     initCurlOnce();
     Impl& m = *mImpl;
     m.config = config;
+    m.secrets = secretsOf(config);
     m.headers = headersFor(config);
     m.multi = curl_multi_init();
     // Keep one open connection per slot between rounds (curl's default cache shrinks with
@@ -306,52 +364,40 @@ std::vector<int> Transport::inFlight() const {
     return mImpl->loadShared;
 }
 
-bool probeEndpoint(const LlmConfig& config, const Endpoint& ep, std::string* error, std::string* warning) {
+HttpReply httpRequest(const LlmConfig& config, const std::string& url, const std::string* postBody, double timeout) {
     initCurlOnce();
+    HttpReply r;
     CURL* h = curl_easy_init();
     curl_slist* headers = headersFor(config);
     std::string body;
+    Sink sink;
+    sink.body = &body;
     LlmConfig quick = config;
-    quick.totalTimeout = std::min(config.totalTimeout, 10.0);
+    quick.totalTimeout = std::min(config.totalTimeout, timeout);
     quick.connectTimeout = std::min(config.connectTimeout, 5.0);
-    const std::string url = ep.baseUrl + "/models";
     curl_easy_setopt(h, CURLOPT_URL, url.c_str());
-    commonOptions(h, quick, headers, &body);
+    if (postBody) {
+        curl_easy_setopt(h, CURLOPT_POST, 1L);
+        curl_easy_setopt(h, CURLOPT_POSTFIELDS, postBody->c_str());
+        curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, curl_off_t(postBody->size()));
+    }
+    commonOptions(h, quick, headers, &sink);
     const CURLcode code = curl_easy_perform(h);
-    long status = 0;
-    curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
+    curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &r.status);
     curl_easy_cleanup(h);
     curl_slist_free_all(headers);
-    if (code != CURLE_OK) {
-        *error = "cannot reach the LLM server at " + ep.baseUrl + ": " + curl_easy_strerror(code) +
-                 " (is it running? is OPENAI_BASE_URL right, including /v1?)";
-        return false;
+    const std::vector<std::string> secrets = secretsOf(config);
+    if (sink.tooLarge || code == CURLE_FILESIZE_EXCEEDED) {
+        r.error = "the reply is larger than --max-reply-bytes (" + std::to_string(config.maxReplyBytes) + " bytes)";
+    } else if (code != CURLE_OK) {
+        r.error = curl_easy_strerror(code);
+    } else {
+        r.reached = true;
+        r.body = utf8Sanitize(body);
+        scrubSecrets(r.body, secrets);
     }
-    if (status == 401 || status == 403) {
-        *error = "the LLM server at " + ep.baseUrl + " refused the API key (HTTP " + std::to_string(status) +
-                 "): check OPENAI_API_KEY";
-        return false;
-    }
-    if (status < 200 || status >= 300) {
-        *warning = ep.baseUrl + "/models answered HTTP " + std::to_string(status) + "; the model names are not checked";
-        return true;
-    }
-    const auto j = nlohmann::json::parse(body, nullptr, false);
-    if (!j.is_object() || !j.contains("data") || !j["data"].is_array()) {
-        *warning = ep.baseUrl + "/models gave no model list; the model names are not checked";
-        return true;
-    }
-    std::vector<std::string> listed;
-    for (const auto& m : j["data"])
-        if (m.is_object() && m.contains("id") && m["id"].is_string()) listed.push_back(m["id"].get<std::string>());
-    for (const std::string& want : {config.dialogModel, config.movementModel})
-        if (std::find(listed.begin(), listed.end(), want) == listed.end()) {
-            std::string names;
-            for (const std::string& n : listed) names += (names.empty() ? "" : ", ") + n;
-            *warning = "model '" + want + "' is not listed by " + ep.baseUrl + "/models (it lists: " +
-                       (names.empty() ? "nothing" : names) + ")";
-        }
-    return true;
+    scrubSecrets(r.error, secrets);
+    return r;
 }
 
 } // namespace crowd::llm

@@ -23,6 +23,7 @@ enum class Outcome {
     HttpError, ///< A non-2xx status that is not retried, or retries ran out on one.
     Timeout,   ///< Connect or total timeout on the last attempt.
     Network,   ///< Connection refused, dropped, reset, TLS failure... on the last attempt.
+    TooLarge,  ///< The reply passed LlmConfig::maxReplyBytes; it is dropped unread (not retried).
 };
 const char* outcomeName(Outcome o);
 
@@ -65,10 +66,19 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
-/// Asks {endpoint}/models once (a few seconds at most) so a run with a wrong URL, a refused
-/// key or a missing model fails at start with a clear message. Returns false with `error`
-/// set when the server cannot be used; `warning` is set when it answered but does not list
-/// `models` (some servers list models differently, so that is not fatal).
-bool probeEndpoint(const LlmConfig& config, const Endpoint& ep, std::string* error, std::string* warning);
+/// The answer to one blocking request.
+struct HttpReply {
+    bool reached = false; ///< A complete HTTP response came back (any status).
+    long status = 0;
+    std::string body;     ///< UTF-8 (invalid bytes replaced), secrets scrubbed, at most maxReplyBytes.
+    std::string error;    ///< Why no response came back (curl's words).
+};
+/// One request with the config's headers, TLS rules and reply cap, waiting at most `timeout`
+/// seconds: a GET of `url`, or a POST of `*postBody`. For the start-up probe (probe.h).
+HttpReply httpRequest(const LlmConfig& config, const std::string& url, const std::string* postBody, double timeout);
+
+/// ": <the server's error message>" from an error reply body (OpenAI's {"error":{"message"}}
+/// or the first 200 bytes of anything else, UTF-8-safe), or empty.
+std::string serverMessage(const std::string& body);
 
 } // namespace crowd::llm

@@ -30,6 +30,14 @@ const char* faultName(Fault f) {
     case Fault::Slow: return "slow";
     case Fault::Timeout: return "timeout";
     case Fault::Drop: return "drop";
+    case Fault::InvalidUtf8: return "invalid_utf8";
+    case Fault::GatewayLatin1: return "gateway_latin1";
+    case Fault::DeepNesting: return "deep_nesting";
+    case Fault::HugeBody: return "huge_body";
+    case Fault::HugeRetryAfter: return "huge_retry_after";
+    case Fault::Truncated: return "truncated";
+    case Fault::OutOfRange: return "out_of_range";
+    case Fault::Think: return "think";
     }
     return "?";
 }
@@ -147,6 +155,28 @@ struct FakeLlmServer::Impl {
     std::vector<std::pair<double, uint64_t>> arrivals;
     int requests = 0;
     int imageRequests = 0;
+    std::set<std::pair<std::string, int>> earlyConnections; ///< Remote address and port of each.
+    int early = 0, afterEarly = 0, concurrent = 0, maxConcurrent = 0;
+    int chatSeen = 0; ///< Chat requests seen by the pre-routing handler (early or not).
+
+    // Runs before cpp-httplib reads the body, like llama-server's API-key and loading checks.
+    httplib::Server::HandlerResponse preRouting(const httplib::Request& req, httplib::Response& res) {
+        std::lock_guard lock(mutex);
+        const auto conn = std::make_pair(req.remote_addr, req.remote_port);
+        if (earlyConnections.count(conn)) ++afterEarly;
+        if (req.path != "/v1/chat/completions") return httplib::Server::HandlerResponse::Unhandled;
+        ++chatSeen;
+        const bool badKey = options.earlyKey && req.get_header_value("Authorization") != "Bearer " + options.requireKey;
+        const bool loading = options.earlyLoadingEvery > 0 && chatSeen % options.earlyLoadingEvery == 0;
+        if (!badKey && !loading) return httplib::Server::HandlerResponse::Unhandled;
+        earlyConnections.insert(conn);
+        ++early;
+        res.status = badKey ? 401 : 503;
+        res.set_content(badKey ? R"({"error":{"code":401,"message":"Invalid API Key","type":"authentication_error"}})"
+                               : R"({"error":{"code":503,"message":"Loading model","type":"unavailable_error"}})",
+                        "application/json");
+        return httplib::Server::HandlerResponse::Handled;
+    }
 
     void sleepMs(int ms) {
         const auto until = Clock::now() + std::chrono::milliseconds(ms);
@@ -168,7 +198,14 @@ struct FakeLlmServer::Impl {
         {
             std::lock_guard lock(mutex);
             auth.insert(req.get_header_value("Authorization"));
+            maxConcurrent = std::max(maxConcurrent, ++concurrent);
         }
+        chatBody(req, res);
+        std::lock_guard lock(mutex);
+        --concurrent;
+    }
+
+    void chatBody(const httplib::Request& req, httplib::Response& res) {
         if (!options.requireKey.empty() && req.get_header_value("Authorization") != "Bearer " + options.requireKey) {
             res.status = 401;
             res.set_content(R"({"error":{"message":"Incorrect API key provided.","type":"invalid_request_error"}})", "application/json");
@@ -220,14 +257,62 @@ struct FakeLlmServer::Impl {
         case Fault::Slow: sleepMs(options.slowMs); break;
         case Fault::Timeout: sleepMs(options.timeoutMs); break;
         case Fault::Drop: break;
+        case Fault::InvalidUtf8:
+            // A marker the raw bytes replace below (half a euro sign and a Latin-1 "ü").
+            if (answer.contains("state")) answer["state"] = "MARKER";
+            else answer["observation"] = "MARKER";
+            break;
+        case Fault::GatewayLatin1:
+            res.status = 502;
+            res.set_content("<html><body><h1>502 Bad Gateway</h1><p>Der Server antwortet nicht \xFC\xE4\xF6</p></body></html>",
+                            "text/html; charset=iso-8859-1");
+            return;
+        case Fault::DeepNesting:
+            res.set_content(std::string(1000000, '[') + std::string(1000000, ']'), "application/json");
+            return;
+        case Fault::HugeBody: {
+            // Streamed, so the test server itself does not hold 50 MB per request.
+            const size_t total = size_t(50) << 20;
+            res.set_content_provider(total, "application/json", [total](size_t offset, size_t, httplib::DataSink& sink) {
+                static const std::string chunk(1 << 16, ' ');
+                const size_t n = std::min(chunk.size(), total - offset);
+                return sink.write(chunk.data(), n);
+            });
+            return;
+        }
+        case Fault::HugeRetryAfter:
+            res.status = 429;
+            res.set_header("Retry-After", "999999999");
+            res.set_content(R"({"error":{"message":"Rate limit reached, retry in 31 years."}})", "application/json");
+            return;
+        case Fault::Truncated: content = content.substr(0, content.size() / 2); break;
+        case Fault::OutOfRange:
+            if (answer.contains("steering"))
+                for (auto& [k, v] : answer["steering"].items()) v = k == "max_force" ? -40.0 : 1e6;
+            content = answer.dump();
+            break;
+        case Fault::Think: content = "<think>Let me think {about} it.</think>\n" + content; break;
+        }
+        const char* finish = f == Fault::Truncated ? "length" : "stop";
+        Json message{{"role", "assistant"}, {"content", content}};
+        if (f == Fault::Think) message["reasoning_content"] = "Let me think about it.";
+        if (f == Fault::InvalidUtf8) {
+            // nlohmann refuses to dump invalid UTF-8, so the reply is put together by hand.
+            Json reply{{"id", "chatcmpl-fake"}, {"object", "chat.completion"}, {"created", 0}, {"model", body.value("model", "")},
+                       {"choices", Json::array({{{"index", 0}, {"message", {{"role", "assistant"}, {"content", "CONTENT"}}},
+                                                 {"finish_reason", "stop"}}})}};
+            std::string text = reply.dump();
+            std::string escaped = Json(answer.dump()).dump(); // the answer as a JSON string, quotes included
+            escaped.replace(escaped.find("MARKER"), 6, "cut \xE2\x82 and \xFC here");
+            text.replace(text.find("\"CONTENT\""), 9, escaped);
+            res.set_content(text, "application/json");
+            return;
         }
         const Json reply{{"id", "chatcmpl-fake"},
                          {"object", "chat.completion"},
                          {"created", 0},
                          {"model", body.value("model", "")},
-                         {"choices", Json::array({{{"index", 0},
-                                                   {"message", {{"role", "assistant"}, {"content", content}}},
-                                                   {"finish_reason", "stop"}}})},
+                         {"choices", Json::array({{{"index", 0}, {"message", message}, {"finish_reason", finish}}})},
                          {"usage", {{"prompt_tokens", int(req.body.size() / 4)},
                                     {"completion_tokens", int(content.size() / 4)},
                                     {"total_tokens", int(req.body.size() / 4 + content.size() / 4)}}}};
@@ -250,9 +335,12 @@ FakeLlmServer::FakeLlmServer(FakeLlmOptions options) : mImpl(std::make_unique<Im
     const int threads = m.options.threads;
     m.server.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     m.server.set_keep_alive_max_count(100000);
+    m.server.set_pre_routing_handler([&m](const httplib::Request& q, httplib::Response& r) { return m.preRouting(q, r); });
     m.server.Post("/v1/chat/completions", [&m](const httplib::Request& q, httplib::Response& r) { m.chat(q, r); });
     m.server.Get("/v1/models", [&m](const httplib::Request& q, httplib::Response& r) {
-        if (!m.options.requireKey.empty() && q.get_header_value("Authorization") != "Bearer " + m.options.requireKey) {
+        // llama-server's /models answers whatever the key (earlyKey emulates it).
+        if (!m.options.requireKey.empty() && !m.options.earlyKey &&
+            q.get_header_value("Authorization") != "Bearer " + m.options.requireKey) {
             r.status = 401;
             r.set_content(R"({"error":{"message":"Incorrect API key provided."}})", "application/json");
             return;
@@ -297,6 +385,21 @@ std::map<Fault, int> FakeLlmServer::served() const {
 std::vector<std::string> FakeLlmServer::authorizations() const {
     std::lock_guard lock(mImpl->mutex);
     return {mImpl->auth.begin(), mImpl->auth.end()};
+}
+
+int FakeLlmServer::earlyReplies() const {
+    std::lock_guard lock(mImpl->mutex);
+    return mImpl->early;
+}
+
+int FakeLlmServer::requestsAfterEarlyReply() const {
+    std::lock_guard lock(mImpl->mutex);
+    return mImpl->afterEarly;
+}
+
+int FakeLlmServer::maxConcurrent() const {
+    std::lock_guard lock(mImpl->mutex);
+    return mImpl->maxConcurrent;
 }
 
 std::vector<std::pair<double, uint64_t>> FakeLlmServer::arrivals() const {

@@ -22,9 +22,20 @@
 
 namespace crowd::test {
 
-enum class Fault { None, MalformedJson, WrongNames, EmptyContent, RateLimited, ServerError, Slow, Timeout, Drop };
+enum class Fault {
+    None, MalformedJson, WrongNames, EmptyContent, RateLimited, ServerError, Slow, Timeout, Drop,
+    // Hostile but realistic replies (never drawn at random: allFaults() leaves them out).
+    InvalidUtf8,    ///< 200; the answer's texts carry a character cut in half and stray Latin-1 bytes.
+    GatewayLatin1,  ///< 502 with a Latin-1 HTML page, as a proxy in front of a server sends.
+    DeepNesting,    ///< 200 with a body of 1,000,000 nested arrays.
+    HugeBody,       ///< 200 with a 50 MB body.
+    HugeRetryAfter, ///< 429 with Retry-After: 999999999.
+    Truncated,      ///< 200, finish_reason "length", the answer cut in half.
+    OutOfRange,     ///< 200, a schema-shaped answer whose numbers are far outside their limits.
+    Think,          ///< 200, the answer after a <think>...</think> block, with reasoning_content.
+};
 const char* faultName(Fault f);
-/// Every fault kind except None.
+/// Every ordinary fault kind (None and the hostile kinds excepted).
 std::vector<Fault> allFaults();
 
 struct FakeLlmOptions {
@@ -36,6 +47,12 @@ struct FakeLlmOptions {
     int retryAfterS = 1;      ///< Retry-After of a 429 [s].
     std::string requireKey;   ///< When set, requests without "Authorization: Bearer <key>" get 401.
     bool echoKey = false;     ///< Quote the Authorization header in every answer (a leaky server).
+    /// Answer as llama-server (cpp-httplib) does while loading or to a wrong key: before the
+    /// request body is read, keeping the connection open, so the unread body is then parsed as
+    /// a new request. earlyKey: a wrong key gets 401 this way; earlyLoadingEvery N > 0: every
+    /// N-th chat request gets 503 "Loading model".
+    bool earlyKey = false;
+    int earlyLoadingEvery = 0;
     int threads = 64;         ///< Requests served at once.
     uint64_t seed = 1;
 };
@@ -59,6 +76,12 @@ public:
     /// Each chat request in arrival order: seconds since start, and a hash of its body
     /// (equal for a retry of the same request).
     std::vector<std::pair<double, uint64_t>> arrivals() const;
+    /// Early replies sent (see earlyKey), and requests that came later on a connection that
+    /// had one (a client that reuses it; 0 for a correct client).
+    int earlyReplies() const;
+    int requestsAfterEarlyReply() const;
+    /// Largest number of chat requests being answered at once.
+    int maxConcurrent() const;
 
 private:
     struct Impl;

@@ -84,16 +84,16 @@ TEST_CASE("sha256 and base64 match their standard test vectors") {
 TEST_CASE("a template with an unknown placeholder or no [user] part is refused with file and line") {
     const auto dir = std::filesystem::temp_directory_path() / "crowdsim-prompts-bad";
     std::filesystem::create_directories(dir);
-    for (const char* f : {"dialog.v1.txt", "movement.v1.txt", "repair.v1.txt"})
+    for (const char* f : {"dialog.v2.txt", "movement.v2.txt", "repair.v2.txt"})
         std::filesystem::copy_file(std::string(CROWD_SOURCE_DIR) + "/prompts/" + f, dir / f,
                                    std::filesystem::copy_options::overwrite_existing);
-    { std::ofstream(dir / "movement.v1.txt") << "# comment\n[system]\nYou are {{agnet}}.\n[user]\nHi\n"; }
+    { std::ofstream(dir / "movement.v2.txt") << "# comment\n[system]\nYou are {{agnet}}.\n[user]\nHi\n"; }
     llm::Templates t;
     std::string error;
     CHECK_FALSE(llm::loadTemplates(dir.string(), t, &error));
-    CHECK(error.find("movement.v1.txt:3") != std::string::npos);
+    CHECK(error.find("movement.v2.txt:3") != std::string::npos);
     CHECK(error.find("{{agnet}}") != std::string::npos);
-    { std::ofstream(dir / "movement.v1.txt") << "[system]\nOnly a system part.\n"; }
+    { std::ofstream(dir / "movement.v2.txt") << "[system]\nOnly a system part.\n"; }
     CHECK_FALSE(llm::loadTemplates(dir.string(), t, &error));
     CHECK(error.find("no [user] section") != std::string::npos);
     std::filesystem::remove_all(dir);
@@ -118,11 +118,20 @@ TEST_CASE("the movement schema lists the scene's names and the steering limits; 
     CHECK(it.key() == "observation");
     CHECK((++it).key() == "reasoning");
     const std::string system = b.body["messages"][0]["content"];
-    CHECK(system.find("FORMAT") != std::string::npos);
     CHECK(system.find("ROLE") != std::string::npos);
     CHECK(system.find("TASK") != std::string::npos);
     CHECK(system.find("INSTRUCTIONS") != std::string::npos);
     const std::string user = b.body["messages"][1]["content"];
+    CHECK(user.find("ANSWER FORMAT") != std::string::npos);
+    // Prefix-cache order: the scene's fixed text first, what changes each tick last.
+    CHECK(user.find("THE PLACE") < user.find("YOU\n"));
+    CHECK(user.find("YOU\n") < user.find("TIME"));
+    CHECK(user.find("TIME") < user.find("WHAT YOU SEE"));
+    // The system message is the same for every agent and tick.
+    sim::MovementRequest other = annRequest();
+    other.frame = 900;
+    other.self.id = 2;
+    CHECK(llm::buildMovement(offlineConfig(), templates(), *sc, other).body["messages"][0]["content"] == system);
     CHECK(user.find("I see Cat (agent 3).") != std::string::npos);
     CHECK(user.find("- window: (18.0, 5.0)") != std::string::npos);
     CHECK(b.hash == llm::sha256Hex(b.text));
@@ -136,8 +145,8 @@ TEST_CASE("json_object mode sends no schema field but quotes the schema in the p
     const llm::BuiltRequest b = llm::buildMovement(c, templates(), *sc, annRequest());
     CHECK(b.body["response_format"] == Json{{"type", "json_object"}});
     CHECK(b.body["seed"] == 7);
-    const std::string system = b.body["messages"][0]["content"];
-    CHECK(system.find(b.schema.dump(2)) != std::string::npos);
+    const std::string user = b.body["messages"][1]["content"];
+    CHECK(user.find(b.schema.dump(2)) != std::string::npos);
 }
 
 TEST_CASE("the dialog schema allows the members as speakers and the facts they know") {
@@ -203,9 +212,21 @@ TEST_CASE("answers are checked against schema and scene; each invalid kind is na
     x = v;
     x.erase("summary");
     CHECK(kindOf(x.dump()) == "schema");
+    // Out of range is mended, not refused: llama.cpp's grammar does not bound numbers.
     x = v;
     x["steering"]["max_speed"] = 7;
-    CHECK(kindOf(x.dump()) == "schema");
+    x["steering"]["max_force"] = -1;
+    const llm::Checked clamped = llm::checkAnswer(b, x.dump());
+    REQUIRE(clamped.ok);
+    CHECK(clamped.clamped == 2);
+    CHECK(clamped.movement.steering.maxSpeed == 3.0f);
+    CHECK(clamped.movement.steering.maxForce == 0.1f);
+    x = v;
+    x["state"] = std::string(500, 'a') + "\xc3\xa9";
+    const llm::Checked cut = llm::checkAnswer(b, x.dump());
+    REQUIRE(cut.ok);
+    CHECK(cut.clamped == 1);
+    CHECK(cut.movement.state.size() == 120);
     x = v;
     x["steering"]["avoidance"] = "high";
     CHECK(kindOf(x.dump()) == "schema");
@@ -213,6 +234,93 @@ TEST_CASE("answers are checked against schema and scene; each invalid kind is na
     x["mood"] = "fine";
     CHECK(kindOf(x.dump()) == "schema");
     CHECK(kindOf("[1, 2]") == "schema");
+    CHECK(kindOf(std::string(100000, '[') + std::string(100000, ']')) == "malformed_json");
+    // Reasoning models think first; json_object servers may fence the object in prose.
+    CHECK(llm::checkAnswer(b, "<think>Where to go? {not json}</think>\n" + good).ok);
+    CHECK(llm::checkAnswer(b, "Here is my answer:\n```json\n" + good + "\n```\nHope it helps.").ok);
+    CHECK(kindOf("<think>I never finish thinking") == "empty_content");
+}
+
+TEST_CASE("token limits are sized per prompt kind from the schema, under the user's cap") {
+    auto sc = test::inlineScene(test::kLlmRoom);
+    const llm::BuiltRequest move = llm::buildMovement(offlineConfig(), templates(), *sc, annRequest());
+    CHECK(move.maxTokens == llm::tokenBudget(move.schema));
+    CHECK(move.body["max_tokens"] == move.maxTokens);
+    // Every free text is bounded, so a constrained decoder stops in time.
+    for (const char* f : {"observation", "reasoning", "state", "summary"}) CHECK(move.schema["properties"][f].contains("maxLength"));
+    auto dialogOf = [&](int n) {
+        sim::DialogRequest r;
+        for (int a = 0; a < n; ++a) {
+            sim::MindProfile p;
+            p.agent = a % 3;
+            p.id = 100 + a;
+            r.members.push_back(p);
+        }
+        return llm::buildDialog(offlineConfig(), templates(), *sc, r);
+    };
+    const llm::BuiltRequest two = dialogOf(2), six = dialogOf(6);
+    CHECK(six.schema["properties"]["lines"]["maxItems"] == 12);
+    CHECK(six.maxTokens > two.maxTokens);
+    CHECK(six.maxTokens > move.maxTokens);
+    llm::LlmConfig capped = offlineConfig();
+    capped.maxTokens = 64;
+    CHECK(llm::buildMovement(capped, templates(), *sc, annRequest()).body["max_tokens"] == 64);
+}
+
+TEST_CASE("each endpoint gets the schema dialect it accepts; the checker keeps every limit") {
+    auto sc = test::inlineScene(test::kLlmRoom);
+    llm::LlmConfig c = offlineConfig();
+    c.endpoints[0].baseUrl = "https://api.openai.com/v1";
+    CHECK(c.runDialect() == llm::SchemaDialect::OpenAI);
+    const llm::BuiltRequest b = llm::buildMovement(c, templates(), *sc, annRequest());
+    const std::string sent = b.body["response_format"]["json_schema"]["schema"].dump();
+    for (const char* k : {"maxLength", "minimum", "maximum", "maxItems"}) CHECK(sent.find(k) == std::string::npos);
+    CHECK(sent.find("\"enum\"") != std::string::npos);
+    CHECK(b.schema.dump().find("maxLength") != std::string::npos);
+    c.endpoints[0].baseUrl = "http://127.0.0.1:8080/v1";
+    CHECK(c.runDialect() == llm::SchemaDialect::Full);
+    c.dialect = llm::SchemaDialect::OpenAI;
+    CHECK(c.runDialect() == llm::SchemaDialect::OpenAI);
+}
+
+TEST_CASE("a prompt is trimmed to the model's context, oldest memory first, and the trim is counted") {
+    auto sc = test::inlineScene(test::kLlmRoom);
+    sim::MovementRequest r = annRequest();
+    for (int k = 0; k < 50; ++k) r.self.history.push_back({k * 100, sim::EventKind::Position, "event number " + std::to_string(k) + std::string(200, '.')});
+    llm::LlmConfig c = offlineConfig();
+    const llm::BuiltRequest full = llm::buildMovement(c, templates(), *sc, r);
+    CHECK(full.trimmedEvents == 0);
+    c.contextTokens = full.promptTokensEstimate / 2 + full.maxTokens;
+    const llm::BuiltRequest fit = llm::buildMovement(c, templates(), *sc, r);
+    CHECK(fit.trimmedEvents > 0);
+    CHECK(fit.trimmedEvents < 50);
+    CHECK(fit.promptTokensEstimate + fit.maxTokens <= c.contextTokens);
+    const std::string user = fit.body["messages"][1]["content"];
+    CHECK(user.find("event number 49") != std::string::npos);
+    CHECK(user.find("event number 0.") == std::string::npos);
+}
+
+TEST_CASE("perception image: the view without the list of what is in view; text: no image") {
+    auto sc = test::inlineScene(test::kLlmRoom);
+    sim::MovementRequest r = annRequest();
+    r.image = smallPng();
+    llm::LlmConfig c = offlineConfig();
+    c.vision = true;
+    c.imageDetail = "low";
+    c.perception = llm::Perception::Image;
+    const llm::BuiltRequest b = llm::buildMovement(c, templates(), *sc, r);
+    const Json& content = b.body["messages"][1]["content"];
+    REQUIRE(content.is_array());
+    CHECK(content[0]["text"].get<std::string>().find("I see Cat") == std::string::npos);
+    CHECK(content[1]["image_url"]["detail"] == "low");
+    // Ids of people it only sees are not offered: it sees them, it is not told who they are.
+    CHECK(b.schema["properties"]["cohesion"]["items"]["enum"] == Json::array({2}));
+    c.perception = llm::Perception::Both;
+    const llm::BuiltRequest both = llm::buildMovement(c, templates(), *sc, r);
+    CHECK(both.body["messages"][1]["content"][0]["text"].get<std::string>().find("I see Cat") != std::string::npos);
+    c.perception = llm::Perception::Text;
+    CHECK(llm::buildMovement(c, templates(), *sc, r).body["messages"][1]["content"].is_string());
+    CHECK(llm::LlmConfig{}.perceptionMode() == llm::Perception::Text);
 }
 
 TEST_CASE("vision on: the view goes as a PNG data URL; off or without an image: text only") {

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/llm/llm_brain.h"
+#include "sim/llm/probe.h"
 #include "sim/llm/transport.h"
 #include "sim/view_source.h"
 #include "tests/llm/llm_test_support.h"
@@ -52,6 +53,16 @@ Outcome runRoom(test::FakeLlmServer&, llm::LlmConfig c, int frames = 40,
 test::FakeLlmServer& firstFaults(test::FakeLlmServer& s, test::Fault f, int count = 1) {
     s.script([f, count](const nlohmann::json&, int n) { return n < count ? f : test::Fault::None; });
     return s;
+}
+
+// Seconds between the server's first request and the next arrival of the same body (its retry).
+double firstRetryDelay(const test::FakeLlmServer& server) {
+    const auto t = server.arrivals();
+    REQUIRE(t.size() >= 2);
+    size_t retry = 1;
+    while (retry < t.size() && t[retry].second != t[0].second) ++retry;
+    REQUIRE(retry < t.size()); // the same body came again
+    return t[retry].first - t[0].first;
 }
 
 std::string slurp(const fs::path& p) {
@@ -161,12 +172,114 @@ TEST_CASE("Retry-After is honoured: the retry of a 429 comes no sooner than the 
     const Outcome o = runRoom(server, test::testConfig(server), 12);
     CHECK(o.stats.retries == 1);
     CHECK(o.stats.failed == 0);
-    const auto t = server.arrivals();
-    REQUIRE(t.size() >= 2);
-    size_t retry = 1;
-    while (retry < t.size() && t[retry].second != t[0].second) ++retry;
-    REQUIRE(retry < t.size()); // the same body came again
-    CHECK(t[retry].first - t[0].first >= 1.0);
+    CHECK(firstRetryDelay(server) >= 1.0);
+}
+
+TEST_CASE("hostile replies never crash, hang or bloat a run: each is a counted failure or a mended answer") {
+    struct Case {
+        test::Fault fault;
+        const char* kind; ///< Failure kind, or nullptr when the answer is used.
+    };
+    for (const Case& k : {Case{test::Fault::InvalidUtf8, nullptr}, Case{test::Fault::Think, nullptr},
+                          Case{test::Fault::OutOfRange, nullptr}, Case{test::Fault::Truncated, "truncated"},
+                          Case{test::Fault::DeepNesting, "bad_reply"}, Case{test::Fault::HugeBody, "reply_too_large"},
+                          Case{test::Fault::GatewayLatin1, "http_error"}}) {
+        const std::string fault = test::faultName(k.fault);
+        CAPTURE(fault);
+        test::FakeLlmServer server;
+        // Every reply hostile; the request order is the World's, so the first ones are movement ones.
+        server.script([f = k.fault](const nlohmann::json& body, int) {
+            const std::string name = body["response_format"]["json_schema"].value("name", "");
+            return f == test::Fault::OutOfRange && name != "movement" ? test::Fault::None : f;
+        });
+        llm::LlmConfig c = test::testConfig(server);
+        c.maxRetries = 1;
+        c.maxReplyBytes = 4 << 20; // the nested arrays (2 MB) reach the parser; 50 MB does not
+        const Outcome o = runRoom(server, c, 25);
+        CHECK(o.stats.requests > 0);
+        if (k.kind) {
+            CHECK(o.stats.toJson()["failures"].dump() == Json{{k.kind, o.stats.requests}}.dump());
+        } else {
+            CHECK(o.stats.failed == 0);
+            CHECK(o.stats.answered == o.stats.requests);
+        }
+        if (k.fault == test::Fault::OutOfRange) CHECK(o.stats.clamped >= 7);
+    }
+}
+
+TEST_CASE("a Retry-After of 31 years waits --max-retry-after, not forever") {
+    test::FakeLlmServer server;
+    server.script([](const nlohmann::json&, int n) { return n == 0 ? test::Fault::HugeRetryAfter : test::Fault::None; });
+    llm::LlmConfig c = test::testConfig(server);
+    c.maxRetryAfter = 0.2;
+    const Outcome o = runRoom(server, c, 12);
+    CHECK(o.stats.retries == 1);
+    CHECK(o.stats.failed == 0);
+    CHECK(firstRetryDelay(server) >= 0.2);
+}
+
+TEST_CASE("an early error reply (llama-server's 503 while loading) closes the connection: no request follows on it") {
+    test::FakeLlmOptions opt;
+    opt.earlyLoadingEvery = 3;
+    test::FakeLlmServer server(opt);
+    llm::LlmConfig c = test::testConfig(server, 2);
+    c.maxRetries = 6;
+    const Outcome o = runRoom(server, c, 60);
+    CHECK(server.earlyReplies() > 0);
+    CHECK(server.requestsAfterEarlyReply() == 0);
+    // Each early reply was retried on a fresh connection and answered.
+    CHECK(o.stats.failed == 0);
+    CHECK(o.stats.answered == o.stats.requests);
+}
+
+TEST_CASE("a wrong key is caught by the probe's completion even where /models takes any key") {
+    test::FakeLlmOptions opt;
+    opt.requireKey = "sk-right-key-1234";
+    opt.earlyKey = true;
+    test::FakeLlmServer server(opt);
+    llm::LlmConfig c = test::testConfig(server);
+    c.apiKey = "sk-wrong-key-5678";
+    const llm::ProbeReport rep = llm::probeServers(c);
+    CHECK_FALSE(rep.ok);
+    CHECK(rep.error.find("refused the API key for a completion") != std::string::npos);
+    CHECK(rep.error.find("sk-wrong") == std::string::npos);
+    c.apiKey = opt.requireKey;
+    const llm::ProbeReport good = llm::probeServers(c);
+    INFO(good.error);
+    CHECK(good.ok);
+    CHECK(server.requestsAfterEarlyReply() == 0);
+}
+
+TEST_CASE("credentials in the base URL are redacted in messages, records and the summary") {
+    test::FakeLlmServer server;
+    const fs::path out = tempDir("url-secret");
+    std::string url = server.baseUrl();
+    url.insert(url.find("127.0.0.1"), "user:pw-URLSECRET@");
+    url += "?api-key=QUERYSECRET";
+    setenv("OPENAI_BASE_URL", url.c_str(), 1);
+    std::string text;
+    const std::string scene = std::string(CROWD_SOURCE_DIR) + "/scenarios/museum.json";
+    // The path goes before the query, as Azure-style keyed URLs need; then the server is gone
+    // and the failures name where it was.
+    CHECK(sh("run " + scene + " --frames 120 --quiet --brain llm --model fake-model --out " + out.string(), text) == 0);
+    const std::string down = "http://user:pw-URLSECRET@127.0.0.1:9/v1?api-key=QUERYSECRET";
+    setenv("OPENAI_BASE_URL", down.c_str(), 1);
+    CHECK(sh("run " + scene + " --frames 10 --quiet --brain llm --model fake-model --out " + (out / "down").string(), text) == 2);
+    CHECK(text.find("cannot reach the LLM server at http://[redacted]@127.0.0.1:9/v1?api-key=[redacted]") != std::string::npos);
+    CHECK(sh("run " + scene + " --frames 120 --quiet --brain llm --model fake-model --no-probe --retries 0 --out " +
+                 (out / "down2").string(), text) == 0);
+    unsetenv("OPENAI_BASE_URL");
+    CHECK(text.find("URLSECRET") == std::string::npos);
+    CHECK(text.find("QUERYSECRET") == std::string::npos);
+    for (const auto& e : fs::recursive_directory_iterator(out))
+        if (e.is_regular_file()) {
+            const std::string body = slurp(e.path());
+            CHECK_MESSAGE(body.find("URLSECRET") == std::string::npos, e.path().string());
+            CHECK_MESSAGE(body.find("QUERYSECRET") == std::string::npos, e.path().string());
+        }
+    CHECK(slurp(out / "llm.jsonl").find("[redacted]") != std::string::npos);
+    CHECK(slurp(out / "down2" / "llm.jsonl").find("\"network\"") != std::string::npos);
+    fs::remove_all(out);
 }
 
 TEST_CASE("retries run out: the request fails as http_error and the run continues") {
@@ -194,9 +307,9 @@ TEST_CASE("a server that is not there: every request fails as network, nothing b
     const Outcome o = runRoom(server, c, 25);
     CHECK(o.stats.failed == o.stats.requests);
     CHECK(o.stats.failures.at("network") == o.stats.requests);
-    std::string error, warning;
-    CHECK_FALSE(llm::probeEndpoint(c, c.endpoints[0], &error, &warning));
-    CHECK(error.find("cannot reach the LLM server at http://127.0.0.1:9/v1") != std::string::npos);
+    const llm::ProbeReport rep = llm::probeServers(c);
+    CHECK_FALSE(rep.ok);
+    CHECK(rep.error.find("cannot reach the LLM server at http://127.0.0.1:9/v1") != std::string::npos);
 }
 
 TEST_CASE("several endpoints share the load, each within its limit") {
