@@ -41,6 +41,7 @@ void World::setBrain(std::unique_ptr<Brain> brain) {
                  {"kind", p.kind == Pending::Dialog ? "dialog" : "movement"}}
                 .dump());
     mPending.clear();
+    mReady.clear();
     mBrain = std::move(brain);
 }
 
@@ -272,7 +273,8 @@ void World::decisionTick() {
     // Agents without company decide at once; the others after their group's dialog.
     for (int i : who)
         if (!inGroup[i]) submitMovement(i);
-    if (mOptions.schedule == Schedule::Lockstep) applyAnswers(true);
+    // Lockstep: the rest of this frame runs once every answer of the tick is in (tryStep).
+    if (mOptions.schedule == Schedule::Lockstep && !mPending.empty()) mAwaiting = true;
 }
 
 void World::submitMovement(int i) {
@@ -301,31 +303,28 @@ void World::submitMovement(int i) {
     mBrain->submitMovement(id, sc, r);
 }
 
-void World::applyAnswers(bool wait) {
-    if (!mBrain) return;
+bool World::applyAnswers(bool lockstep) {
+    if (!mBrain) return true;
     // Answers are applied in request order, whatever order they arrive in, so a run does
     // not depend on the brain's timing (lockstep) beyond the frame they arrive at (realtime).
-    std::map<uint64_t, Brain::Answer> ready;
     for (;;) {
         mAnswers.clear();
         mBrain->setFrame(mState.frame);
         mBrain->poll(mAnswers);
-        for (Brain::Answer& a : mAnswers) ready.emplace(a.request, std::move(a));
-        if (wait && ready.size() < mPending.size()) {
-            // Abandoning a lockstep wait leaves the tick half applied: only for a world
-            // that is about to be thrown away (quit, reset).
-            if (mAbort && mAbort->load(std::memory_order_relaxed)) return;
-            if (mAnswers.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-            continue;
+        for (Brain::Answer& a : mAnswers) mReady.emplace(a.request, std::move(a));
+        if (lockstep) {
+            size_t have = 0;
+            for (const auto& [id, p] : mPending) have += mReady.count(id);
+            if (have < mPending.size()) return false;
         }
-        if (ready.empty()) return;
+        if (mReady.empty()) return true;
         // Apply every ready answer whose request is pending; applying a dialog submits
         // its members' movement requests, which the next round picks up.
         std::vector<std::pair<uint64_t, Pending>> pending;
         pending.swap(mPending);
         for (auto& [id, p] : pending) {
-            auto it = ready.find(id);
-            if (it == ready.end()) {
+            auto it = mReady.find(id);
+            if (it == mReady.end()) {
                 mPending.push_back({id, p});
                 continue;
             }
@@ -342,9 +341,11 @@ void World::applyAnswers(bool wait) {
             } else if (a.ok) {
                 applyMovement(p.target, a.movement, p.issued);
             }
-            ready.erase(it);
+            mReady.erase(it);
         }
-        if (mPending.empty() || !wait) return;
+        // What is left answers requests no longer pending (dropped by an edit or a new mind).
+        mReady.clear();
+        if (mPending.empty() || !lockstep) return true;
     }
 }
 

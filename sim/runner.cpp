@@ -47,16 +47,16 @@ void SimRunner::post(Command command) {
 // Controls act on the runner, not the world; they travel as commands anyway so that they
 // take effect in order with the edits around them.
 void SimRunner::play() {
-    post({"play", [this](World&) { mStatus.playing = true, mStepsLeft = 0, mRunToFrame = -1; }});
+    post({"play", [this](World&) { mStatus.playing = true, mStepsLeft = 0, mRunToFrame = -1; }, true});
 }
 void SimRunner::pause() {
-    post({"pause", [this](World&) { mStatus.playing = false, mStepsLeft = 0, mRunToFrame = -1; }});
+    post({"pause", [this](World&) { mStatus.playing = false, mStepsLeft = 0, mRunToFrame = -1; }, true});
 }
 void SimRunner::stepFrames(int frames) {
     post({"step " + std::to_string(frames), [this, frames](World&) {
               mStatus.playing = false;
               mStepsLeft = std::max(frames, 0);
-          }});
+          }, true});
 }
 void SimRunner::stepToNextTick() {
     post({"step to the next decision tick", [this](World& w) {
@@ -65,22 +65,22 @@ void SimRunner::stepToNextTick() {
               const int64_t f = w.state().frame;
               // A tick runs inside the step that starts at frame t; stop right after it.
               mRunToFrame = w.scenario().params.decisionStagger ? f + 1 : (f / k + 1) * k + 1;
-          }});
+          }, true});
 }
 void SimRunner::setSpeed(double speed) {
-    post({"speed", [this, speed](World&) { mStatus.speed = speed <= 0 ? 0.0 : std::clamp(speed, 0.1, 10.0); }});
+    post({"speed", [this, speed](World&) { mStatus.speed = speed <= 0 ? 0.0 : std::clamp(speed, 0.1, 10.0); }, true});
 }
 void SimRunner::reset(std::optional<uint64_t> seed) {
     post({"reset", [this, seed](World&) {
               std::string error;
               if (!rebuild(mScenario, seed.value_or(mStatus.seed), &error)) mStatus.lastError = error;
-          }});
+          }, true});
 }
 void SimRunner::load(std::shared_ptr<const Scenario> scenario) {
     post({"load scenario", [this, scenario](World&) {
               std::string error;
               if (!rebuild(scenario, scenario->params.seed, &error)) mStatus.lastError = error;
-          }});
+          }, true});
 }
 void SimRunner::edit(std::shared_ptr<const Scenario> scenario, std::string what) {
     const uint64_t seq = ++mLatestEdit;
@@ -120,7 +120,7 @@ void SimRunner::setBrain(std::string name, BrainFactory factory) {
               mOptions.brainName = name;
               mStatus.brain = name;
               w.setBrain(factory ? factory(w.scenario(), mStatus.seed) : nullptr);
-          }});
+          }, true});
 }
 void SimRunner::setSchedule(Schedule schedule) {
     post({"schedule", [this, schedule](World&) {
@@ -128,7 +128,7 @@ void SimRunner::setSchedule(Schedule schedule) {
               mStatus.schedule = schedule;
               std::string error;
               if (!rebuild(mScenario, mStatus.seed, &error)) mStatus.lastError = error;
-          }});
+          }, true});
 }
 
 bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error) {
@@ -149,6 +149,11 @@ bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed,
     mStatus.lastError.clear();
     mStepsLeft = 0;
     mRunToFrame = -1;
+    mStatus.waitingAnswers = 0;
+    mStatus.waitingSeconds = 0;
+    // Edits held for the old world's tick were made against it: the new world starts from
+    // its scenario, and a reset means "start over".
+    mHeld.clear();
     mBuilder.reset();
     return true;
 }
@@ -190,13 +195,24 @@ void SimRunner::loop() {
         }
         const bool hadCommands = !commands.empty();
         const uint64_t generation = mStatus.generation;
+        // Edits held behind a lockstep wait go first once the tick is applied, in order.
+        if (!mWorld->awaitingAnswers() && !mHeld.empty()) {
+            for (Command& c : commands) mHeld.push_back(std::move(c));
+            commands.swap(mHeld);
+            mHeld.clear();
+        }
         for (Command& c : commands) {
+            if (mWorld->awaitingAnswers() && !c.control) {
+                mHeld.push_back(std::move(c));
+                continue;
+            }
             if (c.apply) c.apply(*mWorld);
             ++mStatus.commandsApplied;
             lines.push_back(nlohmann::json{{"frame", mWorld->state().frame}, {"type", "command"}, {"what", c.what}}.dump());
         }
         commands.clear();
         if (mStatus.generation != generation) lines.clear(); // a new world: its log starts empty
+        mStatus.heldCommands = int(mHeld.size());
 
         const int64_t frame = mWorld->state().frame;
         if (mOptions.stopAtFrame >= 0 && frame >= mOptions.stopAtFrame && mStatus.playing) mStatus.playing = false;
@@ -213,7 +229,8 @@ void SimRunner::loop() {
             nextFrame = Clock::now();
             continue;
         }
-        if (mStatus.playing && mStatus.speed > 0) {
+        // A frame resumed after a lockstep wait is not paced again: it started on time.
+        if (mStatus.playing && mStatus.speed > 0 && !mWorld->awaitingAnswers()) {
             const Clock::time_point now = Clock::now();
             if (now < nextFrame) {
                 std::unique_lock<std::mutex> lock(mMutex);
@@ -225,7 +242,25 @@ void SimRunner::loop() {
             nextFrame = std::max(nextFrame + std::chrono::duration_cast<Clock::duration>(dt),
                                  now - std::chrono::duration_cast<Clock::duration>(dt * 4));
         }
-        mWorld->step();
+        if (mWorld->tryStep() == World::StepResult::Waiting) {
+            // The tick waits for answers: keep taking commands and show the wait, a few
+            // times a second, without spinning.
+            const Clock::time_point now = Clock::now();
+            if (mStatus.waitingAnswers == 0) mWaitStart = now, mLastWaitPublish = now - std::chrono::seconds(1);
+            mStatus.waitingAnswers = std::max(1, mWorld->pendingDecisions());
+            mStatus.waitingSeconds = std::chrono::duration<double>(now - mWaitStart).count();
+            if (now - mLastWaitPublish >= std::chrono::milliseconds(100)) {
+                mLastWaitPublish = now;
+                mWorld->drainLog(lines);
+                publish(std::move(lines));
+                lines.clear();
+            }
+            std::unique_lock<std::mutex> lock(mMutex);
+            mWake.wait_for(lock, std::chrono::milliseconds(2), [&] { return mStop || !mCommands.empty(); });
+            continue;
+        }
+        mStatus.waitingAnswers = 0;
+        mStatus.waitingSeconds = 0;
         if (mStepsLeft > 0) --mStepsLeft;
         ++framesInWindow;
         const Clock::time_point now = Clock::now();

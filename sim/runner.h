@@ -6,6 +6,7 @@
 // what they compute, so a lockstep run gives the same states at any speed.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -25,6 +26,11 @@ namespace crowd::sim {
 struct Command {
     std::string what;                          ///< For the log and the status line.
     std::function<void(World&)> apply;         ///< Runs on the sim thread.
+    /// A control (play, pause, speed, reset, brain, schedule) runs at once, even while a
+    /// lockstep tick waits for its answers; anything else (edits, injected events, steering
+    /// or state changes) waits until the tick is applied, so no answer lands on a world that
+    /// changed under its request.
+    bool control = false;
 };
 
 /// Makes the mind of a (re)created world; null result: no decisions.
@@ -93,12 +99,14 @@ private:
     SnapshotBuilder mBuilder;
     int64_t mStepsLeft = 0;
     int64_t mRunToFrame = -1;
+    std::chrono::steady_clock::time_point mWaitStart, mLastWaitPublish; ///< Of the current lockstep wait.
 
     // Shared.
     mutable std::mutex mMutex;
     mutable std::condition_variable mWake;      ///< Commands arrived or stop.
     mutable std::condition_variable mPublished; ///< A snapshot was published.
     std::deque<Command> mCommands;
+    std::deque<Command> mHeld; ///< Sim thread: edits that arrived while a lockstep tick waits.
     std::shared_ptr<const Snapshot> mSnapshot;
     bool mStop = false;
     std::atomic<bool> mAbort{false}; ///< Raised on destruction: ends a lockstep wait.

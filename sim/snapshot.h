@@ -61,6 +61,11 @@ struct RunStatus {
     EditReport lastEditReport;   ///< Its figures.
     int64_t edits = 0;           ///< Scenario edits applied to this world.
     int64_t commandsApplied = 0;
+    /// Lockstep: the answers this frame's decision tick still waits for (0: not waiting), and
+    /// how long it has waited so far [s, wall clock]. Edits queue meanwhile; controls do not.
+    int waitingAnswers = 0;
+    double waitingSeconds = 0;
+    int heldCommands = 0;        ///< Edits queued behind that wait.
 };
 
 /// Everything the UI shows of one frame.

@@ -316,18 +316,34 @@ int World::stuckNow() const {
 }
 
 void World::step() {
+    while (tryStep() == StepResult::Waiting) {
+        // Abandoning the wait leaves the frame half done: only for a world that is about to
+        // be thrown away (quit, reset).
+        if (mAbort && mAbort->load(std::memory_order_relaxed)) return;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+}
+
+World::StepResult World::tryStep() {
     const Scenario& sc = *mScenario;
-    {
-        ScopedTimer t{mTimes, SystemTimes::Commands};
-        if (mOptions.schedule == Schedule::Realtime) applyAnswers(false);
+    if (!mAwaiting) {
+        {
+            ScopedTimer t{mTimes, SystemTimes::Commands};
+            if (mOptions.schedule == Schedule::Realtime) applyAnswers(false);
+        }
+        {
+            ScopedTimer t{mTimes, SystemTimes::Events};
+            fireEvents();
+        }
+        {
+            ScopedTimer t{mTimes, SystemTimes::Decisions};
+            decisionTick();
+        }
     }
-    {
-        ScopedTimer t{mTimes, SystemTimes::Events};
-        fireEvents();
-    }
-    {
+    if (mAwaiting) {
         ScopedTimer t{mTimes, SystemTimes::Decisions};
-        decisionTick();
+        if (!applyAnswers(true)) return StepResult::Waiting;
+        mAwaiting = false;
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Tactical};
@@ -347,6 +363,7 @@ void World::step() {
         ++mState.frame;
         metrics();
     }
+    return StepResult::Done;
 }
 
 } // namespace crowd::sim

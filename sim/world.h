@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -56,8 +57,18 @@ public:
                                          std::string* error, WorldOptions options = {});
     ~World();
 
-    /// Advances one frame (dt = 1/fps) through every system in order.
+    /// Advances one frame (dt = 1/fps) through every system in order. In lockstep it waits
+    /// for a decision tick's answers (see tryStep); the abort flag ends that wait.
     void step();
+    /// What tryStep did.
+    enum class StepResult { Done, Waiting };
+    /// Advances one frame without ever blocking: in lockstep, a frame with a decision tick
+    /// returns Waiting until all of the tick's answers are in; call again (later) to resume
+    /// it where it stopped. The result is identical to step()'s. While waiting, setBrain()
+    /// and destruction are allowed; edits (setScenario, inject, set*) must wait until Done.
+    StepResult tryStep();
+    /// True between a tryStep() that returned Waiting and the one that completes the frame.
+    bool awaitingAnswers() const { return mAwaiting; }
 
     /// Sets an agent's goal (location index or -1); the path is replanned.
     void setGoal(int agent, int location);
@@ -128,7 +139,7 @@ private:
     void fireEvent(const ScheduledEvent& e, bool injected);
     void initAgent(size_t i);
     void decisionTick();
-    void applyAnswers(bool wait);
+    bool applyAnswers(bool lockstep);
     void applyDialog(const std::vector<int>& members, const DialogResult& r);
     void applyMovement(int agent, const MovementResult& r, int64_t issued);
     void submitMovement(int agent);
@@ -162,6 +173,8 @@ private:
     bool mViewImages = false;
     const std::atomic<bool>* mAbort = nullptr;
     std::vector<Brain::Answer> mAnswers;        ///< Scratch for poll().
+    std::map<uint64_t, Brain::Answer> mReady;   ///< Answers polled and not yet applied, by request.
+    bool mAwaiting = false;                     ///< Lockstep: this frame's tick waits for answers.
     std::vector<std::string> mLog;
 };
 

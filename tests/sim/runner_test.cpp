@@ -28,9 +28,73 @@ std::unique_ptr<SimRunner> clubFair(bool playing, double speed) {
     return r;
 }
 
+// A mind that holds its answers until the test opens the gate (a slow language model): it
+// answers like the rule brain, later.
+class GatedBrain final : public Brain {
+public:
+    GatedBrain(uint64_t seed, std::shared_ptr<std::atomic<bool>> open) : mRule(seed), mOpen(std::move(open)) {}
+    const char* name() const override { return "gated"; }
+    void submitDialog(uint64_t id, const Scenario& sc, const DialogRequest& r) override { mRule.submitDialog(id, sc, r); }
+    void submitMovement(uint64_t id, const Scenario& sc, const MovementRequest& r) override { mRule.submitMovement(id, sc, r); }
+    void poll(std::vector<Answer>& out) override {
+        if (mOpen->load()) mRule.poll(out);
+    }
+
+private:
+    RuleBrain mRule;
+    std::shared_ptr<std::atomic<bool>> mOpen;
+};
+
 } // namespace
 
 TEST_SUITE("runner") {
+
+TEST_CASE("lockstep never freezes: while a tick waits, snapshots go on, pause acts at once, edits queue, reset cancels") {
+    auto open = std::make_shared<std::atomic<bool>>(false);
+    RunnerOptions o;
+    o.brain = [open](const Scenario&, uint64_t seed) { return std::make_unique<GatedBrain>(seed, open); };
+    o.brainName = "gated";
+    o.playing = true;
+    o.speed = 0;
+    std::string error;
+    auto r = SimRunner::start(test::scene("club_fair.json"), o, &error);
+    REQUIRE(r);
+    // The first tick (frame 100) waits; the runner says so in its snapshots.
+    auto s = r->waitFor([](const Snapshot& s) { return s.status.waitingAnswers > 0; }, 60);
+    REQUIRE(s->status.waitingAnswers > 0);
+    CHECK(s->frame == 100);
+    s = r->waitFor([&](const Snapshot& x) { return x.status.waitingSeconds > s->status.waitingSeconds; }, 30);
+    CHECK(s->frame == 100);
+    // An edit waits behind the tick; a pause does not.
+    int edited = 0;
+    r->post({"edit", [&edited](World&) { ++edited; }});
+    r->pause();
+    s = r->waitFor([](const Snapshot& x) { return !x.status.playing; }, 30);
+    CHECK_FALSE(s->status.playing);
+    s = r->waitFor([](const Snapshot& x) { return x.status.heldCommands == 1; }, 30);
+    CHECK(s->status.heldCommands == 1);
+    CHECK(edited == 0);
+    // Answers in, play again: the tick completes, then the edit runs.
+    open->store(true);
+    r->play();
+    s = r->waitFor([](const Snapshot& x) { return x.frame > 100 && x.status.heldCommands == 0; }, 60);
+    CHECK(s->frame > 100);
+    CHECK(s->status.waitingAnswers == 0);
+    s = r->waitFor([](const Snapshot& x) { return x.status.commandsApplied >= 4; }, 30);
+    CHECK(edited == 1);
+    // A reset in the middle of a wait replaces the world at once.
+    open->store(false);
+    s = r->waitFor([](const Snapshot& x) { return x.status.waitingAnswers > 0; }, 60);
+    REQUIRE(s->status.waitingAnswers > 0);
+    CHECK(s->frame % 100 == 0);
+    const uint64_t generation = s->status.generation;
+    r->pause();
+    r->reset();
+    s = r->waitFor([&](const Snapshot& x) { return x.status.generation > generation; }, 30);
+    CHECK(s->status.generation > generation);
+    CHECK(s->frame == 0);
+    CHECK(s->status.waitingAnswers == 0);
+}
 
 TEST_CASE("paused, it steps exactly as told and publishes every frame") {
     auto r = clubFair(false, 1.0);
