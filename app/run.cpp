@@ -4,9 +4,12 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <thread>
+#include <vector>
 #include <string>
 #include <algorithm>
 
@@ -88,6 +91,8 @@ int runCommand(int argc, char** argv) {
     int threads = 1;
     bool quiet = false;
     std::string brainName = "rule", scheduleName = "lockstep";
+    double speed = 1;       // realtime: simulated seconds per wall second; 0: as fast as possible
+    double drainSeconds = 10;
     RenderFlags renderFlags;
     LlmOptions llmOptions;
     while (args.ok() && !args.done()) {
@@ -100,6 +105,13 @@ int runCommand(int argc, char** argv) {
         else if (args.flag("--quiet")) quiet = true;
         else if (args.flag("--brain")) brainName = args.value("--brain");
         else if (args.flag("--schedule")) scheduleName = args.choice("--schedule", {"lockstep", "realtime"});
+        else if (args.flag("--speed")) {
+            const std::string v = args.value("--speed");
+            char* end = nullptr;
+            speed = v == "max" ? 0 : std::strtod(v.c_str(), &end);
+            if (v != "max" && (end == v.c_str() || *end || !(speed >= 0.01 && speed <= 1000)))
+                args.fail("--speed expects a factor in 0.01..1000 or max, got '" + v + "'");
+        } else if (args.flag("--drain")) drainSeconds = double(args.integer("--drain", 0, 3600));
         else if (llmOptions.parse(args)) {}
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (scenarioPath.empty()) scenarioPath = args.next();
@@ -112,7 +124,8 @@ int runCommand(int argc, char** argv) {
     if (!args.ok()) {
         std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
                              "[--seed S] [--out DIR] [--threads T] [--every N]\n"
-                             "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--quiet]\n%s%s",
+                             "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--quiet]\n"
+                             "       [--speed X|max] [--drain SECONDS]   (realtime: pace at X times the scene's fps)\n%s%s",
                      args.error().c_str(), RenderFlags::usage(), llmUsage());
         return 2;
     }
@@ -182,6 +195,13 @@ int runCommand(int argc, char** argv) {
         auto b = llm::ReplayBrain::create(brainName.substr(7), llmOptions.config.promptDir, &error);
         if (!b) {
             std::fprintf(stderr, "crowdsim run: cannot replay: %s\n", error.c_str());
+            return 2;
+        }
+        // A realtime record holds answers back to the frames they landed at; in lockstep the
+        // first tick would wait for them forever (and the other way round nothing matches).
+        if (!b->recordedSchedule().empty() && b->recordedSchedule() != scheduleName) {
+            std::fprintf(stderr, "crowdsim run: cannot replay: %s was recorded with --schedule %s; replay it with --schedule %s\n",
+                         brainName.substr(7).c_str(), b->recordedSchedule().c_str(), b->recordedSchedule().c_str());
             return 2;
         }
         replayBrain = b.get();
@@ -262,17 +282,42 @@ int runCommand(int argc, char** argv) {
 
     gInterrupted = false;
     auto previous = std::signal(SIGINT, onSigint);
+    // Ctrl-C ends a lockstep wait for answers at once; the half-done frame is not written.
+    world->setAbortFlag(&gInterrupted);
+    const bool realtime = options.schedule == Schedule::Realtime;
+    const bool paced = realtime && speed > 0;
+    if (realtime && !paced && brainName == "llm")
+        std::fprintf(stderr, "crowdsim run: warning: --speed max runs frames as fast as possible: answers arrive "
+                             "many frames after they were asked for, or never (cancelled at the end)\n");
     Progress progress(!quiet);
     writeFrame(world->state());
     bool renderOk = !rendering || rendering->afterFrame(sc, world->state(), &error);
     int64_t done = 0;
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point paceStart = Clock::now();
+    const double frameWall = paced ? dt / speed : 0;
+    std::vector<double> frameMs; // compute time of each frame: step, outputs, rendering
+    frameMs.reserve(size_t(std::min<int64_t>(frames, 1000000)));
     for (; done < frames && !gInterrupted.load() && renderOk; ++done) {
+        if (paced) {
+            // Frame n starts at n x dt / speed of wall time; a late frame starts at once
+            // (the sim falls behind rather than skipping).
+            const auto due = paceStart + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(double(done) * frameWall));
+            while (!gInterrupted.load() && Clock::now() < due)
+                std::this_thread::sleep_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(50)));
+            if (gInterrupted.load()) break;
+        }
+        const Clock::time_point t0 = Clock::now();
         world->step();
+        if (world->awaitingAnswers()) break; // interrupted inside a lockstep wait
         writeFrame(world->state());
         renderOk = !rendering || rendering->afterFrame(sc, world->state(), &error);
+        frameMs.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         progress.update(done + 1, frames);
     }
     progress.finish();
+    // Requests in flight at the end: wait for their replies so the record holds them.
+    if (realtime && llmBrain && !gInterrupted.load()) llmBrain->drain(drainSeconds, &gInterrupted);
     std::signal(SIGINT, previous);
     const double wallSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
@@ -312,8 +357,16 @@ int runCommand(int argc, char** argv) {
     summary["decisions"] = s.counters.decisions;
     summary["mind_failures"] = s.counters.mindFailures;
     summary["view_failures"] = s.counters.viewFailures;
+    {
+        std::vector<double> sorted = frameMs;
+        std::sort(sorted.begin(), sorted.end());
+        auto pct = [&](double q) { return sorted.empty() ? 0.0 : sorted[std::min(sorted.size() - 1, size_t(q * double(sorted.size())))]; };
+        summary["speed"] = realtime ? (paced ? nlohmann::ordered_json(speed) : nlohmann::ordered_json("max")) : nlohmann::ordered_json(nullptr);
+        summary["frame_ms"] = {{"p50", pct(0.5)}, {"p99", pct(0.99)}, {"max", sorted.empty() ? 0.0 : sorted.back()}};
+    }
     if (llmBrain || replayBrain) {
         summary["llm"] = llmBrain ? llmBrain->stats().toJson() : replayBrain->stats().toJson();
+        if (llmBrain) summary["llm"]["cancelled_at_end"] = llmBrain->inFlight();
         if (replayBrain && !replayBrain->firstMismatch().empty())
             std::fprintf(stderr, "crowdsim run: warning: replayed requests differ from the record (prompts or scenario "
                                  "changed?); first: %s\n", replayBrain->firstMismatch().c_str());

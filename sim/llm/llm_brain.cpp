@@ -1,6 +1,8 @@
 #include "sim/llm/llm_brain.h"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -411,6 +413,20 @@ std::string LlmBrain::statusJson() const {
 }
 
 int LlmBrain::inFlight() const { return int(mImpl->jobs.size()); }
+
+void LlmBrain::drain(double seconds, const std::atomic<bool>* stop) {
+    Impl& m = *mImpl;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    std::vector<TransportResult> results;
+    while (!m.jobs.empty() && std::chrono::steady_clock::now() < until && !(stop && stop->load())) {
+        results.clear();
+        m.transport->poll(results);
+        for (TransportResult& r : results) m.handle(r);
+        if (results.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    m.stats.retries = m.transport->retries();
+    m.ready.clear(); // answered, recorded, never applied
+}
 double LlmBrain::transportCpuSeconds() const { return mImpl->transport->workerCpuSeconds(); }
 
 // ---------------------------------------------------------------------------------------

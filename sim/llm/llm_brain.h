@@ -15,6 +15,7 @@
 // Thread rule: like every Brain, called from the sim thread only.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -73,6 +74,10 @@ public:
     const LlmStats& stats() const;
     /// Requests sent and not answered yet.
     int inFlight() const;
+    /// Waits up to `seconds` (or until `*stop` is raised) for the requests in flight, so their
+    /// replies are recorded; the World never applies them (the run has ended). What is still
+    /// in flight afterwards is recorded as cancelled when the brain is destroyed.
+    void drain(double seconds, const std::atomic<bool>* stop = nullptr);
     /// CPU time of the transport's worker thread so far [s].
     double transportCpuSeconds() const;
 

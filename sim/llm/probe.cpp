@@ -69,13 +69,13 @@ bool mentionsSchema(const std::string& text) {
     return false;
 }
 
-// A completion with the run's retry rules: a server that is still loading (503) or busy
+// A request with the run's retry rules: a server that is still loading (503) or busy
 // (429, 5xx, a timeout) gets the retries a request would get. `all5xx` false: only 429 and
 // 503 are retried (a 500 to an image means no images, and asking again will not change it).
-HttpReply completion(const LlmConfig& c, const std::string& url, const std::string& body, double timeout, bool all5xx) {
+HttpReply completion(const LlmConfig& c, const std::string& url, const std::string* body, double timeout, bool all5xx) {
     HttpReply r;
     for (int attempt = 0;; ++attempt) {
-        r = httpRequest(c, url, &body, timeout);
+        r = httpRequest(c, url, body, timeout);
         const bool transient = !r.reached || r.status == 429 || r.status == 503 || r.status == 408 ||
                                (all5xx && r.status >= 500);
         if (!transient || attempt >= c.maxRetries) return r;
@@ -95,7 +95,8 @@ ProbeReport probeServers(const LlmConfig& c) {
     };
     for (const Endpoint& ep : c.endpoints) {
         const std::string shown = redactUrl(ep.baseUrl);
-        HttpReply models = httpRequest(c, joinUrl(ep.baseUrl, "/models"), nullptr, std::min(timeout, 10.0));
+        // A server still loading its model answers 503 to everything: wait as a request would.
+        const HttpReply models = completion(c, joinUrl(ep.baseUrl, "/models"), nullptr, std::min(timeout, 10.0), false);
         if (!models.reached)
             return fail("cannot reach the LLM server at " + shown + ": " + models.error +
                         " (is it running? is OPENAI_BASE_URL right, including /v1?)");
@@ -128,7 +129,7 @@ ProbeReport probeServers(const LlmConfig& c) {
                                        utf8Cut(names.empty() ? std::string("nothing") : names, 300) + ")");
             }
             const std::string body = chatBody(c, model, true, false).dump();
-            const HttpReply r = completion(c, joinUrl(ep.baseUrl, "/chat/completions"), body, timeout, true);
+            const HttpReply r = completion(c, joinUrl(ep.baseUrl, "/chat/completions"), &body, timeout, true);
             const std::string mode = c.structured == StructuredMode::JsonSchema
                                          ? std::string("json_schema (") + dialectName(c.runDialect()) + " dialect)" : "json_object";
             if (!r.reached) return fail("a 1-token completion to " + shown + " with model '" + model + "' failed: " + r.error);
@@ -153,7 +154,7 @@ ProbeReport probeServers(const LlmConfig& c) {
         }
         if (c.vision) {
             const std::string body = chatBody(c, c.movementModel, false, true).dump();
-            const HttpReply r = completion(c, joinUrl(ep.baseUrl, "/chat/completions"), body, timeout, false);
+            const HttpReply r = completion(c, joinUrl(ep.baseUrl, "/chat/completions"), &body, timeout, false);
             if (!r.reached) return fail("a 1-token completion with an image to " + shown + " failed: " + r.error);
             if (r.status < 200 || r.status >= 300 || !isChatCompletion(r.body))
                 return fail("this model does not take images: --llm-vision off (model '" + c.movementModel + "' at " + shown +
