@@ -88,6 +88,7 @@ struct GuiOptions {
     std::string show;           // the overlays shown at start, comma-separated ("none"; empty: the defaults)
     int renderScale = 0;        // 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS
     bool realtime = false;      // --schedule realtime: decisions land when they arrive, the run never waits
+    LlmOptions llm;             // the LLM flags, as crowdsim run takes them (on top of the environment)
 };
 
 std::string defaultScenario() {
@@ -130,6 +131,7 @@ render::Pixels readWindow(int w, int h) {
 
 // Tests the LLM endpoints of the environment's settings without blocking the UI.
 struct Probe {
+    LlmOptions options; ///< The app's LLM settings (flags on top of the environment).
     std::mutex mutex;
     std::string result;
     std::atomic<bool> running{false};
@@ -142,7 +144,7 @@ struct Probe {
         running = true;
         result = "testing...";
         thread = std::thread([this] {
-            LlmOptions lo;
+            LlmOptions lo = options;
             std::string e, text;
             std::vector<std::string> problems;
             if (!lo.finish(&e)) problems.push_back(e);
@@ -191,6 +193,7 @@ int guiCommand(int argc, char** argv) {
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
                 args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
         }
+        else if (o.llm.parse(args)) {}
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (o.scenario.empty()) o.scenario = args.next();
         else args.fail("unexpected argument " + args.peek());
@@ -199,8 +202,8 @@ int guiCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
                              "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
-                             "       [--render-scale PERCENT]\n",
-                     args.error().c_str());
+                             "       [--render-scale PERCENT]\n%s",
+                     args.error().c_str(), llmUsage());
         return 2;
     }
     if (o.scenario.empty()) o.scenario = defaultScenario();
@@ -424,7 +427,7 @@ int guiCommand(int argc, char** argv) {
                 } else if (want == "none") {
                     runner->setBrain("none", nullptr);
                 } else if (want == "llm") {
-                    LlmOptions lo;
+                    LlmOptions lo = o.llm;
                     std::string problem;
                     std::vector<std::string> problems;
                     if (lo.config.dialogModel.empty()) lo.config.dialogModel = sc.params.llmModel;
@@ -435,14 +438,26 @@ int guiCommand(int argc, char** argv) {
                         for (const std::string& p : problems) ui.message(2, "LLM: " + p);
                     } else {
                         const llm::LlmConfig cfg = lo.config;
-                        const std::string dir = (fs::path("out") / ("gui-" + fs::path(o.scenario).stem().string())).string();
-                        std::error_code ec;
-                        fs::create_directories(dir, ec);
-                        runner->setBrain("llm", [cfg, dir](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
+                        // One folder per session, and in it one record per mind the runner
+                        // makes (brain switch, reset, schedule change): a record is never
+                        // truncated, nor written by two minds at once.
+                        char stamp[32];
+                        const std::time_t now = std::time(nullptr);
+                        std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+                        const std::string dir =
+                            (fs::path("out") / ("gui-" + fs::path(o.scenario).stem().string() + "-" + stamp)).string();
+                        auto generation = std::make_shared<std::atomic<int>>(0);
+                        runner->setBrain("llm", [cfg, dir, generation](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
+                            const std::string genDir = (fs::path(dir) / ("mind-" + std::to_string(++*generation))).string();
+                            std::error_code ec;
+                            fs::create_directories(genDir, ec);
                             std::string e;
-                            return llm::LlmBrain::create(cfg, dir, &e);
+                            // The schedule can change under a mind (a rebuild), so the record does not claim one.
+                            auto b = llm::LlmBrain::create(cfg, genDir, &e, "");
+                            if (!b) std::fprintf(stderr, "crowdsim gui: the LLM brain cannot start: %s\n", e.c_str());
+                            return b;
                         });
-                        ui.message(0, "LLM brain on; exchanges recorded in " + dir + "/llm.jsonl");
+                        ui.message(0, "LLM brain on; exchanges recorded in " + dir + "/mind-N/llm.jsonl");
                     }
                 } else if (want == "replay") {
                     const std::string dir = ui.replayDir, prompts = LlmOptions{}.config.promptDir;
@@ -468,6 +483,7 @@ int guiCommand(int argc, char** argv) {
             }
             // The LLM panel's test-connection button: probes on a thread of its own.
             if (ui.llmProbeRequested && !probe.running) {
+                probe.options = o.llm;
                 ui.llmProbeRequested = false;
                 probe.start();
             }

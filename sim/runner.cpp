@@ -116,10 +116,17 @@ void SimRunner::inject(ScheduledEvent event) {
 }
 void SimRunner::setBrain(std::string name, BrainFactory factory) {
     post({"brain " + name, [this, name, factory](World& w) {
+              std::unique_ptr<Brain> b = factory ? factory(w.scenario(), mStatus.seed) : nullptr;
+              if (factory && !b) {
+                  // A mind that fails to start (a record it cannot write, ...) leaves the run
+                  // with the one it had, and says so.
+                  mStatus.lastError = "the " + name + " mind failed to start; the run keeps the " + mStatus.brain + " mind";
+                  return;
+              }
               mOptions.brain = factory;
               mOptions.brainName = name;
               mStatus.brain = name;
-              w.setBrain(factory ? factory(w.scenario(), mStatus.seed) : nullptr);
+              w.setBrain(std::move(b));
           }, true});
 }
 void SimRunner::setSchedule(Schedule schedule) {
