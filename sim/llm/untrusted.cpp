@@ -1,6 +1,9 @@
 #include "sim/llm/untrusted.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
 
 #include <nlohmann/json.hpp>
 
@@ -96,10 +99,48 @@ bool jsonNestingWithin(std::string_view text, int maxDepth) {
     return true;
 }
 
+std::string tameNumbers(std::string_view text) {
+    std::string out;
+    bool inString = false, escaped = false;
+    for (size_t i = 0; i < text.size();) {
+        const char c = text[i];
+        if (inString) {
+            if (escaped) escaped = false;
+            else if (c == '\\') escaped = true;
+            else if (c == '"') inString = false;
+            out += c, ++i;
+            continue;
+        }
+        if (c == '"') {
+            inString = true;
+            out += c, ++i;
+            continue;
+        }
+        if (c != '-' && (c < '0' || c > '9')) {
+            out += c, ++i;
+            continue;
+        }
+        size_t j = i + 1;
+        while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.' || text[j] == 'e' ||
+                                   text[j] == 'E' || text[j] == '+' || text[j] == '-'))
+            ++j;
+        const std::string token(text.substr(i, j - i));
+        const double v = std::strtod(token.c_str(), nullptr);
+        if (std::isinf(v)) {
+            out += v < 0 ? "-1e308" : "1e308";
+        } else {
+            out += token;
+        }
+        i = j;
+    }
+    return out;
+}
+
 nlohmann::ordered_json parseUntrusted(std::string_view text) {
     if (!jsonNestingWithin(text)) return nlohmann::ordered_json(nlohmann::ordered_json::value_t::discarded);
-    if (utf8Valid(text)) return nlohmann::ordered_json::parse(text, nullptr, false);
-    return nlohmann::ordered_json::parse(utf8Sanitize(text), nullptr, false);
+    // A constrained decoder may write 4E687249426, valid JSON that overflows a double, which
+    // nlohmann refuses: such a number becomes the largest finite one (then clamped).
+    return nlohmann::ordered_json::parse(tameNumbers(utf8Valid(text) ? std::string(text) : utf8Sanitize(text)), nullptr, false);
 }
 
 namespace {

@@ -28,7 +28,10 @@ std::string utf8Cut(std::string_view s, size_t maxBytes);
 /// True when no JSON array or object in `text` nests deeper than `maxDepth` (brackets inside
 /// strings do not count). A cheap scan that runs before the recursive parser sees the text.
 bool jsonNestingWithin(std::string_view text, int maxDepth = kMaxJsonDepth);
-/// Parses server text: UTF-8 sanitised first, refused (discarded) when nested deeper than
+/// `text` with every JSON number outside strings that overflows a double (valid JSON, e.g.
+/// 4E687249426, which constrained decoders write) replaced by -1e308 or 1e308.
+std::string tameNumbers(std::string_view text);
+/// Parses server text: UTF-8 sanitised first, huge numbers tamed, refused (discarded) when nested deeper than
 /// kMaxJsonDepth or not JSON. Never throws.
 nlohmann::ordered_json parseUntrusted(std::string_view text);
 

@@ -50,6 +50,14 @@ TEST_CASE("deep nesting is refused before the parser recurses") {
     CHECK(llm::parseUntrusted(deep).is_discarded());
     CHECK(llm::parseUntrusted(std::string(64, '[') + std::string(64, ']')).is_array());
     CHECK(llm::parseUntrusted("{\"t\":\"caf\xC3\"}")["t"] == "caf\xEF\xBF\xBD");
+    // Numbers a grammar allows but a double cannot hold: the largest finite, sign kept.
+    const auto huge = llm::parseUntrusted(R"({"a":4E687249426,"b":-9e999,"c":"1e999","d":[1.5e3,-0.25],"e":1e-999})");
+    REQUIRE(huge.is_object());
+    CHECK(huge["a"] == 1e308);
+    CHECK(huge["b"] == -1e308);
+    CHECK(huge["c"] == "1e999");
+    CHECK(huge["d"][0] == 1500.0);
+    CHECK(huge["e"] == 0.0);
 }
 
 TEST_CASE("credentials anywhere in a URL are redacted") {
