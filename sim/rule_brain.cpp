@@ -213,13 +213,13 @@ const Templates kGreetGroup = {
     "Hi everyone!", "Hey all, mind if I say hi?", "Hello, hello!", "Hi, I'm {me}, by the way.",
     "Hey! Nice to see a few friendly faces."};
 const Templates kGoing = {
-    "I'm heading to {goal}.", "I'm on my way to {goal} now.", "I'm about to check out {goal}.",
+    "I'm heading to {goal}.", "I'm making for {goal} right now.", "I'm about to check out {goal}.",
     "{Goal} is next on my list.", "I wanted to see {goal}: {desc}.", "I'm off to {goal}; I heard it's {desc}.",
     "Going to {goal}. Apparently it's {desc}.", "I'm trying to find {goal}.",
     "I'm walking over to {goal} to see what it's like.", "{Goal}, that's where I'm going. {Desc}, I hear."};
 const Templates kSameGoal = {
     "Me too, I'm going to {goal}!", "Same here, {goal} is where I'm going.", "Oh, I'm heading to {goal} as well.",
-    "No way, I'm on my way to {goal} too."};
+    "Really? {Goal} is where I'm headed as well."};
 const Templates kAtGoal = {
     "I'm just looking around {goal}.", "I've been at {goal} for a bit.", "{Goal} is really something: {desc}.",
     "I'm enjoying {goal}. {Desc}.", "I've just got to {goal}."};
@@ -244,12 +244,12 @@ const Templates kAskStaff = {
     "Hi! What would I do if I joined?",
     "What do members usually do?", "How often do you meet?", "Is it okay for complete beginners?"};
 const Templates kDescribe = {
-    "We do {desc}. It's fun and social.", "In short: {desc}.", "We offer {desc}. Anyone can join.",
+    "What we do here: {desc}. Good company, too.", "In short: {desc}.", "We offer {desc}. Anyone can join.",
     "It's all about {desc}.", "Here's the gist: {desc}. Drop by any time.", "{Desc}. We'd love to have you.",
     "Mostly {desc}. Come along sometime!",
     "Basically {desc}. We meet every week.", "Think {desc}. Most of us started as beginners."};
 const Templates kReactDescribeAsk = {
-    "Sounds great! Anything else happening today?", "Nice. Is there anything else going on here?",
+    "Sounds good. What else is on today?", "Nice. Is there anything else going on here?",
     "Cool! What else should I not miss today?", "That sounds fun. Any tips for the rest of the day?",
     "Neat! By the way, is anything special going on today?", "Good to know. Anything else worth seeing?"};
 const Templates kReactDescribe = {
@@ -274,34 +274,34 @@ const Templates kPropose = {
     "How about we go to {loc} together?", "{A}, come with me to {loc}!", "Shall we walk over to {loc} together?",
     "I'm going to {loc}. Come along, {a}?", "Let's go to {loc} together, {a}."};
 const Templates kProposeFact = {
-    "Let's check it out together after this.", "Shall we go to {loc} together?", "{A}, let's go see it at {loc}!",
+    "Let's both go and look once we're done here.", "Shall we go to {loc} together?", "{A}, let's go see it at {loc}!",
     "Want to head over to {loc} with me?"};
 const Templates kProposeEvent = {
-    "We should check it out together.", "Let's go and see what happened.", "Come on {a}, let's have a look.",
+    "We could go and have a look, the two of us.", "Let's go and see what happened.", "Come on {a}, let's have a look.",
     "Want to go over there with me?"};
 const Templates kProposeJoin = {
-    "Mind if I join you? I was heading to {goal}, but this sounds fun.",
+    "Would you take me along? {Goal} was my plan, but yours sounds better.",
     "Can I tag along to {loc}? I was going to {goal}, but this sounds better.",
     "Hey, mind if I come with you to {loc}?", "Room for one more? {Loc} sounds good to me.",
     "Would you mind if I joined you? {Goal} can wait."};
 const Templates kWelcomeJoin = {
-    "Of course, the more the merrier!", "Sure, come along!", "Absolutely, join us!", "Of course! Let's go together.",
+    "Of course, happy to have company!", "Sure, come along!", "Absolutely, join us!", "Of course! Let's go together.",
     "Great, the more the better."};
 const Templates kAfterJoin = {
-    "Great, let's see if they have workshops too.", "Perfect, lead the way!", "Thanks! Let's go.",
+    "Great, let's see what else they have there.", "Perfect, lead the way!", "Thanks! Let's go.",
     "Nice, I'm glad I ran into you."};
 const Templates kAccept = {
     "Sure, let's go together!", "Absolutely, lead the way.", "Sounds perfect. Let's go!", "Why not? I'm in.",
     "Great idea, let's go.", "Count me in!", "Sure, {loc} it is.", "Agreed, let's go."};
 const Templates kDecline = {
-    "Tempting, but I promised to meet someone at {goal}.", "I'd love to, but I'm on my way to {goal} now.",
+    "Tempting, but someone is expecting me at {goal}.", "I'd like to, but {goal} comes first for me.",
     "Maybe later, I really want to see {goal} first.", "Not right now, sorry. {Goal} first.",
     "I'll pass for now, I have plans at {goal}."};
 const Templates kDeclineNoGoal = {
     "I think I'll just look around here for a while.", "Maybe later, I want to stay here a bit.",
     "Not now, thanks. I'm fine here."};
 const Templates kAfterDecline = {
-    "Alright, let's catch up later then. Text me!", "No worries, see you around.", "Okay, maybe next time!",
+    "Alright, another time then. Message me!", "No worries, see you around.", "Okay, maybe next time!",
     "Fair enough, enjoy {goal}!"};
 const Templates kFarewell = {
     "See you later!", "Catch you later, {a}.", "Bye for now!", "Take care, {a}!",
@@ -314,18 +314,18 @@ const Templates kStaffFarewell = {
     "Enjoy the rest of your visit!", "Come back any time!", "Have a great day!", "Hope to see you at {club} soon!",
     "Thanks for stopping by, {a}!", "Take a flyer on your way out!", "Enjoy your visit, and come back if you have questions.", "Nice meeting you, {a}. See you around {club}!"};
 const Templates kEventTell = {
-    "Did you hear that crash? It's {obj}, {state}!", "Did you see? {Obj}: {state}.",
+    "Was that a noise? {Obj}: {state}!", "Did you see? {Obj}: {state}.",
     "Something happened to {obj}: {state}.", "Oh no, have you heard? {Obj}, {state}.",
     "You won't believe it: {obj}, {state}."};
 const Templates kAnnouncementTell = {
     "Did you hear the announcement? {State}.", "Someone just announced: {state}.",
     "There was an announcement: {state}."};
 const Templates kEventApproach = {
-    "Yes, I did. It's concerning.", "I hope it isn't damaged badly.", "That's awful, I want to see what happened.",
-    "Let's hurry and see.", "Really? I have to see that."};
+    "Yes, I did. It's concerning.", "I hope it's not as bad as it sounds.", "That's awful, I want to see what happened.",
+    "Quick, let's go and look.", "Really? I have to see that."};
 const Templates kEventIgnore = {
     "I heard, but I'd rather stay here for now.", "The staff will handle it, I'm sure.",
-    "Hm, there's no pressing need to rush over there.", "Sad, but I'll carry on with my visit."};
+    "Hm, nothing over there needs me right now.", "Sad, but I'll carry on with my visit."};
 const Templates kEventReport = {
     "Someone should tell the staff.", "I'm going to let the staff know.", "We should report this to the staff."};
 const Templates kStaffChat = {
@@ -512,12 +512,6 @@ bool findEvent(const Scenario& sc, const std::string& environment, const std::st
     for (const std::string& s : newSentences(sc, environment))
         if (eventIn(sc, s, Source::Environment, out)) return true;
     return false;
-}
-
-bool isArtKind(const std::string& kind) {
-    const std::string k = lower(kind);
-    return k.find("paint") != std::string::npos || k.find("art") != std::string::npos ||
-           k.find("sculpt") != std::string::npos || k.find("statue") != std::string::npos;
 }
 
 /// Where to report an event to staff: a location named or described as staff, information,
@@ -1480,8 +1474,6 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     // 2. An event I saw or heard and have not reacted to yet.
     if (summary.empty() && hasEvent && !mentionedLately(self.history, reactedKey(ev))) {
         const EventReaction re = reactionOf(mSeed, self, ev);
-        const bool art = ev.object >= 0 && isArtKind(sc.objects[size_t(ev.object)].kind);
-        const std::string accident = art ? "the art accident" : ev.announcement ? "the announcement" : "the accident";
         const std::string happened = ev.announcement ? "the announcement (" + ev.state + ")"
                                                      : reactedKey(ev) + " (" + ev.state + ")";
         int friendNear = -1;
@@ -1494,11 +1486,10 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
             const int loc = reportLocation(sc, ev);
             if (loc != self.goal) newGoal = loc;
             hurry = true;
-            state = "Increased anxiety due to witnessing " + accident;
-            summary = "I saw " + happened + " and I'm going to " + theLoc(sc, loc) + " to report it to the staff.";
-            why = "As an " + letters + ", I feel responsible when something goes wrong. Lingering here won't change "
-                  "the state of " + ev.what + ", so I head to " + theLoc(sc, loc) +
-                  " to inform the staff, walking a little faster given the urgency.";
+            state = "Alarmed by " + (ev.announcement ? std::string("the announcement") : reactedKey(ev));
+            summary = "I saw " + happened + "; I'm going to " + theLoc(sc, loc) + " to report it to the staff.";
+            why = "As an " + letters + ", I take charge when something goes wrong. Standing here helps nobody, so I go to " +
+                  theLoc(sc, loc) + " and tell the people in charge about " + ev.what + ", at a quicker pace.";
             if (friendNear >= 0) why += " I'll tell my friend " + friendName(friendNear) + " about it later.";
         } else if (re == EventReaction::Approach && ev.location >= 0 && !visitedNow()[size_t(ev.location)]) {
             if (ev.location != self.goal) newGoal = ev.location;
@@ -1512,13 +1503,13 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
                   theLoc(sc, ev.location) + (hurry ? " and walk a bit faster." : ".");
         } else {
             state = ev.announcement ? "Unbothered, keeping to my plan"
-                    : t.n || t.f    ? "Mildly unsettled by " + accident + ", but calm"
+                    : t.n || t.f    ? "A little shaken by " + reactedKey(ev) + ", but calm"
                                     : "Calm; focused on my visit";
-            summary = "I know " + happened + ", but there is no pressing need to leave" +
+            summary = "I know " + happened + ", but it does not need me" +
                       (goalName.empty() ? "." : "; I stay with my plan for " + goalName + ".");
             why = "As an " + letters + ", " + std::string(t.j ? "I keep my plans" : "I don't like chasing commotion") +
                   (ev.announcement ? ". It does not concern me much"
-                                   : ". There is no visible chaos or urgent situation here and the staff will handle it") +
+                                   : ". Nothing around me looks dangerous, and people closer to it can deal with it") +
                   (friendNear >= 0 ? ", and my friend " + friendName(friendNear) + " is nearby" : std::string()) +
                   ", so I keep my current destination.";
         }

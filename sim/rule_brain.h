@@ -50,7 +50,7 @@ Traits traitsOf(int mbti);
 
 /// How an agent answers an event it saw or heard of.
 enum class EventReaction : uint8_t {
-    Ignore,   ///< Keeps its plans ("there is no pressing need to leave").
+    Ignore,   ///< Keeps its plans.
     Approach, ///< Walks to the event's place.
     Report,   ///< Walks to staff (entrance, information desk) to report it.
 };

@@ -512,12 +512,12 @@ TEST_CASE("events: some approach, some ignore, the conscientious report to staff
                 CHECK(r.steering.maxSpeed <= 3.0f);
             } else if (g == t.entrance) {
                 (sj ? reportSJ : reportOther) += 1;
-                CHECK(r.state.find("Increased anxiety") != std::string::npos);
+                CHECK(r.state.find("Alarmed by") != std::string::npos);
                 CHECK(r.summary.find("report") != std::string::npos);
             } else {
                 CHECK(g == t.music);
                 ++ignore;
-                CHECK(r.summary.find("no pressing need") != std::string::npos);
+                CHECK(r.summary.find("it does not need me") != std::string::npos);
             }
         }
     }
@@ -534,7 +534,7 @@ TEST_CASE("events: some approach, some ignore, the conscientious report to staff
     const int v = t.agent("Ned", "ENFP", true, "visitor", t.music);
     MovementRequest m = movementOf(1000, t.profile(v, t.music));
     m.perception = "I see: nothing much. I see The Starry Night (painting, fallen on the floor and cracked) 4.0 m away.";
-    m.self.history.push_back({900, sim::EventKind::Movement, "I know what happened to The Starry Night (fallen), but there is no pressing need to leave."});
+    m.self.history.push_back({900, sim::EventKind::Movement, "I know what happened to The Starry Night (fallen), but it does not need me."});
     for (int seed = 0; seed < 30; ++seed) CHECK(effectiveGoal(RuleBrain(uint64_t(seed)).movement(t.sc, m), t.music) == t.music);
 
     // Hearing about it in a dialog also counts; and the teller brings it up in the next dialog.
