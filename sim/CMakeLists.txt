@@ -5,7 +5,7 @@ add_library(crowd_sim STATIC
   world.cpp world_edit.cpp edit.cpp
   perception.cpp grouping.cpp
   mind.cpp minds_system.cpp
-  rule_brain.cpp
+  rule_brain.cpp rule_text.cpp rule_events.cpp rule_plan.cpp rule_dialog.cpp
   snapshot.cpp runner.cpp
 )
 target_include_directories(crowd_sim PUBLIC ${PROJECT_SOURCE_DIR})
