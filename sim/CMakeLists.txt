@@ -1,5 +1,6 @@
 add_library(crowd_sim STATIC
-  scenario.cpp
+  scenario.cpp scenario_reader.cpp scenario_read.cpp scenario_spawn.cpp scenario_write.cpp
+  scenario_geometry.cpp
   navmesh.cpp
   steering.cpp
   world.cpp world_edit.cpp edit.cpp
