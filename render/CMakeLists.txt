@@ -5,12 +5,18 @@ find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 find_package(ZLIB REQUIRED)
 
 add_library(crowd_render STATIC
+  camera.cpp
   composite.cpp
+  framebuffer.cpp
   gl_program.cpp
+  meshes.cpp
   osmesa_context.cpp
   image.cpp
+  overlay_lines.cpp
   render_scene.cpp
   renderer.cpp
+  shaders.cpp
+  text.cpp
   vision.cpp
   video.cpp
   snapshot_scene.cpp
