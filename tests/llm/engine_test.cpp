@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/llm/engine_server.h"
+#include "tests/llm/llm_test_support.h"
 
 #include "../shell.h"
 
@@ -38,10 +39,10 @@ fs::path tempDir(const std::string& name) {
     return d;
 }
 
-// `crowdsim run` against the engine; returns the exit code and its output in `out`.
-int runAgainst(const test::EngineServer& engine, const std::string& args, std::string& out) {
-    const std::string cmd = "env OPENAI_BASE_URL=" + engine.baseUrl() + " OPENAI_API_KEY= " + CROWDSIM_EXE + " run " + args +
-                            " --quiet --brain llm --model " + test::EngineServer::model();
+// `crowdsim run` against the engine with `key`; returns the exit code and its output in `out`.
+int runAgainst(const test::EngineServer& engine, const std::string& args, std::string& out, const std::string& key = "") {
+    const std::string cmd = "env OPENAI_BASE_URL=" + engine.baseUrl() + " OPENAI_API_KEY=" + key + " " + CROWDSIM_EXE + " run " +
+                            args + " --quiet --brain llm --model " + test::EngineServer::model();
     test::ShellResult r = test::shell(cmd);
     out = std::move(r.out);
     return r.code;
@@ -125,13 +126,18 @@ TEST_CASE("a paced realtime run applies each answer within a few frames of its a
     test::EngineServer engine;
     REQUIRE(engine.ok());
     const fs::path out = tempDir("realtime");
+    fs::create_directories(out);
+    // Three agents deciding every 10 frames for 20 s of wall time: answers land during the
+    // run even when a loaded machine makes each take seconds.
+    const fs::path scene = out / "room.json";
+    std::ofstream(scene) << test::kLlmRoom;
     std::string text;
-    REQUIRE(runAgainst(engine, kScenes + "museum.json --frames 260 --schedule realtime --speed 1 --concurrency 4 --out " +
-                                   out.string(), text) == 0);
-    const Json summary = Json::parse(slurp(out / "summary.json"));
+    REQUIRE(runAgainst(engine, scene.string() + " --frames 1000 --schedule realtime --speed 1 --out " + (out / "run").string(),
+                       text) == 0);
+    const Json summary = Json::parse(slurp(out / "run" / "summary.json"));
     const double fps = 50;
     int applied = 0;
-    for (const Json& x : exchanges(out)) {
+    for (const Json& x : exchanges(out / "run")) {
         if (x["applied_frame"].is_null()) continue;
         ++applied;
         const double seconds = x["exchanges"].back().value("seconds", 0.0);
@@ -152,19 +158,12 @@ TEST_CASE("vision against a text-only engine is refused at the probe; a wrong ke
     REQUIRE(engine.ok());
     const fs::path out = tempDir("probe");
     std::string text;
-    std::string cmd = "env OPENAI_BASE_URL=" + engine.baseUrl() + " OPENAI_API_KEY=sk-engine-right " + CROWDSIM_EXE + " run " +
-                      kScenes + "museum.json --frames 10 --quiet --brain llm --llm-vision on --model " +
-                      test::EngineServer::model() + " --out " + out.string();
-    test::ShellResult r = test::shell(cmd);
-    CHECK(r.code == 2);
-    CHECK(r.out.find("this model does not take images: --llm-vision off") != std::string::npos);
+    CHECK(runAgainst(engine, kScenes + "museum.json --frames 10 --llm-vision on --out " + out.string(), text, "sk-engine-right") == 2);
+    CHECK(text.find("this model does not take images: --llm-vision off") != std::string::npos);
     // llama-server's /models takes any key; the probe's completion does not.
-    cmd = "env OPENAI_BASE_URL=" + engine.baseUrl() + " OPENAI_API_KEY=sk-engine-wrong " + CROWDSIM_EXE + " run " + kScenes +
-          "museum.json --frames 10 --quiet --brain llm --model " + test::EngineServer::model() + " --out " + out.string();
-    r = test::shell(cmd);
-    CHECK(r.code == 2);
-    CHECK(r.out.find("refused the API key for a completion") != std::string::npos);
-    CHECK(r.out.find("sk-engine-wrong") == std::string::npos);
+    CHECK(runAgainst(engine, kScenes + "museum.json --frames 10 --out " + out.string(), text, "sk-engine-wrong") == 2);
+    CHECK(text.find("refused the API key for a completion") != std::string::npos);
+    CHECK(text.find("sk-engine-wrong") == std::string::npos);
     fs::remove_all(out);
 }
 
