@@ -147,13 +147,17 @@ bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed,
     }
     auto world = World::create(sc, error, mOptions.world);
     if (!world) return false; // the old world keeps running
-    if (mOptions.brain) world->setBrain(mOptions.brain(*sc, sc->params.seed));
+    std::string brainError;
+    if (mOptions.brain) {
+        world->setBrain(mOptions.brain(*sc, sc->params.seed));
+        if (!world->brain()) brainError = "the " + mOptions.brainName + " mind failed to start; the new run has none";
+    }
     world->setAbortFlag(&mAbort);
     mWorld = std::move(world);
     mScenario = scenario;
     mStatus.seed = sc->params.seed;
     ++mStatus.generation;
-    mStatus.lastError.clear();
+    mStatus.lastError = brainError;
     mStepsLeft = 0;
     mRunToFrame = -1;
     mStatus.waitingAnswers = 0;

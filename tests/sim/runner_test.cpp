@@ -49,6 +49,18 @@ private:
 
 TEST_SUITE("runner") {
 
+TEST_CASE("a mind that fails to start is named, and the run keeps the one it had") {
+    auto r = clubFair(false, 0);
+    r->setBrain("broken", [](const Scenario&, uint64_t) -> std::unique_ptr<Brain> { return nullptr; });
+    auto s = r->waitFor([](const Snapshot& x) { return !x.status.lastError.empty(); }, 30);
+    CHECK(s->status.lastError.find("the broken mind failed to start; the run keeps the rule mind") != std::string::npos);
+    CHECK(s->status.brain == "rule");
+    r->reset();
+    s = r->waitFor([&](const Snapshot& x) { return x.status.generation > s->status.generation; }, 30);
+    CHECK(s->status.brain == "rule");
+    CHECK(s->status.lastError.empty());
+}
+
 TEST_CASE("lockstep never freezes: while a tick waits, snapshots go on, pause acts at once, edits queue, reset cancels") {
     auto open = std::make_shared<std::atomic<bool>>(false);
     RunnerOptions o;
