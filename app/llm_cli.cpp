@@ -55,8 +55,8 @@ bool LlmOptions::parse(Args& args) {
         c.dialect = v == "openai" ? llm::SchemaDialect::OpenAI : v == "full" ? llm::SchemaDialect::Full : llm::SchemaDialect::Auto;
     } else if (args.flag("--perception")) {
         const std::string v = args.choice("--perception", {"auto", "text", "image", "both"});
-        c.perception = v == "text" ? llm::Perception::Text : v == "image" ? llm::Perception::Image
-                       : v == "both" ? llm::Perception::Both : llm::Perception::Auto;
+        c.perception = v == "text" ? llm::PerceptionMode::Text : v == "image" ? llm::PerceptionMode::Image
+                       : v == "both" ? llm::PerceptionMode::Both : llm::PerceptionMode::Auto;
     } else if (args.flag("--llm-image-size")) {
         const std::string v = args.value("--llm-image-size");
         if (std::sscanf(v.c_str(), "%dx%d", &c.imageWidth, &c.imageHeight) != 2 || c.imageWidth < 16 || c.imageHeight < 16 ||

@@ -1,7 +1,5 @@
 #include "sim/llm/config.h"
 
-#include <algorithm>
-#include <cctype>
 #include <cstdlib>
 #include <fstream>
 
@@ -22,29 +20,17 @@ const char* dialectName(SchemaDialect d) {
     return "?";
 }
 
-const char* perceptionName(Perception p) {
+const char* perceptionName(PerceptionMode p) {
     switch (p) {
-    case Perception::Auto: return "auto";
-    case Perception::Text: return "text";
-    case Perception::Image: return "image";
-    case Perception::Both: return "both";
+    case PerceptionMode::Auto: return "auto";
+    case PerceptionMode::Text: return "text";
+    case PerceptionMode::Image: return "image";
+    case PerceptionMode::Both: return "both";
     }
     return "?";
 }
 
 namespace {
-
-// The host of an http(s) URL, lower-case, without user-info or port.
-std::string hostOf(const std::string& url) {
-    size_t a = url.find("://");
-    a = a == std::string::npos ? 0 : a + 3;
-    const size_t end = std::min(url.find_first_of("/?#", a), url.size());
-    std::string host = url.substr(a, end - a);
-    if (const size_t at = host.rfind('@'); at != std::string::npos) host = host.substr(at + 1);
-    if (const size_t colon = host.rfind(':'); colon != std::string::npos && host.find(']') == std::string::npos) host.resize(colon);
-    for (char& c : host) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return host;
-}
 
 bool endsWith(const std::string& s, const std::string& tail) {
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -54,7 +40,7 @@ bool endsWith(const std::string& s, const std::string& tail) {
 
 SchemaDialect LlmConfig::dialectFor(const Endpoint& endpoint) const {
     if (dialect != SchemaDialect::Auto) return dialect;
-    const std::string host = hostOf(endpoint.baseUrl);
+    const std::string host = urlHost(endpoint.baseUrl);
     return host == "api.openai.com" || endsWith(host, ".openai.azure.com") ? SchemaDialect::OpenAI : SchemaDialect::Full;
 }
 
@@ -65,9 +51,9 @@ SchemaDialect LlmConfig::runDialect() const {
     return SchemaDialect::Full;
 }
 
-Perception LlmConfig::perceptionMode() const {
-    if (perception != Perception::Auto) return perception;
-    return vision ? Perception::Both : Perception::Text;
+PerceptionMode LlmConfig::perceptionMode() const {
+    if (perception != PerceptionMode::Auto) return perception;
+    return vision ? PerceptionMode::Both : PerceptionMode::Text;
 }
 
 std::vector<std::string> LlmConfig::check() const {
@@ -93,7 +79,7 @@ std::vector<std::string> LlmConfig::check() const {
         e.push_back("--llm-image-size must be WxH with each side in 16..4096 px");
     if (!imageDetail.empty() && imageDetail != "low" && imageDetail != "high" && imageDetail != "auto")
         e.push_back("--llm-image-detail must be low, high or auto");
-    if (!vision && (perception == Perception::Image || perception == Perception::Both))
+    if (!vision && (perception == PerceptionMode::Image || perception == PerceptionMode::Both))
         e.push_back("--perception image|both needs images for the model: add --llm-vision on");
     if (!(maxRetryAfter >= 0 && maxRetryAfter <= 3600)) e.push_back("--max-retry-after must be in 0..3600 s");
     if (maxReplyBytes < 4096 || maxReplyBytes > (int64_t(1) << 30)) e.push_back("--max-reply-bytes must be in 4096..1073741824");

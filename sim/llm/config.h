@@ -38,13 +38,13 @@ enum class SchemaDialect {
 const char* dialectName(SchemaDialect d);
 
 /// What a movement request tells the model about what the agent sees.
-enum class Perception {
+enum class PerceptionMode {
     Auto,  ///< Both when images go to a model, else text.
     Text,  ///< The list of what is in view, as text.
     Image, ///< The rendered view only (plus what is not visual: profile, memory, dialog, facts).
     Both,  ///< The image and the text list.
 };
-const char* perceptionName(Perception p);
+const char* perceptionName(PerceptionMode p);
 
 /// Price of a model [USD per million tokens].
 struct Price {
@@ -64,7 +64,7 @@ struct LlmConfig {
                                      ///< [Limit: 0, or 512..10000000]
     long long seed = -1;             ///< Sent as "seed" when >= 0 (servers that honour it repeat answers).
     bool vision = false;             ///< Send first-person images (image_url data URLs) when a view source gives them.
-    Perception perception = Perception::Auto;
+    PerceptionMode perception = PerceptionMode::Auto;
     int imageWidth = 512, imageHeight = 384; ///< Size of the views sent to a model [px]. [Limit: 16..4096]
     std::string imageDetail;         ///< image_url "detail" (low, high, auto); empty: not sent.
     StructuredMode structured = StructuredMode::JsonSchema;
@@ -95,7 +95,7 @@ struct LlmConfig {
     /// OpenAI (a request may go to any endpoint), else Full.
     SchemaDialect runDialect() const;
     /// Perception resolved: Auto is Both with vision on, else Text.
-    Perception perceptionMode() const;
+    PerceptionMode perceptionMode() const;
 };
 
 /// Defaults from the conventional environment: OPENAI_BASE_URL (one endpoint),

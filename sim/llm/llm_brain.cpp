@@ -308,6 +308,15 @@ struct LlmBrain::Impl {
         fail(id, e, c.kind, c.error, content);
     }
 
+    /// Takes the transport's finished requests and turns them into answers; returns how many.
+    size_t pump() {
+        std::vector<TransportResult> results;
+        transport->poll(results);
+        for (TransportResult& r : results) handle(r);
+        stats.retries = transport->retries();
+        return results.size();
+    }
+
     void storeCache(const std::string& hash, const std::string& content) {
         const fs::path p = cachePath(hash);
         std::error_code ec;
@@ -370,10 +379,7 @@ void LlmBrain::submitMovement(uint64_t request, const sim::Scenario& sc, const s
 
 void LlmBrain::poll(std::vector<Answer>& out) {
     Impl& m = *mImpl;
-    std::vector<TransportResult> results;
-    m.transport->poll(results);
-    for (TransportResult& r : results) m.handle(r);
-    m.stats.retries = m.transport->retries();
+    m.pump();
     for (Answer& a : m.ready) out.push_back(std::move(a));
     m.ready.clear();
 }
@@ -417,14 +423,8 @@ int LlmBrain::inFlight() const { return int(mImpl->jobs.size()); }
 void LlmBrain::drain(double seconds, const std::atomic<bool>* stop) {
     Impl& m = *mImpl;
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    std::vector<TransportResult> results;
-    while (!m.jobs.empty() && std::chrono::steady_clock::now() < until && !(stop && stop->load())) {
-        results.clear();
-        m.transport->poll(results);
-        for (TransportResult& r : results) m.handle(r);
-        if (results.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    m.stats.retries = m.transport->retries();
+    while (!m.jobs.empty() && std::chrono::steady_clock::now() < until && !(stop && stop->load()))
+        if (m.pump() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     m.ready.clear(); // answered, recorded, never applied
 }
 double LlmBrain::transportCpuSeconds() const { return mImpl->transport->workerCpuSeconds(); }
@@ -535,8 +535,8 @@ std::unique_ptr<ReplayBrain> ReplayBrain::create(const std::string& runDir, cons
                 m.config.contextTokens = c.value("context_tokens", 0);
                 m.config.dialect = c.value("dialect", "full") == "openai" ? SchemaDialect::OpenAI : SchemaDialect::Full;
                 const std::string perception = c.value("perception", "auto");
-                m.config.perception = perception == "text" ? Perception::Text : perception == "image" ? Perception::Image
-                                      : perception == "both" ? Perception::Both : Perception::Auto;
+                m.config.perception = perception == "text" ? PerceptionMode::Text : perception == "image" ? PerceptionMode::Image
+                                      : perception == "both" ? PerceptionMode::Both : PerceptionMode::Auto;
                 m.config.imageDetail = c.value("image_detail", "");
                 m.schedule = c.value("schedule", "");
             } catch (const std::exception& ex) {

@@ -528,10 +528,10 @@ BuiltRequest buildMovement(const LlmConfig& c, const Templates& t, const Scenari
             b.goals[sc.locations[l].name] = int(l);
         }
     }
-    const Perception mode = c.perceptionMode();
-    const bool sendImage = c.vision && mode != Perception::Text && r.image && !r.image->png.empty();
+    const PerceptionMode mode = c.perceptionMode();
+    const bool sendImage = c.vision && mode != PerceptionMode::Text && r.image && !r.image->png.empty();
     // Without an image to look at, the text list stands in, whatever the mode.
-    const bool sendList = !sendImage || mode != Perception::Image;
+    const bool sendList = !sendImage || mode != PerceptionMode::Image;
     // Cohesion neighbours: whom it knows (friends, current companions, who just spoke) or,
     // when the list of what is in view goes along, sees.
     std::set<int> candidates(r.self.friends.begin(), r.self.friends.end());

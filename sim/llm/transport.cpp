@@ -253,7 +253,7 @@ struct Transport::Impl {
         }
         // Any bytes may come back (a model's text cut mid-character, a gateway's Latin-1
         // page): from here on the body is UTF-8, so JSON, logs and the screen take it.
-        r.body = utf8Sanitize(job->reply);
+        r.body = utf8Valid(job->reply) ? std::move(job->reply) : utf8Sanitize(job->reply);
         scrubSecrets(r.body, secrets);
         scrubSecrets(r.error, secrets);
         r.seconds = std::chrono::duration<double>(Clock::now() - job->submitted).count();

@@ -101,6 +101,7 @@ bool jsonNestingWithin(std::string_view text, int maxDepth) {
 
 std::string tameNumbers(std::string_view text) {
     std::string out;
+    out.reserve(text.size());
     bool inString = false, escaped = false;
     for (size_t i = 0; i < text.size();) {
         const char c = text[i];
@@ -147,6 +148,7 @@ namespace {
 
 struct UrlParts {
     size_t userBegin = 0, userEnd = 0; ///< The user-info before '@', empty range if none.
+    size_t hostBegin = 0, authorityEnd = 0;
     size_t query = std::string_view::npos; ///< Index of '?', npos if none.
     size_t fragment = std::string_view::npos;
 };
@@ -158,6 +160,8 @@ UrlParts split(std::string_view url) {
     const size_t authorityEnd = std::min(url.find_first_of("/?#", authority), url.size());
     const size_t at = url.substr(0, authorityEnd).rfind('@');
     if (at != std::string_view::npos && at >= authority) p.userBegin = authority, p.userEnd = at;
+    p.hostBegin = p.userEnd > p.userBegin ? p.userEnd + 1 : authority;
+    p.authorityEnd = authorityEnd;
     p.fragment = url.find('#', authorityEnd);
     p.query = url.substr(0, std::min(p.fragment, url.size())).find('?', authorityEnd);
     return p;
@@ -169,6 +173,16 @@ std::string joinUrl(std::string_view base, std::string_view path) {
     const size_t q = base.find_first_of("?#");
     if (q == std::string_view::npos) return std::string(base) + std::string(path);
     return std::string(base.substr(0, q)) + std::string(path) + std::string(base.substr(q));
+}
+
+std::string urlHost(std::string_view url) {
+    const UrlParts p = split(url);
+    std::string host(url.substr(p.hostBegin, p.authorityEnd - p.hostBegin));
+    // A port follows the last ':', unless that is inside an IPv6 literal ("[::1]").
+    if (const size_t colon = host.rfind(':'); colon != std::string::npos && host.find(']', colon) == std::string::npos)
+        host.resize(colon);
+    for (char& c : host) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return host;
 }
 
 std::string redactUrl(std::string_view url) {

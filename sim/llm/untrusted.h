@@ -38,6 +38,8 @@ nlohmann::ordered_json parseUntrusted(std::string_view text);
 /// `base` + `path` with the path placed before any query string ("https://h/v1?api-key=k" and
 /// "/models" give "https://h/v1/models?api-key=k"), as Azure-style keyed URLs need.
 std::string joinUrl(std::string_view base, std::string_view path);
+/// The host of `url`, lower-case, without user-info or port ("https://k@API.x.com:443/v1" -> "api.x.com").
+std::string urlHost(std::string_view url);
 /// `url` with its credentials hidden: the user and password before '@' and the value of every
 /// query parameter become "[redacted]" ("http://u:k@h/v1?api-key=x" -> "http://[redacted]@h/v1?api-key=[redacted]").
 std::string redactUrl(std::string_view url);

@@ -156,7 +156,7 @@ struct FakeLlmServer::Impl {
     int requests = 0;
     int imageRequests = 0;
     std::set<std::pair<std::string, int>> earlyConnections; ///< Remote address and port of each.
-    int early = 0, afterEarly = 0, concurrent = 0, maxConcurrent = 0;
+    int early = 0, afterEarly = 0;
     int chatSeen = 0; ///< Chat requests seen by the pre-routing handler (early or not).
 
     // Runs before cpp-httplib reads the body, like llama-server's API-key and loading checks.
@@ -198,14 +198,7 @@ struct FakeLlmServer::Impl {
         {
             std::lock_guard lock(mutex);
             auth.insert(req.get_header_value("Authorization"));
-            maxConcurrent = std::max(maxConcurrent, ++concurrent);
         }
-        chatBody(req, res);
-        std::lock_guard lock(mutex);
-        --concurrent;
-    }
-
-    void chatBody(const httplib::Request& req, httplib::Response& res) {
         if (!options.requireKey.empty() && req.get_header_value("Authorization") != "Bearer " + options.requireKey) {
             res.status = 401;
             res.set_content(R"({"error":{"message":"Incorrect API key provided.","type":"invalid_request_error"}})", "application/json");
@@ -395,11 +388,6 @@ int FakeLlmServer::earlyReplies() const {
 int FakeLlmServer::requestsAfterEarlyReply() const {
     std::lock_guard lock(mImpl->mutex);
     return mImpl->afterEarly;
-}
-
-int FakeLlmServer::maxConcurrent() const {
-    std::lock_guard lock(mImpl->mutex);
-    return mImpl->maxConcurrent;
 }
 
 std::vector<std::pair<double, uint64_t>> FakeLlmServer::arrivals() const {

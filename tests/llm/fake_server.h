@@ -80,8 +80,6 @@ public:
     /// had one (a client that reuses it; 0 for a correct client).
     int earlyReplies() const;
     int requestsAfterEarlyReply() const;
-    /// Largest number of chat requests being answered at once.
-    int maxConcurrent() const;
 
 private:
     struct Impl;

@@ -307,7 +307,7 @@ TEST_CASE("perception image: the view without the list of what is in view; text:
     llm::LlmConfig c = offlineConfig();
     c.vision = true;
     c.imageDetail = "low";
-    c.perception = llm::Perception::Image;
+    c.perception = llm::PerceptionMode::Image;
     const llm::BuiltRequest b = llm::buildMovement(c, templates(), *sc, r);
     const Json& content = b.body["messages"][1]["content"];
     REQUIRE(content.is_array());
@@ -315,12 +315,12 @@ TEST_CASE("perception image: the view without the list of what is in view; text:
     CHECK(content[1]["image_url"]["detail"] == "low");
     // Ids of people it only sees are not offered: it sees them, it is not told who they are.
     CHECK(b.schema["properties"]["cohesion"]["items"]["enum"] == Json::array({2}));
-    c.perception = llm::Perception::Both;
+    c.perception = llm::PerceptionMode::Both;
     const llm::BuiltRequest both = llm::buildMovement(c, templates(), *sc, r);
     CHECK(both.body["messages"][1]["content"][0]["text"].get<std::string>().find("I see Cat") != std::string::npos);
-    c.perception = llm::Perception::Text;
+    c.perception = llm::PerceptionMode::Text;
     CHECK(llm::buildMovement(c, templates(), *sc, r).body["messages"][1]["content"].is_string());
-    CHECK(llm::LlmConfig{}.perceptionMode() == llm::Perception::Text);
+    CHECK(llm::LlmConfig{}.perceptionMode() == llm::PerceptionMode::Text);
 }
 
 TEST_CASE("vision on: the view goes as a PNG data URL; off or without an image: text only") {

@@ -66,6 +66,9 @@ TEST_CASE("credentials anywhere in a URL are redacted") {
     CHECK(llm::redactUrl("https://x.openai.azure.com/openai?api-key=abc123&api-version=2024") ==
           "https://x.openai.azure.com/openai?api-key=[redacted]&api-version=[redacted]");
     CHECK(llm::redactUrl("http://h/v1#token") == "http://h/v1#[redacted]");
+    CHECK(llm::urlHost("https://k:s@API.OpenAI.com:443/v1?x=1") == "api.openai.com");
+    CHECK(llm::urlHost("http://[::1]:8080/v1") == "[::1]");
+    CHECK(llm::urlHost("http://127.0.0.1/v1") == "127.0.0.1");
     const auto secrets = llm::urlSecrets("https://user:sk-secret@h/v1?api-key=abc123");
     std::string text = "curl said: cannot reach https://user:sk-secret@h/v1?api-key=abc123 (sk-secret)";
     llm::scrubSecrets(text, secrets);
