@@ -116,7 +116,6 @@ bool friendsWith(const MindProfile& a, const MindProfile& b);
 /// Words of the preferences worth matching (4+ letters, lowercase).
 std::vector<std::string> preferenceWords(const std::string& prefs);
 int preferenceScore(const Scenario& sc, const std::vector<std::string>& words, int loc);
-SteeringParams clampSteering(SteeringParams s);
 /// How `p` answers `e`: keyed by the event, not the frame, so it reacts one way to one event.
 EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e);
 /// A short first-person description of what the agent sees, from the perception text.

@@ -289,18 +289,6 @@ int preferenceScore(const Scenario& sc, const std::vector<std::string>& words, i
     return score;
 }
 
-SteeringParams clampSteering(SteeringParams s) {
-    auto c = [](float v, float lo, float hi) { return std::isfinite(v) ? std::clamp(v, lo, hi) : lo; };
-    s.pathFollowing = c(s.pathFollowing, 0, 5);
-    s.avoidance = c(s.avoidance, 0, 5);
-    s.cohesion = c(s.cohesion, 0, 5);
-    s.alignment = c(s.alignment, 0, 5);
-    s.separation = c(s.separation, 0, 5);
-    s.maxForce = c(s.maxForce, 0.1f, 20);
-    s.maxSpeed = c(s.maxSpeed, 0, 3);
-    return s;
-}
-
 EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e) {
     const Traits t = traitsOf(p.mbti);
     // Keyed by the event, not the frame: an agent reacts one way to one event.

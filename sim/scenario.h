@@ -39,6 +39,10 @@ struct SteeringParams {
     float maxSpeed = 1.8f;      ///< v_max, clamp on speed [m/s]. [Limit: 0..3]
 };
 
+/// Every parameter clamped to its limits above; a value that is not finite becomes the
+/// lower limit (sim/world.cpp).
+SteeringParams clampSteering(const SteeringParams& p);
+
 /// Body and walking habits of one agent; not changed by the planner.
 struct BodyParams {
     float radius = 0.25f;        ///< Body radius [m]. [Limit: 0.1..0.5]

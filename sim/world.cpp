@@ -36,15 +36,17 @@ const char* SystemTimes::name(int system) {
 }
 
 SteeringParams clampSteering(const SteeringParams& p) {
-    SteeringParams c;
-    c.pathFollowing = std::clamp(p.pathFollowing, 0.0f, 5.0f);
-    c.avoidance = std::clamp(p.avoidance, 0.0f, 5.0f);
-    c.cohesion = std::clamp(p.cohesion, 0.0f, 5.0f);
-    c.alignment = std::clamp(p.alignment, 0.0f, 5.0f);
-    c.separation = std::clamp(p.separation, 0.0f, 5.0f);
-    c.maxForce = std::clamp(p.maxForce, 0.1f, 20.0f);
-    c.maxSpeed = std::clamp(p.maxSpeed, 0.0f, 3.0f);
-    return c;
+    // std::clamp passes NaN through; a NaN weight would poison every later frame.
+    auto c = [](float v, float lo, float hi) { return std::isfinite(v) ? std::clamp(v, lo, hi) : lo; };
+    SteeringParams s;
+    s.pathFollowing = c(p.pathFollowing, 0.0f, 5.0f);
+    s.avoidance = c(p.avoidance, 0.0f, 5.0f);
+    s.cohesion = c(p.cohesion, 0.0f, 5.0f);
+    s.alignment = c(p.alignment, 0.0f, 5.0f);
+    s.separation = c(p.separation, 0.0f, 5.0f);
+    s.maxForce = c(p.maxForce, 0.1f, 20.0f);
+    s.maxSpeed = c(p.maxSpeed, 0.0f, 3.0f);
+    return s;
 }
 
 uint64_t stateHash(const SimState& s) {

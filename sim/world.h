@@ -178,7 +178,5 @@ private:
     std::vector<std::string> mLog;
 };
 
-/// Clamps every steering parameter to its documented limits.
-SteeringParams clampSteering(const SteeringParams& p);
 
 } // namespace crowd::sim
