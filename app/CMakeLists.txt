@@ -4,6 +4,7 @@ add_executable(crowdsim
   bench.cpp
   gui.cpp ui_script.cpp
   view_worker.cpp
+  vision_worker.cpp
   run_render.cpp
   bench_vision.cpp
   llm_cli.cpp

@@ -32,6 +32,7 @@
 #include "app/llm_cli.h"
 #include "app/ui_script.h"
 #include "app/view_worker.h"
+#include "app/vision_worker.h"
 #include "render/composite.h"
 #include "render/image.h"
 #include "sim/llm/llm_brain.h"
@@ -356,6 +357,22 @@ int guiCommand(int argc, char** argv) {
         std::unique_ptr<ViewWorker> views;
         if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240, glLock);
         else ui.message(1, "no second GL context: first-person views are off");
+        // The minds' first-person views (--llm-vision on): made when a vision mind first
+        // starts, in a hidden window of their own, and kept for the session.
+        GLFWwindow* visionContext = nullptr;
+        std::shared_ptr<VisionWorker> vision;
+        auto visionFor = [&](const llm::LlmConfig& cfg) -> std::shared_ptr<VisionWorker> {
+            if (vision) return vision;
+            glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+            visionContext = glfwCreateWindow(16, 16, "crowdsim minds' views", nullptr, nullptr);
+            glfwMakeContextCurrent(window);
+            if (!visionContext) return nullptr;
+            render::VisionOptions vo;
+            vo.width = cfg.imageWidth;
+            vo.height = cfg.imageHeight;
+            vision = std::make_shared<VisionWorker>(visionContext, vo, glLock);
+            return vision;
+        };
         bool autoScale = o.renderScale == 0;
         float renderScale = 1.0f; // 3D view resolution / window resolution while adapting [0.5..1]
         const float fixedScale = o.renderScale > 0 ? float(o.renderScale) / 100.0f : 1.0f; // when not adapting
@@ -424,8 +441,10 @@ int guiCommand(int argc, char** argv) {
                 ui.brainRequest.clear();
                 if (want == "rule") {
                     runner->setBrain("rule", [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); });
+                    runner->setViewSource(nullptr, false);
                 } else if (want == "none") {
                     runner->setBrain("none", nullptr);
+                    runner->setViewSource(nullptr, false);
                 } else if (want == "llm") {
                     LlmOptions lo = o.llm;
                     std::string problem;
@@ -458,6 +477,11 @@ int guiCommand(int argc, char** argv) {
                             return b;
                         });
                         ui.message(0, "LLM brain on; exchanges recorded in " + dir + "/mind-N/llm.jsonl");
+                        // With vision on, deciding agents perceive through rendered views and
+                        // the model gets the image; otherwise the geometric perception.
+                        std::shared_ptr<VisionWorker> v = cfg.vision ? visionFor(cfg) : nullptr;
+                        if (cfg.vision && !v) ui.message(2, "LLM: no GL context for the minds' views: they perceive geometrically, without images");
+                        runner->setViewSource(v, v != nullptr);
                     }
                 } else if (want == "replay") {
                     const std::string dir = ui.replayDir, prompts = LlmOptions{}.config.promptDir;
@@ -982,7 +1006,9 @@ int guiCommand(int argc, char** argv) {
                         ui.selected >= 0 && ui.selected < int(last->agentCount()) ? ui::agentLabel(*last->scenario, ui.selected).c_str()
                                                                                    : "none");
         }
-        runner.reset();
+        runner.reset(); // first: its world may wait on the vision thread
+        vision.reset();
+        if (visionContext) glfwDestroyWindow(visionContext);
         views.reset();
         if (viewContext) glfwDestroyWindow(viewContext);
         if (viewTex) glDeleteTextures(1, &viewTex);

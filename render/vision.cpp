@@ -135,8 +135,10 @@ std::unique_ptr<VisionRenderer> VisionRenderer::create(const VisionOptions& opti
     v->mOptions = o;
     v->mImpl = std::make_unique<Impl>();
     Impl& m = *v->mImpl;
-    m.context = OsMesaContext::create(error);
-    if (!m.context) return nullptr;
+    if (!o.currentContext) {
+        m.context = OsMesaContext::create(error);
+        if (!m.context) return nullptr;
+    }
     if (!m.renderer.init(error)) return nullptr;
     m.cols = std::max(1, o.atlasSize / o.width);
     m.rows = std::max(1, o.atlasSize / o.height);
@@ -167,7 +169,7 @@ bool VisionRenderer::renderDetailed(const sim::Scenario& sc, const sim::SimState
     Impl& m = *mImpl;
     out.clear();
     if (pixels) pixels->clear();
-    if (!m.context->makeCurrent()) {
+    if (m.context && !m.context->makeCurrent()) {
         if (error) *error = "cannot make the vision GL context current";
         return false;
     }

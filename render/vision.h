@@ -30,6 +30,10 @@ struct VisionOptions {
     /// When set, every rendered view is also written as DIR/f<frame>_a<agent id>.png.
     std::string saveDir;
     SceneOptions scene;     ///< What is drawn (agents coloured by role; no overlays).
+    /// Render in the GL context current on the calling thread (the desktop app's vision
+    /// thread, in a hidden window's context) instead of an OSMesa context of its own. Then
+    /// create(), render*() and the destructor must all run with that context current.
+    bool currentContext = false;
 };
 
 /// One view's raw output, for tests and benchmarks.
@@ -40,7 +44,8 @@ struct ViewPixels {
 };
 
 /// Renders first-person views through its own OSMesa context (made current on the calling
-/// thread inside each call). Implements sim::ViewSource.
+/// thread inside each call), or the caller's (VisionOptions::currentContext). Implements
+/// sim::ViewSource.
 ///
 /// What the ID attachment yields, per view: agents and scene objects with at least
 /// minPixels pixels, and obstacles likewise (true occlusion, agents occlude too);

@@ -138,6 +138,14 @@ void SimRunner::setSchedule(Schedule schedule) {
           }, true});
 }
 
+void SimRunner::setViewSource(std::shared_ptr<ViewSource> views, bool images) {
+    post({"view source", [this, views, images](World& w) {
+              mOptions.views = views;
+              mOptions.viewImages = images;
+              w.setViewSource(views, images);
+          }, true});
+}
+
 bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error) {
     std::shared_ptr<const Scenario> sc = scenario;
     if (seed != 0 && seed != scenario->params.seed) {
@@ -147,6 +155,7 @@ bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed,
     }
     auto world = World::create(sc, error, mOptions.world);
     if (!world) return false; // the old world keeps running
+    world->setViewSource(mOptions.views, mOptions.viewImages);
     std::string brainError;
     if (mOptions.brain) {
         world->setBrain(mOptions.brain(*sc, sc->params.seed));

@@ -43,6 +43,8 @@ struct RunnerOptions {
     bool playing = false;          ///< Start playing at once.
     double speed = 1.0;            ///< Simulated seconds per wall second; 0 = as fast as possible. [Limit: 0, 0.1..10]
     int64_t stopAtFrame = -1;      ///< Pause on reaching this frame (-1: never).
+    std::shared_ptr<ViewSource> views; ///< First-person views for the minds (World::setViewSource); null: geometric.
+    bool viewImages = false;       ///< The movement requests also carry the rendered image.
 };
 
 class SimRunner {
@@ -77,6 +79,9 @@ public:
     void inject(ScheduledEvent event);
     void setBrain(std::string name, BrainFactory factory); ///< Takes effect at once (pending requests are dropped).
     void setSchedule(Schedule schedule);                  ///< Rebuilds the world (a schedule is a property of a run).
+    /// Where the minds' first-person views come from, from the next tick on, for this world
+    /// and every rebuilt one (null: the geometric perception). See World::setViewSource.
+    void setViewSource(std::shared_ptr<ViewSource> views, bool images);
 
     /// The latest snapshot (thread-safe; never null after start()).
     std::shared_ptr<const Snapshot> snapshot() const;

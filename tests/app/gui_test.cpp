@@ -16,6 +16,7 @@
 
 #include "render/image.h"
 #include "sim/scenario.h"
+#include "tests/llm/fake_server.h"
 
 #include "../shell.h"
 namespace fs = std::filesystem;
@@ -140,6 +141,34 @@ TEST_CASE("under Xvfb: a timed run with an agent selected, the realtime schedule
     const Run badScale = shell(app + "--render-scale 10");
     CHECK(badScale.code == 2);
     CHECK(badScale.out.find("--render-scale expects an integer in 25..100, got '10'") != std::string::npos);
+}
+
+TEST_CASE("under Xvfb: the club fair with an LLM that sees: deciding agents' rendered views go with their requests") {
+    REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
+    crowd::test::FakeLlmServer server;
+    const fs::path dir = tempDir("llm-vision");
+    const Run r = shell("cd " + dir.string() + " && OPENAI_BASE_URL=" + server.baseUrl() +
+                        " ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -s '-screen 0 1280x720x24' " +
+                        std::string(CROWDSIM_EXE) + " gui " + std::string(CROWD_SOURCE_DIR) +
+                        "/scenarios/club_fair.json --size 1280x720 --brain llm --model fake-vision --llm-vision on --smoke " +
+                        (dir / "shot.png").string() + " --frames 250");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(server.imageRequests() > 0);
+    // Each mind's record has the views it sent, at the size a vision model gets by default.
+    int images = 0;
+    for (const auto& e : fs::recursive_directory_iterator(dir / "out"))
+        if (e.path().extension() == ".png" && e.path().parent_path().filename() == "llm_images") {
+            ++images;
+            crowd::render::Pixels px;
+            std::string error;
+            REQUIRE(crowd::render::readPng(e.path().string(), px, &error));
+            CHECK(px.width == 512);
+            CHECK(px.height == 384);
+        }
+    CHECK(images > 0);
+    CHECK(images <= server.imageRequests());
+    fs::remove_all(dir);
 }
 
 TEST_CASE("under Xvfb: a click on an agent in the viewport selects it") {
