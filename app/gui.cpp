@@ -169,6 +169,67 @@ struct Probe {
     }
 };
 
+// The LLM window's form from the app's LLM options (the key is never copied into it).
+ui::LlmForm formOf(const LlmOptions& lo) {
+    const llm::LlmConfig& c = lo.config;
+    ui::LlmForm f;
+    for (const llm::Endpoint& ep : c.endpoints) f.endpoints += ep.baseUrl + "," + std::to_string(ep.maxInFlight) + "\n";
+    f.dialogModel = c.dialogModel;
+    f.movementModel = c.movementModel;
+    f.keyFromEnvironment = !c.apiKey.empty();
+    f.concurrency = lo.concurrency > 0 ? lo.concurrency : 8;
+    f.jsonSchema = c.structured == llm::StructuredMode::JsonSchema;
+    f.vision = c.vision;
+    f.imageWidth = c.imageWidth, f.imageHeight = c.imageHeight;
+    f.maxTokens = c.maxTokens;
+    f.temperature = float(c.temperature);
+    f.context = c.contextTokens;
+    return f;
+}
+
+// The app's LLM options with the form's values on top of `base`; false with `error` naming
+// every wrong setting (the same checks as crowdsim run's flags).
+bool optionsOf(const ui::LlmForm& f, const LlmOptions& base, LlmOptions* out, std::string* error) {
+    LlmOptions lo = base;
+    llm::LlmConfig& c = lo.config;
+    c.endpoints.clear();
+    lo.explicitLimit.clear();
+    lo.endpointFlags = true;
+    std::string problems;
+    size_t at = 0;
+    while (at < f.endpoints.size()) {
+        const size_t nl = std::min(f.endpoints.find('\n', at), f.endpoints.size());
+        std::string line = f.endpoints.substr(at, nl - at);
+        at = nl + 1;
+        while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) line.pop_back();
+        if (line.empty()) continue;
+        llm::Endpoint ep;
+        std::string e;
+        if (!llm::parseEndpoint(line, ep, &e)) problems += (problems.empty() ? "" : "\n") + e;
+        c.endpoints.push_back(ep);
+        lo.explicitLimit.push_back(line.find(',') != std::string::npos);
+    }
+    c.dialogModel = f.dialogModel;
+    c.movementModel = f.movementModel;
+    if (!f.key.empty()) c.apiKey = f.key;
+    lo.concurrency = f.concurrency;
+    c.structured = f.jsonSchema ? llm::StructuredMode::JsonSchema : llm::StructuredMode::JsonObject;
+    c.vision = f.vision;
+    c.imageWidth = f.imageWidth, c.imageHeight = f.imageHeight;
+    c.maxTokens = f.maxTokens;
+    c.temperature = f.temperature;
+    c.contextTokens = f.context;
+    std::string e;
+    if (!lo.finish(&e)) problems += (problems.empty() ? "" : "\n") + e;
+    for (const std::string& p : c.check()) problems += (problems.empty() ? "" : "\n") + p;
+    if (!problems.empty()) {
+        *error = problems;
+        return false;
+    }
+    *out = std::move(lo);
+    return true;
+}
+
 } // namespace
 
 int guiCommand(int argc, char** argv) {
@@ -309,6 +370,7 @@ int guiCommand(int argc, char** argv) {
         }
 
         ui::UiState ui;
+        ui.llmForm = formOf(o.llm);
         if (!o.show.empty()) ui.overlays = ui::Overlays{false, false, false, false, false, false, false, false, false};
         for (size_t at = 0; at < o.show.size() && o.show != "none";) {
             const size_t end = std::min(o.show.find(',', at), o.show.size());
@@ -436,6 +498,21 @@ int guiCommand(int argc, char** argv) {
 
             // A brain picked in the run panel. Settings are checked here, on the UI thread,
             // so a bad one is a message, not a silent mind-less world.
+            if (ui.llmForm.applyRequested) {
+                ui.llmForm.applyRequested = false;
+                LlmOptions lo;
+                std::string e;
+                if (optionsOf(ui.llmForm, o.llm, &lo, &e)) {
+                    o.llm = std::move(lo);
+                    ui.brainRequest = "llm"; // a new mind on the running scene
+                } else {
+                    for (size_t a = 0; a < e.size();) {
+                        const size_t b = std::min(e.find('\n', a), e.size());
+                        ui.message(2, "LLM settings: " + e.substr(a, b - a));
+                        a = b + 1;
+                    }
+                }
+            }
             if (!ui.brainRequest.empty()) {
                 const std::string want = ui.brainRequest;
                 ui.brainRequest.clear();
@@ -507,7 +584,8 @@ int guiCommand(int argc, char** argv) {
             }
             // The LLM panel's test-connection button: probes on a thread of its own.
             if (ui.llmProbeRequested && !probe.running) {
-                probe.options = o.llm;
+                std::string e;
+                if (!optionsOf(ui.llmForm, o.llm, &probe.options, &e)) probe.options = o.llm; // the probe names the problem
                 ui.llmProbeRequested = false;
                 probe.start();
             }
@@ -785,6 +863,7 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("Metrics", nullptr, &showMetrics);
                     ed.items.note("windows/metrics");
                     ImGui::MenuItem("LLM", nullptr, &showLlm);
+                    ed.items.note("windows/llm");
                     ImGui::EndMenu();
                 }
                 if (ImGui::BeginMenu("View")) {
@@ -835,7 +914,7 @@ int guiCommand(int argc, char** argv) {
             if (showMetrics) ui::metricsPanel(snap, ui, &showMetrics);
             ImGui::SetNextWindowPos(ImVec2(440, 30), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
-            if (showLlm) ui::llmPanel(snap, ui, &showLlm);
+            if (showLlm) ui::llmPanel(snap, ui, ed.items, &showLlm);
             // The editor's windows, opened from the Editor menu.
             // Default places keep the middle of the hall free for the viewport tools: the
             // environment under Run on the left, people over the inspector's place on the right.

@@ -1,4 +1,5 @@
 #include "ui/panels.h"
+#include "ui/editor.h"
 
 #include <algorithm>
 #include <cinttypes>
@@ -491,7 +492,7 @@ void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
     ImGui::End();
 }
 
-void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open) {
+void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open) {
     if (!ImGui::Begin("LLM", open)) {
         ImGui::End();
         return;
@@ -499,8 +500,9 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open) {
     const Json* st = brainStatus(snap, ui);
     ImGui::Text("brain: %s", snap.status.brain.c_str());
     if (!st) {
-        ImGui::TextWrapped("The current mind is not a language model. Pick \"llm\" in the Run panel (settings from "
-                           "OPENAI_BASE_URL, OPENAI_API_KEY and CROWD_LLM_MODEL) or \"replay\" with a run folder.");
+        ImGui::TextWrapped("The current mind is not a language model. Fill in the settings below and Apply, or pick "
+                           "\"llm\" in the Run panel (the settings start from the command line and OPENAI_BASE_URL, "
+                           "OPENAI_API_KEY, CROWD_LLM_MODEL), or \"replay\" with a run folder.");
     } else {
         const Json& models = st->value("model", Json::object());
         ImGui::Text("dialog model: %s   movement model: %s", text(models.value("dialog", Json("-"))).c_str(),
@@ -525,8 +527,45 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open) {
             ImGui::TextColored(ImVec4(1, 0.7f, 0.4f, 1), "failures %s: %lld", it.key().c_str(), (long long)it.value().get<int64_t>());
     }
     ImGui::Separator();
+    const bool settings = ImGui::CollapsingHeader("Settings");
+    items.note("llm/settings");
+    if (settings && !ui.llmForm.shown) {
+        // Just opened: make room for the whole form, once (the user may shrink it again).
+        const ImVec2 size = ImGui::GetWindowSize();
+        ImGui::SetWindowSize(ImVec2(std::max(size.x, 520.0f), std::max(size.y, 620.0f)));
+    }
+    ui.llmForm.shown = settings;
+    if (settings) {
+        LlmForm& f = ui.llmForm;
+        ImGui::TextDisabled("endpoints: one base URL per line, optionally ,LIMIT");
+        ImGui::InputTextMultiline("##endpoints", &f.endpoints, ImVec2(-1, ImGui::GetTextLineHeight() * 3));
+        items.note("llm/endpoints");
+        ImGui::InputText("dialog model", &f.dialogModel);
+        items.note("llm/dialog-model");
+        ImGui::InputText("movement model", &f.movementModel);
+        items.note("llm/movement-model");
+        ImGui::InputText("API key", &f.key, ImGuiInputTextFlags_Password);
+        items.note("llm/key");
+        ImGui::SameLine();
+        ImGui::TextDisabled(!f.key.empty() ? "(typed; kept in memory only)" : f.keyFromEnvironment ? "(empty: OPENAI_API_KEY)" : "(none)");
+        ImGui::InputInt("concurrency", &f.concurrency);
+        f.concurrency = std::clamp(f.concurrency, 1, 1024);
+        ImGui::Checkbox("json_schema (off: json_object)", &f.jsonSchema);
+        ImGui::SameLine();
+        ImGui::Checkbox("vision", &f.vision);
+        items.note("llm/vision");
+        ImGui::InputInt2("image size [px]", &f.imageWidth);
+        ImGui::InputInt("max tokens (0: per prompt)", &f.maxTokens);
+        ImGui::InputInt("context [tokens] (0: unknown)", &f.context);
+        ImGui::SliderFloat("temperature", &f.temperature, 0.0f, 2.0f, "%.2f");
+        if (ImGui::Button("Apply: restart the mind")) f.applyRequested = true;
+        items.note("llm/apply");
+        ImGui::SameLine();
+        ImGui::TextDisabled("(the run goes on; requests in flight are cancelled)");
+    }
     ImGui::BeginDisabled(ui.llmProbing);
     if (ImGui::Button(ui.llmProbing ? "testing..." : "Test connection")) ui.llmProbeRequested = true;
+    items.note("llm/test");
     ImGui::EndDisabled();
     ImGui::SameLine();
     ImGui::TextWrapped("%s", ui.llmProbe.c_str());

@@ -20,6 +20,8 @@ class SimRunner;
 
 namespace crowd::ui {
 
+struct ItemRects; // ui/editor.h
+
 /// Which overlays the viewport draws.
 struct Overlays {
     bool paths = false, goals = true, cohesionLinks = true, dialogGroups = true, trails = false;
@@ -57,6 +59,24 @@ struct LogIndex {
 };
 
 /// State of the UI between frames (selection, toggles, filters, messages). Main thread.
+/// The LLM settings as the LLM window edits them (plain values: crowd_ui does not depend on
+/// crowd_llm; the app turns them into its LLM options and checks them on Apply).
+struct LlmForm {
+    std::string endpoints;          ///< One base URL per line, optionally ",LIMIT" (requests in flight).
+    std::string dialogModel, movementModel;
+    std::string key;                ///< Typed into a masked field; kept in memory only, never written anywhere.
+    bool keyFromEnvironment = false; ///< OPENAI_API_KEY was set at start (used when `key` is empty).
+    int concurrency = 8;            ///< Limit of endpoints given without one. [Limit: 1..1024]
+    bool jsonSchema = true;         ///< Structured mode: json_schema, else json_object.
+    bool vision = false;            ///< Send first-person views as images.
+    int imageWidth = 512, imageHeight = 384; ///< Views sent to the model [px]. [Limit: 16..4096]
+    int maxTokens = 0;              ///< 0: sized per prompt from its schema. [Limit: 0, 16..32768]
+    float temperature = 0.7f;       ///< [Limit: 0..2]
+    int context = 0;                ///< The model's context [tokens]; 0 unknown. [Limit: 0, 512..]
+    bool applyRequested = false;    ///< Set by Apply: the app restarts the mind with these settings.
+    bool shown = false;             ///< The form was open last frame (the window grows once when it opens).
+};
+
 struct UiState {
     int selected = -1;              ///< Agent index, -1 none.
     uint64_t selectedGeneration = 0;
@@ -85,6 +105,7 @@ struct UiState {
     std::string llmProbe;
     bool llmProbing = false;
     bool llmProbeRequested = false; ///< Set by the LLM panel's button; the app starts the probe.
+    LlmForm llmForm;                ///< The LLM window's settings (the app fills them at start).
     /// Parsed Snapshot::brainStatus, re-parsed only when the pointer changes.
     std::shared_ptr<const std::string> brainStatusText;
     std::shared_ptr<const void> brainStatus; ///< A nlohmann::json, type-erased to keep this header light.
@@ -109,7 +130,9 @@ void metricsPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
 /// The language model: endpoints and models, whether a key is set (never the key), requests
 /// in flight, latency p50/p95, tokens and cost, failures by kind, cache hits, and a
 /// test-connection button.
-void llmPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
+/// `items`: where a UI script finds the settings' widgets (llm/settings, llm/endpoints,
+/// llm/dialog-model, llm/movement-model, llm/key, llm/vision, llm/apply, llm/test).
+void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open);
 
 /// The framebuffer rectangles [px, y up] that this frame's top-level windows paint fully
 /// (menu bar, status line, panels; not popups, tooltips or collapsed windows), shrunk to

@@ -171,6 +171,45 @@ TEST_CASE("under Xvfb: the club fair with an LLM that sees: deciding agents' ren
     fs::remove_all(dir);
 }
 
+TEST_CASE("under Xvfb: the LLM window's settings start a mind on the running scene; the typed key goes only to the server") {
+    REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
+    const std::string key = "sk-typed-0123TYPEDSECRET";
+    crowd::test::FakeLlmOptions opt;
+    opt.requireKey = key;
+    crowd::test::FakeLlmServer server(opt);
+    const fs::path dir = tempDir("llm-settings");
+    const std::string script = std::string(kClearView) + "click menu/windows\nclick windows/llm\nwait 5\nclick llm/settings\nwait 5\n"
+                               "click llm/endpoints\nkey ctrl+a\ntype " + server.baseUrl() + "\n"
+                               "click llm/dialog-model\nkey ctrl+a\ntype fake-model\n"
+                               "click llm/movement-model\nkey ctrl+a\ntype fake-model\n"
+                               "click llm/key\ntype " + key + "\nclick llm/apply\nwait 5\nwait-sim 250\nquit\n";
+    const fs::path file = dir / "script.txt";
+    {
+        std::ofstream(file) << script;
+    }
+    // In a folder of its own (the app writes out/ below the working folder), with no LLM
+    // settings from the environment: only what is typed.
+    const Run r = shell("cd " + dir.string() + " && unset OPENAI_BASE_URL OPENAI_API_KEY CROWD_LLM_MODEL && HOME=" + dir.string() +
+                        " ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -s '-screen 0 1600x900x24' " +
+                        std::string(CROWDSIM_EXE) + " gui " + std::string(CROWD_SOURCE_DIR) +
+                        "/scenarios/club_fair.json --size 1600x900 --script " + file.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(server.requests() > 0);
+    CHECK(server.authorizations() == std::vector<std::string>{"Bearer " + key});
+    CHECK(r.out.find("TYPEDSECRET") == std::string::npos);
+    int records = 0;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        if (e.is_regular_file() && e.path() != file) { // the script itself types the key
+            std::ifstream in(e.path(), std::ios::binary);
+            const std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+            CHECK_MESSAGE(body.find("TYPEDSECRET") == std::string::npos, e.path().string());
+            records += e.path().filename() == "llm.jsonl";
+        }
+    CHECK(records == 1);
+    fs::remove_all(dir);
+}
+
 TEST_CASE("under Xvfb: a click on an agent in the viewport selects it") {
     REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
     const fs::path dir = tempDir("pick");
