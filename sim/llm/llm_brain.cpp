@@ -254,6 +254,8 @@ struct LlmBrain::Impl {
         x["attempts"] = r.attempts;
         x["endpoint"] = r.endpoint;
         x["seconds"] = r.seconds;
+        x["queue_seconds"] = r.queueSeconds;
+        x["submitted_at"] = r.submittedAt;
         latencies.push_back(r.seconds * 1000.0);
         while (latencies.size() > 1000) latencies.pop_front();
         // The body is UTF-8 by now (the transport replaced invalid bytes); nesting is checked

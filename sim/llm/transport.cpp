@@ -137,6 +137,7 @@ std::string serverMessage(const std::string& body) {
 
 struct Transport::Impl {
     LlmConfig config;
+    Clock::time_point created = Clock::now();
     std::vector<std::string> secrets;
     curl_slist* headers = nullptr;
     CURLM* multi = nullptr;
@@ -150,6 +151,7 @@ struct Transport::Impl {
         int endpoint = -1;
         int attempts = 0;
         Clock::time_point submitted, due;
+        Clock::time_point started{}; ///< Of the first attempt (after waiting for a free slot).
     };
 
     // Shared with the sim thread.
@@ -181,6 +183,7 @@ struct Transport::Impl {
     }
 
     void start(std::unique_ptr<Job> job, int ep) {
+        if (job->attempts == 0) job->started = Clock::now();
         job->endpoint = ep;
         job->reply.clear();
         ++job->attempts;
@@ -256,7 +259,10 @@ struct Transport::Impl {
         r.body = utf8Valid(job->reply) ? std::move(job->reply) : utf8Sanitize(job->reply);
         scrubSecrets(r.body, secrets);
         scrubSecrets(r.error, secrets);
-        r.seconds = std::chrono::duration<double>(Clock::now() - job->submitted).count();
+        const Clock::time_point now = Clock::now();
+        r.seconds = std::chrono::duration<double>(now - job->submitted).count();
+        r.queueSeconds = std::chrono::duration<double>(job->started - job->submitted).count();
+        r.submittedAt = std::chrono::duration<double>(job->submitted - created).count();
         std::lock_guard lock(mutex);
         done.push_back(std::move(r));
     }

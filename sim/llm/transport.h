@@ -37,6 +37,8 @@ struct TransportResult {
     int attempts = 0;        ///< 1 + retries.
     int endpoint = -1;       ///< Index into the endpoints, of the last attempt.
     double seconds = 0;      ///< Submit to finish, including backoff [s].
+    double queueSeconds = 0; ///< Of those, waiting for a free slot before the first attempt [s].
+    double submittedAt = 0;  ///< When it was submitted, since the transport started [s].
 };
 
 class Transport {
