@@ -445,6 +445,7 @@ int guiCommand(int argc, char** argv) {
         uint64_t trailGeneration = ~0ull;
         GLuint viewTex = 0;
         int viewTexW = 0, viewTexH = 0; // its allocated size [px]
+        GLuint sentTex = 0;              // the image of the LLM exchange the inspector shows
         std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
@@ -708,6 +709,25 @@ int guiCommand(int argc, char** argv) {
                 if (const std::string e = views->error(); !e.empty() && (ui.messages.empty() || ui.messages.back().second != e))
                     ui.message(2, e);
             }
+            // The image of an LLM exchange the inspector asked for, read from the mind's record.
+            if (!ui.sentImageWanted.empty() && ui.sentImageWanted != ui.sentImageLoaded) {
+                render::Pixels png;
+                std::string e;
+                ui.sentImageLoaded = ui.sentImageWanted;
+                if (render::readPng(ui.sentImageWanted, png, &e) && (png.channels == 3 || png.channels == 4)) {
+                    if (!sentTex) glGenTextures(1, &sentTex);
+                    glBindTexture(GL_TEXTURE_2D, sentTex);
+                    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+                    const GLenum fmt = png.channels == 4 ? GL_RGBA : GL_RGB;
+                    glTexImage2D(GL_TEXTURE_2D, 0, GLint(fmt), png.width, png.height, 0, fmt, GL_UNSIGNED_BYTE, png.data.data());
+                    ui.sentImageTexture = sentTex, ui.sentImageWidth = png.width, ui.sentImageHeight = png.height;
+                } else {
+                    ui.sentImageTexture = 0;
+                    ui.message(1, "inspector: cannot read " + ui.sentImageWanted + ": " + e);
+                }
+            }
             lap(kView);
 
             // The scene.
@@ -905,7 +925,7 @@ int guiCommand(int argc, char** argv) {
             ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(440, H - 70), ImGuiCond_FirstUseEver);
             if (!o.smokePng.empty() && ui.selected >= 0) showAgent = true;
-            if (showAgent) ui::agentInspector(snap, *runner, ui, &showAgent);
+            if (showAgent) ui::agentInspector(snap, *runner, ui, ed.items, &showAgent);
             ImGui::SetNextWindowPos(ImVec2(8, H - 330), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(430, 290), ImGuiCond_FirstUseEver);
             if (showConversations) ui::conversations(snap, ui, &showConversations);
@@ -1091,6 +1111,7 @@ int guiCommand(int argc, char** argv) {
         views.reset();
         if (viewContext) glfwDestroyWindow(viewContext);
         if (viewTex) glDeleteTextures(1, &viewTex);
+        if (sentTex) glDeleteTextures(1, &sentTex);
     }
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();

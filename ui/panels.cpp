@@ -218,7 +218,7 @@ void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui,
     ImGui::End();
 }
 
-void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open) {
+void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open) {
     if (!ImGui::Begin("Agent", open)) {
         ImGui::End();
         return;
@@ -349,7 +349,10 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         }
         if (!shown) ImGui::TextDisabled("no decisions yet");
     }
-    if (const Json* st = brainStatus(snap, ui); st && st->contains("recent") && ImGui::CollapsingHeader("LLM exchanges")) {
+    const Json* st = brainStatus(snap, ui);
+    const bool exchanges = st && st->contains("recent") && ImGui::CollapsingHeader("LLM exchanges");
+    if (st && st->contains("recent")) items.note("agent/llm-exchanges");
+    if (exchanges) {
         int shown = 0;
         const Json& recent = (*st)["recent"];
         for (auto it = recent.rbegin(); it != recent.rend(); ++it) {
@@ -363,10 +366,27 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
                                      std::to_string(x.value("issued_frame", int64_t(0))) + ", " + x.value("status", std::string("?")) +
                                      ", " + std::to_string(int(x.value("latency_ms", 0.0))) + " ms, " +
                                      std::to_string(x.value("prompt_tokens", 0)) + "+" + std::to_string(x.value("completion_tokens", 0)) + " tokens";
-            if (ImGui::TreeNode("x", "%s", head.c_str())) {
+            const bool expanded = ImGui::TreeNode("x", "%s", head.c_str());
+            if (shown == 1) items.note("agent/exchange");
+            if (expanded) {
                 if (x.contains("error")) ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", text(x["error"]).c_str());
                 if (ImGui::TreeNode("prompt")) {
                     ImGui::TextWrapped("%s", text(x.value("prompt", Json(""))).c_str());
+                    ImGui::TreePop();
+                }
+                const bool image = x.contains("image_file") && ImGui::TreeNode("image sent");
+                if (x.contains("image_file") && shown == 1) items.note("agent/image-sent");
+                if (image) {
+                    // The PNG exactly as it went to the model, read back from the run folder.
+                    ui.sentImageWanted = text(x["image_file"]);
+                    if (ui.sentImageLoaded == ui.sentImageWanted && ui.sentImageTexture) {
+                        const float w = std::min(ImGui::GetContentRegionAvail().x, float(ui.sentImageWidth));
+                        ImGui::Image(ImTextureID(intptr_t(ui.sentImageTexture)),
+                                     ImVec2(w, w * float(ui.sentImageHeight) / float(std::max(1, ui.sentImageWidth))));
+                        ImGui::TextDisabled("%d x %d px, %s", ui.sentImageWidth, ui.sentImageHeight, ui.sentImageLoaded.c_str());
+                    } else {
+                        ImGui::TextDisabled("loading %s", ui.sentImageWanted.c_str());
+                    }
                     ImGui::TreePop();
                 }
                 if (ImGui::TreeNode("raw reply")) {
@@ -499,6 +519,8 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* op
     }
     const Json* st = brainStatus(snap, ui);
     ImGui::Text("brain: %s", snap.status.brain.c_str());
+    if (snap.status.lastError.find("mind failed to start") != std::string::npos)
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", snap.status.lastError.c_str());
     if (!st) {
         ImGui::TextWrapped("The current mind is not a language model. Fill in the settings below and Apply, or pick "
                            "\"llm\" in the Run panel (the settings start from the command line and OPENAI_BASE_URL, "

@@ -106,6 +106,11 @@ struct UiState {
     bool llmProbing = false;
     bool llmProbeRequested = false; ///< Set by the LLM panel's button; the app starts the probe.
     LlmForm llmForm;                ///< The LLM window's settings (the app fills them at start).
+    /// The image of an exchange the inspector shows: it asks for a PNG file, the app loads it
+    /// into a texture (ImTextureID as an integer) and names the file it holds.
+    std::string sentImageWanted, sentImageLoaded;
+    uint64_t sentImageTexture = 0;
+    int sentImageWidth = 0, sentImageHeight = 0;
     /// Parsed Snapshot::brainStatus, re-parsed only when the pointer changes.
     std::shared_ptr<const std::string> brainStatusText;
     std::shared_ptr<const void> brainStatus; ///< A nlohmann::json, type-erased to keep this header light.
@@ -119,7 +124,9 @@ void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui,
 /// The selected agent: profile, state, goal and path, steering weights and cohesion
 /// neighbours (editable live), history, latest dialog and decision texts, first-person view,
 /// decisions with the before -> after steering diff.
-void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open);
+/// `items`: where a UI script finds its LLM widgets (agent/llm-exchanges, agent/exchange,
+/// agent/image-sent: the newest exchange of the agent).
+void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open);
 
 /// Every dialog (frame, participants, lines), filtered by agent; a click focuses the group.
 void conversations(const sim::Snapshot& snap, UiState& ui, bool* open);

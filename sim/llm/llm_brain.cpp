@@ -122,6 +122,9 @@ struct LlmBrain::Impl {
         if (!e.exchanges.empty()) x["latency_ms"] = e.exchanges.back().value("seconds", 0.0) * 1000.0;
         if (!e.kind.empty()) x["error"] = e.error;
         x["prompt"] = promptText(e.built.body);
+        // The view that went with it, for the inspector (saveImage wrote it there).
+        if (!e.built.imageHash.empty() && !runDir.empty())
+            x["image_file"] = (fs::absolute(fs::path(runDir)) / "llm_images" / (e.built.imageHash + ".png")).string();
         x["reply"] = e.content;
         const Json parsed = Json::parse(e.content, nullptr, false);
         if (!parsed.is_discarded()) x["parsed"] = parsed;

@@ -147,11 +147,18 @@ TEST_CASE("under Xvfb: the club fair with an LLM that sees: deciding agents' ren
     REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
     crowd::test::FakeLlmServer server;
     const fs::path dir = tempDir("llm-vision");
+    // Then the inspector shows the image that went out with the agent's latest request (a
+    // tall window, so the inspector's LLM section is on screen).
+    const fs::path file = dir / "script.txt";
+    {
+        std::ofstream(file) << "wait-sim 230\nclick agent/llm-exchanges\nwait 3\nclick agent/exchange\nwait 3\n"
+                               "click agent/image-sent\nwait 10\nscreenshot " + (dir / "shot.png").string() + "\nquit\n";
+    }
     const Run r = shell("cd " + dir.string() + " && OPENAI_BASE_URL=" + server.baseUrl() +
-                        " ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -s '-screen 0 1280x720x24' " +
+                        " ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -s '-screen 0 1600x1800x24' " +
                         std::string(CROWDSIM_EXE) + " gui " + std::string(CROWD_SOURCE_DIR) +
-                        "/scenarios/club_fair.json --size 1280x720 --brain llm --model fake-vision --llm-vision on --smoke " +
-                        (dir / "shot.png").string() + " --frames 250");
+                        "/scenarios/club_fair.json --size 1600x1800 --brain llm --model fake-vision --llm-vision on --select 21 "
+                        "--script " + file.string());
     INFO(r.out);
     REQUIRE(r.code == 0);
     CHECK(server.imageRequests() > 0);
@@ -168,6 +175,8 @@ TEST_CASE("under Xvfb: the club fair with an LLM that sees: deciding agents' ren
         }
     CHECK(images > 0);
     CHECK(images <= server.imageRequests());
+    CHECK(r.out.find("inspector: cannot read") == std::string::npos);
+    CHECK(fs::exists(dir / "shot.png"));
     fs::remove_all(dir);
 }
 
