@@ -921,7 +921,7 @@ int guiCommand(int argc, char** argv) {
             const float W = float(ww), H = float(wh);
             ImGui::SetNextWindowPos(ImVec2(8, 30), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(430, 250), ImGuiCond_FirstUseEver);
-            if (showRun) ui::runControls(snap, *runner, ui, &showRun);
+            if (showRun) ui::runControls(snap, *runner, ui, ed.items, &showRun);
             ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowSize(ImVec2(440, H - 70), ImGuiCond_FirstUseEver);
             if (!o.smokePng.empty() && ui.selected >= 0) showAgent = true;

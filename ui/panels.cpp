@@ -132,7 +132,7 @@ void LogIndex::update(const sim::Snapshot& snap) {
     }
 }
 
-void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open) {
+void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open) {
     if (!ImGui::Begin("Run", open)) {
         ImGui::End();
         return;
@@ -143,6 +143,7 @@ void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui,
     } else if (ImGui::Button("Play")) {
         runner.play();
     }
+    items.note("run/play");
     ImGui::SameLine();
     if (ImGui::Button("Step")) runner.stepFrames(1);
     ImGui::SameLine();

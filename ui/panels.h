@@ -119,7 +119,8 @@ struct UiState {
 
 /// Play, pause, step, step to the next tick, speed, reset and seed, brain and schedule, and
 /// a timeline with the frame, simulated time, the next decision tick and event markers.
-void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open);
+/// `items`: where a UI script finds run/play (Play or Pause).
+void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open);
 
 /// The selected agent: profile, state, goal and path, steering weights and cohesion
 /// neighbours (editable live), history, latest dialog and decision texts, first-person view,

@@ -191,7 +191,7 @@ TEST_CASE("under Xvfb: the LLM window's settings start a mind on the running sce
                                "click llm/endpoints\nkey ctrl+a\ntype " + server.baseUrl() + "\n"
                                "click llm/dialog-model\nkey ctrl+a\ntype fake-model\n"
                                "click llm/movement-model\nkey ctrl+a\ntype fake-model\n"
-                               "click llm/key\ntype " + key + "\nclick llm/apply\nwait 5\nwait-sim 250\nquit\n";
+                               "click llm/key\ntype " + key + "\nclick llm/apply\nwait 5\nclick run/play\nwait-sim 250\nquit\n";
     const fs::path file = dir / "script.txt";
     {
         std::ofstream(file) << script;
@@ -201,7 +201,7 @@ TEST_CASE("under Xvfb: the LLM window's settings start a mind on the running sce
     const Run r = shell("cd " + dir.string() + " && unset OPENAI_BASE_URL OPENAI_API_KEY CROWD_LLM_MODEL && HOME=" + dir.string() +
                         " ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -s '-screen 0 1600x900x24' " +
                         std::string(CROWDSIM_EXE) + " gui " + std::string(CROWD_SOURCE_DIR) +
-                        "/scenarios/club_fair.json --size 1600x900 --script " + file.string());
+                        "/scenarios/club_fair.json --size 1600x900 --paused --script " + file.string());
     INFO(r.out);
     REQUIRE(r.code == 0);
     CHECK(server.requests() > 0);
