@@ -47,6 +47,7 @@ find_library(DETOUR_CROWD_LIB DetourCrowd REQUIRED)
 
 add_subdirectory(gltf)
 add_subdirectory(sim)
+add_subdirectory(llm)
 add_subdirectory(third_party/glad)
 add_subdirectory(render)
 add_subdirectory(ui)

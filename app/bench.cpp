@@ -16,8 +16,8 @@
 
 #include "app/args.h"
 #include "app/commands.h"
-#include "sim/rule_brain.h"
-#include "sim/world.h"
+#include "sim/minds/rule_brain.h"
+#include "sim/world/world.h"
 
 namespace crowd::app {
 

@@ -18,8 +18,8 @@
 
 #include "app/args.h"
 #include "app/commands.h"
-#include "sim/llm/llm_brain.h"
-#include "sim/world.h"
+#include "llm/llm_brain.h"
+#include "sim/world/world.h"
 #include "tests/llm/fake_server.h"
 
 namespace crowd::app {

@@ -16,7 +16,7 @@
 #include "render/osmesa_context.h"
 #include "render/renderer.h"
 #include "render/vision.h"
-#include "sim/world.h"
+#include "sim/world/world.h"
 
 namespace crowd::app {
 

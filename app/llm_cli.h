@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "app/args.h"
-#include "sim/llm/config.h"
+#include "llm/config.h"
 
 namespace crowd::app {
 

@@ -21,11 +21,11 @@
 #include "app/commands.h"
 #include "app/run_render.h"
 #include "app/llm_cli.h"
-#include "sim/llm/llm_brain.h"
-#include "sim/llm/probe.h"
-#include "sim/rule_brain.h"
-#include "sim/snapshot.h"
-#include "sim/world.h"
+#include "llm/llm_brain.h"
+#include "llm/probe.h"
+#include "sim/minds/rule_brain.h"
+#include "sim/world/snapshot.h"
+#include "sim/world/world.h"
 
 namespace crowd::app {
 

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/args.h"
-#include "sim/world.h"
+#include "sim/world/world.h"
 
 namespace crowd::render {
 class VideoRecorder;

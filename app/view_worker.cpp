@@ -6,7 +6,7 @@
 
 #include "render/renderer.h"
 #include "render/snapshot_scene.h"
-#include "sim/perception.h"
+#include "sim/perception/perception.h"
 
 namespace crowd::app {
 

@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "render/image.h"
-#include "sim/snapshot.h"
+#include "sim/world/snapshot.h"
 
 struct GLFWwindow;
 

@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "render/vision.h"
-#include "sim/view_source.h"
+#include "sim/perception/view_source.h"
 
 struct GLFWwindow;
 

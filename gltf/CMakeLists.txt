@@ -1,6 +1,6 @@
 # crowd_gltf: glTF 2.0 environments into sim::EnvMesh (tinygltf, header only, with Debian's
 # stb_image from libstb). Kept out of sim/, which includes no tinygltf (DESIGN §1); it needs
-# only the plain-data header sim/env_mesh.h.
+# only the plain-data header sim/scenario/env_mesh.h.
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(STB_LIB NAMES libstb.a stb REQUIRED)
 add_library(crowd_gltf STATIC gltf_env.cpp)

@@ -1,5 +1,5 @@
 // glTF 2.0 environment files (.gltf with external or data: buffers and images, or .glb)
-// loaded into an EnvMesh (sim/env_mesh.h). It lives outside sim/ (which may not include
+// loaded into an EnvMesh (sim/scenario/env_mesh.h). It lives outside sim/ (which may not include
 // tinygltf, DESIGN §1); the scenario loader calls it through this small header. tinygltf does the parsing; everything it reads
 // from disk goes through callbacks that vet the path first.
 //
@@ -14,7 +14,7 @@
 #include <cstddef>
 #include <string>
 
-#include "sim/env_mesh.h"
+#include "sim/scenario/env_mesh.h"
 
 namespace crowd::gltf {
 

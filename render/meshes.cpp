@@ -7,7 +7,7 @@
 #include <glm/glm.hpp>
 
 #include "render/projection.h"
-#include "sim/env_mesh.h"
+#include "sim/scenario/env_mesh.h"
 
 namespace crowd::render {
 

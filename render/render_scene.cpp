@@ -9,9 +9,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "sim/grouping.h"
-#include "sim/perception.h"
-#include "sim/state.h"
+#include "sim/minds/grouping.h"
+#include "sim/perception/perception.h"
+#include "sim/world/state.h"
 
 namespace crowd::render {
 

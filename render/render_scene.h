@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/env_mesh.h"
-#include "sim/scenario.h"
+#include "sim/scenario/env_mesh.h"
+#include "sim/scenario/scenario.h"
 
 namespace crowd::sim {
 struct SimState;

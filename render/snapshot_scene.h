@@ -2,7 +2,7 @@
 #pragma once
 
 #include "render/render_scene.h"
-#include "sim/snapshot.h"
+#include "sim/world/snapshot.h"
 
 namespace crowd::render {
 

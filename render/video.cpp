@@ -17,7 +17,7 @@
 
 #include "render/osmesa_context.h"
 #include "render/renderer.h"
-#include "sim/state.h"
+#include "sim/world/state.h"
 
 namespace crowd::render {
 

@@ -10,8 +10,8 @@
 
 #include "render/image.h"
 #include "render/render_scene.h"
-#include "sim/perception.h"
-#include "sim/view_source.h"
+#include "sim/perception/perception.h"
+#include "sim/perception/view_source.h"
 
 namespace crowd::render {
 
@@ -53,7 +53,7 @@ struct ViewPixels {
 /// perception does (centre to centre; nearest point of an obstacle). The far plane and a
 /// centre distance check both apply PerceptionParams::range. Locations are not drawn, so
 /// they come from the geometric line-of-sight test (sim::sees). Lists are sorted and capped
-/// as sim/perception.h documents.
+/// as sim/perception/perception.h documents.
 class VisionRenderer : public sim::ViewSource {
 public:
     /// Null with `error` set when no GL context can be made.

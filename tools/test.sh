@@ -4,11 +4,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
-# Layering (DESIGN §1): sim/ outside sim/llm/ includes no GL, windowing, UI or HTTP header,
-# and no tinygltf (glTF loading is crowd_gltf, in gltf/).
-if grep -rnE '#[[:space:]]*include[[:space:]]*[<"](GL/|GLFW/|glad/|imgui|backends/imgui|curl/|osmesa|tiny_gltf)' \
-     sim --include='*.h' --include='*.cpp' | grep -v '^sim/llm/'; then
-  echo "layering: sim/ must not include GL, glad, GLFW, ImGui, curl or tinygltf headers" >&2
+# Layering (DESIGN §1, §16): sim/ includes no GL, windowing, UI or HTTP header and no
+# tinygltf (glTF loading is crowd_gltf, in gltf/); llm/ (crowd_llm, libcurl) draws nothing.
+if grep -rnE '#[[:space:]]*include[[:space:]]*[<"](GL/|GLFW/|glad/|imgui|backends/imgui|curl/|osmesa|tiny_gltf|llm/|render/|ui/|app/)' \
+     sim --include='*.h' --include='*.cpp'; then
+  echo "layering: sim/ must not include GL, glad, GLFW, ImGui, curl, tinygltf or llm/render/ui/app headers" >&2
+  exit 1
+fi
+if grep -rnE '#[[:space:]]*include[[:space:]]*[<"](GL/|GLFW/|glad/|imgui|backends/imgui|osmesa|tiny_gltf|render/|ui/|app/)' \
+     llm --include='*.h' --include='*.cpp'; then
+  echo "layering: llm/ must not include GL, glad, GLFW, ImGui, tinygltf or render/ui/app headers" >&2
   exit 1
 fi
 cmake --preset release >/dev/null

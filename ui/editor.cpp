@@ -14,7 +14,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
-#include "sim/runner.h"
+#include "sim/world/runner.h"
 #include "ui/panels.h"
 
 namespace crowd::ui {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/edit.h"
-#include "sim/snapshot.h"
+#include "sim/edit/edit.h"
+#include "sim/world/snapshot.h"
 
 namespace crowd::sim {
 class SimRunner;

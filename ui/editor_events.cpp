@@ -11,7 +11,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
-#include "sim/runner.h"
+#include "sim/world/runner.h"
 #include "ui/editor.h"
 #include "ui/editor_widgets.h"
 #include "ui/panels.h"

@@ -11,7 +11,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "ui/editor.h"
 
 namespace crowd::ui::widgets {

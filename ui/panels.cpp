@@ -11,7 +11,7 @@
 #include <imgui_stdlib.h>
 #include <nlohmann/json.hpp>
 
-#include "sim/runner.h"
+#include "sim/world/runner.h"
 
 namespace crowd::ui {
 

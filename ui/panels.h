@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "render/composite.h"
-#include "sim/snapshot.h"
+#include "sim/world/snapshot.h"
 
 namespace crowd::sim {
 class SimRunner;
@@ -158,7 +158,7 @@ void statusLine(const sim::Snapshot& snap, UiState& ui);
 struct SteeringField {
     const char* label;
     float sim::SteeringParams::*field;
-    float lo, hi;      ///< Limits (sim/scenario.h).
+    float lo, hi;      ///< Limits (sim/scenario/scenario.h).
     const char* help;
     const char* key;   ///< Its name in the scenario file's "steering" object.
 };

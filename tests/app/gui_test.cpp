@@ -15,10 +15,10 @@
 #include <unistd.h>
 
 #include "render/image.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "tests/llm/fake_server.h"
 
-#include "../shell.h"
+#include "tests/shell.h"
 namespace fs = std::filesystem;
 
 namespace {

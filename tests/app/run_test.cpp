@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../shell.h"
+#include "tests/shell.h"
 namespace fs = std::filesystem;
 
 namespace {

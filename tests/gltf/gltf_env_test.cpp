@@ -458,8 +458,8 @@ TEST_CASE("damaged .glb files (bytes flipped, cut anywhere) load or fail cleanly
 // ---------------------------------------------------------------------------------------
 // Scenarios with a glTF environment, and the navmesh built from it.
 
-#include "../support.h"
-#include "sim/navmesh.h"
+#include "tests/support.h"
+#include "sim/nav/navmesh.h"
 
 namespace {
 

@@ -18,7 +18,7 @@
 #include "tests/llm/engine_server.h"
 #include "tests/llm/llm_test_support.h"
 
-#include "../shell.h"
+#include "tests/shell.h"
 
 using namespace crowd;
 namespace fs = std::filesystem;

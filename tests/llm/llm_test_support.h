@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-#include "sim/llm/config.h"
-#include "sim/world.h"
+#include "llm/config.h"
+#include "sim/world/world.h"
 #include "tests/llm/fake_server.h"
 #include "tests/support.h"
 

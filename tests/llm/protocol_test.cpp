@@ -1,4 +1,4 @@
-// crowd_llm's prompts, schemas and answer checks (sim/llm/protocol.h), without a server.
+// crowd_llm's prompts, schemas and answer checks (llm/protocol.h), without a server.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -10,9 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/llm/digest.h"
-#include "sim/llm/protocol.h"
-#include "sim/view_source.h"
+#include "llm/digest.h"
+#include "llm/protocol.h"
+#include "sim/perception/view_source.h"
 #include "tests/llm/llm_test_support.h"
 
 using namespace crowd;

@@ -12,10 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/llm/llm_brain.h"
+#include "llm/llm_brain.h"
 #include "tests/llm/llm_test_support.h"
 
-#include "../shell.h"
+#include "tests/shell.h"
 using namespace crowd;
 namespace fs = std::filesystem;
 

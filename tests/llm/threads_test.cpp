@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/llm/llm_brain.h"
-#include "sim/runner.h"
+#include "llm/llm_brain.h"
+#include "sim/world/runner.h"
 #include "tests/llm/llm_test_support.h"
 
 using namespace crowd;

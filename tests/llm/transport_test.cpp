@@ -14,13 +14,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/llm/llm_brain.h"
-#include "sim/llm/probe.h"
-#include "sim/llm/transport.h"
-#include "sim/view_source.h"
+#include "llm/llm_brain.h"
+#include "llm/probe.h"
+#include "llm/transport.h"
+#include "sim/perception/view_source.h"
 #include "tests/llm/llm_test_support.h"
 
-#include "../shell.h"
+#include "tests/shell.h"
 using namespace crowd;
 namespace fs = std::filesystem;
 using Json = nlohmann::json;

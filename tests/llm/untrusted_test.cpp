@@ -1,10 +1,10 @@
-// Text from servers and users made safe (sim/llm/untrusted.h): UTF-8 repair and cutting,
+// Text from servers and users made safe (llm/untrusted.h): UTF-8 repair and cutting,
 // nesting limits, credential redaction.
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "sim/llm/untrusted.h"
+#include "llm/untrusted.h"
 
 using namespace crowd;
 

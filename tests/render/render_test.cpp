@@ -14,15 +14,15 @@
 
 #include <sys/wait.h>
 
-#include "../support.h"
+#include "tests/support.h"
 #include "render/image.h"
 #include "render/osmesa_context.h"
 #include "render/render_scene.h"
 #include "render/renderer.h"
 #include "render/video.h"
 #include "render/vision.h"
-#include "sim/perception.h"
-#include "sim/rule_brain.h"
+#include "sim/perception/perception.h"
+#include "sim/minds/rule_brain.h"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-function"

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../shell.h"
+#include "tests/shell.h"
 #include "render/video.h"
 
 namespace fs = std::filesystem;

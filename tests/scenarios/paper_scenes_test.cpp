@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../support.h"
-#include "sim/rule_brain.h"
+#include "tests/support.h"
+#include "sim/minds/rule_brain.h"
 
 using namespace crowd;
 using namespace crowd::sim;

@@ -1,6 +1,6 @@
 // Every scenario file under scenarios/ validates against scenarios/schema.json AND loads;
 // and the schema and the loader agree on what they reject.
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "../support.h"
+#include "tests/support.h"
 
 using namespace crowd;
 using sim::Vec2;

@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "../support.h"
-#include "sim/env_mesh.h"
+#include "tests/support.h"
+#include "sim/scenario/env_mesh.h"
 #include "gltf/gltf_env.h"
-#include "sim/navmesh.h"
+#include "sim/nav/navmesh.h"
 #include "tools/assetgen/scenes.h"
 
 using namespace crowd;

@@ -1,0 +1,437 @@
+// The decision systems of a frame (DESIGN §3 steps 1–3, §6): applying arrived decisions,
+// firing scheduled events, and the decision tick (perception → dialog grouping → dialog
+// requests → movement requests). World members, kept apart from the locomotion systems.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/minds/grouping.h"
+#include "sim/world/world.h"
+
+namespace crowd::sim {
+
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+Json steeringJson(const SteeringParams& d) {
+    return Json{{"path_following", d.pathFollowing}, {"avoidance", d.avoidance},
+                {"cohesion", d.cohesion},           {"alignment", d.alignment},
+                {"separation", d.separation},       {"max_force", d.maxForce},
+                {"max_speed", d.maxSpeed}};
+}
+
+std::string fmt1(float v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f", v);
+    return b;
+}
+
+} // namespace
+
+void World::setBrain(std::unique_ptr<Brain> brain) {
+    // Requests the old mind still owes are dropped: their agents keep their parameters and
+    // decide again at their next tick (the new mind never saw those requests).
+    for (const auto& [id, p] : mPending)
+        log(Json{{"frame", mState.frame}, {"type", "mind_cancelled"}, {"request", id},
+                 {"kind", p.kind == Pending::Dialog ? "dialog" : "movement"}}
+                .dump());
+    mPending.clear();
+    mReady.clear();
+    mBrain = std::move(brain);
+}
+
+void World::setViewSource(std::shared_ptr<ViewSource> views, bool images) {
+    mViews = std::move(views);
+    mViewImages = images;
+}
+
+void World::drainLog(std::vector<std::string>& out) {
+    for (std::string& l : mLog) out.push_back(std::move(l));
+    mLog.clear();
+}
+
+void World::log(std::string jsonLine) { mLog.push_back(std::move(jsonLine)); }
+
+void World::remember(int agent, EventKind kind, std::string text) {
+    mState.history[agent].push({mState.frame, kind, std::move(text)});
+    ++mState.mindRevision[agent];
+}
+
+MindProfile World::profile(int i) const {
+    const Scenario& sc = *mScenario;
+    const SimState& s = mState;
+    const AgentDef& a = sc.agents[i];
+    MindProfile p;
+    p.agent = i;
+    p.id = a.id;
+    p.name = a.name;
+    p.role = a.role;
+    p.mbti = a.mbti;
+    p.mobile = a.mobile;
+    p.state = s.mindState[i];
+    p.goal = s.goal[i];
+    p.arrived = s.arrived[i] != 0;
+    p.friends = a.friends;
+    p.preferences = a.preferences;
+    p.knownFacts = s.knows[i];
+    p.history = s.history[i].ordered();
+    return p;
+}
+
+void World::fireEvents() {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    while (s.nextEvent < sc.events.size() && sc.events[s.nextEvent].frame <= s.frame)
+        fireEvent(sc.events[s.nextEvent++], false);
+}
+
+void World::fireEvent(const ScheduledEvent& e, bool injected) {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    if (mPerceptions.size() != s.size()) mPerceptions.resize(s.size());
+    {
+        Json j{{"frame", s.frame}, {"type", "scenario_event"}};
+        if (injected) j["injected"] = true;
+        switch (e.type) {
+        case EventType::Environment:
+            s.environmentText = e.text;
+            j["kind"] = "environment";
+            j["text"] = e.text;
+            break;
+        case EventType::ObjectState: {
+            SceneObject& o = s.objects[e.object];
+            o.state = e.text;
+            if (e.hasPosition) o.position = e.position;
+            if (e.hasElevation) o.elevation = e.elevation;
+            if (e.hasTilt) o.tilt = e.tilt;
+            if (!e.description.empty()) o.description = e.description;
+            j["kind"] = "object_state";
+            j["object"] = o.name;
+            j["state"] = o.state;
+            // Its pose after the change, so a viewer of the log can redraw it (to the mm and
+            // the 0.001°, not the float's binary tail).
+            auto tidy = [](float v) { return std::round(double(v) * 1000.0) / 1000.0; };
+            j["position"] = Json::array({tidy(o.position.x), tidy(o.position.y)});
+            j["elevation"] = tidy(o.elevation);
+            j["tilt"] = tidy(o.tilt);
+            // Whoever sees it happen notices at once.
+            Json noticed = Json::array();
+            for (size_t i = 0; i < s.size(); ++i) {
+                if (!s.active[i] || !sees(sc, mSight, s, mOptions.perception, int(i), o.position))
+                    continue;
+                remember(int(i), EventKind::Vision, "I see " + o.name + " (" + o.kind + "): " + o.state + ".");
+                // What it sees now includes the change (its next decision looks again anyway).
+                mPerceptions[i] = perceive(sc, mSight, s, mOptions.perception, int(i));
+                noticed.push_back(sc.agents[i].id);
+            }
+            j["noticed_by"] = noticed;
+            break;
+        }
+        case EventType::Announcement: {
+            j["kind"] = "announcement";
+            j["text"] = e.text;
+            const std::string who =
+                e.speaker >= 0 ? sc.agents[e.speaker].name + " (agent " + std::to_string(sc.agents[e.speaker].id) + ")" : "Someone";
+            Json heard = Json::array();
+            for (size_t i = 0; i < s.size(); ++i) {
+                const float dx = s.pos[i].x - e.position.x, dy = s.pos[i].y - e.position.y;
+                if (!s.active[i] || dx * dx + dy * dy > e.radius * e.radius) continue;
+                remember(int(i), EventKind::Dialog, who + " announces: \"" + e.text + "\"");
+                heard.push_back(sc.agents[i].id);
+            }
+            j["heard_by"] = heard;
+            break;
+        }
+        case EventType::LocationState:
+            s.locationOpen[e.location] = e.open ? 1 : 0;
+            j["kind"] = "location";
+            j["location"] = sc.locations[e.location].name;
+            j["open"] = e.open;
+            break;
+        }
+        log(j.dump());
+    }
+}
+
+int World::decisionPhase(int agent) const {
+    const Scenario& sc = *mScenario;
+    if (!sc.params.decisionStagger) return 0;
+    // A fixed phase per agent id and seed, so an agent's ticks do not move when others are
+    // added or removed.
+    uint64_t z = sc.params.seed ^ (uint64_t(uint32_t(sc.agents[agent].id)) * 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return int(z % uint64_t(sc.params.decisionInterval));
+}
+
+void World::decisionTick() {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    const int k = sc.params.decisionInterval;
+    if (!mBrain || s.frame == 0) return;
+    if (!sc.params.decisionStagger && s.frame % k != 0) return;
+
+    // An agent whose previous decision is still pending (realtime with a slow mind) sits
+    // this tick out: one request per agent at a time.
+    std::vector<uint8_t> busy(s.size(), 0);
+    for (const auto& [id, p] : mPending) {
+        if (p.kind == Pending::Movement) busy[p.target] = 1;
+        for (int m : p.members) busy[m] = 1;
+    }
+    std::vector<uint8_t> due(s.size(), 0);
+    bool any = false;
+    for (size_t i = 0; i < s.size(); ++i)
+        if (s.active[i] && !busy[i] && (s.frame - decisionPhase(int(i))) % k == 0) due[i] = 1, any = true;
+    if (!any) return;
+
+    // Dialog groups are found among everyone present. A group meets when one of its members
+    // is due and none of them met in the last k frames; then all its free members take part
+    // and decide after it. So an agent meets at most once per k frames and decides at most
+    // twice (its own tick, and a meeting another member's tick started). Unstaggered, every
+    // agent is due at once and this is the paper's tick.
+    std::vector<DialogGroup> found;
+    if (mOptions.dialogs) findDialogGroups(sc, s, found);
+    std::vector<std::vector<int>> groups;
+    std::vector<uint8_t> inGroup(s.size(), 0);
+    for (DialogGroup& g : found) {
+        std::vector<int> members;
+        bool hasDue = false, metRecently = false;
+        for (int m : g.members) {
+            if (busy[m]) continue;
+            members.push_back(m);
+            hasDue = hasDue || due[m];
+            metRecently = metRecently || (s.lastGroupFrame[m] >= 0 && s.frame - s.lastGroupFrame[m] < k);
+        }
+        if (!hasDue || metRecently || members.size() < 2) continue;
+        for (int m : members) s.lastGroupFrame[m] = s.frame;
+        for (int m : members) inGroup[m] = 1;
+        groups.push_back(std::move(members));
+    }
+    std::vector<int> who;
+    for (size_t i = 0; i < s.size(); ++i)
+        if (due[i] || inGroup[i]) who.push_back(int(i));
+
+    std::vector<Perception> seen;
+    perceiveAll(sc, mSight, s, mOptions.perception, who, seen);
+    if (mPerceptions.size() != s.size()) mPerceptions.resize(s.size());
+    if (mImages.size() != s.size()) mImages.resize(s.size());
+    for (Perception& p : seen) {
+        mImages[p.agent].reset();
+        mPerceptions[p.agent] = std::move(p);
+    }
+    if (mViews) {
+        // Rendered views replace the geometric perception of the agents deciding now.
+        std::vector<RenderedView> views;
+        std::string error;
+        if (mViews->render(sc, s, mOptions.perception, who, mViewImages, views, &error) &&
+            views.size() == who.size()) {
+            for (RenderedView& v : views) {
+                if (v.agent < 0 || v.agent >= int(s.size())) continue;
+                mPerceptions[v.agent] = std::move(v.perception);
+                mPerceptions[v.agent].agent = v.agent;
+                mImages[v.agent] = std::move(v.image);
+            }
+        } else {
+            ++s.counters.viewFailures;
+            log(Json{{"frame", s.frame}, {"type", "view_failure"},
+                     {"error", error.empty() ? "the view source returned the wrong number of views" : error}}
+                    .dump());
+        }
+    }
+
+    // Position events: where each agent is, for its history.
+    for (int i : who) {
+        int nearest = -1;
+        float best = 1e30f;
+        for (size_t l = 0; l < sc.locations.size(); ++l) {
+            const float dx = sc.locations[l].position.x - s.pos[i].x, dy = sc.locations[l].position.y - s.pos[i].y;
+            if (dx * dx + dy * dy < best) best = dx * dx + dy * dy, nearest = int(l);
+        }
+        std::string t = "I am at (" + fmt1(s.pos[i].x) + ", " + fmt1(s.pos[i].y) + ")";
+        if (nearest >= 0) t += ", " + fmt1(std::sqrt(best)) + " m from the " + sc.locations[nearest].name;
+        const int g = s.goal[i];
+        if (g >= 0) t += s.arrived[i] ? "; I am at my goal, the " + sc.locations[g].name
+                                      : "; walking to the " + sc.locations[g].name;
+        remember(i, EventKind::Position, t + ".");
+    }
+
+    for (std::vector<int>& members : groups) {
+        DialogRequest r;
+        r.frame = s.frame;
+        r.environment = s.environmentText;
+        for (int m : members) r.members.push_back(profile(m));
+        const uint64_t id = mNextRequest++;
+        mPending.push_back({id, Pending{Pending::Dialog, -1, s.frame, std::move(members)}});
+        mBrain->submitDialog(id, sc, r);
+    }
+    // Agents without company decide at once; the others after their group's dialog.
+    for (int i : who)
+        if (!inGroup[i]) submitMovement(i);
+    // Lockstep: the rest of this frame runs once every answer of the tick is in (tryStep).
+    if (mOptions.schedule == Schedule::Lockstep && !mPending.empty()) mAwaiting = true;
+}
+
+void World::submitMovement(int i) {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    MovementRequest r;
+    r.frame = s.frame;
+    r.environment = s.environmentText;
+    for (size_t l = 0; l < sc.locations.size(); ++l)
+        if (!s.locationOpen[l]) r.environment += " The " + sc.locations[l].name + " is closed.";
+    r.self = profile(i);
+    const Perception& p = mPerceptions[i];
+    r.perception = describe(sc, s, p);
+    for (const SeenObject& so : p.objects) {
+        const SceneObject& o = s.objects[so.object];
+        r.perception += " I see " + o.name + " (" + o.kind + (o.state.empty() ? "" : ", " + o.state) +
+                        ") " + fmt1(so.distance) + " m away.";
+    }
+    for (const SeenAgent& a : p.agents) r.visibleAgents.push_back(a.agent);
+    if (s.lastDialogFrame[i] == s.frame) r.dialog = s.lastDialog[i];
+    if (i < int(mImages.size())) r.image = mImages[i];
+    r.steering = s.steer[i];
+    r.cohesion = s.cohesion[i];
+    const uint64_t id = mNextRequest++;
+    mPending.push_back({id, Pending{Pending::Movement, i, s.frame, {}}});
+    mBrain->submitMovement(id, sc, r);
+}
+
+bool World::applyAnswers(bool lockstep) {
+    if (!mBrain) return true;
+    // Answers are applied in request order, whatever order they arrive in, so a run does
+    // not depend on the brain's timing (lockstep) beyond the frame they arrive at (realtime).
+    for (;;) {
+        mAnswers.clear();
+        mBrain->setFrame(mState.frame);
+        mBrain->poll(mAnswers);
+        for (Brain::Answer& a : mAnswers) mReady.emplace(a.request, std::move(a));
+        if (lockstep) {
+            size_t have = 0;
+            for (const auto& [id, p] : mPending) have += mReady.count(id);
+            if (have < mPending.size()) return false;
+        }
+        if (mReady.empty()) return true;
+        // Apply every ready answer whose request is pending; applying a dialog submits
+        // its members' movement requests, which the next round picks up.
+        std::vector<std::pair<uint64_t, Pending>> pending;
+        pending.swap(mPending);
+        for (auto& [id, p] : pending) {
+            auto it = mReady.find(id);
+            if (it == mReady.end()) {
+                mPending.push_back({id, p});
+                continue;
+            }
+            Brain::Answer& a = it->second;
+            mBrain->applied(id, mState.frame);
+            if (!a.ok) {
+                ++mState.counters.mindFailures;
+                log(Json{{"frame", mState.frame}, {"type", "mind_failure"}, {"request", id},
+                         {"kind", p.kind == Pending::Dialog ? "dialog" : "movement"}, {"error", a.error}}
+                        .dump());
+            }
+            if (p.kind == Pending::Dialog) {
+                applyDialog(p.members, a.ok ? a.dialog : DialogResult{});
+            } else if (a.ok) {
+                applyMovement(p.target, a.movement, p.issued);
+            }
+            mReady.erase(it);
+        }
+        // What is left answers requests no longer pending (dropped by an edit or a new mind).
+        mReady.clear();
+        if (mPending.empty() || !lockstep) return true;
+    }
+}
+
+void World::applyDialog(const std::vector<int>& members, const DialogResult& r) {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    auto isMember = [&](int a) { return std::find(members.begin(), members.end(), a) != members.end(); };
+    std::vector<DialogLine> lines;
+    for (const DialogLine& l : r.lines)
+        if (isMember(l.speaker) && !l.text.empty()) lines.push_back(l);
+    Json ids = Json::array();
+    for (int m : members) ids.push_back(sc.agents[m].id);
+    if (!r.talk || lines.empty()) {
+        log(Json{{"frame", s.frame}, {"type", "dialog"}, {"agents", ids}, {"talk", false},
+                 {"reasoning", r.reasoning}}.dump());
+        for (int m : members) submitMovement(m);
+        return;
+    }
+    std::string text;
+    Json jl = Json::array();
+    for (const DialogLine& l : lines) {
+        if (!text.empty()) text += " ";
+        text += sc.agents[l.speaker].name + " (agent " + std::to_string(sc.agents[l.speaker].id) + "): \"" + l.text + "\"";
+        jl.push_back(Json{{"speaker", sc.agents[l.speaker].id}, {"text", l.text}});
+    }
+    for (int m : members) {
+        remember(m, EventKind::Dialog, text);
+        s.lastDialog[m] = lines;
+        s.lastDialogFrame[m] = s.frame;
+    }
+    // Facts told become known to the listeners, with who told whom.
+    Json facts = Json::array();
+    std::vector<int> shared = r.factsShared;
+    std::sort(shared.begin(), shared.end());
+    shared.erase(std::unique(shared.begin(), shared.end()), shared.end());
+    auto knows = [&](int a, int f) { return std::binary_search(s.knows[a].begin(), s.knows[a].end(), f); };
+    for (int f : shared) {
+        if (f < 0 || f >= int(sc.facts.size())) continue;
+        int teller = -1;
+        for (const DialogLine& l : lines)
+            if (knows(l.speaker, f)) { teller = l.speaker; break; }
+        if (teller < 0) continue; // nobody here knew it: nothing was really told
+        for (int m : members) {
+            if (m == teller || knows(m, f)) continue;
+            s.knows[m].insert(std::upper_bound(s.knows[m].begin(), s.knows[m].end(), f), f);
+            s.factLog.push_back({f, teller, m, s.frame});
+            facts.push_back(Json{{"fact", sc.facts[f].key}, {"from", sc.agents[teller].id}, {"to", sc.agents[m].id}});
+        }
+    }
+    ++s.counters.dialogs;
+    log(Json{{"frame", s.frame}, {"type", "dialog"}, {"agents", ids}, {"talk", true}, {"lines", jl},
+             {"facts_told", facts}, {"reasoning", r.reasoning}}.dump());
+    for (int m : members) submitMovement(m);
+}
+
+void World::applyMovement(int i, const MovementResult& r, int64_t issued) {
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    const int goalBefore = s.goal[i];
+    const SteeringParams before = s.steer[i];
+    // Goals: a valid, open location (or none) for a mobile agent; anything else keeps it.
+    if (r.goal != MovementResult::kKeepGoal && sc.agents[i].mobile) {
+        const bool valid = r.goal == -1 || (r.goal >= 0 && r.goal < int(sc.locations.size()) && s.locationOpen[r.goal]);
+        if (valid && r.goal != goalBefore) setGoal(i, r.goal);
+    }
+    setSteering(i, r.steering);
+    std::vector<int> coh;
+    for (int j : r.cohesion)
+        if (j >= 0 && j < int(s.size()) && j != i && std::find(coh.begin(), coh.end(), j) == coh.end()) coh.push_back(j);
+    s.cohesion[i] = coh;
+    if (!r.state.empty()) s.mindState[i] = r.state;
+    if (!r.vision.empty()) remember(i, EventKind::Vision, r.vision);
+    if (!r.summary.empty()) remember(i, EventKind::Movement, r.summary);
+    s.lastSummary[i] = r.summary;
+    s.lastVision[i] = r.vision;
+    s.lastReasoning[i] = r.reasoning;
+    ++s.mindRevision[i];
+    ++s.counters.decisions;
+    auto goalName = [&](int g) { return g >= 0 ? Json(sc.locations[g].name) : Json(nullptr); };
+    Json cj = Json::array();
+    for (int j : coh) cj.push_back(sc.agents[j].id);
+    log(Json{{"frame", s.frame}, {"type", "decision"}, {"agent", sc.agents[i].id},
+             {"issued_frame", issued}, {"applied_frame", s.frame}, {"goal_before", goalName(goalBefore)}, {"goal_after", goalName(s.goal[i])},
+             {"steering_before", steeringJson(before)}, {"steering_after", steeringJson(s.steer[i])},
+             {"cohesion", cj}, {"state", s.mindState[i]}, {"summary", r.summary}, {"vision", r.vision},
+             {"reasoning", r.reasoning}}.dump());
+}
+
+} // namespace crowd::sim

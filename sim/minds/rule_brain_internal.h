@@ -1,0 +1,129 @@
+// Internals of the rule brain (sim/minds/rule_brain.h), shared by its files and nothing else:
+// rule_text.cpp (hashing and text), rule_events.cpp (what an agent noticed and knows of
+// its scene), rule_plan.cpp (planning a dialog group), rule_dialog.cpp (writing the lines)
+// and rule_brain.cpp (the Brain and the movement decision).
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sim/minds/rule_brain.h"
+
+namespace crowd::sim::rules {
+
+// ---------------------------------------------------------------------------------------
+// Hashing: every random choice is a pure function of its inputs (never of call order).
+
+constexpr uint64_t mix64(uint64_t x) {
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+
+inline uint64_t hashOf(std::initializer_list<uint64_t> values) {
+    uint64_t h = 0x243f6a8885a308d3ull;
+    for (uint64_t v : values) h = mix64(h ^ v);
+    return h;
+}
+
+inline uint64_t strHash(std::string_view s) {
+    uint64_t h = 1469598103934665603ull; // FNV-1a
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+inline double unitOf(uint64_t h) { return double(h >> 11) * (1.0 / 9007199254740992.0); }
+
+/// Purpose tags: the same inputs with different purposes give independent draws.
+enum Tag : uint64_t {
+    TTalk = 101, TInitiator, TTell, TEventTell, TPropose, TProposer, TTargetFact, TAccept,
+    TReact, TFactDraw, TLinger, TNextGoal, TLine, TBudget, TKappa, TAlpha, TListener,
+};
+
+inline double roll(uint64_t seed, int64_t frame, Tag tag, uint64_t a = 0, uint64_t b = 0, uint64_t c = 0) {
+    return unitOf(hashOf({seed, uint64_t(frame), uint64_t(tag), a, b, c}));
+}
+
+uint64_t groupKey(const std::vector<MindProfile>& members);
+uint64_t linesHash(const std::vector<DialogLine>& lines);
+
+// ---------------------------------------------------------------------------------------
+// Text.
+
+std::string lower(std::string_view s);
+/// Position of `needle` in `lowerHay` ignoring ASCII case of the needle, without allocating.
+size_t findLowered(std::string_view lowerHay, std::string_view needle);
+/// Concatenation with one allocation.
+std::string cat(std::initializer_list<std::string_view> parts);
+bool contains(const std::vector<int>& v, int x);
+/// Without surrounding white space and a final full stop or exclamation mark.
+std::string trimmed(std::string_view s);
+std::string upperFirst(std::string s);
+/// Lowercases the first letter unless the first word looks like an acronym ("NASA").
+std::string lowerFirst(std::string s);
+/// The part of a one-line description after "Kayaking Club booth:", without the full stop.
+std::string gist(const std::string& description);
+/// A location's name with underscores as spaces; "somewhere" for -1.
+std::string placeName(const Scenario& sc, int loc);
+/// "the kayaking club", but "The Starry Night" for proper names.
+std::string theLoc(const Scenario& sc, int loc);
+std::string nameOf(const MindProfile& p);
+const AgentDef* agentById(const Scenario& sc, int id);
+std::string agentName(const Scenario& sc, int index);
+const char* mbtiName(int mbti);
+
+// ---------------------------------------------------------------------------------------
+// What an agent noticed and knows of its scene (rule_events.cpp).
+
+/// Something that happened: a changed object or an announcement.
+struct Event {
+    int object = -1;       ///< Scenario::objects index, -1 for an announcement.
+    int location = -1;     ///< Where it happened (nearest location), or -1.
+    bool announcement = false;
+    bool seen = false;     ///< In the agent's current perception (not only heard of).
+    std::string key;       ///< Stable identity (for the reaction draw).
+    std::string what;      ///< "The Starry Night".
+    std::string state;     ///< "fallen on the floor and cracked", or the announcement.
+};
+
+/// The location a staff role names ("staff at the kayaking club"), or -1.
+int clubOf(const Scenario& sc, const std::string& role);
+/// The most salient event an agent knows of: what it sees now, then what it saw or heard
+/// lately (newest first), then a changed environment.
+bool findEvent(const Scenario& sc, const std::string& environment, const std::string* perception,
+               const std::vector<HistoryEvent>& history, int64_t frame, Event& out);
+/// Where to report an event to staff: a location named or described as staff, information,
+/// security or reception (best), else an entrance, else the booth of the static agent
+/// nearest to the event; -1 when there is none.
+int reportLocation(const Scenario& sc, const Event& e);
+/// Locations the agent has stood at as its goal, from its Position history.
+std::vector<char> visitedLocations(const Scenario& sc, const std::vector<HistoryEvent>& history);
+/// Decision ticks the agent has already stood at its current goal (newest Position events).
+int lingerTicks(const Scenario& sc, const MindProfile& self);
+bool isClosed(const Scenario& sc, const std::string& environment, int loc);
+/// The words every reaction summary to `e` contains, so a later tick knows it reacted.
+std::string reactedKey(const Event& e);
+/// True when one of the agent's recent Movement summaries names `word` (it already reacted).
+bool mentionedLately(const std::vector<HistoryEvent>& history, const std::string& word);
+/// Whether `p` has talked with all of `others` in the last few decision ticks.
+bool metLately(const Scenario& sc, const MindProfile& p, const std::vector<const MindProfile*>& others, int64_t frame);
+bool knows(const MindProfile& p, int fact);
+bool friendsWith(const MindProfile& a, const MindProfile& b);
+/// Words of the preferences worth matching (4+ letters, lowercase).
+std::vector<std::string> preferenceWords(const std::string& prefs);
+int preferenceScore(const Scenario& sc, const std::vector<std::string>& words, int loc);
+/// How `p` answers `e`: keyed by the event, not the frame, so it reacts one way to one event.
+EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e);
+/// A short first-person description of what the agent sees, from the perception text.
+std::string describeVision(const Scenario& sc, const std::string& perception, const Event* event);
+
+// ---------------------------------------------------------------------------------------
+// Writing a planned dialog out as lines (rule_dialog.cpp).
+
+DialogResult writeDialog(uint64_t seed, const Scenario& sc, const DialogRequest& r, const GroupPlan& plan);
+
+} // namespace crowd::sim::rules

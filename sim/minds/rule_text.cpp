@@ -1,0 +1,103 @@
+#include <algorithm>
+#include <cctype>
+
+#include "sim/minds/rule_brain_internal.h"
+
+namespace crowd::sim::rules {
+
+uint64_t groupKey(const std::vector<MindProfile>& members) {
+    uint64_t h = 0x51ed27ull;
+    for (const MindProfile& m : members) h = mix64(h ^ uint64_t(uint32_t(m.agent)));
+    return h;
+}
+
+uint64_t linesHash(const std::vector<DialogLine>& lines) {
+    uint64_t h = 0x11e5ull;
+    for (const DialogLine& l : lines) h = mix64(h ^ uint64_t(uint32_t(l.speaker)) ^ strHash(l.text));
+    return h;
+}
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    for (char& c : out)
+        if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a'); // ASCII only: no locale calls
+    return out;
+}
+
+size_t findLowered(std::string_view lowerHay, std::string_view needle) {
+    auto low = [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; };
+    auto it = std::search(lowerHay.begin(), lowerHay.end(), needle.begin(), needle.end(),
+                          [&](char h, char n) { return h == low(n); });
+    return it == lowerHay.end() && !needle.empty() ? std::string_view::npos : size_t(it - lowerHay.begin());
+}
+
+std::string cat(std::initializer_list<std::string_view> parts) {
+    size_t n = 0;
+    for (std::string_view p : parts) n += p.size();
+    std::string out;
+    out.reserve(n);
+    for (std::string_view p : parts) out += p;
+    return out;
+}
+
+bool contains(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+std::string trimmed(std::string_view s) {
+    size_t b = 0, e = s.size();
+    while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+    while (e > b && (std::isspace(static_cast<unsigned char>(s[e - 1])) || s[e - 1] == '.' || s[e - 1] == '!'))
+        --e;
+    return std::string(s.substr(b, e - b));
+}
+
+std::string upperFirst(std::string s) {
+    if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
+    return s;
+}
+
+std::string lowerFirst(std::string s) {
+    if (s.size() >= 2 && std::isupper(static_cast<unsigned char>(s[0])) &&
+        !std::isupper(static_cast<unsigned char>(s[1])))
+        s[0] = char(std::tolower(static_cast<unsigned char>(s[0])));
+    return s;
+}
+
+std::string gist(const std::string& description) {
+    const size_t colon = description.find(':');
+    std::string g = colon != std::string::npos && colon < 60 ? description.substr(colon + 1) : description;
+    return lowerFirst(trimmed(g));
+}
+
+std::string placeName(const Scenario& sc, int loc) {
+    if (loc < 0 || loc >= int(sc.locations.size())) return "somewhere";
+    std::string n = sc.locations[loc].name;
+    std::replace(n.begin(), n.end(), '_', ' ');
+    return n;
+}
+
+std::string theLoc(const Scenario& sc, int loc) {
+    std::string n = placeName(sc, loc);
+    if (!n.empty() && std::islower(static_cast<unsigned char>(n[0]))) return "the " + n;
+    return n;
+}
+
+std::string nameOf(const MindProfile& p) { return p.name.empty() ? "agent " + std::to_string(p.id) : p.name; }
+
+const AgentDef* agentById(const Scenario& sc, int id) {
+    auto it = std::lower_bound(sc.agents.begin(), sc.agents.end(), id,
+                               [](const AgentDef& a, int v) { return a.id < v; });
+    if (it != sc.agents.end() && it->id == id) return &*it;
+    for (const AgentDef& a : sc.agents) // not sorted after all (built in code)
+        if (a.id == id) return &a;
+    return nullptr;
+}
+
+std::string agentName(const Scenario& sc, int index) {
+    if (index < 0 || index >= int(sc.agents.size())) return "someone";
+    const AgentDef& a = sc.agents[index];
+    return a.name.empty() ? "agent " + std::to_string(a.id) : a.name;
+}
+
+const char* mbtiName(int mbti) { return mbti >= 0 && mbti < 16 ? kMbtiTypes[size_t(mbti)] : "XXXX"; }
+
+} // namespace crowd::sim::rules

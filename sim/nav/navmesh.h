@@ -1,0 +1,67 @@
+// Navigation mesh: Recast builds it from the scenario's floor, walls and obstacles;
+// Detour answers A* (findPath) and string pulling (findStraightPath).
+// Thread rule: a NavMesh and its query belong to the sim thread (Detour queries keep
+// internal node pools and are not reentrant).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/scenario/scenario.h"
+
+class dtNavMesh;
+
+namespace crowd::sim {
+
+/// Figures of one navmesh build.
+struct NavMeshInfo {
+    double buildMs = 0;     ///< Wall-clock build time [ms].
+    int polygons = 0;       ///< Polygons in the mesh.
+    int vertices = 0;       ///< Vertices in the mesh.
+    float cellSize = 0;     ///< Voxel size used [m].
+    float agentRadius = 0;  ///< Radius the walkable area was eroded by [m].
+};
+
+/// Settings of a path query.
+struct PathQuery {
+    float cornerMargin = 0.15f; ///< Interior corners are moved this far off the turn [m]. [Limit: 0..1]
+};
+
+class NavMesh {
+public:
+    ~NavMesh();
+    NavMesh(const NavMesh&) = delete;
+    NavMesh& operator=(const NavMesh&) = delete;
+
+    /// Builds the navmesh of `scenario`, eroded by `agentRadius` [m] so an agent's
+    /// centre anywhere on it keeps its body clear of walls. Returns null and sets
+    /// `error` (naming the scenario and the cause) when the geometry gives no mesh.
+    static std::unique_ptr<NavMesh> build(const Scenario& scenario, float agentRadius,
+                                          std::string* error);
+
+    /// Waypoints from `start` to `goal` (start excluded, goal or the reachable point
+    /// nearest to it included). Returns false when either point is off every polygon
+    /// by more than 2 m horizontally, or no path exists.
+    bool findPath(Vec2 start, Vec2 goal, std::vector<Vec2>& waypoints,
+                  const PathQuery& query = {}) const;
+
+    /// Nearest point on the mesh within 2 m; false if none.
+    bool nearestPoint(Vec2 p, Vec2* out) const;
+
+    const NavMeshInfo& info() const { return mInfo; }
+
+    /// Every polygon's outline on the floor plan [m] (for the UI's navmesh overlay).
+    std::vector<std::vector<Vec2>> polygons() const;
+
+    /// The underlying Detour mesh, for the DetourCrowd baseline in `bench`.
+    dtNavMesh* detourMesh() const;
+
+private:
+    NavMesh();
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+    NavMeshInfo mInfo;
+};
+
+} // namespace crowd::sim

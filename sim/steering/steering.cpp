@@ -1,0 +1,475 @@
+#include "sim/steering/steering.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace crowd::sim {
+
+namespace {
+
+inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+inline Vec2 operator*(Vec2 a, float k) { return {a.x * k, a.y * k}; }
+inline Vec2& operator+=(Vec2& a, Vec2 b) { a.x += b.x, a.y += b.y; return a; }
+inline float dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline float length(Vec2 a) { return std::sqrt(dot(a, a)); }
+inline Vec2 clampLength(Vec2 a, float m) {
+    const float l2 = dot(a, a);
+    if (l2 <= m * m || l2 <= 0) return a;
+    return a * (m / std::sqrt(l2));
+}
+inline Vec2 closestOnSegment(Vec2 p, Vec2 a, Vec2 b) {
+    const Vec2 ab = b - a;
+    const float l2 = dot(ab, ab);
+    float t = l2 > 0 ? dot(p - a, ab) / l2 : 0.0f;
+    t = std::clamp(t, 0.0f, 1.0f);
+    return a + ab * t;
+}
+
+struct Threat {
+    float t;      // time to collision [s]
+    Vec2 xj, vj;  // the neighbour's position and velocity
+    float rj;
+    bool overlapping;
+};
+
+} // namespace
+
+// ---------------------------------------------------------------- AgentGrid
+
+int AgentGrid::cellX(float x) const {
+    return std::clamp(int((x - mOrigin.x) * mInvCell), 0, mNx - 1);
+}
+int AgentGrid::cellY(float y) const {
+    return std::clamp(int((y - mOrigin.y) * mInvCell), 0, mNy - 1);
+}
+
+void AgentGrid::build(const Scenario& sc, const SimState& s) {
+    mOrigin = sc.bounds.min;
+    mNx = std::max(1, int(std::ceil((sc.bounds.max.x - sc.bounds.min.x) * mInvCell)));
+    mNy = std::max(1, int(std::ceil((sc.bounds.max.y - sc.bounds.min.y) * mInvCell)));
+    const int cells = mNx * mNy;
+    const int n = int(s.size());
+    mStart.assign(cells + 1, 0);
+    mCellOf.resize(n);
+    for (int i = 0; i < n; ++i) {
+        if (!s.active[i]) {
+            mCellOf[i] = -1;
+            continue;
+        }
+        const int c = cellY(s.pos[i].y) * mNx + cellX(s.pos[i].x);
+        mCellOf[i] = c;
+        ++mStart[c + 1];
+    }
+    for (int c = 0; c < cells; ++c) mStart[c + 1] += mStart[c];
+    const int m = mStart[cells];
+    mAgent.resize(m);
+    for (auto* v : {&mX, &mY, &mVx, &mVy, &mRadius}) v->resize(m);
+    // Stable fill (ascending agent index within a cell) keeps scans in a fixed order.
+    mFill.assign(mStart.begin(), mStart.end() - 1);
+    for (int i = 0; i < n; ++i) {
+        const int c = mCellOf[i];
+        if (c < 0) continue;
+        const int k = mFill[c]++;
+        mAgent[k] = i;
+        mX[k] = s.pos[i].x;
+        mY[k] = s.pos[i].y;
+        mVx[k] = s.vel[i].x;
+        mVy[k] = s.vel[i].y;
+        mRadius[k] = sc.agents[i].body.radius;
+    }
+}
+
+// ---------------------------------------------------------------- WallSet
+
+void WallSet::build(const Scenario& sc) {
+    mSegments.clear();
+    for (const Wall& w : sc.walls)
+        for (size_t i = 0; i + 1 < w.points.size(); ++i)
+            mSegments.push_back({w.points[i], w.points[i + 1], w.thickness * 0.5f});
+    for (const Obstacle& o : sc.obstacles) {
+        const auto c = obstacleCorners(o);
+        for (int k = 0; k < 4; ++k) mSegments.push_back({c[k], c[(k + 1) % 4], 0.0f});
+    }
+    // Outer boundary: the bounds, or the outline of the union of floor rectangles.
+    std::vector<Rect> floors = sc.floor;
+    if (floors.empty()) floors.push_back(sc.bounds);
+    auto inside = [&](Vec2 p) {
+        for (const Rect& r : floors)
+            if (p.x > r.min.x && p.x < r.max.x && p.y > r.min.y && p.y < r.max.y) return true;
+        return false;
+    };
+    for (const Rect& r : floors) {
+        const Vec2 c[4] = {r.min, {r.max.x, r.min.y}, r.max, {r.min.x, r.max.y}};
+        const Vec2 outward[4] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
+        for (int k = 0; k < 4; ++k) {
+            const Vec2 a = c[k], b = c[(k + 1) % 4];
+            const bool horizontal = (k % 2) == 0;
+            // Split the edge where other rectangles' edges cross it; keep the pieces whose
+            // outer side is not floor.
+            std::vector<float> cuts = {0.0f, 1.0f};
+            const float lo = horizontal ? std::min(a.x, b.x) : std::min(a.y, b.y);
+            const float hi = horizontal ? std::max(a.x, b.x) : std::max(a.y, b.y);
+            for (const Rect& o : floors) {
+                for (float v : horizontal ? std::array<float, 2>{o.min.x, o.max.x}
+                                          : std::array<float, 2>{o.min.y, o.max.y}) {
+                    if (v > lo && v < hi) {
+                        const float av = horizontal ? a.x : a.y, bv = horizontal ? b.x : b.y;
+                        cuts.push_back((v - av) / (bv - av));
+                    }
+                }
+            }
+            std::sort(cuts.begin(), cuts.end());
+            for (size_t q = 0; q + 1 < cuts.size(); ++q) {
+                if (cuts[q + 1] - cuts[q] < 1e-6f) continue;
+                const Vec2 p0 = a + (b - a) * cuts[q], p1 = a + (b - a) * cuts[q + 1];
+                const Vec2 mid = (p0 + p1) * 0.5f + outward[k] * 1e-3f;
+                if (!inside(mid)) mSegments.push_back({p0, p1, 0.0f});
+            }
+        }
+    }
+
+    mOrigin = {sc.bounds.min.x - 1.0f, sc.bounds.min.y - 1.0f};
+    mNx = std::max(1, int(std::ceil((sc.bounds.max.x - sc.bounds.min.x + 2.0f) / mCell)));
+    mNy = std::max(1, int(std::ceil((sc.bounds.max.y - sc.bounds.min.y + 2.0f) / mCell)));
+    std::vector<std::vector<int>> cells(size_t(mNx) * mNy);
+    constexpr float kMargin = 1.0f; // covers body radius + force range with room to spare
+    for (int i = 0; i < int(mSegments.size()); ++i) {
+        const Segment& sg = mSegments[i];
+        const float m = kMargin + sg.halfThickness;
+        const int x0 = std::clamp(int((std::min(sg.a.x, sg.b.x) - m - mOrigin.x) / mCell), 0, mNx - 1);
+        const int x1 = std::clamp(int((std::max(sg.a.x, sg.b.x) + m - mOrigin.x) / mCell), 0, mNx - 1);
+        const int y0 = std::clamp(int((std::min(sg.a.y, sg.b.y) - m - mOrigin.y) / mCell), 0, mNy - 1);
+        const int y1 = std::clamp(int((std::max(sg.a.y, sg.b.y) + m - mOrigin.y) / mCell), 0, mNy - 1);
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) {
+                // Only cells the thickened segment really comes near (long diagonal walls).
+                const Vec2 cc = {mOrigin.x + (x + 0.5f) * mCell, mOrigin.y + (y + 0.5f) * mCell};
+                const float reach = m + mCell * 0.70711f;
+                const Vec2 q = closestOnSegment(cc, sg.a, sg.b);
+                if (dot(cc - q, cc - q) <= reach * reach) cells[size_t(y) * mNx + x].push_back(i);
+            }
+    }
+    mStart.assign(cells.size() + 1, 0);
+    mItems.clear();
+    for (size_t c = 0; c < cells.size(); ++c) {
+        mStart[c] = int(mItems.size());
+        mItems.insert(mItems.end(), cells[c].begin(), cells[c].end());
+    }
+    mStart[cells.size()] = int(mItems.size());
+}
+
+const int* WallSet::near(Vec2 p, int* count) const {
+    const int x = std::clamp(int((p.x - mOrigin.x) / mCell), 0, mNx - 1);
+    const int y = std::clamp(int((p.y - mOrigin.y) / mCell), 0, mNy - 1);
+    const int c = y * mNx + x;
+    *count = mStart[c + 1] - mStart[c];
+    return mItems.data() + mStart[c];
+}
+
+// ---------------------------------------------------------------- forces
+
+void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& grid, SimState& s,
+                   int begin, int end) {
+    using namespace steer;
+    const float dt = 1.0f / float(sc.params.fps);
+    for (int i = begin; i < end; ++i) {
+        s.force[i] = {0, 0};
+        s.overlap[i] = 0;
+        s.overlapPairs[i] = 0;
+        s.strayed[i] = 0;
+        if (!s.active[i]) continue;
+        const AgentDef& def = sc.agents[i];
+        const SteeringParams& d = s.steer[i];
+        const Vec2 x = s.pos[i], v = s.vel[i];
+        const float ri = def.body.radius;
+
+        // Path following with arrival (DESIGN §4: ê = (w − ℓ)/‖w − ℓ‖, relaxation form).
+        Vec2 vPref = {0, 0};
+        const int g = s.goal[i];
+        if (def.mobile && g >= 0) {
+            const Location& L = sc.locations[g];
+            // Arrival itself is decided by updateArrivals() before this system runs.
+            if (!s.arrived[i]) {
+                AgentPath& p = s.path[i];
+                Vec2 target = L.position;
+                bool final = true;
+                if (p.goal == g && !p.points.empty()) {
+                    const int last = int(p.points.size()) - 1;
+                    while (p.next < last) {
+                        const Vec2 w = p.points[p.next];
+                        const float dw = length(w - x);
+                        const bool passed = dw < 1.5f && dot(x - w, p.points[p.next + 1] - w) > 0;
+                        if (dw < kWaypointReach || passed) ++p.next;
+                        else break;
+                    }
+                    target = p.points[p.next];
+                    final = p.next == last;
+                    const Vec2 prev = p.next == 0 ? p.from : p.points[p.next - 1];
+                    const Vec2 q = closestOnSegment(x, prev, target);
+                    if (length(x - q) > kStrayDistance) s.strayed[i] = 1;
+                }
+                const Vec2 e = target - x;
+                const float dist = length(e);
+                float speed = std::min(def.body.preferredSpeed, d.maxSpeed);
+                if (final && !L.exit) speed *= std::min(1.0f, dist / std::max(1.0f, L.radius));
+                if (dist > 1e-4f) vPref = e * (speed / dist);
+            }
+        }
+        const Vec2 fGoal = def.mobile ? (vPref - v) * (d.pathFollowing / kRelaxation) : Vec2{0, 0};
+
+        // Neighbours: separation and overlap measurement at short range, PAM threats
+        // up to kPamRange. PAM predicts with the desired velocity v + Δt f^γ (Karamouzas).
+        const Vec2 vDes = v + fGoal * dt;
+        const float sDes = length(vDes);
+        const bool hasHeading = sDes > 1e-3f;
+        const Vec2 heading = hasHeading ? vDes * (1.0f / sDes) : Vec2{0, 0};
+        Threat threats[kPamMaxThreats];
+        int nThreats = 0;
+        Vec2 fSep = {0, 0};
+        float maxOverlap = 0;
+        int overlapPairs = 0;
+        const float sepReach = ri + 0.5f + kSeparationRange; // 0.5: largest body radius
+        const float sepReach2 = sepReach * sepReach;
+        const float fovCos2 = hasHeading ? kPamFovCos * kPamFovCos : 0.0f;
+        const float horizon = def.mobile ? kPamHorizon : -1.0f; // static agents never evade
+        const int* ag = grid.agent();
+        const float *gx = grid.x(), *gy = grid.y(), *gvx = grid.vx(), *gvy = grid.vy(),
+                    *gr = grid.radius();
+        float tc[64], d2s[64]; // per slot: 1 if a threat; squared distance
+        grid.forEachRun(x, kPamRange, [&](int b0, int e0) {
+            for (int b = b0; b < e0; b += 64) {
+                const int m = std::min(64, e0 - b);
+                // Dense pass, branch-free (chained float selects, which GCC if-converts) so it
+                // vectorises: is each slot a PAM threat? A ray–disc test of the desired
+                // velocity against the slot's velocity, disc radius r_i + r_j + personal
+                // space. It collides before the horizon H iff it is inside the disc already
+                // (c ≤ 0), or it approaches (b < 0) with a real root t = (−b − √disc)/2a < H,
+                // i.e. √disc > −b − 2aH: no square root or division needed here; the sparse
+                // pass computes t for the few threats.
+                for (int k = 0; k < m; ++k) {
+                    const float px = x.x - gx[b + k], py = x.y - gy[b + k];
+                    const float d2 = px * px + py * py;
+                    const float ahead = -(px * heading.x + py * heading.y);
+                    const float behind = ahead * ahead - fovCos2 * d2; // > 0: outside 200°
+                    const float R = ri + gr[b + k] + kPamPersonalSpace;
+                    const float wx = vDes.x - gvx[b + k], wy = vDes.y - gvy[b + k];
+                    const float a = wx * wx + wy * wy;
+                    const float bq = 2.0f * (px * wx + py * wy);
+                    const float c = d2 - R * R;
+                    const float disc = bq * bq - 4.0f * a * c;
+                    const float rhs = -bq - 2.0f * a * horizon;
+                    float hit = rhs < 0.0f ? 1.0f : (disc > rhs * rhs ? 1.0f : 0.0f);
+                    hit = bq < 0.0f ? hit : 0.0f;
+                    hit = a > 1e-8f ? hit : 0.0f;
+                    hit = disc > 0.0f ? hit : 0.0f;
+                    hit = c <= 0.0f ? 1.0f : hit;
+                    hit = horizon > 0.0f ? hit : 0.0f;
+                    hit = d2 <= kPamRange * kPamRange ? hit : 0.0f;
+                    hit = ahead < 0.0f ? (behind > 0.0f ? 0.0f : hit) : hit;
+                    tc[k] = hit;
+                    d2s[k] = d2;
+                }
+                // Sparse pass: the few slots that are threats or close enough to separate.
+                for (int k = 0; k < m; ++k) {
+                    if (tc[k] == 0.0f && d2s[k] >= sepReach2) continue;
+                    const int j = ag[b + k];
+                    if (j == i) continue;
+                    const Vec2 xj = {gx[b + k], gy[b + k]};
+                    const float rj = gr[b + k], rr = ri + rj;
+                    const float d2 = d2s[k];
+                    if (d2 < sepReach2) {
+                        const float dist = std::sqrt(d2);
+                        const float gap = dist - rr;
+                        if (j > i && gap < 0) {
+                            maxOverlap = std::max(maxOverlap, -gap);
+                            if (-gap > kOverlapReport) ++overlapPairs;
+                        }
+                        if (gap < kSeparationRange) {
+                            // Coincident centres: split by index so the pair separates
+                            // deterministically.
+                            const Vec2 n = dist > 1e-6f ? (x - xj) * (1.0f / dist)
+                                                        : Vec2{i < j ? 1.0f : -1.0f, 0};
+                            fSep += n * (std::exp((kSeparationRange - gap) / kSeparationScale) - 1.0f);
+                        }
+                    }
+                    if (tc[k] == 0.0f) continue;
+                    Threat th{0.0f, xj, {gvx[b + k], gvy[b + k]}, rj, d2 < rr * rr};
+                    {
+                        const float px = x.x - xj.x, py = x.y - xj.y;
+                        const float R = rr + kPamPersonalSpace;
+                        const float wx = vDes.x - th.vj.x, wy = vDes.y - th.vj.y;
+                        const float a = wx * wx + wy * wy, bq = 2.0f * (px * wx + py * wy);
+                        const float c = d2 - R * R;
+                        if (c > 0) th.t = (-bq - std::sqrt(bq * bq - 4.0f * a * c)) / (2.0f * a);
+                    }
+                    // Keep the kPamMaxThreats most imminent (insertion into a sorted array;
+                    // ties keep scan order, which the grid fixes).
+                    int q = nThreats < kPamMaxThreats ? nThreats++ : kPamMaxThreats;
+                    if (q == kPamMaxThreats) {
+                        if (th.t >= threats[kPamMaxThreats - 1].t) continue;
+                        q = kPamMaxThreats - 1;
+                    }
+                    while (q > 0 && threats[q - 1].t > th.t) {
+                        threats[q] = threats[q - 1];
+                        --q;
+                    }
+                    threats[q] = th;
+                }
+            }
+        });
+        s.overlap[i] = maxOverlap;
+        s.overlapPairs[i] = uint8_t(std::min(overlapPairs, 255));
+
+        // PAM evasive forces (Karamouzas et al. 2009), summed over the threats.
+        Vec2 fPam = {0, 0};
+        const float dMin = ri + kPamPersonalSpace;
+        const float dMax = std::max(kPamDMid + 0.1f, kPamHorizon * d.maxSpeed);
+        float weight = 1.0f;
+        for (int k = 0; k < nThreats; ++k, weight *= kPamFalloff) {
+            const Threat& th = threats[k];
+            const Vec2 ci = x + vDes * th.t, cj = th.xj + th.vj * th.t;
+            Vec2 n = ci - cj;
+            const float nl = length(n);
+            if (nl > 1e-6f) n = n * (1.0f / nl);
+            else { // head-on at the predicted instant: dodge to the right of the heading
+                n = hasHeading ? Vec2{heading.y, -heading.x} : Vec2{1, 0};
+            }
+            // Oncoming threats: a keep-right bias turns symmetric head-on encounters into
+            // sidesteps instead of mutual braking; it is what lets counter-flows form lanes.
+            if (hasHeading && dot(th.vj, heading) < 0) {
+                n += Vec2{heading.y, -heading.x} * kPamKeepRight;
+                const float l = length(n);
+                if (l > 1e-6f) n = n * (1.0f / l);
+            }
+            const float D = sDes * th.t + std::max(nl - ri - th.rj, 0.0f);
+            float mag = 0;
+            if (D < dMin) mag = kPamForce * dMin / std::max(D, 0.01f);
+            else if (D < kPamDMid) mag = kPamForce;
+            else if (D < dMax) mag = kPamForce * (dMax - D) / (dMax - kPamDMid);
+            fPam += n * (mag * (th.overlapping ? 1.0f : weight));
+        }
+
+        // Cohesion and alignment over the listed neighbours κⁿ.
+        Vec2 fCoh = {0, 0}, meanVel = {0, 0};
+        int nCoh = 0;
+        for (int j : s.cohesion[i]) {
+            if (!s.active[j]) continue;
+            fCoh += clampLength(s.pos[j] - x, kCohesionReach);
+            meanVel += s.vel[j];
+            ++nCoh;
+        }
+        const Vec2 fAlign = nCoh ? (meanVel * (1.0f / float(nCoh)) - v) * (1.0f / kRelaxation) : Vec2{0, 0};
+
+        // Walls and obstacles: push away from the nearest point of each segment near us.
+        Vec2 fWall = {0, 0};
+        int nSeg = 0;
+        const int* segs = walls.near(x, &nSeg);
+        for (int k = 0; k < nSeg; ++k) {
+            const WallSet::Segment& sg = walls.segments()[segs[k]];
+            const Vec2 q = closestOnSegment(x, sg.a, sg.b);
+            const Vec2 dv = x - q;
+            const float dl = length(dv);
+            const float gap = dl - sg.halfThickness - ri;
+            if (gap >= kWallRange || dl < 1e-6f) continue;
+            fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
+        }
+
+        if (!def.mobile) continue;
+        const Vec2 F = fGoal + fPam * d.avoidance + fCoh * d.cohesion + fAlign * d.alignment +
+                       fSep * d.separation + fWall;
+        s.force[i] = clampLength(F, d.maxForce);
+    }
+}
+
+void updateArrivals(const Scenario& sc, SimState& s) {
+    using namespace steer;
+    // Agents already standing at each goal, so a newcomer can join the crowd around it.
+    std::vector<std::vector<int>> standing(sc.locations.size());
+    // Static agents (staff) stand at their goal by definition.
+    for (size_t i = 0; i < s.size(); ++i)
+        if (s.active[i] && s.goal[i] >= 0 && (s.arrived[i] || !sc.agents[i].mobile))
+            standing[s.goal[i]].push_back(int(i));
+    for (size_t i = 0; i < s.size(); ++i) {
+        const int g = s.goal[i];
+        if (!s.active[i] || !sc.agents[i].mobile || g < 0) continue;
+        const Location& L = sc.locations[g];
+        const float toGoal = length(L.position - s.pos[i]);
+        if (s.arrived[i]) {
+            // Hysteresis: pushed a little way out, an arrived agent stays put.
+            if (toGoal > L.radius + (L.exit ? 0.0f : kCrowdReach)) s.arrived[i] = 0;
+            continue;
+        }
+        // Exits are walked through (arrive anywhere inside); other goals are stood at, so
+        // arrival is deeper inside (the approach slows down), or at the edge of the crowd
+        // already standing there: touching one of them within kCrowdReach of the radius.
+        bool arrive = toGoal < (L.exit ? L.radius : std::max(0.1f, 0.5f * L.radius));
+        if (!arrive && !L.exit && toGoal < L.radius + kCrowdReach) {
+            const float ri = sc.agents[i].body.radius;
+            for (int j : standing[g]) {
+                const float reach = ri + sc.agents[j].body.radius + kCrowdTouch;
+                const Vec2 d = s.pos[j] - s.pos[i];
+                if (dot(d, d) < reach * reach) {
+                    arrive = true;
+                    break;
+                }
+            }
+        }
+        if (arrive) {
+            s.arrived[i] = 1;
+            s.arrivedFrame[i] = s.frame;
+            standing[g].push_back(int(i));
+        }
+    }
+}
+
+void integrate(const Scenario& sc, const WallSet& walls, SimState& s, int begin, int end) {
+    const float dt = 1.0f / float(sc.params.fps);
+    for (int i = begin; i < end; ++i) {
+        s.numericFault[i] = 0;
+        if (!s.active[i]) continue;
+        const AgentDef& def = sc.agents[i];
+        if (!def.mobile) {
+            s.vel[i] = {0, 0};
+            continue;
+        }
+        const Vec2 x0 = s.pos[i];
+        Vec2 v = clampLength(s.vel[i] + s.force[i] * dt, s.steer[i].maxSpeed);
+        Vec2 x = x0 + v * dt;
+        // Hard constraint: a body never enters a wall or obstacle. Two passes settle corners.
+        const float ri = def.body.radius;
+        for (int pass = 0; pass < 2; ++pass) {
+            int nSeg = 0;
+            const int* segs = walls.near(x, &nSeg);
+            for (int k = 0; k < nSeg; ++k) {
+                const WallSet::Segment& sg = walls.segments()[segs[k]];
+                const Vec2 q = closestOnSegment(x, sg.a, sg.b);
+                const Vec2 dv = x - q;
+                const float dl = length(dv);
+                const float minD = sg.halfThickness + ri;
+                if (dl >= minD) continue;
+                Vec2 n;
+                if (dl > 1e-6f) n = dv * (1.0f / dl);
+                else { // exactly on the centre line: leave on the side we came from
+                    const Vec2 ab = sg.b - sg.a;
+                    n = Vec2{-ab.y, ab.x} * (1.0f / std::max(length(ab), 1e-6f));
+                    if (dot(x0 - sg.a, n) < 0) n = n * -1.0f;
+                }
+                x = q + n * minD;
+                const float vn = dot(v, n);
+                if (vn < 0) v = v - n * vn;
+            }
+        }
+        x.x = std::clamp(x.x, sc.bounds.min.x, sc.bounds.max.x);
+        x.y = std::clamp(x.y, sc.bounds.min.y, sc.bounds.max.y);
+        if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(v.x) || !std::isfinite(v.y)) {
+            x = std::isfinite(x0.x) && std::isfinite(x0.y) ? x0 : def.position;
+            v = {0, 0};
+            s.numericFault[i] = 1;
+        }
+        s.pos[i] = x;
+        s.vel[i] = v;
+    }
+}
+
+} // namespace crowd::sim

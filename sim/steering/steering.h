@@ -1,0 +1,119 @@
+// Operational level: the paper's steering (boids + PAM) with its slips mended (DESIGN §4).
+// Compute-then-commit: computeForces reads positions and velocities only and writes each
+// agent's own force slot; integrate reads forces and writes each agent's own slots. Both can
+// run over disjoint agent ranges on several threads without changing the result.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sim/world/state.h"
+
+namespace crowd::sim {
+
+/// Fixed constants of the steering model. See docs/steering.md for the
+/// derivation and the ranges of the per-agent parameters.
+namespace steer {
+inline constexpr float kRelaxation = 0.5f;      ///< ξ, path-following relaxation time [s].
+inline constexpr float kPamRange = 10.0f;       ///< PAM sensing radius [m].
+inline constexpr float kPamFovCos = -0.17364818f; ///< cos(100°): a 200° field of view.
+inline constexpr float kPamHorizon = 4.0f;      ///< t_α: collisions later than this are ignored [s].
+inline constexpr int kPamMaxThreats = 3;        ///< Most imminent neighbours that push.
+inline constexpr float kPamPersonalSpace = 0.1f; ///< Added to the body radius in the TTC test [m].
+inline constexpr float kPamForce = 1.0f;        ///< F_a [m/s²].
+inline constexpr float kPamDMid = 4.0f;         ///< d_mid [m].
+inline constexpr float kPamFalloff = 0.8f;      ///< k-th threat weighted by 0.8^k.
+inline constexpr float kPamKeepRight = 1.0f;    ///< Rightward bias of evasion from oncoming threats.
+inline constexpr float kSeparationRange = 0.4f; ///< ρ_r, measured between body surfaces [m].
+inline constexpr float kSeparationScale = 0.15f; ///< Length over which separation grows e-fold [m].
+inline constexpr float kWallForce = 10.0f;      ///< W_o [m/s²].
+inline constexpr float kWallRange = 0.3f;       ///< Gap to a wall at which its force starts [m].
+inline constexpr float kCohesionReach = 3.0f;   ///< Each neighbour's pull saturates beyond this [m].
+inline constexpr float kWaypointReach = 0.4f;   ///< A waypoint this close counts as reached [m].
+inline constexpr float kStrayDistance = 1.5f;   ///< Farther than this from the path: replan [m].
+inline constexpr float kOverlapReport = 0.05f;  ///< Overlaps deeper than this are counted [m].
+inline constexpr float kGridCell = 5.0f;        ///< Neighbour grid cell size [m].
+inline constexpr float kCrowdReach = 1.5f;      ///< Joining a crowd at a goal counts as arrival this far beyond its radius [m].
+inline constexpr float kCrowdTouch = 0.3f;      ///< "Touching" one who stands there: surface gap below this [m].
+} // namespace steer
+
+/// Uniform grid of agents, rebuilt every frame by counting sort (O(n), no allocation once
+/// warm). Positions, velocities and radii are copied in cell order into separate arrays
+/// (structure of arrays) so neighbour scans are linear and vectorise.
+class AgentGrid {
+public:
+    void build(const Scenario& sc, const SimState& s);
+
+    /// Calls f(b, e) for each run [b, e) of slots in the cells that overlap the disc of
+    /// radius `range` around p (the caller filters by exact distance). Rows are clipped to
+    /// the disc, so a scan touches about the disc's area, not its bounding square.
+    template <class F> void forEachRun(Vec2 p, float range, F&& f) const {
+        const int y0 = cellY(p.y - range), y1 = cellY(p.y + range);
+        const float cell = 1.0f / mInvCell;
+        for (int cy = y0; cy <= y1; ++cy) {
+            // Distance from p to the nearest edge of this row of cells.
+            const float rowLo = mOrigin.y + float(cy) * cell, rowHi = rowLo + cell;
+            const float dy = p.y < rowLo ? rowLo - p.y : (p.y > rowHi ? p.y - rowHi : 0.0f);
+            const float half = std::sqrt(std::max(range * range - dy * dy, 0.0f));
+            const int x0 = cellX(p.x - half), x1 = cellX(p.x + half);
+            const int row = cy * mNx;
+            const int b = mStart[row + x0], e = mStart[row + x1 + 1];
+            if (b < e) f(b, e);
+        }
+    }
+    /// Slot arrays, valid until the next build. Slot k holds agent agent[k].
+    const int* agent() const { return mAgent.data(); }
+    const float* x() const { return mX.data(); }
+    const float* y() const { return mY.data(); }
+    const float* vx() const { return mVx.data(); }
+    const float* vy() const { return mVy.data(); }
+    const float* radius() const { return mRadius.data(); }
+
+private:
+    int cellX(float x) const;
+    int cellY(float y) const;
+    Vec2 mOrigin;
+    float mInvCell = 1.0f / steer::kGridCell;
+    int mNx = 1, mNy = 1;
+    std::vector<int> mStart, mCellOf, mAgent, mFill;
+    std::vector<float> mX, mY, mVx, mVy, mRadius;
+};
+
+/// Static collision geometry: wall centre lines (with half thickness), obstacle and bounds
+/// edges, in a uniform grid so each agent tests only the segments near it.
+class WallSet {
+public:
+    struct Segment {
+        Vec2 a, b;
+        float halfThickness; ///< [m]
+    };
+    void build(const Scenario& sc);
+    /// Segments that may lie within 1 m of a point in p's cell.
+    const int* near(Vec2 p, int* count) const;
+    const std::vector<Segment>& segments() const { return mSegments; }
+
+private:
+    std::vector<Segment> mSegments;
+    Vec2 mOrigin;
+    float mCell = 2.0f;
+    int mNx = 1, mNy = 1;
+    std::vector<int> mStart, mItems;
+};
+
+/// Sets or clears each mobile agent's arrival flag (sequential: it reads other agents'
+/// flags). Arrival: inside half the goal's radius (all of it for exits), or within
+/// kCrowdReach beyond the radius touching an agent who already stands at the same goal
+/// (arrived there, or static with it as goal, like staff at their booth).
+void updateArrivals(const Scenario& sc, SimState& s);
+
+/// Total steering force of agents [begin, end) into s.force; also advances waypoints and
+/// stray flags of those agents, and measures overlaps.
+void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& grid, SimState& s,
+                   int begin, int end);
+
+/// Explicit integration at dt = 1/fps with force and speed clamps, then the hard wall
+/// constraint (bodies never enter walls or obstacles) and the numeric-fault guard.
+void integrate(const Scenario& sc, const WallSet& walls, SimState& s, int begin, int end);
+
+} // namespace crowd::sim

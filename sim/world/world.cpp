@@ -1,0 +1,371 @@
+#include "sim/world/world.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <thread>
+#include <vector>
+
+namespace crowd::sim {
+
+namespace {
+
+constexpr float kStuckSeconds = 5.0f;   // no progress for this long counts as stuck [s]
+constexpr float kStuckDistance = 0.3f;  // progress smaller than this is none [m]
+
+struct ScopedTimer {
+    SystemTimes& t;
+    int system;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    ~ScopedTimer() {
+        const double ms = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - start)
+                              .count();
+        t.last[system] = ms;
+        t.total[system] += ms;
+    }
+};
+
+} // namespace
+
+const char* SystemTimes::name(int system) {
+    static const char* names[Count] = {"commands",    "events",    "decisions", "tactical",
+                                       "operational", "integrate", "metrics"};
+    return system >= 0 && system < Count ? names[system] : "?";
+}
+
+SteeringParams clampSteering(const SteeringParams& p) {
+    // std::clamp passes NaN through; a NaN weight would poison every later frame.
+    auto c = [](float v, float lo, float hi) { return std::isfinite(v) ? std::clamp(v, lo, hi) : lo; };
+    SteeringParams s;
+    s.pathFollowing = c(p.pathFollowing, 0.0f, 5.0f);
+    s.avoidance = c(p.avoidance, 0.0f, 5.0f);
+    s.cohesion = c(p.cohesion, 0.0f, 5.0f);
+    s.alignment = c(p.alignment, 0.0f, 5.0f);
+    s.separation = c(p.separation, 0.0f, 5.0f);
+    s.maxForce = c(p.maxForce, 0.1f, 20.0f);
+    s.maxSpeed = c(p.maxSpeed, 0.0f, 3.0f);
+    return s;
+}
+
+uint64_t stateHash(const SimState& s) {
+    uint64_t h = 1469598103934665603ull;
+    auto mix = [&h](const void* data, size_t n) {
+        const auto* b = static_cast<const unsigned char*>(data);
+        for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    };
+    mix(&s.frame, sizeof s.frame);
+    mix(&s.rng.s, sizeof s.rng.s);
+    const size_t n = s.size();
+    for (size_t i = 0; i < n; ++i) {
+        mix(&s.pos[i], sizeof(Vec2));
+        mix(&s.vel[i], sizeof(Vec2));
+        mix(&s.goal[i], sizeof(int));
+        mix(&s.path[i].next, sizeof(int));
+        const uint8_t flags[3] = {s.active[i], s.arrived[i], s.stuck[i]};
+        mix(flags, sizeof flags);
+        mix(&s.steer[i], sizeof(SteeringParams));
+        // What minds decided: knowledge, state text, cohesion neighbours, memory size.
+        if (i < s.knows.size()) {
+            mix(s.knows[i].data(), s.knows[i].size() * sizeof(int));
+            mix(s.mindState[i].data(), s.mindState[i].size());
+            mix(s.cohesion[i].data(), s.cohesion[i].size() * sizeof(int));
+            const int hs = s.history[i].size();
+            mix(&hs, sizeof hs);
+        }
+    }
+    return h;
+}
+
+std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, std::string* error,
+                                     WorldOptions options) {
+    std::unique_ptr<World> w(new World());
+    w->mScenario = std::move(scenario);
+    w->mOptions = options;
+    w->mOptions.threads = std::clamp(options.threads, 1, 64);
+    const Scenario& sc = *w->mScenario;
+
+    float radius = sc.bodyDefaults.radius;
+    for (const AgentDef& a : sc.agents) radius = std::max(radius, a.body.radius);
+    w->mNav = NavMesh::build(sc, radius, error);
+    if (!w->mNav) return nullptr;
+    w->mWalls.build(sc);
+
+    SimState& s = w->mState;
+    s.rng.s = sc.params.seed * 0x2545F4914F6CDD1Dull + 0x1234567ull;
+    s.environmentText = sc.environmentText;
+    s.objects = sc.objects;
+    s.locationOpen.assign(sc.locations.size(), 1);
+    w->mSight.build(sc);
+    permuteAgents(s, std::vector<int>(sc.agents.size(), -1));
+    for (size_t i = 0; i < sc.agents.size(); ++i) w->initAgent(i);
+    // Minds: facts as the scenario says.
+    for (size_t f = 0; f < sc.facts.size(); ++f)
+        for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
+    return w;
+}
+
+void World::initAgent(size_t i) {
+    // Agent i's state before it has moved; the one place that says so (create, and agents
+    // an edit adds). The per-agent arrays already have its slot.
+    const Scenario& sc = *mScenario;
+    SimState& s = mState;
+    const AgentDef& a = sc.agents[i];
+    s.pos[i] = a.position;
+    s.vel[i] = {0, 0};
+    s.force[i] = {0, 0};
+    s.steer[i] = clampSteering(a.steering);
+    s.cohesion[i] = a.cohesionNeighbours;
+    s.goal[i] = a.goal;
+    s.active[i] = 1;
+    s.arrived[i] = 0;
+    s.arrivedFrame[i] = -1;
+    s.needPath[i] = 0;
+    s.strayed[i] = 0;
+    s.path[i] = AgentPath{};
+    s.stuckAnchor[i] = a.position;
+    s.stuckSince[i] = s.frame;
+    s.stuck[i] = 0;
+    s.overlap[i] = 0;
+    s.overlapPairs[i] = 0;
+    s.numericFault[i] = 0;
+    s.mindState[i].clear();
+    s.history[i] = History(sc.params.historyLength);
+    s.knows[i].clear();
+    s.lastDialog[i].clear();
+    s.lastDialogFrame[i] = -1;
+    s.lastGroupFrame[i] = -1;
+    ++s.mindRevision[i];
+    s.lastSummary[i].clear();
+    s.lastVision[i].clear();
+    s.lastReasoning[i].clear();
+    if (a.mobile && a.goal >= 0) {
+        s.needPath[i] = 1;
+        s.pathQueue.push_back(int(i));
+    }
+}
+
+void permuteAgents(SimState& s, const std::vector<int>& src) {
+    permuteSlots(s.pos, src);
+    permuteSlots(s.vel, src);
+    permuteSlots(s.force, src);
+    permuteSlots(s.steer, src);
+    permuteSlots(s.cohesion, src);
+    permuteSlots(s.goal, src);
+    permuteSlots(s.active, src);
+    permuteSlots(s.arrived, src);
+    permuteSlots(s.arrivedFrame, src);
+    permuteSlots(s.needPath, src);
+    permuteSlots(s.strayed, src);
+    permuteSlots(s.path, src);
+    permuteSlots(s.stuckAnchor, src);
+    permuteSlots(s.stuckSince, src);
+    permuteSlots(s.stuck, src);
+    permuteSlots(s.overlap, src);
+    permuteSlots(s.overlapPairs, src);
+    permuteSlots(s.numericFault, src);
+    permuteSlots(s.mindState, src);
+    permuteSlots(s.history, src);
+    permuteSlots(s.knows, src);
+    permuteSlots(s.lastDialog, src);
+    permuteSlots(s.lastDialogFrame, src);
+    permuteSlots(s.lastGroupFrame, src);
+    permuteSlots(s.mindRevision, src);
+    permuteSlots(s.lastSummary, src);
+    permuteSlots(s.lastVision, src);
+    permuteSlots(s.lastReasoning, src);
+}
+
+World::~World() = default;
+
+template <class F> void World::parallelFor(F&& f) {
+    const int n = int(mState.size());
+    const int t = std::min(mOptions.threads, std::max(1, n / 256));
+    if (t <= 1) {
+        f(0, n);
+        return;
+    }
+    // Contiguous chunks; each agent's slots are written by exactly one thread.
+    std::vector<std::thread> pool;
+    pool.reserve(t - 1);
+    const int chunk = (n + t - 1) / t;
+    for (int k = 1; k < t; ++k) {
+        const int b = k * chunk, e = std::min(n, b + chunk);
+        if (b < e) pool.emplace_back([&f, b, e] { f(b, e); });
+    }
+    f(0, std::min(n, chunk));
+    for (auto& th : pool) th.join();
+}
+
+void World::setGoal(int agent, int location) {
+    SimState& s = mState;
+    if (agent < 0 || agent >= int(s.size())) return;
+    s.goal[agent] = location;
+    s.arrived[agent] = 0;
+    s.stuck[agent] = 0;
+    s.stuckAnchor[agent] = s.pos[agent];
+    s.stuckSince[agent] = s.frame;
+    s.path[agent] = AgentPath{};
+    if (location >= 0 && mScenario->agents[agent].mobile && !s.needPath[agent]) {
+        s.needPath[agent] = 1;
+        s.pathQueue.push_back(agent);
+    }
+}
+
+void World::setPosition(int agent, Vec2 position) {
+    if (agent < 0 || agent >= int(mState.size())) return;
+    mState.pos[agent] = position;
+    mState.stuckAnchor[agent] = position;
+    mState.stuckSince[agent] = mState.frame;
+}
+
+void World::setSteering(int agent, const SteeringParams& params) {
+    if (agent >= 0 && agent < int(mState.size())) mState.steer[agent] = clampSteering(params);
+}
+
+void World::setCohesion(int agent, const std::vector<int>& neighbours) {
+    SimState& s = mState;
+    if (agent < 0 || agent >= int(s.size())) return;
+    std::vector<int> c;
+    for (int j : neighbours)
+        if (j >= 0 && j < int(s.size()) && j != agent && std::find(c.begin(), c.end(), j) == c.end())
+            c.push_back(j);
+    s.cohesion[agent] = std::move(c);
+    ++s.mindRevision[agent];
+}
+
+void World::setMindState(int agent, std::string state) {
+    if (agent < 0 || agent >= int(mState.size())) return;
+    mState.mindState[agent] = std::move(state);
+    ++mState.mindRevision[agent];
+}
+
+void World::tactical() {
+    SimState& s = mState;
+    const Scenario& sc = *mScenario;
+    updateArrivals(sc, s);
+    // Agents that left their corridor queue for a new plan.
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s.strayed[i] && !s.needPath[i]) {
+            s.needPath[i] = 1;
+            s.pathQueue.push_back(int(i));
+            ++s.counters.strayReplans;
+        }
+    }
+    int budget = sc.params.pathBudget;
+    size_t head = 0;
+    for (; head < s.pathQueue.size() && budget > 0; ++head) {
+        const int i = s.pathQueue[head];
+        s.needPath[i] = 0;
+        const int g = s.goal[i];
+        if (g < 0 || !s.active[i]) continue;
+        --budget;
+        AgentPath& p = s.path[i];
+        p.from = s.pos[i];
+        p.next = 0;
+        p.goal = g;
+        ++s.counters.replans;
+        if (!mNav->findPath(s.pos[i], sc.locations[g].position, p.points)) {
+            // No path: walk straight at the goal; the wall constraint keeps bodies out
+            // of walls, and the stuck detector will report it.
+            ++s.counters.pathFailures;
+            p.points.assign(1, sc.locations[g].position);
+        }
+    }
+    s.pathQueue.erase(s.pathQueue.begin(), s.pathQueue.begin() + long(head));
+}
+
+void World::metrics() {
+    SimState& s = mState;
+    const Scenario& sc = *mScenario;
+    const int64_t stuckFrames = int64_t(kStuckSeconds * float(sc.params.fps));
+    for (size_t i = 0; i < s.size(); ++i) {
+        s.counters.overlapEvents += s.overlapPairs[i];
+        s.counters.maxOverlap = std::max(s.counters.maxOverlap, s.overlap[i]);
+        s.counters.numericResets += s.numericFault[i];
+        if (!s.active[i]) continue;
+        const int g = s.goal[i];
+        if (s.arrived[i] && g >= 0 && sc.locations[g].exit) {
+            s.active[i] = 0;
+            s.vel[i] = {0, 0};
+            ++s.counters.exited;
+            continue;
+        }
+        // Stuck: wants to move (mobile, has a goal, not there) but has not made
+        // kStuckDistance of progress for kStuckSeconds.
+        const bool wantsToMove = sc.agents[i].mobile && g >= 0 && !s.arrived[i];
+        const float dx = s.pos[i].x - s.stuckAnchor[i].x, dy = s.pos[i].y - s.stuckAnchor[i].y;
+        if (!wantsToMove || dx * dx + dy * dy > kStuckDistance * kStuckDistance) {
+            s.stuckAnchor[i] = s.pos[i];
+            s.stuckSince[i] = s.frame;
+            s.stuck[i] = 0;
+        } else if (!s.stuck[i] && s.frame - s.stuckSince[i] >= stuckFrames) {
+            s.stuck[i] = 1;
+            ++s.counters.stuckEpisodes;
+            if (!s.needPath[i]) { // a fresh plan may find a way around
+                s.needPath[i] = 1;
+                s.pathQueue.push_back(int(i));
+            }
+        }
+    }
+}
+
+int World::stuckNow() const {
+    int c = 0;
+    for (uint8_t f : mState.stuck) c += f;
+    return c;
+}
+
+void World::step() {
+    while (tryStep() == StepResult::Waiting) {
+        // Abandoning the wait leaves the frame half done: only for a world that is about to
+        // be thrown away (quit, reset).
+        if (mAbort && mAbort->load(std::memory_order_relaxed)) return;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+}
+
+World::StepResult World::tryStep() {
+    const Scenario& sc = *mScenario;
+    if (!mAwaiting) {
+        {
+            ScopedTimer t{mTimes, SystemTimes::Commands};
+            if (mOptions.schedule == Schedule::Realtime) applyAnswers(false);
+        }
+        {
+            ScopedTimer t{mTimes, SystemTimes::Events};
+            fireEvents();
+        }
+        {
+            ScopedTimer t{mTimes, SystemTimes::Decisions};
+            decisionTick();
+        }
+    }
+    if (mAwaiting) {
+        ScopedTimer t{mTimes, SystemTimes::Decisions};
+        if (!applyAnswers(true)) return StepResult::Waiting;
+        mAwaiting = false;
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Tactical};
+        tactical();
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Operational};
+        mGrid.build(sc, mState);
+        parallelFor([&](int b, int e) { computeForces(sc, mWalls, mGrid, mState, b, e); });
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Integrate};
+        parallelFor([&](int b, int e) { integrate(sc, mWalls, mState, b, e); });
+    }
+    {
+        ScopedTimer t{mTimes, SystemTimes::Metrics};
+        ++mState.frame;
+        metrics();
+    }
+    return StepResult::Done;
+}
+
+} // namespace crowd::sim

@@ -1,0 +1,186 @@
+// sim/steering: each force of DESIGN §4 on small inline scenes, through computeForces and
+// integrate directly.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tests/support.h"
+#include "sim/steering/steering.h"
+
+using namespace crowd;
+using sim::Vec2;
+
+namespace {
+
+// Open 30 m room, two agents without goals; tests place them as they need.
+const char* kTwo = R"({
+  "version": 1, "name": "two",
+  "environment": {
+    "bounds": {"min": [0, 0], "max": [30, 30]},
+    "walls": [{"points": [[20, 5], [20, 25]], "thickness": 0.2}],
+    "locations": [{"name": "east", "position": [28, 15], "radius": 0.5}]
+  },
+  "agents": [
+    {"id": 1, "position": [5, 15]},
+    {"id": 2, "position": [10, 15]}
+  ]
+})";
+
+struct Rig {
+    std::shared_ptr<const sim::Scenario> sc;
+    sim::WallSet walls;
+    sim::AgentGrid grid;
+    sim::SimState s;
+    explicit Rig(const char* json) : sc(test::inlineScene(json)) {
+        walls.build(*sc);
+        s = test::world(sc)->state();
+    }
+    void forces() {
+        grid.build(*sc, s);
+        sim::computeForces(*sc, walls, grid, s, 0, int(s.size()));
+    }
+    void step() {
+        sim::updateArrivals(*sc, s);
+        forces();
+        sim::integrate(*sc, walls, s, 0, int(s.size()));
+        ++s.frame;
+    }
+};
+
+float len(Vec2 v) { return std::hypot(v.x, v.y); }
+
+} // namespace
+
+TEST_SUITE("steering") {
+
+TEST_CASE("path following relaxes to the preferred speed toward the waypoint") {
+    Rig r(kTwo);
+    r.s.goal[0] = 0;
+    r.s.active[1] = 0;
+    for (int f = 0; f < 150; ++f) r.step(); // 3 s = 6 relaxation times
+    CHECK(r.s.vel[0].x == doctest::Approx(1.3f).epsilon(0.01));
+    CHECK(std::fabs(r.s.vel[0].y) < 1e-3f);
+}
+
+TEST_CASE("force and speed are clamped to f_max and v_max") {
+    Rig r(kTwo);
+    r.s.goal[0] = 0;
+    r.s.active[1] = 0;
+    r.s.steer[0].pathFollowing = 5;
+    r.s.steer[0].maxForce = 0.5f;
+    r.s.steer[0].maxSpeed = 0.8f;
+    r.forces();
+    CHECK(len(r.s.force[0]) == doctest::Approx(0.5f));
+    for (int f = 0; f < 500; ++f) r.step();
+    CHECK(len(r.s.vel[0]) <= 0.8f + 1e-5f);
+    CHECK(len(r.s.vel[0]) == doctest::Approx(0.8f).epsilon(0.01));
+}
+
+TEST_CASE("cohesion pulls toward the listed neighbours, alignment toward their velocity") {
+    Rig r(kTwo);
+    r.s.cohesion[0] = {1};
+    r.s.steer[0].cohesion = 1;
+    r.s.steer[0].avoidance = 0;
+    r.forces();
+    CHECK(r.s.force[0].x > 2.9f); // κ · min(5 m, 3 m reach)
+    CHECK(std::fabs(r.s.force[0].y) < 1e-4f);
+
+    Rig a(kTwo);
+    a.s.cohesion[0] = {1};
+    a.s.steer[0].alignment = 1;
+    a.s.steer[0].avoidance = 0;
+    a.s.vel[1] = {0, 1};
+    a.forces();
+    CHECK(a.s.force[0].y == doctest::Approx(2.0f)); // α (v̄ − v)/ξ
+}
+
+TEST_CASE("separation pushes bodies apart before they touch") {
+    Rig r(kTwo);
+    r.s.pos[1] = {5.7f, 15}; // 0.2 m gap between 0.25 m bodies
+    r.s.steer[0].avoidance = 0;
+    r.forces();
+    CHECK(r.s.force[0].x < -1.0f);
+    r.s.pos[1] = {6.0f, 15}; // 0.5 m gap: beyond ρ_r
+    r.forces();
+    CHECK(r.s.force[0].x == doctest::Approx(0.0f));
+}
+
+TEST_CASE("PAM: head-on agents evade sideways and never touch") {
+    Rig r(R"({
+      "version": 1, "name": "head on",
+      "environment": {
+        "bounds": {"min": [0, 0], "max": [30, 10]},
+        "locations": [{"name": "w", "position": [1, 5], "radius": 0.5},
+                      {"name": "e", "position": [29, 5], "radius": 0.5}]
+      },
+      "agents": [{"id": 1, "position": [3, 5.02], "goal": "e"}, {"id": 2, "position": [27, 4.98], "goal": "w"}]
+    })");
+    r.s.path[0] = {{{29, 5}}, 0, {3, 5}, 1};
+    r.s.path[1] = {{{1, 5}}, 0, {27, 5}, 0};
+    float closest = 1e9f, lateral = 0;
+    for (int f = 0; f < 1500; ++f) {
+        r.step();
+        closest = std::min(closest, len({r.s.pos[0].x - r.s.pos[1].x, r.s.pos[0].y - r.s.pos[1].y}));
+        lateral = std::max(lateral, std::fabs(r.s.pos[0].y - r.s.pos[1].y));
+    }
+    MESSAGE("head-on: closest centre distance " << closest << " m, lateral offset " << lateral << " m");
+    CHECK(closest >= 0.5f);
+    CHECK(lateral > 0.5f);
+    CHECK(r.s.arrived[0]);
+    CHECK(r.s.arrived[1]);
+}
+
+TEST_CASE("PAM ignores neighbours behind the 200 degree field of view") {
+    Rig r(kTwo);
+    r.s.goal[0] = 0;
+    r.s.path[0] = {{{28, 15}}, 0, {5, 15}, 0};
+    r.s.steer[0].separation = 0;
+    r.s.pos[1] = {4.0f, 15.0f};   // right behind, walking faster at us
+    r.s.vel[1] = {1.5f, 0};
+    r.s.vel[0] = {1.3f, 0};
+    r.forces();
+    CHECK(std::fabs(r.s.force[0].y) < 1e-4f);
+    r.s.pos[1] = {7.0f, 15.0f};   // ahead, coming toward us
+    r.s.vel[1] = {-1.3f, 0};
+    r.forces();
+    CHECK(r.s.force[0].x < -0.1f); // evades: pushed back along n
+}
+
+TEST_CASE("walls: the force pushes away and the hard constraint keeps bodies out") {
+    Rig r(kTwo);
+    r.s.active[1] = 0;
+    r.s.pos[0] = {19.7f, 15}; // 0.2 m from the wall centre line: gap 0.2−0.1−0.25 < 0
+    r.forces();
+    CHECK(r.s.force[0].x < -4.9f);
+    // Drive straight at the wall hard: the body never crosses its surface.
+    r.s.pos[0] = {18, 15};
+    r.s.steer[0].maxSpeed = 3;
+    for (int f = 0; f < 200; ++f) {
+        r.s.vel[0] = {3, 0};
+        sim::integrate(*r.sc, r.walls, r.s, 0, 2);
+        REQUIRE(r.s.pos[0].x <= 20 - 0.1f - 0.25f + 1e-4f);
+    }
+    CHECK(r.s.vel[0].x == doctest::Approx(0.0f));
+}
+
+TEST_CASE("static agents never move; non-finite states are reset and counted") {
+    Rig r(R"({
+      "version": 1, "name": "static",
+      "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}},
+      "agents": [{"id": 1, "position": [5, 5], "mobile": false}, {"id": 2, "position": [5.3, 5]}]
+    })");
+    for (int f = 0; f < 100; ++f) r.step();
+    CHECK(r.s.pos[0].x == 5.0f);
+    CHECK(r.s.pos[0].y == 5.0f);
+    CHECK(r.s.pos[1].x > 5.5f); // the mobile one was pushed off the static one
+
+    r.s.vel[1] = {std::numeric_limits<float>::quiet_NaN(), 0};
+    const Vec2 before = r.s.pos[1];
+    sim::integrate(*r.sc, r.walls, r.s, 0, 2);
+    CHECK(r.s.numericFault[1] == 1);
+    CHECK(r.s.pos[1].x == before.x);
+    CHECK(r.s.vel[1].x == 0.0f);
+}
+
+} // TEST_SUITE
