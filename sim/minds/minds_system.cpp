@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/core/hash.h"
 #include "sim/minds/grouping.h"
 #include "sim/world/world.h"
 
@@ -163,10 +164,7 @@ int World::decisionPhase(int agent) const {
     if (!sc.params.decisionStagger) return 0;
     // A fixed phase per agent id and seed, so an agent's ticks do not move when others are
     // added or removed.
-    uint64_t z = sc.params.seed ^ (uint64_t(uint32_t(sc.agents[agent].id)) * 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
+    const uint64_t z = mix64(sc.params.seed ^ (uint64_t(uint32_t(sc.agents[agent].id)) * kGoldenGamma));
     return int(z % uint64_t(sc.params.decisionInterval));
 }
 

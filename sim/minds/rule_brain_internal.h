@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sim/core/hash.h"
 #include "sim/minds/rule_brain.h"
 
 namespace crowd::sim::rules {
@@ -17,16 +18,9 @@ namespace crowd::sim::rules {
 // ---------------------------------------------------------------------------------------
 // Hashing: every random choice is a pure function of its inputs (never of call order).
 
-constexpr uint64_t mix64(uint64_t x) {
-    x += 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-}
-
 inline uint64_t hashOf(std::initializer_list<uint64_t> values) {
     uint64_t h = 0x243f6a8885a308d3ull;
-    for (uint64_t v : values) h = mix64(h ^ v);
+    for (uint64_t v : values) h = splitmix64(h ^ v);
     return h;
 }
 

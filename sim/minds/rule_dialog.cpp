@@ -400,7 +400,7 @@ private:
         // Never repeat a line verbatim within one dialog.
         for (const DialogLine& l : mOut)
             if (l.text == text) tmpl = pickTemplate(list, h + 1), text = fill(tmpl, w);
-        if (tmpl[0] != '{' && !isGreeting(list)) text = decorate(std::move(text), w, traitsOf(speaker.mbti), mix64(h));
+        if (tmpl[0] != '{' && !isGreeting(list)) text = decorate(std::move(text), w, traitsOf(speaker.mbti), splitmix64(h));
         mOut.push_back({speaker.agent, std::move(text)});
     }
     bool isGreeting(const Templates& list) const {

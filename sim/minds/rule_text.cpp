@@ -7,13 +7,13 @@ namespace crowd::sim::rules {
 
 uint64_t groupKey(const std::vector<MindProfile>& members) {
     uint64_t h = 0x51ed27ull;
-    for (const MindProfile& m : members) h = mix64(h ^ uint64_t(uint32_t(m.agent)));
+    for (const MindProfile& m : members) h = splitmix64(h ^ uint64_t(uint32_t(m.agent)));
     return h;
 }
 
 uint64_t linesHash(const std::vector<DialogLine>& lines) {
     uint64_t h = 0x11e5ull;
-    for (const DialogLine& l : lines) h = mix64(h ^ uint64_t(uint32_t(l.speaker)) ^ strHash(l.text));
+    for (const DialogLine& l : lines) h = splitmix64(h ^ uint64_t(uint32_t(l.speaker)) ^ strHash(l.text));
     return h;
 }
 

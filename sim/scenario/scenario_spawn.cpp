@@ -1,6 +1,7 @@
 // Building a scenario's agent list: spawn groups expanded into agents placed by rejection
 // sampling clear of each other, walls and obstacles, and the MBTI, goal and preference draws,
 // each from its own stream of the scenario's seed so that a run is the same everywhere.
+#include "sim/core/hash.h"
 #include "sim/scenario/scenario_internal.h"
 
 #include <cmath>
@@ -12,29 +13,6 @@ namespace {
 
 // ---------------------------------------------------------------------------------------
 // Deterministic random numbers (identical on every platform and standard library).
-
-uint64_t mix64(uint64_t z) {
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
-/// splitmix64 (Steele, Lea, Flood 2014).
-class SplitMix64 {
-  public:
-    explicit SplitMix64(uint64_t seed) : mState(seed) {}
-    uint64_t next() {
-        mState += 0x9e3779b97f4a7c15ull;
-        return mix64(mState);
-    }
-    /// Uniform in [0, 1) with 53 random bits.
-    double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-    /// Uniform in 0..n-1 (n < 2^32), by multiply-shift.
-    uint32_t below(uint32_t n) { return static_cast<uint32_t>(((next() >> 32) * n) >> 32); }
-
-  private:
-    uint64_t mState;
-};
 
 // Stream tags keep the draws of different purposes independent.
 constexpr uint64_t kStreamSpawnGroup = 0x53504157'4e475250ull; // "SPAWNGRP"

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/core/hash.h"
 #include "sim/minds/mind.h"
 #include "sim/scenario/scenario.h"
 
@@ -12,13 +13,8 @@ namespace crowd::sim {
 /// Small, fast, portable PRNG (splitmix64); its sequence is the same on every platform,
 /// which std::*_distribution does not promise.
 struct Rng {
-    uint64_t s = 0x9E3779B97F4A7C15ull;
-    uint64_t next() {
-        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
+    uint64_t s = kGoldenGamma;
+    uint64_t next() { return mix64(s += kGoldenGamma); }
     /// Uniform in [0, 1).
     double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
 };

@@ -1,5 +1,7 @@
 #include "tests/llm/fake_server.h"
 
+#include "sim/core/hash.h"
+
 #include <httplib.h>
 
 #include <arpa/inet.h>
@@ -49,13 +51,6 @@ std::vector<Fault> allFaults() {
 
 namespace {
 
-uint64_t mix(uint64_t z) {
-    z += 0x9e3779b97f4a7c15ull;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
 uint64_t fnv(const std::string& s) {
     uint64_t h = 1469598103934665603ull;
     for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
@@ -63,7 +58,7 @@ uint64_t fnv(const std::string& s) {
 }
 
 Json example(const Json& schema, uint64_t& state, const std::string& key) {
-    auto next = [&] { return state = mix(state); };
+    auto next = [&] { return state = sim::splitmix64(state); };
     const std::string type = schema.value("type", "");
     if (schema.contains("enum")) {
         const Json& e = schema["enum"];
@@ -189,9 +184,9 @@ struct FakeLlmServer::Impl {
         const uint64_t h = fnv(raw);
         arrivals.push_back({std::chrono::duration<double>(Clock::now() - start).count(), h});
         if (script) return script(body, n);
-        const uint64_t r = mix(options.seed ^ h ^ mix(uint64_t(seen[h]++)));
+        const uint64_t r = sim::splitmix64(options.seed ^ h ^ sim::splitmix64(uint64_t(seen[h]++)));
         if (options.faults.empty() || double(r >> 11) / double(1ull << 53) >= options.faultRate) return Fault::None;
-        return options.faults[mix(r) % options.faults.size()];
+        return options.faults[sim::splitmix64(r) % options.faults.size()];
     }
 
     void chat(const httplib::Request& req, httplib::Response& res) {
