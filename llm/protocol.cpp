@@ -150,27 +150,14 @@ std::string steeringText(const sim::SteeringParams& d) {
            ", max_force " + fmt(d.maxForce, 2) + " m/s², max_speed " + fmt(d.maxSpeed, 2) + " m/s";
 }
 
-// The steering limits, as clampSteering applies them (docs/steering.md).
-struct Limit {
-    const char* name;
-    double lo, hi;
-    float sim::SteeringParams::*field;
-    const char* meaning;
-};
-const Limit kLimits[] = {
-    {"path_following", 0, 5, &sim::SteeringParams::pathFollowing, "pull along the path to the goal"},
-    {"avoidance", 0, 5, &sim::SteeringParams::avoidance, "predictive avoidance of oncoming people"},
-    {"cohesion", 0, 5, &sim::SteeringParams::cohesion, "pull toward the cohesion neighbours"},
-    {"alignment", 0, 5, &sim::SteeringParams::alignment, "matching the neighbours' velocity"},
-    {"separation", 0, 5, &sim::SteeringParams::separation, "push away from bodies closer than 0.4 m"},
-    {"max_force", 0.1, 20, &sim::SteeringParams::maxForce, "largest steering force [m/s²]"},
-    {"max_speed", 0, 3, &sim::SteeringParams::maxSpeed, "top speed [m/s]; 1.3 is a stroll, 2 a hurry"},
-};
-
 std::string limitsText() {
     std::string t;
-    for (const Limit& l : kLimits)
-        t += std::string(t.empty() ? "" : "; ") + l.name + " " + fmt(l.lo, 1) + ".." + fmt(l.hi, 1) + " (" + l.meaning + ")";
+    for (const sim::SteeringLimit& l : sim::kSteeringLimits) {
+        std::string meaning = l.meaning;
+        if (*l.unit) meaning += std::string(" [") + l.unit + "]";
+        if (*l.advice) meaning += std::string("; ") + l.advice;
+        t += std::string(t.empty() ? "" : "; ") + l.key + " " + fmt(l.lo, 1) + ".." + fmt(l.hi, 1) + " (" + meaning + ")";
+    }
     return t;
 }
 
@@ -546,7 +533,8 @@ BuiltRequest buildMovement(const LlmConfig& c, const Templates& t, const Scenari
     for (auto& [id, a] : byId) ids.push_back(id);
     b.ids = byId;
     Json steering = Json::object();
-    for (const Limit& l : kLimits) steering[l.name] = Json{{"type", "number"}, {"minimum", l.lo}, {"maximum", l.hi}};
+    for (const sim::SteeringLimit& l : sim::kSteeringLimits)
+        steering[l.key] = Json{{"type", "number"}, {"minimum", l.lo}, {"maximum", l.hi}};
     b.schema = strictObject(Json{{"observation", text(kObservationChars)},
                                  {"reasoning", text(kReasoningChars)},
                                  {"goal", {{"type", "string"}, {"enum", goals}}},
@@ -647,7 +635,8 @@ Checked checkAnswer(const BuiltRequest& r, const std::string& content) {
     } else {
         sim::MovementResult& m = c.movement;
         m.goal = r.goals.at(v["goal"].get<std::string>());
-        for (const Limit& l : kLimits) m.steering.*l.field = float(v["steering"][l.name].get<double>());
+        for (const sim::SteeringLimit& l : sim::kSteeringLimits)
+            m.steering.*l.field = float(v["steering"][l.key].get<double>());
         for (const Json& id : v["cohesion"]) m.cohesion.push_back(r.ids.at(id.get<long long>()));
         m.state = v["state"].get<std::string>();
         m.summary = v["summary"].get<std::string>();

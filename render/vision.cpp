@@ -15,6 +15,7 @@
 namespace crowd::render {
 
 using sim::Vec2;
+using sim::length;
 
 namespace {
 
@@ -25,8 +26,6 @@ float bearingDeg(Vec2 h, Vec2 d) {
     if (deg <= -180.0f) deg = 180.0f;
     return deg;
 }
-
-float length(Vec2 v) { return std::sqrt(v.x * v.x + v.y * v.y); }
 
 template <class T> void sortByDistance(std::vector<T>& v) {
     std::stable_sort(v.begin(), v.end(), [](const T& a, const T& b) { return a.distance < b.distance; });

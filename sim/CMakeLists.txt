@@ -6,7 +6,7 @@ add_library(crowd_sim STATIC
   scenario/scenario.cpp scenario/scenario_reader.cpp scenario/scenario_read.cpp
   scenario/scenario_spawn.cpp scenario/scenario_write.cpp scenario/scenario_geometry.cpp
   nav/navmesh.cpp
-  steering/steering.cpp
+  steering/params.cpp steering/steering.cpp
   perception/perception.cpp
   minds/grouping.cpp minds/mind.cpp minds/minds_system.cpp
   minds/rule_brain.cpp minds/rule_text.cpp minds/rule_events.cpp minds/rule_plan.cpp minds/rule_dialog.cpp

@@ -720,9 +720,9 @@ void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* 
         }
         ImGui::Text("friends: %zu (edit them in Relations)", a.friends.size());
         if (ImGui::TreeNode("steering defaults")) {
-            for (const SteeringField& f : kSteeringFields) {
+            for (const sim::SteeringLimit& f : sim::kSteeringLimits) {
                 auto member = f.field;
-                floatField(ed, f.label, p + "/steering/" + f.key, a.steering.*member, 0.01f, f.lo, f.hi,
+                floatField(ed, f.label, p + "/steering/" + f.key, a.steering.*member, 0.01f, float(f.lo), float(f.hi),
                            [i, member](Scenario& s, float v) { s.agents[i].steering.*member = v; });
             }
             floatField(ed, "body radius [m]", p + "/body/radius", a.body.radius, 0.005f, 0.1f, 0.5f,

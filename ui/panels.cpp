@@ -17,15 +17,13 @@ namespace crowd::ui {
 
 using Json = nlohmann::json;
 
-const SteeringField kSteeringFields[7] = {
-    {"path following (gamma)", &sim::SteeringParams::pathFollowing, 0, 5, "weight of walking the path", "path_following"},
-    {"avoidance (phi)", &sim::SteeringParams::avoidance, 0, 5, "weight of PAM collision avoidance", "avoidance"},
-    {"cohesion (kappa)", &sim::SteeringParams::cohesion, 0, 5, "pull toward cohesion neighbours [1/s^2]", "cohesion"},
-    {"alignment (alpha)", &sim::SteeringParams::alignment, 0, 5, "match neighbours' mean velocity", "alignment"},
-    {"separation (rho)", &sim::SteeringParams::separation, 0, 5, "push away from close bodies", "separation"},
-    {"max force", &sim::SteeringParams::maxForce, 0.1f, 20, "clamp on steering force [m/s^2]", "max_force"},
-    {"max speed", &sim::SteeringParams::maxSpeed, 0, 3, "clamp on speed [m/s]", "max_speed"},
-};
+std::string steeringTooltip(const sim::SteeringLimit& l) {
+    std::string t = std::string(l.symbol) + ": " + l.meaning;
+    if (*l.unit) t += std::string(" [") + l.unit + "]";
+    char range[64];
+    std::snprintf(range, sizeof range, ", %g..%g", l.lo, l.hi);
+    return t + range;
+}
 
 namespace {
 
@@ -275,9 +273,9 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
     if (ImGui::CollapsingHeader("Steering (live)", ImGuiTreeNodeFlags_DefaultOpen)) {
         sim::SteeringParams p = snap.steer[i];
         bool changed = false;
-        for (const SteeringField& f : kSteeringFields) {
-            changed |= ImGui::SliderFloat(f.label, &(p.*f.field), f.lo, f.hi, "%.2f");
-            if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", f.help);
+        for (const sim::SteeringLimit& f : sim::kSteeringLimits) {
+            changed |= ImGui::SliderFloat(f.label, &(p.*f.field), float(f.lo), float(f.hi), "%.2f");
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", steeringTooltip(f).c_str());
         }
         if (changed)
             runner.post({"steering of " + agentLabel(sc, i), [i, p](sim::World& w) { w.setSteering(i, p); }});
@@ -336,7 +334,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             ImGui::PushID(shown);
             if (ImGui::TreeNode("d", "frame %" PRId64 " (asked %" PRId64 "): %s -> %s", d.frame, d.issued,
                                 d.goalBefore.c_str(), d.goalAfter.c_str())) {
-                for (const SteeringField& f : kSteeringFields) {
+                for (const sim::SteeringLimit& f : sim::kSteeringLimits) {
                     const float b = d.before.*f.field, x = d.after.*f.field;
                     if (b != x) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s: %.2f -> %.2f", f.label, b, x);
                     else ImGui::TextDisabled("%s: %.2f", f.label, b);

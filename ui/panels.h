@@ -154,15 +154,8 @@ void setOpaqueWindows();
 /// One line at the bottom: frame, time, FPS, counters and the latest warning or error.
 void statusLine(const sim::Snapshot& snap, UiState& ui);
 
-/// The steering parameters d with their documented limits, in the paper's order.
-struct SteeringField {
-    const char* label;
-    float sim::SteeringParams::*field;
-    float lo, hi;      ///< Limits (sim/scenario/scenario.h).
-    const char* help;
-    const char* key;   ///< Its name in the scenario file's "steering" object.
-};
-extern const SteeringField kSteeringFields[7];
+/// "gamma: pull along the path to the goal, 0..5": a steering slider's tooltip.
+std::string steeringTooltip(const sim::SteeringLimit& l);
 
 /// A name for agent i: "#id name".
 std::string agentLabel(const sim::Scenario& sc, int agent);

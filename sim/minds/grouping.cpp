@@ -52,10 +52,6 @@ struct PointGrid {
     }
 };
 
-inline float dist2(Vec2 a, Vec2 b) {
-    const float dx = a.x - b.x, dy = a.y - b.y;
-    return dx * dx + dy * dy;
-}
 
 int findRoot(std::vector<int>& parent, int i) {
     while (parent[i] != i) {

@@ -334,7 +334,7 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
         s.alignment = defaults.alignment;
         if (!r.cohesion.empty()) s.maxSpeed = std::max(s.maxSpeed, defaults.maxSpeed); // own pace again
     }
-    if (hurry) s.maxSpeed = std::min(3.0f, std::max(s.maxSpeed, defaults.maxSpeed) + 0.3f);
+    if (hurry) s.maxSpeed = std::max(s.maxSpeed, defaults.maxSpeed) + 0.3f; // clamped below
     else if (self.arrived && out.goal == MovementResult::kKeepGoal && s.maxSpeed > defaults.maxSpeed)
         s.maxSpeed = defaults.maxSpeed; // the hurry is over
     s = clampSteering(s);

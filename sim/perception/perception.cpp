@@ -19,22 +19,6 @@ constexpr float kInsertMargin = 0.01f;
 constexpr float kOnBox = 1e-3f;
 constexpr int kMaxSightCells = 512; // per axis
 
-inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
-inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
-inline Vec2 operator*(Vec2 a, float k) { return {a.x * k, a.y * k}; }
-inline float dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-inline float cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline float length(Vec2 a) { return std::sqrt(dot(a, a)); }
-inline bool finite(Vec2 a) { return std::isfinite(a.x) && std::isfinite(a.y); }
-
-float pointSegmentDist2(Vec2 p, Vec2 a, Vec2 b) {
-    const Vec2 ab = b - a;
-    const float l2 = dot(ab, ab);
-    const float t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0f, 1.0f) : 0.0f;
-    const Vec2 d = p - (a + ab * t);
-    return dot(d, d);
-}
-
 // Squared distance between segments ab and cd; 0 when they cross.
 float segmentDist2(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
     const float o1 = cross(b - a, c - a), o2 = cross(b - a, d - a);

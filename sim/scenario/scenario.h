@@ -9,39 +9,12 @@
 #include <string_view>
 #include <vector>
 
+#include "sim/core/geometry.h"
+#include "sim/steering/params.h"
+
 namespace crowd::sim {
 
 struct EnvMesh; // sim/scenario/env_mesh.h
-
-/// 2D point or vector on the floor plane. x east, y north. [m]
-struct Vec2 {
-    float x = 0.0f;
-    float y = 0.0f;
-};
-
-/// Axis-aligned rectangle on the floor plane. [m]
-struct Rect {
-    Vec2 min; ///< Lower corner [m].
-    Vec2 max; ///< Upper corner [m]. [Limit: max > min on both axes]
-};
-
-/// The paper's per-agent steering parameter set d = {γ, φ, κ, α, ρ, f_max, v_max}
-/// (κⁿ, the cohesion neighbours, lives beside it as a list of agent indices).
-/// These are exactly the numbers the movement planner sets. Forces are accelerations
-/// (unit mass) in m/s².
-struct SteeringParams {
-    float pathFollowing = 1.0f; ///< γ, path-following weight. [Limit: 0..5]
-    float avoidance = 2.0f;     ///< φ, PAM avoidance weight. [Limit: 0..5]
-    float cohesion = 0.0f;      ///< κ, pull toward the cohesion neighbours [1/s²]. [Limit: 0..5]
-    float alignment = 0.0f;     ///< α, match the neighbours' mean velocity. [Limit: 0..5]
-    float separation = 1.0f;    ///< ρ, push away from bodies closer than ρ_r. [Limit: 0..5]
-    float maxForce = 5.0f;      ///< f_max, clamp on the total steering force [m/s²]. [Limit: 0.1..20]
-    float maxSpeed = 1.8f;      ///< v_max, clamp on speed [m/s]. [Limit: 0..3]
-};
-
-/// Every parameter clamped to its limits above; a value that is not finite becomes the
-/// lower limit (sim/world/world.cpp).
-SteeringParams clampSteering(const SteeringParams& p);
 
 /// Body and walking habits of one agent; not changed by the planner.
 struct BodyParams {
@@ -70,9 +43,6 @@ struct Obstacle {
 /// corner. The one formula the navmesh cut, the collision edges and everything else use, so
 /// they agree to the last bit.
 std::array<Vec2, 4> obstacleCorners(const Obstacle& o);
-
-/// The point of segment ab nearest to p [m] (a when the segment has no length).
-Vec2 closestPointOnSegment(Vec2 p, Vec2 a, Vec2 b);
 
 /// A named place: the paper's "locations and possible goals".
 struct Location {

@@ -18,11 +18,4 @@ std::array<Vec2, 4> obstacleCorners(const Obstacle& o) {
     return c;
 }
 
-Vec2 closestPointOnSegment(Vec2 p, Vec2 a, Vec2 b) {
-    const float ex = b.x - a.x, ey = b.y - a.y;
-    const float len2 = ex * ex + ey * ey;
-    const float t = len2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / len2, 0.0f, 1.0f) : 0.0f;
-    return {a.x + t * ex, a.y + t * ey};
-}
-
 } // namespace crowd::sim

@@ -28,17 +28,10 @@ bool inside(const Rect& bounds, const Rect& r) {
 } // namespace
 
 void readSteering(Reader& rd, const Json& v, const std::string& p, SteeringParams& out) {
-    if (!rd.object(v, p,
-                   {"path_following", "avoidance", "cohesion", "alignment", "separation",
-                    "max_force", "max_speed"}))
-        return;
-    rd.floatField(v, p, "path_following", {0, 5}, out.pathFollowing);
-    rd.floatField(v, p, "avoidance", {0, 5}, out.avoidance);
-    rd.floatField(v, p, "cohesion", {0, 5}, out.cohesion);
-    rd.floatField(v, p, "alignment", {0, 5}, out.alignment);
-    rd.floatField(v, p, "separation", {0, 5}, out.separation);
-    rd.floatField(v, p, "max_force", {0.1, 20}, out.maxForce);
-    rd.floatField(v, p, "max_speed", {0, 3}, out.maxSpeed);
+    std::vector<std::string_view> keys;
+    for (const SteeringLimit& l : kSteeringLimits) keys.push_back(l.key);
+    if (!rd.object(v, p, keys)) return;
+    for (const SteeringLimit& l : kSteeringLimits) rd.floatField(v, p, l.key, {l.lo, l.hi}, out.*l.field);
 }
 
 void readBody(Reader& rd, const Json& v, const std::string& p, BodyParams& out) {

@@ -84,13 +84,9 @@ Json rectJson(const Rect& r) {
 }
 
 Json steeringJson(const SteeringParams& s) {
-    return Json{{"path_following", floatToJson(s.pathFollowing)},
-                {"avoidance", floatToJson(s.avoidance)},
-                {"cohesion", floatToJson(s.cohesion)},
-                {"alignment", floatToJson(s.alignment)},
-                {"separation", floatToJson(s.separation)},
-                {"max_force", floatToJson(s.maxForce)},
-                {"max_speed", floatToJson(s.maxSpeed)}};
+    Json j = Json::object();
+    for (const SteeringLimit& l : kSteeringLimits) j[l.key] = floatToJson(s.*l.field);
+    return j;
 }
 
 Json bodyJson(const BodyParams& b) {

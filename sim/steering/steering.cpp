@@ -7,25 +7,6 @@ namespace crowd::sim {
 
 namespace {
 
-inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
-inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
-inline Vec2 operator*(Vec2 a, float k) { return {a.x * k, a.y * k}; }
-inline Vec2& operator+=(Vec2& a, Vec2 b) { a.x += b.x, a.y += b.y; return a; }
-inline float dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-inline float length(Vec2 a) { return std::sqrt(dot(a, a)); }
-inline Vec2 clampLength(Vec2 a, float m) {
-    const float l2 = dot(a, a);
-    if (l2 <= m * m || l2 <= 0) return a;
-    return a * (m / std::sqrt(l2));
-}
-inline Vec2 closestOnSegment(Vec2 p, Vec2 a, Vec2 b) {
-    const Vec2 ab = b - a;
-    const float l2 = dot(ab, ab);
-    float t = l2 > 0 ? dot(p - a, ab) / l2 : 0.0f;
-    t = std::clamp(t, 0.0f, 1.0f);
-    return a + ab * t;
-}
-
 struct Threat {
     float t;      // time to collision [s]
     Vec2 xj, vj;  // the neighbour's position and velocity
@@ -146,7 +127,7 @@ void WallSet::build(const Scenario& sc) {
                 // Only cells the thickened segment really comes near (long diagonal walls).
                 const Vec2 cc = {mOrigin.x + (x + 0.5f) * mCell, mOrigin.y + (y + 0.5f) * mCell};
                 const float reach = m + mCell * 0.70711f;
-                const Vec2 q = closestOnSegment(cc, sg.a, sg.b);
+                const Vec2 q = closestPointOnSegment(cc, sg.a, sg.b);
                 if (dot(cc - q, cc - q) <= reach * reach) cells[size_t(y) * mNx + x].push_back(i);
             }
     }
@@ -206,7 +187,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                     target = p.points[p.next];
                     final = p.next == last;
                     const Vec2 prev = p.next == 0 ? p.from : p.points[p.next - 1];
-                    const Vec2 q = closestOnSegment(x, prev, target);
+                    const Vec2 q = closestPointOnSegment(x, prev, target);
                     if (length(x - q) > kStrayDistance) s.strayed[i] = 1;
                 }
                 const Vec2 e = target - x;
@@ -367,7 +348,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         const int* segs = walls.near(x, &nSeg);
         for (int k = 0; k < nSeg; ++k) {
             const WallSet::Segment& sg = walls.segments()[segs[k]];
-            const Vec2 q = closestOnSegment(x, sg.a, sg.b);
+            const Vec2 q = closestPointOnSegment(x, sg.a, sg.b);
             const Vec2 dv = x - q;
             const float dl = length(dv);
             const float gap = dl - sg.halfThickness - ri;
@@ -443,7 +424,7 @@ void integrate(const Scenario& sc, const WallSet& walls, SimState& s, int begin,
             const int* segs = walls.near(x, &nSeg);
             for (int k = 0; k < nSeg; ++k) {
                 const WallSet::Segment& sg = walls.segments()[segs[k]];
-                const Vec2 q = closestOnSegment(x, sg.a, sg.b);
+                const Vec2 q = closestPointOnSegment(x, sg.a, sg.b);
                 const Vec2 dv = x - q;
                 const float dl = length(dv);
                 const float minD = sg.halfThickness + ri;

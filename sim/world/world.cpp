@@ -35,20 +35,6 @@ const char* SystemTimes::name(int system) {
     return system >= 0 && system < Count ? names[system] : "?";
 }
 
-SteeringParams clampSteering(const SteeringParams& p) {
-    // std::clamp passes NaN through; a NaN weight would poison every later frame.
-    auto c = [](float v, float lo, float hi) { return std::isfinite(v) ? std::clamp(v, lo, hi) : lo; };
-    SteeringParams s;
-    s.pathFollowing = c(p.pathFollowing, 0.0f, 5.0f);
-    s.avoidance = c(p.avoidance, 0.0f, 5.0f);
-    s.cohesion = c(p.cohesion, 0.0f, 5.0f);
-    s.alignment = c(p.alignment, 0.0f, 5.0f);
-    s.separation = c(p.separation, 0.0f, 5.0f);
-    s.maxForce = c(p.maxForce, 0.1f, 20.0f);
-    s.maxSpeed = c(p.maxSpeed, 0.0f, 3.0f);
-    return s;
-}
-
 uint64_t stateHash(const SimState& s) {
     uint64_t h = 1469598103934665603ull;
     auto mix = [&h](const void* data, size_t n) {

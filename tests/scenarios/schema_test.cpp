@@ -114,6 +114,20 @@ TEST_SUITE("scenarios") {
         CHECK_NOTHROW(schema());
     }
 
+    TEST_CASE("the schema's steering limits and defaults are the steering table's (sim/steering/params.h)") {
+        const nlohmann::json doc = nlohmann::json::parse(readText(kSchemaPath));
+        const nlohmann::json& props = doc["definitions"]["steering"]["properties"];
+        CHECK(props.size() == kSteeringLimits.size());
+        const SteeringParams defaults;
+        for (const SteeringLimit& l : kSteeringLimits) {
+            CAPTURE(l.key);
+            REQUIRE(props.contains(l.key));
+            CHECK(props[l.key]["minimum"].get<double>() == l.lo);
+            CHECK(props[l.key]["maximum"].get<double>() == l.hi);
+            CHECK(props[l.key]["default"].get<double>() == doctest::Approx(defaults.*l.field));
+        }
+    }
+
     TEST_CASE("every scenario file validates against the schema and loads") {
         const std::vector<fs::path> files = scenarioFiles();
         REQUIRE_MESSAGE(!files.empty(), "no *.json scenario found under " << kScenarioDir.string());
