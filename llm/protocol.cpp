@@ -150,6 +150,14 @@ std::string steeringText(const sim::SteeringParams& d) {
            ", max_force " + fmt(d.maxForce, 2) + " m/s², max_speed " + fmt(d.maxSpeed, 2) + " m/s";
 }
 
+// The environment text with the closed locations named, as the movement prompt shows it.
+std::string environmentText(const Scenario& sc, const sim::MovementRequest& r) {
+    std::string t = r.environment;
+    for (int l : r.closed)
+        if (l >= 0 && l < int(sc.locations.size())) t += " The " + sc.locations[size_t(l)].name + " is closed.";
+    return t;
+}
+
 std::string limitsText() {
     std::string t;
     for (const sim::SteeringLimit& l : sim::kSteeringLimits) {
@@ -565,7 +573,7 @@ BuiltRequest buildMovement(const LlmConfig& c, const Templates& t, const Scenari
                                                      r.self.history.end());
         const std::map<std::string, std::string> values = {
             {"time", timeText(sc, r.frame)},
-            {"environment", r.environment},
+            {"environment", environmentText(sc, r)},
             {"locations", locationsText(sc)},
             {"agent", profileText(sc, r.self, {})},
             {"history", historyText(history, "")},

@@ -8,7 +8,7 @@ add_library(crowd_sim STATIC
   nav/navmesh.cpp
   steering/params.cpp steering/steering.cpp
   perception/perception.cpp
-  minds/grouping.cpp minds/mind.cpp minds/minds_system.cpp
+  minds/grouping.cpp minds/memory.cpp minds/minds_system.cpp
   minds/rule_brain.cpp minds/rule_text.cpp minds/rule_events.cpp minds/rule_plan.cpp minds/rule_dialog.cpp
   edit/edit.cpp edit/world_edit.cpp
   world/world.cpp world/snapshot.cpp world/runner.cpp

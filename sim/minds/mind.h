@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/minds/memory.h"
+#include "sim/perception/perception.h"
 #include "sim/scenario/scenario.h"
 
 namespace crowd::sim {
@@ -19,41 +21,6 @@ struct Image;
 }
 
 namespace crowd::sim {
-
-/// Kinds of history events (the paper's position, dialog, vision and movement).
-enum class EventKind : uint8_t { Position, Dialog, Vision, Movement };
-const char* eventKindName(EventKind kind);
-
-/// One remembered event.
-struct HistoryEvent {
-    int64_t frame = 0;
-    EventKind kind = EventKind::Position;
-    std::string text;
-};
-
-/// The last `capacity` events of an agent, oldest dropped first (a ring buffer).
-class History {
-public:
-    explicit History(int capacity = 50) : mCapacity(capacity > 0 ? capacity : 1) {}
-    void push(HistoryEvent e);
-    int size() const { return int(mEvents.size()); }
-    int capacity() const { return mCapacity; }
-    /// i = 0 is the oldest event kept.
-    const HistoryEvent& at(int i) const { return mEvents[(mHead + size_t(i)) % mEvents.size()]; }
-    /// The events oldest first, as a copy.
-    std::vector<HistoryEvent> ordered() const;
-
-private:
-    int mCapacity;
-    size_t mHead = 0; ///< Index of the oldest event once the buffer is full.
-    std::vector<HistoryEvent> mEvents;
-};
-
-/// One spoken line of a dialog.
-struct DialogLine {
-    int speaker = -1; ///< Agent index.
-    std::string text;
-};
 
 /// What one agent of a dialog group is, as its mind sees it.
 struct MindProfile {
@@ -89,9 +56,13 @@ struct DialogResult {
 /// A movement request: one agent, after its dialog (if any).
 struct MovementRequest {
     int64_t frame = 0;
-    std::string environment;         ///< Current environment description.
+    std::string environment;         ///< Current environment description (scenario text, as events set it).
+    std::vector<int> closed;         ///< Locations closed now, ascending.
     MindProfile self;
-    std::string perception;          ///< What it sees, as text (geometric or rendered).
+    Perception seen;                 ///< What it sees (geometric or rendered).
+    std::vector<std::string> activities;   ///< Per seen.agents: "walking", "standing" or "talking".
+    std::vector<std::string> objectStates; ///< Per seen.objects: the object's state now.
+    std::string perception;          ///< What it sees, as text (rendered from `seen` for prompts).
     std::vector<int> visibleAgents;  ///< Agent indices it sees, nearest first.
     std::shared_ptr<const Image> image; ///< Its first-person view (sim/perception/view_source.h), or null.
     std::vector<DialogLine> dialog;  ///< The dialog it just took part in, may be empty.
@@ -109,6 +80,9 @@ struct MovementResult {
     std::string summary;             ///< What it decided, for its history.
     std::string vision;              ///< Description of what it sees, for its history.
     std::string reasoning;
+    /// The mind's own tags for this decision, kept with its Sight and Decision history
+    /// entries (the rule brain: the events it reacted to). Never shown, never parsed.
+    std::vector<std::string> topics;
 };
 
 /// A mind. All calls come from the sim thread. The rule brain answers inside submit*();

@@ -20,10 +20,9 @@ using Json = nlohmann::ordered_json;
 namespace {
 
 Json steeringJson(const SteeringParams& d) {
-    return Json{{"path_following", d.pathFollowing}, {"avoidance", d.avoidance},
-                {"cohesion", d.cohesion},           {"alignment", d.alignment},
-                {"separation", d.separation},       {"max_force", d.maxForce},
-                {"max_speed", d.maxSpeed}};
+    Json j = Json::object();
+    for (const SteeringLimit& l : kSteeringLimits) j[l.key] = d.*l.field;
+    return j;
 }
 
 std::string fmt1(float v) {
@@ -58,9 +57,15 @@ void World::drainLog(std::vector<std::string>& out) {
 
 void World::log(std::string jsonLine) { mLog.push_back(std::move(jsonLine)); }
 
-void World::remember(int agent, EventKind kind, std::string text) {
-    mState.history[agent].push({mState.frame, kind, std::move(text)});
+void World::remember(int agent, HistoryEvent e) {
+    e.frame = mState.frame;
+    mState.history[agent].push(std::move(e));
     ++mState.mindRevision[agent];
+}
+
+std::string World::agentPhrase(int agent) const {
+    const AgentDef& a = mScenario->agents[agent];
+    return fillPhrase(mOptions.phrases.agent, {{"name", a.name}, {"id", std::to_string(a.id)}});
 }
 
 MindProfile World::profile(int i) const {
@@ -125,7 +130,13 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             for (size_t i = 0; i < s.size(); ++i) {
                 if (!s.active[i] || !sees(sc, mSight, s, mOptions.perception, int(i), o.position))
                     continue;
-                remember(int(i), EventKind::Vision, "I see " + o.name + " (" + o.kind + "): " + o.state + ".");
+                HistoryEvent seen;
+                seen.kind = EventKind::Vision;
+                seen.source = MemorySource::ObjectChange;
+                seen.object = int(e.object);
+                seen.quote = o.state;
+                seen.text = fillPhrase(mOptions.phrases.objectChange, {{"object", o.name}, {"kind", o.kind}, {"state", o.state}});
+                remember(int(i), std::move(seen));
                 // What it sees now includes the change (its next decision looks again anyway).
                 mPerceptions[i] = perceive(sc, mSight, s, mOptions.perception, int(i));
                 noticed.push_back(sc.agents[i].id);
@@ -136,13 +147,18 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
         case EventType::Announcement: {
             j["kind"] = "announcement";
             j["text"] = e.text;
-            const std::string who =
-                e.speaker >= 0 ? sc.agents[e.speaker].name + " (agent " + std::to_string(sc.agents[e.speaker].id) + ")" : "Someone";
+            const std::string who = e.speaker >= 0 ? agentPhrase(e.speaker) : mOptions.phrases.someone;
             Json heard = Json::array();
             for (size_t i = 0; i < s.size(); ++i) {
                 const float dx = s.pos[i].x - e.position.x, dy = s.pos[i].y - e.position.y;
                 if (!s.active[i] || dx * dx + dy * dy > e.radius * e.radius) continue;
-                remember(int(i), EventKind::Dialog, who + " announces: \"" + e.text + "\"");
+                HistoryEvent heardIt;
+                heardIt.kind = EventKind::Dialog;
+                heardIt.source = MemorySource::Announcement;
+                heardIt.agent = e.speaker;
+                heardIt.quote = e.text;
+                heardIt.text = fillPhrase(mOptions.phrases.announcement, {{"speaker", who}, {"text", e.text}});
+                remember(int(i), std::move(heardIt));
                 heard.push_back(sc.agents[i].id);
             }
             j["heard_by"] = heard;
@@ -251,12 +267,21 @@ void World::decisionTick() {
             const float dx = sc.locations[l].position.x - s.pos[i].x, dy = sc.locations[l].position.y - s.pos[i].y;
             if (dx * dx + dy * dy < best) best = dx * dx + dy * dy, nearest = int(l);
         }
-        std::string t = "I am at (" + fmt1(s.pos[i].x) + ", " + fmt1(s.pos[i].y) + ")";
-        if (nearest >= 0) t += ", " + fmt1(std::sqrt(best)) + " m from the " + sc.locations[nearest].name;
-        const int g = s.goal[i];
-        if (g >= 0) t += s.arrived[i] ? "; I am at my goal, the " + sc.locations[g].name
-                                      : "; walking to the " + sc.locations[g].name;
-        remember(i, EventKind::Position, t + ".");
+        const MemoryPhrases& ph = mOptions.phrases;
+        HistoryEvent at;
+        at.kind = EventKind::Position;
+        at.source = MemorySource::Place;
+        at.position = s.pos[i];
+        at.location = nearest;
+        at.locationDistance = nearest >= 0 ? std::sqrt(best) : 0.0f;
+        at.goal = s.goal[i];
+        at.atGoal = at.goal >= 0 && s.arrived[i];
+        at.text = fillPhrase(ph.place, {{"x", fmt1(s.pos[i].x)}, {"y", fmt1(s.pos[i].y)}});
+        if (nearest >= 0)
+            at.text += fillPhrase(ph.nearLocation, {{"distance", fmt1(at.locationDistance)}, {"location", sc.locations[nearest].name}});
+        if (at.goal >= 0) at.text += fillPhrase(at.atGoal ? ph.atGoal : ph.walkingTo, {{"goal", sc.locations[at.goal].name}});
+        at.text += ph.placeEnd;
+        remember(i, std::move(at));
     }
 
     for (std::vector<int>& members : groups) {
@@ -282,9 +307,12 @@ void World::submitMovement(int i) {
     r.frame = s.frame;
     r.environment = s.environmentText;
     for (size_t l = 0; l < sc.locations.size(); ++l)
-        if (!s.locationOpen[l]) r.environment += " The " + sc.locations[l].name + " is closed.";
+        if (!s.locationOpen[l]) r.closed.push_back(int(l));
     r.self = profile(i);
     const Perception& p = mPerceptions[i];
+    r.seen = p;
+    for (const SeenAgent& a : p.agents) r.activities.push_back(activityOf(sc, s, a.agent));
+    for (const SeenObject& so : p.objects) r.objectStates.push_back(s.objects[so.object].state);
     r.perception = describe(sc, s, p);
     for (const SeenObject& so : p.objects) {
         const SceneObject& o = s.objects[so.object];
@@ -362,15 +390,18 @@ void World::applyDialog(const std::vector<int>& members, const DialogResult& r) 
         for (int m : members) submitMovement(m);
         return;
     }
-    std::string text;
+    HistoryEvent talk;
+    talk.kind = EventKind::Dialog;
+    talk.source = MemorySource::Talk;
+    talk.lines = lines;
     Json jl = Json::array();
     for (const DialogLine& l : lines) {
-        if (!text.empty()) text += " ";
-        text += sc.agents[l.speaker].name + " (agent " + std::to_string(sc.agents[l.speaker].id) + "): \"" + l.text + "\"";
+        if (!talk.text.empty()) talk.text += mOptions.phrases.lineSeparator;
+        talk.text += fillPhrase(mOptions.phrases.line, {{"speaker", agentPhrase(l.speaker)}, {"text", l.text}});
         jl.push_back(Json{{"speaker", sc.agents[l.speaker].id}, {"text", l.text}});
     }
     for (int m : members) {
-        remember(m, EventKind::Dialog, text);
+        remember(m, talk);
         s.lastDialog[m] = lines;
         s.lastDialogFrame[m] = s.frame;
     }
@@ -415,8 +446,22 @@ void World::applyMovement(int i, const MovementResult& r, int64_t issued) {
         if (j >= 0 && j < int(s.size()) && j != i && std::find(coh.begin(), coh.end(), j) == coh.end()) coh.push_back(j);
     s.cohesion[i] = coh;
     if (!r.state.empty()) s.mindState[i] = r.state;
-    if (!r.vision.empty()) remember(i, EventKind::Vision, r.vision);
-    if (!r.summary.empty()) remember(i, EventKind::Movement, r.summary);
+    if (!r.vision.empty()) {
+        HistoryEvent sight;
+        sight.kind = EventKind::Vision;
+        sight.source = MemorySource::Sight;
+        sight.text = r.vision;
+        sight.topics = r.topics;
+        remember(i, std::move(sight));
+    }
+    if (!r.summary.empty()) {
+        HistoryEvent decided;
+        decided.kind = EventKind::Movement;
+        decided.source = MemorySource::Decision;
+        decided.text = r.summary;
+        decided.topics = r.topics;
+        remember(i, std::move(decided));
+    }
     s.lastSummary[i] = r.summary;
     s.lastVision[i] = r.vision;
     s.lastReasoning[i] = r.reasoning;

@@ -104,8 +104,9 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
         if (j >= 0 && j < int(sc.agents.size()) && j != self.agent && !contains(out.cohesion, j)) out.cohesion.push_back(j);
 
     Event ev;
-    const bool hasEvent = findEvent(sc, r.environment, &r.perception, self.history, fr, ev);
-    out.vision = describeVision(sc, r.perception, hasEvent ? &ev : nullptr);
+    const bool hasEvent = findEvent(sc, r.environment, &r, self.history, fr, ev);
+    out.vision = describeVision(sc, r, hasEvent ? &ev : nullptr);
+    if (hasEvent && ev.seen && ev.object >= 0) out.topics.push_back(sawTopic(ev));
     const std::string goalName = self.goal >= 0 && self.goal < nLoc ? theLoc(sc, self.goal) : "";
 
     if (!self.mobile) {
@@ -114,7 +115,8 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
                                 : "I stay where I am; my role keeps me here.";
         out.reasoning = "As " + (self.role.empty() ? std::string("a static agent") : self.role) + " (" + letters +
                         "), I do not move; I talk to visitors who come close.";
-        if (hasEvent && !mentionedLately(self.history, reactedKey(ev))) {
+        if (hasEvent && !reactedLately(self.history, ev)) {
+            out.topics.push_back(reactedTopic(ev));
             out.state = "Alert after noticing " + (ev.announcement ? ev.state : ev.what + ", " + ev.state);
             out.summary += ev.announcement ? " I heard the announcement (" + ev.state + ") and stay at my post."
                                            : " I noticed " + reactedKey(ev) + " (" + ev.state + ") and keep an eye on it.";
@@ -200,7 +202,8 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     }
 
     // 2. An event I saw or heard and have not reacted to yet.
-    if (summary.empty() && hasEvent && !mentionedLately(self.history, reactedKey(ev))) {
+    if (summary.empty() && hasEvent && !reactedLately(self.history, ev)) {
+        out.topics.push_back(reactedTopic(ev));
         const EventReaction re = reactionOf(mSeed, self, ev);
         const std::string happened = ev.announcement ? "the announcement (" + ev.state + ")"
                                                      : reactedKey(ev) + " (" + ev.state + ")";
@@ -248,7 +251,7 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
         for (int f : self.knownFacts) {
             if (f < 0 || f >= int(sc.facts.size())) continue;
             const int loc = sc.facts[size_t(f)].location;
-            if (loc < 0 || loc >= nLoc || loc == self.goal || sc.locations[size_t(loc)].exit || isClosed(sc, r.environment, loc))
+            if (loc < 0 || loc >= nLoc || loc == self.goal || sc.locations[size_t(loc)].exit || isClosed(r.closed, loc))
                 continue;
             if (visitedNow()[size_t(loc)]) continue;
             double p = 0.12 + 0.3 * t.novelty + 0.3 * (1 - t.commitment);
@@ -278,7 +281,7 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
             int best = -1;
             double bestScore = -1e9;
             for (int l = 0; l < nLoc; ++l) {
-                if (l == self.goal || sc.locations[size_t(l)].exit || isClosed(sc, r.environment, l)) continue;
+                if (l == self.goal || sc.locations[size_t(l)].exit || isClosed(r.closed, l)) continue;
                 double s = roll(mSeed, fr, TNextGoal, me, uint64_t(l)) + 1.5 * preferenceScore(sc, words, l);
                 if (seen[size_t(l)]) s -= 2;
                 if (s > bestScore) bestScore = s, best = l;

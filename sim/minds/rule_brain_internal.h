@@ -86,10 +86,15 @@ struct Event {
 
 /// The location a staff role names ("staff at the kayaking club"), or -1.
 int clubOf(const Scenario& sc, const std::string& role);
-/// The most salient event an agent knows of: what it sees now, then what it saw or heard
-/// lately (newest first), then a changed environment.
-bool findEvent(const Scenario& sc, const std::string& environment, const std::string* perception,
+/// The most salient event an agent knows of: what it sees now (`now`, a movement request;
+/// null for dialogs), then what it saw or heard lately (newest first), then a changed
+/// environment. Reads the typed history, never its text.
+bool findEvent(const Scenario& sc, const std::string& environment, const MovementRequest* now,
                const std::vector<HistoryEvent>& history, int64_t frame, Event& out);
+/// The tags a decision about `e` leaves in the agent's history (MovementResult::topics):
+/// that it saw it (so it remembers what it saw) and that it reacted (so it does not again).
+std::string sawTopic(const Event& e);
+std::string reactedTopic(const Event& e);
 /// Where to report an event to staff: a location named or described as staff, information,
 /// security or reception (best), else an entrance, else the booth of the static agent
 /// nearest to the event; -1 when there is none.
@@ -98,11 +103,11 @@ int reportLocation(const Scenario& sc, const Event& e);
 std::vector<char> visitedLocations(const Scenario& sc, const std::vector<HistoryEvent>& history);
 /// Decision ticks the agent has already stood at its current goal (newest Position events).
 int lingerTicks(const Scenario& sc, const MindProfile& self);
-bool isClosed(const Scenario& sc, const std::string& environment, int loc);
-/// The words every reaction summary to `e` contains, so a later tick knows it reacted.
+bool isClosed(const std::vector<int>& closed, int loc);
+/// How summaries name `e`: the announcement, or "what happened to X".
 std::string reactedKey(const Event& e);
-/// True when one of the agent's recent Movement summaries names `word` (it already reacted).
-bool mentionedLately(const std::vector<HistoryEvent>& history, const std::string& word);
+/// True when one of the agent's remembered decisions reacted to `e` (reactedTopic).
+bool reactedLately(const std::vector<HistoryEvent>& history, const Event& e);
 /// Whether `p` has talked with all of `others` in the last few decision ticks.
 bool metLately(const Scenario& sc, const MindProfile& p, const std::vector<const MindProfile*>& others, int64_t frame);
 bool knows(const MindProfile& p, int fact);
@@ -112,8 +117,8 @@ std::vector<std::string> preferenceWords(const std::string& prefs);
 int preferenceScore(const Scenario& sc, const std::vector<std::string>& words, int loc);
 /// How `p` answers `e`: keyed by the event, not the frame, so it reacts one way to one event.
 EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e);
-/// A short first-person description of what the agent sees, from the perception text.
-std::string describeVision(const Scenario& sc, const std::string& perception, const Event* event);
+/// A short first-person description of what the agent sees, from its typed perception.
+std::string describeVision(const Scenario& sc, const MovementRequest& r, const Event* event);
 
 // ---------------------------------------------------------------------------------------
 // Writing a planned dialog out as lines (rule_dialog.cpp).

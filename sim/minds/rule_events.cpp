@@ -125,8 +125,47 @@ bool eventIn(const Scenario& sc, const std::string& text, Source source, Event& 
     return true;
 }
 
+/// An object seen in a new state: an event when the state reads as alarming.
+bool objectEvent(const Scenario& sc, int object, const std::string& state, Event& out) {
+    if (object < 0 || object >= int(sc.objects.size())) return false;
+    const std::string ls = lower(state);
+    if (!hasAlarm(ls)) return false;
+    const std::string& name = sc.objects[size_t(object)].name;
+    out.object = object;
+    out.location = -1;
+    for (size_t l = 0; l < sc.locations.size() && out.location < 0; ++l)
+        if (sc.locations[l].name == name) out.location = int(l); // a place named after it
+    if (out.location < 0) out.location = nearestLocation(sc, sc.objects[size_t(object)].position);
+    out.announcement = false;
+    out.key = "object:" + name;
+    out.what = name;
+    out.state = alarmPhrase(state, ls, 0, ls.size());
+    if (out.state.empty()) out.state = "damaged";
+    return true;
+}
+
+// The rule brain's own tag for an event it saw, kept with its Sight entry: "saw:<object>|<state>".
+constexpr std::string_view kSawTag = "saw:";
+constexpr std::string_view kReactedTag = "reacted:";
+
+bool sawEvent(const Scenario& sc, const std::vector<std::string>& topics, Event& out) {
+    for (const std::string& t : topics) {
+        if (t.compare(0, kSawTag.size(), kSawTag) != 0) continue;
+        const size_t bar = t.find('|');
+        if (bar == std::string::npos) continue;
+        const int object = std::atoi(t.c_str() + kSawTag.size());
+        if (object < 0 || object >= int(sc.objects.size())) continue;
+        Event e;
+        if (!objectEvent(sc, object, t.substr(bar + 1), e)) continue;
+        e.state = t.substr(bar + 1);
+        out = e;
+        return true;
+    }
+    return false;
+}
+
 /// Sentences of `env` that the scenario's base environment text does not contain (an
-/// Environment event), minus the sim's "The X is closed." notes.
+/// Environment event).
 std::vector<std::string> newSentences(const Scenario& sc, const std::string& env) {
     std::vector<std::string> out;
     if (env == sc.environmentText) return out;
@@ -137,7 +176,6 @@ std::vector<std::string> newSentences(const Scenario& sc, const std::string& env
         const std::string s = trimmed(std::string_view(env).substr(b, e - b));
         b = e;
         if (s.size() < 4 || sc.environmentText.find(s) != std::string::npos) continue;
-        if (s.size() > 10 && s.compare(s.size() - 10, 10, " is closed") == 0) continue;
         out.push_back(s);
     }
     return out;
@@ -147,31 +185,45 @@ std::vector<std::string> newSentences(const Scenario& sc, const std::string& env
 
 int clubOf(const Scenario& sc, const std::string& role) { return locationNamedIn(sc, lower(role)); }
 
-bool findEvent(const Scenario& sc, const std::string& environment, const std::string* perception,
+bool findEvent(const Scenario& sc, const std::string& environment, const MovementRequest* now,
                const std::vector<HistoryEvent>& history, int64_t frame, Event& out) {
-    if (perception && eventIn(sc, *perception, Source::Seen, out)) {
-        out.seen = true;
-        return true;
-    }
+    if (now)
+        for (size_t k = 0; k < now->seen.objects.size() && k < now->objectStates.size(); ++k)
+            if (objectEvent(sc, now->seen.objects[k].object, now->objectStates[k], out)) {
+                out.seen = true;
+                return true;
+            }
     const int64_t window = int64_t(std::max(1, sc.params.decisionInterval)) * 15;
     int looked = 0;
     for (auto it = history.rbegin(); it != history.rend() && looked < 10; ++it) {
         if (it->kind != EventKind::Vision && it->kind != EventKind::Dialog) continue;
         if (it->frame < frame - window) break;
         ++looked;
-        const size_t ann = it->text.find("announces: \"");
-        if (ann != std::string::npos) {
-            const size_t b = ann + 12, e = it->text.find('"', b);
-            if (eventIn(sc, it->text.substr(b, e == std::string::npos ? std::string::npos : e - b), Source::Announced, out))
-                return true;
-            continue;
+        switch (it->source) {
+        case MemorySource::Announcement:
+            if (eventIn(sc, it->quote, Source::Announced, out)) return true;
+            break;
+        case MemorySource::ObjectChange:
+            if (objectEvent(sc, it->object, it->quote, out)) return true;
+            break;
+        case MemorySource::Sight:
+            if (sawEvent(sc, it->topics, out)) return true;
+            break;
+        case MemorySource::Talk:
+            // What was said: a listener understands the words, whoever wrote them.
+            for (const DialogLine& l : it->lines)
+                if (eventIn(sc, l.text, Source::Seen, out)) return true;
+            break;
+        default: break;
         }
-        if (eventIn(sc, it->text, Source::Seen, out)) return true;
     }
     for (const std::string& s : newSentences(sc, environment))
         if (eventIn(sc, s, Source::Environment, out)) return true;
     return false;
 }
+
+std::string sawTopic(const Event& e) { return std::string(kSawTag) + std::to_string(e.object) + "|" + e.state; }
+std::string reactedTopic(const Event& e) { return std::string(kReactedTag) + e.key; }
 
 int reportLocation(const Scenario& sc, const Event& e) {
     const Vec2 at = e.object >= 0 ? sc.objects[e.object].position
@@ -202,40 +254,32 @@ int reportLocation(const Scenario& sc, const Event& e) {
 
 std::vector<char> visitedLocations(const Scenario& sc, const std::vector<HistoryEvent>& history) {
     std::vector<char> visited(sc.locations.size(), 0);
-    static const std::string kAt = "at my goal, the ";
-    for (const HistoryEvent& h : history) {
-        if (h.kind != EventKind::Position) continue;
-        const size_t p = h.text.find(kAt);
-        if (p == std::string::npos) continue;
-        std::string n = h.text.substr(p + kAt.size());
-        if (!n.empty() && n.back() == '.') n.pop_back();
-        for (size_t l = 0; l < sc.locations.size(); ++l)
-            if (sc.locations[l].name == n) visited[l] = 1;
-    }
+    for (const HistoryEvent& h : history)
+        if (h.source == MemorySource::Place && h.atGoal && h.goal >= 0 && h.goal < int(visited.size()))
+            visited[size_t(h.goal)] = 1;
     return visited;
 }
 
 int lingerTicks(const Scenario& sc, const MindProfile& self) {
     if (!self.arrived || self.goal < 0 || self.goal >= int(sc.locations.size())) return 0;
-    const std::string at = "at my goal, the " + sc.locations[self.goal].name + ".";
     int n = 0;
     for (auto it = self.history.rbegin(); it != self.history.rend(); ++it) {
-        if (it->kind != EventKind::Position) continue;
-        if (it->text.find(at) == std::string::npos) break;
+        if (it->source != MemorySource::Place) continue;
+        if (!it->atGoal || it->goal != self.goal) break;
         ++n;
     }
     return n;
 }
 
-bool isClosed(const Scenario& sc, const std::string& environment, int loc) {
-    return environment.find("The " + sc.locations[loc].name + " is closed.") != std::string::npos;
-}
-
 std::string reactedKey(const Event& e) { return e.announcement ? e.state : "what happened to " + e.what; }
 
-bool mentionedLately(const std::vector<HistoryEvent>& history, const std::string& word) {
+bool isClosed(const std::vector<int>& closed, int loc) { return contains(closed, loc); }
+
+bool reactedLately(const std::vector<HistoryEvent>& history, const Event& e) {
+    const std::string topic = reactedTopic(e);
     for (const HistoryEvent& h : history)
-        if (h.kind == EventKind::Movement && h.text.find(word) != std::string::npos) return true;
+        if (h.source == MemorySource::Decision && std::find(h.topics.begin(), h.topics.end(), topic) != h.topics.end())
+            return true;
     return false;
 }
 
@@ -244,12 +288,13 @@ bool metLately(const Scenario& sc, const MindProfile& p, const std::vector<const
     const int64_t window = int64_t(std::max(1, sc.params.decisionInterval)) * 3;
     for (auto it = p.history.rbegin(); it != p.history.rend(); ++it) {
         if (it->frame < frame - window) break;
-        if (it->kind != EventKind::Dialog) continue;
+        if (it->source != MemorySource::Talk) continue;
         bool all = true;
-        for (const MindProfile* o : others)
-            if (it->text.find("(agent " + std::to_string(o->id) + ")") == std::string::npos &&
-                (o->name.empty() || it->text.find(o->name) == std::string::npos))
-                all = false;
+        for (const MindProfile* o : others) {
+            bool spoke = false;
+            for (const DialogLine& l : it->lines) spoke |= l.speaker == o->agent;
+            all &= spoke;
+        }
         if (all) return true;
     }
     return false;
@@ -301,53 +346,47 @@ EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e) {
     return EventReaction::Ignore;
 }
 
-std::string describeVision(const Scenario& sc, const std::string& perception, const Event* event) {
+std::string describeVision(const Scenario& sc, const MovementRequest& r, const Event* event) {
     std::string out;
     out.reserve(160);
     if (event && event->object >= 0 && event->seen)
         out += cat({"In front of me is ", event->what, ", ", event->state, ". The scene is startling. "});
-    constexpr std::string_view kPrefix = "I see: ";
-    const std::string_view all = perception;
-    if (all.substr(0, kPrefix.size()) != kPrefix) {
-        if (all.substr(0, 13) == "I see nothing") return out + "Nothing in particular is around me.";
-        return out + std::string(all.substr(0, 200));
-    }
-    const size_t end = all.find(". I see ");
-    std::string_view list = all.substr(kPrefix.size(), end == std::string_view::npos ? std::string_view::npos
-                                                                                    : end - kPrefix.size());
-    if (!list.empty() && list.back() == '.') list.remove_suffix(1);
+    const Perception& p = r.seen;
+    // Where a thing is, as "3.0 m ahead-left".
+    auto where = [](float distance, float bearing) {
+        std::string w;
+        appendMetres(w, distance);
+        return w + bearingWords(bearing);
+    };
     int people = 0, friendCount = 0;
-    std::string friends, things;
-    int thingCount = 0;
-    std::string_view lastThing;
-    size_t b = 0;
-    while (b < list.size()) {
-        size_t e = list.find("; ", b);
-        if (e == std::string_view::npos) e = list.size();
-        const std::string_view item = list.substr(b, e - b);
-        b = e + 2;
-        if (item.substr(0, 6) == "agent ") {
-            ++people;
-            const size_t fp = item.find(" (friend)");
-            if (fp == std::string_view::npos) continue;
-            if (++friendCount > 2) continue;
-            const int id = std::atoi(std::string(item.substr(6, fp - 6)).c_str());
-            const AgentDef* a = agentById(sc, id);
-            const std::string ids = std::to_string(id);
-            friends += friendCount == 1 ? "my friend " : " and my friend ";
-            if (a && !a->name.empty()) friends += cat({a->name, " (agent ", ids, ")"});
-            else friends += cat({"agent ", ids});
-            friends += item.substr(fp + 9);
-        } else if (thingCount < 3) {
-            if (thingCount > 0) things += lastThing.empty() ? "" : ", ";
-            // describe() writes "the The Night Watch" for proper names.
-            const bool proper = item.size() > 4 && item.substr(0, 4) == "the " &&
-                                std::isupper(static_cast<unsigned char>(item[4]));
-            things += proper ? item.substr(4) : item;
-            lastThing = item;
-            ++thingCount;
-        }
+    std::string friends;
+    for (size_t k = 0; k < p.agents.size(); ++k) {
+        const SeenAgent& a = p.agents[k];
+        if (a.agent < 0 || a.agent >= int(sc.agents.size())) continue;
+        ++people;
+        if (!a.isFriend || ++friendCount > 2) continue;
+        const AgentDef& def = sc.agents[size_t(a.agent)];
+        const std::string ids = std::to_string(def.id);
+        friends += friendCount == 1 ? "my friend " : " and my friend ";
+        friends += def.name.empty() ? cat({"agent ", ids}) : cat({def.name, " (agent ", ids, ")"});
+        friends += cat({" ", where(a.distance, a.bearing), k < r.activities.size() ? ", " + r.activities[k] : ""});
     }
+    // The first three obstacles and places in view, as the prompt lists them; a proper name
+    // ("The Night Watch") without the article.
+    std::string things;
+    int thingCount = 0;
+    auto thing = [&](const std::string& name, float distance, float bearing) {
+        if (thingCount >= 3) return;
+        if (thingCount > 0) things += ", ";
+        const bool proper = !name.empty() && std::isupper(static_cast<unsigned char>(name[0]));
+        things += cat({proper ? "" : "the ", name, " ", where(distance, bearing)});
+        ++thingCount;
+    };
+    for (const SeenObstacle& o : p.obstacles)
+        if (o.obstacle >= 0 && o.obstacle < int(sc.obstacles.size())) thing(sc.obstacles[size_t(o.obstacle)].name, o.distance, o.bearing);
+    for (const SeenLocation& l : p.locations)
+        if (l.location >= 0 && l.location < int(sc.locations.size())) thing(sc.locations[size_t(l.location)].name, l.distance, l.bearing);
+    if (!people && !thingCount) return out + "Nothing in particular is around me.";
     const int strangers = people - friendCount;
     if (people) {
         if (strangers <= 0) out += "I see ";
@@ -357,7 +396,6 @@ std::string describeVision(const Scenario& sc, const std::string& perception, co
         out += ". ";
     }
     if (thingCount) out += cat({"I can see ", things, "."});
-    if (out.empty()) return "Nothing in particular is around me.";
     while (!out.empty() && out.back() == ' ') out.pop_back();
     if (out.back() != '.') out += '.';
     return out;

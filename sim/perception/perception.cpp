@@ -215,6 +215,8 @@ void reset(Perception& out, int agent) {
     out.objects.clear();
 }
 
+} // namespace
+
 const char* bearingWords(float b) {
     const float a = std::fabs(b);
     const bool left = b > 0;
@@ -231,8 +233,6 @@ void appendMetres(std::string& out, float m) {
     out.append(buf, r.ptr);
     out += " m ";
 }
-
-} // namespace
 
 // ---------------------------------------------------------------- SightGeometry
 

@@ -157,6 +157,12 @@ void perceiveAll(const Scenario& sc, const SightGeometry& geometry, const SimSta
 /// "standing".
 const char* activityOf(const Scenario& sc, const SimState& s, int agent);
 
+/// The bearing in words: ahead (|b| <= 22.5°), ahead-left/-right (<= 67.5°), to my
+/// left/right (<= 112.5°), behind-left/-right (<= 157.5°), behind.
+const char* bearingWords(float bearingDeg);
+/// Appends "2.1 m " (one decimal) to `out`.
+void appendMetres(std::string& out, float metres);
+
 /// Compact plain-English text of a perception for prompts and history, using agent ids:
 /// "I see: agent 4 (friend) 2.1 m ahead, walking; agent 7 3.5 m to my left, standing; the
 /// kayaking club table 4.0 m ahead-right." Agents first, then obstacles, then locations,

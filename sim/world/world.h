@@ -29,6 +29,7 @@ struct WorldOptions {
     Schedule schedule = Schedule::Lockstep;
     PerceptionParams perception; ///< What agents see at decision ticks.
     bool dialogs = true; ///< False: no dialog groups form (an ablation: minds decide alone).
+    MemoryPhrases phrases; ///< Wording of the history entries the world writes.
 };
 
 /// What continuing a run on an edited scenario did (World::setScenario).
@@ -144,7 +145,9 @@ private:
     void applyMovement(int agent, const MovementResult& r, int64_t issued);
     void submitMovement(int agent);
     MindProfile profile(int agent) const;
-    void remember(int agent, EventKind kind, std::string text);
+    void remember(int agent, HistoryEvent e);
+    /// "Name (agent id)" as MemoryPhrases::agent words it.
+    std::string agentPhrase(int agent) const;
     void log(std::string jsonLine);
     template <class F> void parallelFor(F&& f);
 

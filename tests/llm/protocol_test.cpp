@@ -286,7 +286,7 @@ TEST_CASE("each endpoint gets the schema dialect it accepts; the checker keeps e
 TEST_CASE("a prompt is trimmed to the model's context, oldest memory first, and the trim is counted") {
     auto sc = test::inlineScene(test::kLlmRoom);
     sim::MovementRequest r = annRequest();
-    for (int k = 0; k < 50; ++k) r.self.history.push_back({k * 100, sim::EventKind::Position, "event number " + std::to_string(k) + std::string(200, '.')});
+    for (int k = 0; k < 50; ++k) r.self.history.push_back(sim::textEntry(k * 100, sim::EventKind::Position, "event number " + std::to_string(k) + std::string(200, '.')));
     llm::LlmConfig c = offlineConfig();
     const llm::BuiltRequest full = llm::buildMovement(c, templates(), *sc, r);
     CHECK(full.trimmedEvents == 0);

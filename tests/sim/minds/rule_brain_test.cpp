@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/minds/rule_brain.h"
+#include "tests/support.h"
 
 using namespace crowd;
 using sim::DialogRequest;
@@ -101,7 +102,10 @@ MovementRequest movementOf(int64_t frame, MindProfile self, std::vector<sim::Dia
     r.frame = frame;
     r.environment = "An indoor hall hosting a club fair.";
     r.self = std::move(self);
-    r.perception = "I see: agent 2 (friend) 1.2 m ahead; the kayaking club 3.0 m ahead-left.";
+    // "I see: agent 2 (friend) 1.2 m ahead; the kayaking club 3.0 m ahead-left."
+    r.seen.agents = {{1, true, 1.2f, 0.0f}};
+    r.activities = {"standing"};
+    r.seen.locations = {{0, 3.0f, 45.0f}};
     r.visibleAgents = {1};
     r.dialog = std::move(dialog);
     return r;
@@ -496,8 +500,12 @@ TEST_CASE("events: some approach, some ignore, the conscientious report to staff
             Scene t;
             const int v = t.agent("V" + std::to_string(k), letters.c_str(), true, "visitor", t.music);
             MovementRequest m = movementOf(900, t.profile(v, t.music));
-            m.perception = "I see: agent 3 2.0 m ahead. I see The Starry Night (painting, fallen on the floor and "
-                           "cracked) 4.0 m away.";
+            // "I see: agent 3 2.0 m ahead. I see The Starry Night (painting, fallen on the floor and cracked) 4.0 m away."
+            m.seen = {};
+            m.seen.agents = {{2, false, 2.0f, 0.0f}};
+            m.activities = {"standing"};
+            m.seen.objects = {{0, 4.0f, 0.0f}};
+            m.objectStates = {"fallen on the floor and cracked"};
             m.visibleAgents = {};
             const MovementResult r = RuleBrain(uint64_t(k)).movement(t.sc, m);
             CHECK(withinLimits(r.steering));
@@ -533,14 +541,25 @@ TEST_CASE("events: some approach, some ignore, the conscientious report to staff
     Scene t;
     const int v = t.agent("Ned", "ENFP", true, "visitor", t.music);
     MovementRequest m = movementOf(1000, t.profile(v, t.music));
-    m.perception = "I see: nothing much. I see The Starry Night (painting, fallen on the floor and cracked) 4.0 m away.";
-    m.self.history.push_back({900, sim::EventKind::Movement, "I know what happened to The Starry Night (fallen), but it does not need me."});
-    for (int seed = 0; seed < 30; ++seed) CHECK(effectiveGoal(RuleBrain(uint64_t(seed)).movement(t.sc, m), t.music) == t.music);
+    m.seen = {};
+    m.activities = {};
+    m.seen.objects = {{0, 4.0f, 0.0f}};
+    m.objectStates = {"fallen on the floor and cracked"};
+    {
+        // Its first decision about the painting, remembered as the world remembers it.
+        const MovementResult first = RuleBrain(0).movement(t.sc, m);
+        sim::HistoryEvent decided = sim::textEntry(900, sim::EventKind::Movement, first.summary, sim::MemorySource::Decision);
+        decided.topics = first.topics;
+        m.self.history.push_back(decided);
+        m.self.goal = effectiveGoal(first, t.music);
+    }
+    const int goalAfterFirst = m.self.goal;
+    for (int seed = 0; seed < 30; ++seed) CHECK(effectiveGoal(RuleBrain(uint64_t(seed)).movement(t.sc, m), goalAfterFirst) == goalAfterFirst);
 
     // Hearing about it in a dialog also counts; and the teller brings it up in the next dialog.
     const int w = t.agent("Ola", "INFP", true, "visitor", t.chess);
     MindProfile heard = t.profile(w, t.chess);
-    heard.history.push_back({950, sim::EventKind::Vision, "I see The Starry Night (painting): fallen on the floor and cracked."});
+    heard.history.push_back(sim::objectChangeEntry(950, 0, "fallen on the floor and cracked"));
     int mentioned = 0;
     for (int seed = 0; seed < 40; ++seed) {
         const auto d = RuleBrain(uint64_t(seed)).dialog(t.sc, dialogOf(1000, {t.profile(v, t.music), heard}));
@@ -557,9 +576,8 @@ TEST_CASE("idle agents pick a place they have not visited, preferring their tast
     for (int seed = 0; seed < 100; ++seed) {
         MindProfile p = s.profile(v, s.kayak, true);
         for (int k = 0; k < 8; ++k)
-            p.history.push_back({100 * k, sim::EventKind::Position, "I am at (2.0, 19.0), 0.5 m from the kayaking "
-                                                                    "club; I am at my goal, the kayaking club."});
-        p.history.push_back({50, sim::EventKind::Position, "I am at (8.0, 19.0); I am at my goal, the music club."});
+            p.history.push_back(sim::placeEntry(100 * k, {2, 19}, s.kayak, true, s.kayak));
+        p.history.push_back(sim::placeEntry(50, {8, 19}, s.music, true, s.music));
         std::swap(p.history.front(), p.history.back()); // music club visited first
         const MovementResult r = RuleBrain(uint64_t(seed)).movement(s.sc, movementOf(900, p));
         if (r.goal == MovementResult::kKeepGoal) continue;
@@ -573,7 +591,7 @@ TEST_CASE("idle agents pick a place they have not visited, preferring their tast
     CHECK(revisit == 0);
     // Just arrived: stays a while.
     MindProfile fresh = s.profile(v, s.kayak, true);
-    fresh.history.push_back({100, sim::EventKind::Position, "I am at (2.0, 19.0); I am at my goal, the kayaking club."});
+    fresh.history.push_back(sim::placeEntry(100, {2, 19}, s.kayak, true, s.kayak));
     for (int seed = 0; seed < 30; ++seed)
         CHECK(RuleBrain(uint64_t(seed)).movement(s.sc, movementOf(100, fresh)).goal == MovementResult::kKeepGoal);
 }
@@ -642,10 +660,11 @@ TEST_CASE("10,000 movement requests in one tick") {
     std::vector<MovementRequest> requests;
     for (int i = 0; i < n; ++i) {
         MovementRequest m = movementOf(200, s.profile(i, i % 7, i % 3 == 0));
-        m.perception = "I see: agent " + std::to_string((i + 1) % n + 1) + " (friend) 1.1 m ahead; agent " +
-                       std::to_string((i + 5) % n + 1) + " 2.4 m to my left; the kayaking club 6.0 m ahead.";
+        m.seen.agents = {{(i + 1) % n, true, 1.1f, 0.0f}, {(i + 5) % n, false, 2.4f, 90.0f}};
+        m.activities = {"walking", "standing"};
+        m.seen.locations = {{s.kayak, 6.0f, 0.0f}};
         m.visibleAgents = {(i + 1) % n, (i + 5) % n};
-        m.self.history.push_back({100, sim::EventKind::Position, "I am at (3.0, 4.0), 2.0 m from the kayaking club; walking to the kayaking club."});
+        m.self.history.push_back(sim::placeEntry(100, {3, 4}, s.kayak, false, s.kayak));
         if (i % 5 == 0) m.self.knownFacts = {0};
         requests.push_back(std::move(m));
     }
@@ -668,6 +687,75 @@ TEST_CASE("10,000 movement requests in one tick") {
     }
     CHECK(changed > 0);
     CHECK(changed < n);
+}
+
+// The rule brain reads typed fields, never words: a world whose history phrases are all
+// reworded, and whose requests reach the brain with every rendered text (history entries,
+// perception) blotted out, decides exactly as the default one. (The LLM prompt templates are
+// not even visible to the rule brain: it takes no prompt folder.)
+TEST_CASE("rewording every history phrase and blotting out every rendered text changes no rule-brain decision") {
+    class Blind final : public sim::Brain {
+    public:
+        explicit Blind(uint64_t seed) : mInner(seed) {}
+        const char* name() const override { return "blind rule"; }
+        void submitDialog(uint64_t id, const sim::Scenario& sc, const DialogRequest& r) override {
+            DialogRequest c = r;
+            for (MindProfile& m : c.members) blot(m);
+            mInner.submitDialog(id, sc, c);
+        }
+        void submitMovement(uint64_t id, const sim::Scenario& sc, const MovementRequest& r) override {
+            MovementRequest c = r;
+            blot(c.self);
+            c.perception = "~";
+            mInner.submitMovement(id, sc, c);
+        }
+        void poll(std::vector<Answer>& out) override { mInner.poll(out); }
+
+    private:
+        static void blot(MindProfile& m) {
+            for (sim::HistoryEvent& e : m.history) e.text = "~";
+        }
+        RuleBrain mInner;
+    };
+    sim::MemoryPhrases reworded;
+    int k = 0;
+    for (std::string* p : {&reworded.place, &reworded.nearLocation, &reworded.atGoal, &reworded.walkingTo,
+                           &reworded.placeEnd, &reworded.agent, &reworded.someone, &reworded.announcement,
+                           &reworded.line, &reworded.lineSeparator, &reworded.objectChange})
+        *p = "<" + std::to_string(k++) + ":{y}|{x}|{goal}|{text}>";
+    for (const char* scene : {"club_fair.json", "museum.json"}) {
+        CAPTURE(scene);
+        const auto sc = test::scene(scene);
+        std::string error;
+        sim::WorldOptions plain, other;
+        other.phrases = reworded;
+        auto a = sim::World::create(sc, &error, plain);
+        auto b = sim::World::create(sc, &error, other);
+        REQUIRE(a);
+        REQUIRE(b);
+        a->setBrain(std::make_unique<RuleBrain>(sc->params.seed));
+        b->setBrain(std::make_unique<Blind>(sc->params.seed));
+        int64_t decisions = 0;
+        for (int f = 1; f <= 2500; ++f) {
+            a->step();
+            b->step();
+            if (f % 100 == 0) {
+                CAPTURE(f);
+                REQUIRE(a->hash() == b->hash());
+            }
+        }
+        decisions = a->state().counters.decisions;
+        CHECK(decisions == b->state().counters.decisions);
+        CHECK(decisions > 500);
+        // The reworded history is what b's agents remember.
+        int places = 0;
+        for (const sim::HistoryEvent& e : b->state().history[0].ordered())
+            if (e.source == sim::MemorySource::Place) {
+                CHECK(e.text.rfind("<0:", 0) == 0);
+                ++places;
+            }
+        CHECK(places > 0);
+    }
 }
 
 } // TEST_SUITE

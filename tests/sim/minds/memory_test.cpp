@@ -9,7 +9,7 @@ TEST_SUITE("mind") {
 
 TEST_CASE("history keeps the last capacity events, oldest dropped first") {
     History h(50);
-    for (int f = 0; f < 120; ++f) h.push({f, EventKind::Position, "event " + std::to_string(f)});
+    for (int f = 0; f < 120; ++f) h.push(textEntry(f, EventKind::Position, "event " + std::to_string(f)));
     REQUIRE(h.size() == 50);
     CHECK(h.at(0).frame == 70);
     CHECK(h.at(49).frame == 119);
@@ -20,8 +20,8 @@ TEST_CASE("history keeps the last capacity events, oldest dropped first") {
 
 TEST_CASE("history below capacity keeps everything in order") {
     History h(5);
-    h.push({1, EventKind::Dialog, "a"});
-    h.push({2, EventKind::Vision, "b"});
+    h.push(textEntry(1, EventKind::Dialog, "a"));
+    h.push(textEntry(2, EventKind::Vision, "b"));
     CHECK(h.size() == 2);
     CHECK(h.at(0).text == "a");
     CHECK(h.at(1).kind == EventKind::Vision);
