@@ -29,6 +29,7 @@ struct MindProfile {
     std::string name, role;
     int mbti = 0;              ///< Index into kMbtiTypes.
     bool mobile = true;
+    bool staff = false;        ///< Works here (AgentDef::staff).
     std::string state;         ///< Free-text emotional/physical state.
     int goal = -1;             ///< Current goal location, -1 none.
     bool arrived = false;      ///< Standing at its goal.

@@ -79,6 +79,7 @@ MindProfile World::profile(int i) const {
     p.role = a.role;
     p.mbti = a.mbti;
     p.mobile = a.mobile;
+    p.staff = a.staff;
     p.state = s.mindState[i];
     p.goal = s.goal[i];
     p.arrived = s.arrived[i] != 0;
@@ -446,22 +447,15 @@ void World::applyMovement(int i, const MovementResult& r, int64_t issued) {
         if (j >= 0 && j < int(s.size()) && j != i && std::find(coh.begin(), coh.end(), j) == coh.end()) coh.push_back(j);
     s.cohesion[i] = coh;
     if (!r.state.empty()) s.mindState[i] = r.state;
-    if (!r.vision.empty()) {
-        HistoryEvent sight;
-        sight.kind = EventKind::Vision;
-        sight.source = MemorySource::Sight;
-        sight.text = r.vision;
-        sight.topics = r.topics;
-        remember(i, std::move(sight));
-    }
-    if (!r.summary.empty()) {
-        HistoryEvent decided;
-        decided.kind = EventKind::Movement;
-        decided.source = MemorySource::Decision;
-        decided.text = r.summary;
-        decided.topics = r.topics;
-        remember(i, std::move(decided));
-    }
+    // The mind's own words, with its tags.
+    auto own = [&](EventKind kind, MemorySource source, const std::string& text) {
+        if (text.empty()) return;
+        HistoryEvent e = textEntry(s.frame, kind, text, source);
+        e.topics = r.topics;
+        remember(i, std::move(e));
+    };
+    own(EventKind::Vision, MemorySource::Sight, r.vision);
+    own(EventKind::Movement, MemorySource::Decision, r.summary);
     s.lastSummary[i] = r.summary;
     s.lastVision[i] = r.vision;
     s.lastReasoning[i] = r.reasoning;

@@ -110,7 +110,7 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     const std::string goalName = self.goal >= 0 && self.goal < nLoc ? theLoc(sc, self.goal) : "";
 
     if (!self.mobile) {
-        const int club = clubOf(sc, self.role);
+        const int club = postOf(sc, self);
         out.summary = club >= 0 ? "I stay at my post at " + theLoc(sc, club) + " and welcome whoever comes by."
                                 : "I stay where I am; my role keeps me here.";
         out.reasoning = "As " + (self.role.empty() ? std::string("a static agent") : self.role) + " (" + letters +

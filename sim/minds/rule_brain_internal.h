@@ -84,8 +84,9 @@ struct Event {
     std::string state;     ///< "fallen on the floor and cracked", or the announcement.
 };
 
-/// The location a staff role names ("staff at the kayaking club"), or -1.
-int clubOf(const Scenario& sc, const std::string& role);
+/// Where a static agent works: the goal its scenario gives it, else its current goal, else
+/// the location nearest to where it stands.
+int postOf(const Scenario& sc, const MindProfile& p);
 /// The most salient event an agent knows of: what it sees now (`now`, a movement request;
 /// null for dialogs), then what it saw or heard lately (newest first), then a changed
 /// environment. Reads the typed history, never its text.
@@ -95,9 +96,8 @@ bool findEvent(const Scenario& sc, const std::string& environment, const Movemen
 /// that it saw it (so it remembers what it saw) and that it reacted (so it does not again).
 std::string sawTopic(const Event& e);
 std::string reactedTopic(const Event& e);
-/// Where to report an event to staff: a location named or described as staff, information,
-/// security or reception (best), else an entrance, else the booth of the static agent
-/// nearest to the event; -1 when there is none.
+/// Where to report an event: the help point nearest to it (Location::help), else the post
+/// of the staff member nearest to it (AgentDef::staff); -1 when the scene has neither.
 int reportLocation(const Scenario& sc, const Event& e);
 /// Locations the agent has stood at as its goal, from its Position history.
 std::vector<char> visitedLocations(const Scenario& sc, const std::vector<HistoryEvent>& history);

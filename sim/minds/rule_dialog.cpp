@@ -218,8 +218,8 @@ public:
         int staffClub = -1;
         std::vector<const MindProfile*> visitors;
         for (const MindProfile& m : mR.members) {
-            if (!m.mobile && !staff) {
-                const int c = clubOf(mSc, m.role);
+            if (m.staff && !staff) {
+                const int c = postOf(mSc, m);
                 if (c >= 0) staff = &m, staffClub = c;
             }
             if (m.mobile) visitors.push_back(&m);
@@ -460,7 +460,7 @@ private:
         Vars v = base(m);
         int loc = int(hash(TLine, 99) % mSc.locations.size());
         for (size_t k = 0; k < mSc.locations.size(); ++k, loc = (loc + 1) % int(mSc.locations.size()))
-            if (!mSc.locations[size_t(loc)].exit && lower(mSc.locations[size_t(loc)].name).find("entrance") == std::string::npos)
+            if (!mSc.locations[size_t(loc)].exit && !mSc.locations[size_t(loc)].help)
                 break;
         v.loc = theLoc(mSc, loc);
         v.desc = gist(mSc.locations[size_t(loc)].description);

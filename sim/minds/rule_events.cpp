@@ -183,7 +183,15 @@ std::vector<std::string> newSentences(const Scenario& sc, const std::string& env
 
 } // namespace
 
-int clubOf(const Scenario& sc, const std::string& role) { return locationNamedIn(sc, lower(role)); }
+int postOf(const Scenario& sc, const MindProfile& p) {
+    if (p.agent >= 0 && p.agent < int(sc.agents.size())) {
+        const AgentDef& a = sc.agents[size_t(p.agent)];
+        if (a.goal >= 0 && a.goal < int(sc.locations.size())) return a.goal;
+    }
+    if (p.goal >= 0 && p.goal < int(sc.locations.size())) return p.goal;
+    if (p.agent < 0 || p.agent >= int(sc.agents.size())) return -1;
+    return nearestLocation(sc, sc.agents[size_t(p.agent)].position);
+}
 
 bool findEvent(const Scenario& sc, const std::string& environment, const MovementRequest* now,
                const std::vector<HistoryEvent>& history, int64_t frame, Event& out) {
@@ -228,26 +236,17 @@ std::string reactedTopic(const Event& e) { return std::string(kReactedTag) + e.k
 int reportLocation(const Scenario& sc, const Event& e) {
     const Vec2 at = e.object >= 0 ? sc.objects[e.object].position
                     : e.location >= 0 ? sc.locations[e.location].position : Vec2{};
-    int best = -1, bestScore = 0;
+    int best = -1;
     float bestD = 1e30f;
-    for (size_t l = 0; l < sc.locations.size(); ++l) {
-        const std::string t = lower(sc.locations[l].name + " " + sc.locations[l].description);
-        int score = 0;
-        for (const char* w : {"staff", "information", "info desk", "security", "reception", "help desk"})
-            if (t.find(w) != std::string::npos) score = 2;
-        if (!score && t.find("entrance") != std::string::npos) score = 1;
-        if (!score) continue;
-        const float dx = sc.locations[l].position.x - at.x, dy = sc.locations[l].position.y - at.y;
-        const float d = dx * dx + dy * dy;
-        if (score > bestScore || (score == bestScore && d < bestD)) best = int(l), bestScore = score, bestD = d;
-    }
+    for (size_t l = 0; l < sc.locations.size(); ++l)
+        if (sc.locations[l].help && dist2(sc.locations[l].position, at) < bestD)
+            best = int(l), bestD = dist2(sc.locations[l].position, at);
     if (best >= 0) return best;
+    // No help point: the post of the staff member nearest to it.
     for (const AgentDef& a : sc.agents) {
-        if (a.mobile) continue;
-        const int club = clubOf(sc, a.role);
-        if (club < 0) continue;
-        const float dx = a.position.x - at.x, dy = a.position.y - at.y;
-        if (dx * dx + dy * dy < bestD) bestD = dx * dx + dy * dy, best = club;
+        if (!a.staff) continue;
+        const int post = a.goal >= 0 ? a.goal : nearestLocation(sc, a.position);
+        if (post >= 0 && dist2(a.position, at) < bestD) bestD = dist2(a.position, at), best = post;
     }
     return best;
 }

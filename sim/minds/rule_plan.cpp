@@ -36,7 +36,7 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r) {
     bool anyFriends = false, anyE = false, anyVisitor = false, anyClub = false;
     for (int i = 0; i < n; ++i) {
         T[i] = traitsOf(M[i].mbti);
-        if (!M[i].mobile) club[i] = clubOf(sc, M[i].role);
+        if (M[i].staff) club[i] = postOf(sc, M[i]);
         anyE |= T[i].e;
         anyVisitor |= M[i].mobile;
         anyClub |= club[i] >= 0;

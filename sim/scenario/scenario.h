@@ -51,6 +51,8 @@ struct Location {
     float radius = 1.0f;     ///< Arrival radius [m]. [Limit: 0.1..50]
     std::string description; ///< One line for the minds.
     bool exit = false;       ///< Agents that arrive here leave the simulation.
+    bool help = false;       ///< A help point: where the people in charge can be told of an
+                             ///< incident (an information desk, security, the staff's desk).
 };
 
 /// A thing with a state that agents can see and talk about, e.g. a painting on a wall.
@@ -122,7 +124,8 @@ struct AgentDef {
     int id = 0;                  ///< User-facing id, unique, as in the paper's a_36. [Limit: >= 0]
     std::string name;            ///< Display name.
     std::string role;            ///< Free text, e.g. "visitor", "staff".
-    bool mobile = true;          ///< Static agents (staff) never move.
+    bool mobile = true;          ///< Static agents never move.
+    bool staff = false;          ///< Works here: visitors tell staff of incidents and ask them for help.
     int mbti = 0;                ///< Index into kMbtiTypes.
     std::vector<int> friends;    ///< Directed friendships, as agent indices (not ids).
     int goal = -1;               ///< Initial goal, location index, or -1 for none.

@@ -191,6 +191,7 @@ struct PendingGroup {
     std::string namePrefix = "Agent";
     std::string role = "visitor";
     bool mobile = true;
+    bool staff = false;
     Rect area;
     std::array<double, 16> mbtiWeights{};
     std::vector<Ref<std::string>> goals;

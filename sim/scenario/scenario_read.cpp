@@ -160,7 +160,7 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
         for (size_t i = 0; i < locs->size(); ++i) {
             const Json& l = (*locs)[i];
             const std::string lp = at(at(p, "locations"), i);
-            if (!rd.object(l, lp, {"name", "position", "radius", "description", "exit"}))
+            if (!rd.object(l, lp, {"name", "position", "radius", "description", "exit", "help"}))
                 continue;
             Location loc;
             if (const Json* n = rd.require(l, lp, "name"))
@@ -177,6 +177,7 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
             rd.floatField(l, lp, "radius", {0.1, 50}, loc.radius);
             rd.stringField(l, lp, "description", loc.description);
             rd.boolField(l, lp, "exit", loc.exit);
+            rd.boolField(l, lp, "help", loc.help);
             s.locations.push_back(std::move(loc));
         }
     }
@@ -279,7 +280,7 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.def.steering = s.steeringDefaults;
     out.def.body = s.bodyDefaults;
     if (!rd.object(a, p,
-                   {"id", "name", "role", "mobile", "mbti", "preferences", "friends", "knows",
+                   {"id", "name", "role", "mobile", "staff", "mbti", "preferences", "friends", "knows",
                     "goal", "position", "steering", "cohesion_neighbours", "body"}))
         return;
     if (const Json* id = rd.require(a, p, "id"))
@@ -291,6 +292,7 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     rd.stringField(a, p, "name", out.def.name);
     rd.stringField(a, p, "role", out.def.role);
     rd.boolField(a, p, "mobile", out.def.mobile);
+    rd.boolField(a, p, "staff", out.def.staff);
     if (const Json* m = Reader::find(a, "mbti")) {
         if (auto v = readMbtiName(rd, *m, at(p, "mbti"))) {
             out.def.mbti = *v;
@@ -327,7 +329,7 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
     out.body = s.bodyDefaults;
     out.mbtiWeights.fill(1.0);
     if (!rd.object(g, p,
-                   {"count", "first_id", "name_prefix", "role", "mobile", "area", "mbti", "goals",
+                   {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area", "mbti", "goals",
                     "preferences", "knows", "steering", "body"}))
         return;
     std::optional<int64_t> count, first;
@@ -349,6 +351,7 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
     rd.stringField(g, p, "name_prefix", out.namePrefix);
     rd.stringField(g, p, "role", out.role);
     rd.boolField(g, p, "mobile", out.mobile);
+    rd.boolField(g, p, "staff", out.staff);
     if (const Json* a = rd.require(g, p, "area"))
         if (auto r = rd.rect(*a, at(p, "area"))) {
             if (env.boundsOk && !inside(s.bounds, *r))

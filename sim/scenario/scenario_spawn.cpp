@@ -259,6 +259,7 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
             b.def.name = grp.namePrefix + " " + std::to_string(b.def.id);
             b.def.role = grp.role;
             b.def.mobile = grp.mobile;
+            b.def.staff = grp.staff;
             // Fixed draw order per agent: (x, y) until clear or kSpawnAttempts, mbti, goal,
             // preference. Clamp: float rounding may reach past max.
             for (int attempt = 0; attempt < kSpawnAttempts; ++attempt) {

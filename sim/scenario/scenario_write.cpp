@@ -126,7 +126,8 @@ std::string scenarioToJson(const Scenario& s) {
                                         {"position", vec2Json(l.position)},
                                         {"radius", floatToJson(l.radius)},
                                         {"description", l.description},
-                                        {"exit", l.exit}});
+                                        {"exit", l.exit},
+                                        {"help", l.help}});
     env["objects"] = Json::array();
     for (const SceneObject& o : s.objects)
         env["objects"].push_back(Json{{"name", o.name},
@@ -171,6 +172,7 @@ std::string scenarioToJson(const Scenario& s) {
         j["name"] = a.name;
         j["role"] = a.role;
         j["mobile"] = a.mobile;
+        j["staff"] = a.staff;
         j["mbti"] = kMbtiTypes[static_cast<size_t>(a.mbti)];
         j["preferences"] = a.preferences;
         j["friends"] = agentIds(a.friends);

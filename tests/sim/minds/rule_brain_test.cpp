@@ -43,6 +43,7 @@ struct Scene {
         a.mbti = mbti(type);
         a.mobile = mobile;
         a.role = role;
+        a.staff = !mobile; // the static agents of these scenes all work here
         a.goal = goal;
         a.position = {float(sc.agents.size()), 5.0f};
         sc.agents.push_back(a);
@@ -58,6 +59,7 @@ struct Scene {
         caving = location("caving club", {20, 20}, "Caving Club booth: photos of caves, helmets and headlamps, monthly trips.");
         intl = location("international center", {26, 20}, "International Center booth: exchange programs, language partners.");
         entrance = location("entrance", {0, 12}, "The hall's entrance on the west side, with an information desk and staff.");
+        sc.locations[size_t(entrance)].help = true;
         chess = location("chess club", {32, 20}, "Chess Club booth: boards set up for quick games, weekly tournaments.");
         paintingLoc = location("north gallery", {20, 2}, "The north gallery wall with famous paintings.");
         sim::Fact f;
@@ -81,6 +83,7 @@ struct Scene {
         p.role = a.role;
         p.mbti = a.mbti;
         p.mobile = a.mobile;
+        p.staff = a.staff;
         p.goal = goal;
         p.arrived = arrived;
         p.friends = a.friends;
@@ -149,7 +152,7 @@ TEST_CASE("traits follow the MBTI letters") {
 
 TEST_CASE("same request, same answer; another seed, another answer") {
     Scene s;
-    const int maya = s.agent("Maya", "ESFJ", false, "staff at the kayaking club");
+    const int maya = s.agent("Maya", "ESFJ", false, "staff at the kayaking club", s.kayak);
     const int liam = s.agent("Liam", "ENFP", true, "visitor", s.kayak);
     const int ava = s.agent("Ava", "ISTJ", true, "visitor", s.caving);
     s.sc.agents[size_t(liam)].friends = {ava};
@@ -200,7 +203,7 @@ TEST_CASE("same request, same answer; another seed, another answer") {
 
 TEST_CASE("staff welcome visitors, describe their club and tell the facts they know") {
     Scene s;
-    const int maya = s.agent("Maya", "ESFJ", false, "staff at the kayaking club");
+    const int maya = s.agent("Maya", "ESFJ", false, "staff at the kayaking club", s.kayak);
     const int liam = s.agent("Liam", "INTP", true, "visitor", s.kayak);
     int told = 0, welcomed = 0, described = 0, talks = 0;
     const int n = 200;
@@ -436,7 +439,7 @@ TEST_CASE("dialogs are varied, speakers are members, introverted strangers may s
     const char* names[] = {"Maya", "Liam", "Noah", "Ava", "Ethan", "Zoe", "Lucas", "Ivy"};
     const int goals[] = {s.kayak, s.garden, s.music, s.caving, s.intl, s.chess, s.kayak, s.music};
     for (int k = 0; k < 8; ++k) s.agent(names[k], types[k], true, "visitor", goals[k]);
-    const int staff = s.agent("Omar", "ENFJ", false, "staff at the international center");
+    const int staff = s.agent("Omar", "ENFJ", false, "staff at the international center", s.intl);
     s.sc.agents[0].friends = {1, 2};
     s.sc.agents[1].friends = {0};
     s.sc.agents[3].friends = {4};
@@ -640,7 +643,7 @@ TEST_CASE("cohesion to companions heading elsewhere is dropped; steering stays i
 
 TEST_CASE("static staff never change goal") {
     Scene s;
-    const int st = s.agent("Omar", "ENFJ", false, "staff at the international center");
+    const int st = s.agent("Omar", "ENFJ", false, "staff at the international center", s.intl);
     for (int seed = 0; seed < 20; ++seed) {
         MovementRequest m = movementOf(100, s.profile(st, -1));
         m.self.knownFacts = {0};
