@@ -3,6 +3,7 @@ add_executable(crowdsim
   run.cpp
   bench.cpp
   gui.cpp ui_script.cpp
+  gui/options.cpp
   view_worker.cpp
   vision_worker.cpp
   run_render.cpp

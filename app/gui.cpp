@@ -27,8 +27,8 @@
 #include <string>
 #include <vector>
 
-#include "app/args.h"
 #include "app/commands.h"
+#include "app/gui/options.h"
 #include "app/llm_cli.h"
 #include "app/ui_script.h"
 #include "app/view_worker.h"
@@ -74,29 +74,6 @@ struct Orbit {
         return c;
     }
 };
-
-struct GuiOptions {
-    std::string scenario;
-    std::string smokePng;      // scripted run: screenshot path
-    int64_t smokeFrames = 200; // scripted run: frames before the screenshot
-    int smokeAgent = -1;       // agent id to select at start (smoke run: -1 selects the first mobile one)
-    double quitAfter = 0;      // scripted run: seconds of UI after which to quit (0: never)
-    int width = 1600, height = 900;
-    double speed = 1.0;
-    bool paused = false;
-    std::string script;        // UI script to play (GUI tests)
-    std::string brain = "rule"; // the mind at start: rule, none, llm or replay:RUN_DIR
-    std::string show;           // the overlays shown at start, comma-separated ("none"; empty: the defaults)
-    int renderScale = 0;        // 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS
-    bool realtime = false;      // --schedule realtime: decisions land when they arrive, the run never waits
-    LlmOptions llm;             // the LLM flags, as crowdsim run takes them (on top of the environment)
-};
-
-std::string defaultScenario() {
-    const fs::path here = "scenarios/club_fair.json";
-    if (fs::exists(here)) return here.string();
-    return std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json";
-}
 
 bool haveDisplay() {
     const char* x = std::getenv("DISPLAY");
@@ -233,42 +210,8 @@ bool optionsOf(const ui::LlmForm& f, const LlmOptions& base, LlmOptions* out, st
 } // namespace
 
 int guiCommand(int argc, char** argv) {
-    Args args(argc, argv);
     GuiOptions o;
-    while (args.ok() && !args.done()) {
-        if (args.flag("--smoke")) o.smokePng = args.value("--smoke");
-        else if (args.flag("--frames")) o.smokeFrames = args.integer("--frames", 1, 100000000);
-        else if (args.flag("--select")) o.smokeAgent = int(args.integer("--select", 0, 1 << 30));
-        else if (args.flag("--quit-after")) o.quitAfter = double(args.integer("--quit-after", 1, 86400));
-        else if (args.flag("--size")) {
-            const std::string v = args.value("--size");
-            if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
-                o.width > 8192 || o.height > 8192)
-                args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");
-        } else if (args.flag("--paused")) o.paused = true;
-        else if (args.flag("--show")) o.show = args.value("--show");
-        else if (args.flag("--script")) o.script = args.value("--script");
-        else if (args.flag("--render-scale")) o.renderScale = int(args.integer("--render-scale", 25, 100));
-        else if (args.flag("--schedule")) o.realtime = args.choice("--schedule", {"lockstep", "realtime"}) == "realtime";
-        else if (args.flag("--brain")) {
-            o.brain = args.value("--brain");
-            if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
-                args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
-        }
-        else if (o.llm.parse(args)) {}
-        else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
-        else if (o.scenario.empty()) o.scenario = args.next();
-        else args.fail("unexpected argument " + args.peek());
-    }
-    if (!args.ok()) {
-        std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
-                             "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
-                             "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
-                             "       [--render-scale PERCENT]\n%s",
-                     args.error().c_str(), llmUsage());
-        return 2;
-    }
-    if (o.scenario.empty()) o.scenario = defaultScenario();
+    if (!parseGuiOptions(argc, argv, &o)) return 2;
 
     ScenarioLoad load = loadScenarioFile(o.scenario);
     if (!load.ok) {

@@ -1,0 +1,60 @@
+#include "app/gui/options.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "app/args.h"
+
+namespace crowd::app {
+
+namespace {
+
+std::string defaultScenario() {
+    const std::filesystem::path here = "scenarios/club_fair.json";
+    if (std::filesystem::exists(here)) return here.string();
+    return std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json";
+}
+
+} // namespace
+
+bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
+    Args args(argc, argv);
+    GuiOptions& o = *out;
+    while (args.ok() && !args.done()) {
+        if (args.flag("--smoke")) o.smokePng = args.value("--smoke");
+        else if (args.flag("--frames")) o.smokeFrames = args.integer("--frames", 1, 100000000);
+        else if (args.flag("--select")) o.smokeAgent = int(args.integer("--select", 0, 1 << 30));
+        else if (args.flag("--quit-after")) o.quitAfter = double(args.integer("--quit-after", 1, 86400));
+        else if (args.flag("--size")) {
+            const std::string v = args.value("--size");
+            if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
+                o.width > 8192 || o.height > 8192)
+                args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");
+        } else if (args.flag("--paused")) o.paused = true;
+        else if (args.flag("--show")) o.show = args.value("--show");
+        else if (args.flag("--script")) o.script = args.value("--script");
+        else if (args.flag("--render-scale")) o.renderScale = int(args.integer("--render-scale", 25, 100));
+        else if (args.flag("--schedule")) o.realtime = args.choice("--schedule", {"lockstep", "realtime"}) == "realtime";
+        else if (args.flag("--brain")) {
+            o.brain = args.value("--brain");
+            if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
+                args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
+        }
+        else if (o.llm.parse(args)) {}
+        else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
+        else if (o.scenario.empty()) o.scenario = args.next();
+        else args.fail("unexpected argument " + args.peek());
+    }
+    if (!args.ok()) {
+        std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
+                             "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
+                             "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
+                             "       [--render-scale PERCENT]\n%s",
+                     args.error().c_str(), llmUsage());
+        return false;
+    }
+    if (o.scenario.empty()) o.scenario = defaultScenario();
+    return true;
+}
+
+} // namespace crowd::app

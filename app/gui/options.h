@@ -1,0 +1,33 @@
+// The desktop app's command line (`crowdsim [gui] [SCENARIO] [...]`): what a session starts
+// with. The LLM flags are those of `crowdsim run` (app/llm_cli.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "app/llm_cli.h"
+
+namespace crowd::app {
+
+struct GuiOptions {
+    std::string scenario;
+    std::string smokePng;      ///< Scripted run: screenshot path.
+    int64_t smokeFrames = 200; ///< Scripted run: frames before the screenshot.
+    int smokeAgent = -1;       ///< Agent id to select at start (smoke run: -1 selects the first mobile one).
+    double quitAfter = 0;      ///< Scripted run: seconds of UI after which to quit (0: never).
+    int width = 1600, height = 900;
+    double speed = 1.0;
+    bool paused = false;
+    std::string script;         ///< UI script to play (GUI tests).
+    std::string brain = "rule"; ///< The mind at start: rule, none, llm or replay:RUN_DIR.
+    std::string show;           ///< The overlays shown at start, comma-separated ("none"; empty: the defaults).
+    int renderScale = 0;        ///< 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS.
+    bool realtime = false;      ///< --schedule realtime: decisions land when they arrive, the run never waits.
+    LlmOptions llm;             ///< The LLM flags, as crowdsim run takes them (on top of the environment).
+};
+
+/// Reads the app's flags into `out` (the scenario defaults to the club fair); on a bad flag
+/// prints it with the usage and returns false (the exit status is then 2).
+bool parseGuiOptions(int argc, char** argv, GuiOptions* out);
+
+} // namespace crowd::app
