@@ -4,6 +4,7 @@ add_executable(crowdsim
   bench.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp
+  gui/camera_control.cpp
   view_worker.cpp
   vision_worker.cpp
   run_render.cpp

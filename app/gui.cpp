@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/gui/camera_control.h"
 #include "app/gui/options.h"
 #include "app/llm_cli.h"
 #include "app/ui_script.h"
@@ -53,27 +54,6 @@ using namespace crowd::sim;
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
-
-// An orbit camera around a point on the floor.
-struct Orbit {
-    float tx = 0, ty = 0;  // target [m]
-    float yaw = -90;       // direction from target to eye, CCW from +x [degrees]
-    float pitch = 55;      // above the horizon [degrees]
-    float distance = 40;   // [m]
-    render::Camera camera(float aspect) const {
-        render::Camera c;
-        const float p = pitch * kPi / 180, y = yaw * kPi / 180;
-        c.target[0] = tx, c.target[1] = ty, c.target[2] = 0;
-        c.eye[0] = tx + distance * std::cos(p) * std::cos(y);
-        c.eye[1] = ty + distance * std::cos(p) * std::sin(y);
-        c.eye[2] = distance * std::sin(p);
-        if (pitch > 89.0f) c.up[0] = -std::sin(y), c.up[1] = std::cos(y), c.up[2] = 0; // top-down: north up
-        (void)aspect;
-        c.fovYDeg = 45;
-        c.farZ = std::max(500.0f, distance * 4);
-        return c;
-    }
-};
 
 bool haveDisplay() {
     const char* x = std::getenv("DISPLAY");
@@ -342,14 +322,8 @@ int guiCommand(int argc, char** argv) {
             ed.items.recording = true;
         }
         std::string title;
-        Orbit orbit;
-        Rect framed{{0, 0}, {0, 0}}; // bounds the camera was last framed on: a new scene re-frames
-        auto frame = [&](const Rect& b) {
-            orbit.tx = (b.min.x + b.max.x) / 2, orbit.ty = (b.min.y + b.max.y) / 2;
-            orbit.distance = std::max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.25f;
-            framed = b;
-        };
-        frame(scenario->bounds);
+        CameraControl camera;
+        camera.frame(scenario->bounds);
         render::Framebuffer sceneFb;
         // First-person views render on their own thread in a hidden window's context.
         glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
@@ -392,8 +366,6 @@ int guiCommand(int argc, char** argv) {
         std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
-        bool dragging = false, dragMoved = false;
-        double dragX = 0, dragY = 0;
         int uiFrame = 0;
         std::vector<double> frameMs;
         // Where a UI frame's time goes [ms, summed]: scene build, 3D draw + pick + blit,
@@ -436,9 +408,7 @@ int guiCommand(int argc, char** argv) {
             const std::shared_ptr<const Snapshot> snapPtr = runner->snapshot();
             const Snapshot& snap = *snapPtr;
             const Scenario& sc = *snap.scenario;
-            if (sc.bounds.min.x != framed.min.x || sc.bounds.min.y != framed.min.y || sc.bounds.max.x != framed.max.x ||
-                sc.bounds.max.y != framed.max.y)
-                frame(sc.bounds);
+            camera.keepFramed(sc.bounds);
 
             // A brain picked in the run panel. Settings are checked here, on the UI thread,
             // so a bad one is a message, not a silent mind-less world.
@@ -558,7 +528,7 @@ int guiCommand(int argc, char** argv) {
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
             if (script.active()) {
-                const render::Camera cam = orbit.camera(float(fbw) / float(fbh));
+                const render::Camera cam = camera.camera(float(fbw) / float(fbh));
                 script.feed(io, ed.items, [&](float x, float y, float* wx, float* wy) {
                     const float p[3] = {x, y, 0};
                     return render::projectToWindow(cam, ww, wh, p, wx, wy);
@@ -573,50 +543,17 @@ int guiCommand(int argc, char** argv) {
             const double mx = mouseKnown ? double(io.MousePos.x) : -1, my = mouseKnown ? double(io.MousePos.y) : -1;
             const float sx = ww > 0 ? float(fbw) / float(ww) : 1, sy = wh > 0 ? float(fbh) / float(wh) : 1;
             const int px = int(mx * sx), py = fbh - 1 - int(my * sy);
-            bool click = false;
             // The editor's viewport tools come first; what they use, the camera ignores.
             bool editorUsed = false;
             if (!io.WantCaptureMouse || ed.dragging) {
                 Vec2 ground;
-                if (mouseKnown && render::floorUnderPixel(orbit.camera(float(fbw) / float(fbh)), ww, wh, float(mx), float(my), &ground))
+                if (mouseKnown && render::floorUnderPixel(camera.camera(float(fbw) / float(fbh)), ww, wh, float(mx), float(my), &ground))
                     editorUsed = ui::editorViewport(ed, ui, ground, ui.hovered, ImGui::IsMouseClicked(ImGuiMouseButton_Left),
                                                     ImGui::IsMouseDown(ImGuiMouseButton_Left),
                                                     ImGui::IsMouseReleased(ImGuiMouseButton_Left));
             }
-            if (editorUsed) dragging = false;
-            if (!io.WantCaptureMouse && !editorUsed) {
-                if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) dragging = true, dragMoved = false, dragX = mx, dragY = my;
-                if (io.MouseWheel != 0) orbit.distance = std::clamp(orbit.distance * std::pow(0.9f, io.MouseWheel), 2.0f, 800.0f);
-            }
-            if (dragging) {
-                const float dx = float(mx - dragX), dy = float(my - dragY);
-                if (std::abs(dx) + std::abs(dy) > 3) dragMoved = true;
-                if (dragMoved) {
-                    if (io.KeyShift || ImGui::IsMouseDown(ImGuiMouseButton_Middle)) { // pan
-                        const float k = orbit.distance * 0.0015f, y = orbit.yaw * kPi / 180;
-                        orbit.tx += k * (dx * std::sin(y) + dy * std::cos(y));
-                        orbit.ty += k * (-dx * std::cos(y) + dy * std::sin(y));
-                        ui.follow = false;
-                    } else if (!ui.topDown) { // orbit
-                        orbit.yaw -= dx * 0.3f;
-                        orbit.pitch = std::clamp(orbit.pitch + dy * 0.3f, 5.0f, 89.0f);
-                    }
-                    dragX = mx, dragY = my;
-                }
-                if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-                    dragging = false;
-                    click = !dragMoved;
-                }
-            }
-            if (ui.topDown) orbit.pitch = 89.9f;
-            else if (orbit.pitch > 89.0f) orbit.pitch = 60;
-            if (ui.follow && ui.selected >= 0 && ui.selected < int(snap.agentCount()))
-                orbit.tx = snap.pos[ui.selected].x, orbit.ty = snap.pos[ui.selected].y;
-            if (ui.focusGroupAgent >= 0 && ui.focusGroupAgent < int(snap.agentCount())) {
-                orbit.tx = snap.pos[ui.focusGroupAgent].x, orbit.ty = snap.pos[ui.focusGroupAgent].y;
-                orbit.distance = std::min(orbit.distance, 15.0f);
-                ui.focusGroupAgent = -1;
-            }
+            const bool click = camera.mouse(mx, my, editorUsed, ui);
+            camera.track(snap, ui);
 
             tick = std::chrono::steady_clock::now();
             // The selected agent's first-person view: asked of the view thread 8 times a
@@ -742,9 +679,9 @@ int guiCommand(int argc, char** argv) {
             // would overlap one already drawn (DrawOptions::declutterText), so what is shown
             // can be read, and a big crowd's texts cost what the screen holds.
             {
-                auto d2 = [&](const render::SceneText& t) {
-                    return (t.x - orbit.tx) * (t.x - orbit.tx) + (t.y - orbit.ty) * (t.y - orbit.ty);
-                };
+                const render::Camera view = camera.camera(float(fbw) / float(fbh));
+                const float tx = view.target[0], ty = view.target[1];
+                auto d2 = [&](const render::SceneText& t) { return (t.x - tx) * (t.x - tx) + (t.y - ty) * (t.y - ty); };
                 std::sort(scene.texts.begin(), scene.texts.end(), [&](const render::SceneText& a, const render::SceneText& b) {
                     return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
                 });
@@ -780,7 +717,7 @@ int guiCommand(int argc, char** argv) {
             // and the coarsest where bodies are a few pixels tall: a crowd seen whole.
             if (dopt.lowDetail) dopt.farLodPixels = 24;
             dopt.declutterText = true;
-            renderer.draw(scene, orbit.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
+            renderer.draw(scene, camera.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
             // The rasterizer starts on the 3D view now, while this thread builds the panels;
             // the view is read (pick) and put on the window after them.
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
