@@ -5,6 +5,7 @@ add_executable(crowdsim
   gui.cpp ui_script.cpp
   gui/options.cpp
   gui/camera_control.cpp
+  gui/timing.cpp
   view_worker.cpp
   vision_worker.cpp
   run_render.cpp

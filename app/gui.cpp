@@ -29,6 +29,7 @@
 
 #include "app/commands.h"
 #include "app/gui/camera_control.h"
+#include "app/gui/timing.h"
 #include "app/gui/options.h"
 #include "app/llm_cli.h"
 #include "app/ui_script.h"
@@ -352,10 +353,7 @@ int guiCommand(int argc, char** argv) {
             vision = std::make_shared<VisionWorker>(visionContext, vo, glLock);
             return vision;
         };
-        bool autoScale = o.renderScale == 0;
-        float renderScale = 1.0f; // 3D view resolution / window resolution while adapting [0.5..1]
-        const float fixedScale = o.renderScale > 0 ? float(o.renderScale) / 100.0f : 1.0f; // when not adapting
-        auto viewScale = [&] { return autoScale ? renderScale : fixedScale; };
+        ViewScale viewScale(o.renderScale);
         double lastMx = -1, lastMy = -1;
         render::Trails trails(150);
         int64_t trailFrame = -1;
@@ -366,44 +364,15 @@ int guiCommand(int argc, char** argv) {
         std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         Probe probe;
-        int uiFrame = 0;
-        std::vector<double> frameMs;
-        // Where a UI frame's time goes [ms, summed]: scene build, 3D draw + pick + blit,
-        // first-person view, panels, ImGui draw, swap.
-        enum Stage { kBuild, kDraw, kView, kPanels, kImgui, kSwap, kStages };
-        double stageMs[kStages] = {};
-        std::vector<std::array<double, kStages>> frameStages; // per frame, to explain the slow ones
-        std::array<double, kStages> thisFrame{};
-        auto tick = std::chrono::steady_clock::now();
-        auto lap = [&](int stage) {
-            const auto t = std::chrono::steady_clock::now();
-            const double d = std::chrono::duration<double, std::milli>(t - tick).count();
-            stageMs[stage] += d;
-            thisFrame[stage] += d;
-            tick = t;
-        };
-        auto start = std::chrono::steady_clock::now(), last = start;
-        // CPU time of the process (every thread: UI, simulation, the rasterizer's) and of
-        // this thread, for the exit report: on a software renderer it says what a frame costs
-        // when the wall clock is shared with other work.
-        auto threadCpu = [] {
-            timespec t{};
-            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-            return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
-        };
-        const std::clock_t cpuStart = std::clock();
-        long long imguiTriangles = 0; // summed over UI frames: the panels' cost is per triangle
-        const double uiCpuStart = threadCpu();
         int smokeReadyFrames = 0;
+        FrameClock clock;
+        clock.start();
 
         while (!status && !glfwWindowShouldClose(window)) {
             glfwPollEvents();
-            const auto now = std::chrono::steady_clock::now();
-            const double ms = std::chrono::duration<double, std::milli>(now - last).count();
-            last = now;
-            if (uiFrame > 0) frameMs.push_back(ms);
-            ui.fps = ui.fps == 0 ? 1000.0 / std::max(ms, 0.1) : ui.fps * 0.95 + 0.05 * 1000.0 / std::max(ms, 0.1);
-            if (o.quitAfter > 0 && std::chrono::duration<double>(now - start).count() > o.quitAfter) break;
+            clock.beginFrame(ui.fps);
+            const auto now = clock.frameStart();
+            if (o.quitAfter > 0 && clock.secondsRunning() > o.quitAfter) break;
 
             const std::shared_ptr<const Snapshot> snapPtr = runner->snapshot();
             const Snapshot& snap = *snapPtr;
@@ -507,7 +476,7 @@ int guiCommand(int argc, char** argv) {
             // --select: the agent is selected (and its inspector and view shown) at start, and
             // again if the run is rebuilt in the first second (a replay resets it, which clears
             // the selection); a smoke run selects at its frame.
-            const bool selectNow = o.smokePng.empty() ? o.smokeAgent >= 0 && uiFrame < 60 : snap.frame >= o.smokeFrames;
+            const bool selectNow = o.smokePng.empty() ? o.smokeAgent >= 0 && clock.frames() < 60 : snap.frame >= o.smokeFrames;
             if (selectNow && ui.selected < 0) {
                 for (int i = 0; i < int(sc.agents.size()); ++i)
                     if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
@@ -555,7 +524,7 @@ int guiCommand(int argc, char** argv) {
             const bool click = camera.mouse(mx, my, editorUsed, ui);
             camera.track(snap, ui);
 
-            tick = std::chrono::steady_clock::now();
+            clock.startStages();
             // The selected agent's first-person view: asked of the view thread 8 times a
             // second, shown when it is done. On llvmpipe every context's drawing goes through
             // the same rasterizer threads, so each view delays the main view a little; 8 Hz
@@ -608,7 +577,7 @@ int guiCommand(int argc, char** argv) {
                     ui.message(1, "inspector: cannot read " + ui.sentImageWanted + ": " + e);
                 }
             }
-            lap(kView);
+            clock.lap(FrameClock::kView);
 
             // The scene.
             if (trailGeneration != snap.status.generation) trails = render::Trails(150), trailGeneration = snap.status.generation;
@@ -686,20 +655,8 @@ int guiCommand(int argc, char** argv) {
                     return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
                 });
             }
-            // Dynamic resolution: on a software renderer the 3D view's fill rate decides the
-            // frame rate, so its resolution follows the measured UI frame time (the panels
-            // stay sharp; they are drawn at full size). It steers by the slow frames (the
-            // 27th of the last 30, about the 90th percentile), not the typical one: the aim
-            // is to stay at 30 FPS, not to average it. It steps down at 30 ms, leaving the
-            // slowest twentieth room below 33 ms, and up below 22 ms (one step up adds about
-            // a third of the 3D view's pixels).
-            if (autoScale && o.smokePng.empty() && frameMs.size() >= 30 && uiFrame % 30 == 0) {
-                std::vector<double> recent(frameMs.end() - 30, frameMs.end());
-                std::nth_element(recent.begin(), recent.begin() + 26, recent.end());
-                if (recent[26] > 30.0 && renderScale > 0.5f) renderScale -= 0.125f;
-                else if (recent[26] < 22.0 && renderScale < 1.0f) renderScale += 0.125f;
-            }
-            const float scale = viewScale();
+            if (o.smokePng.empty()) viewScale.adapt(clock.frameMs(), clock.frames());
+            const float scale = viewScale.scale();
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
             if (sceneFb.width() != rw || sceneFb.height() != rh) {
                 if (!sceneFb.create(rw, rh, &error, render::Framebuffer::kBgra)) {
@@ -708,7 +665,7 @@ int guiCommand(int argc, char** argv) {
                     break;
                 }
             }
-            lap(kBuild);
+            clock.lap(FrameClock::kBuild);
             sceneFb.bind();
             render::DrawOptions dopt;
             dopt.textScale = std::max(1.0f, 2.0f * scale);
@@ -730,7 +687,7 @@ int guiCommand(int argc, char** argv) {
                                   snap.goal[h] >= 0 ? sc.locations[snap.goal[h]].name.c_str() : "-");
             }
 
-            lap(kDraw);
+            clock.lap(FrameClock::kDraw);
             glViewport(0, 0, fbw, fbh);
 
             // Panels.
@@ -780,8 +737,8 @@ int guiCommand(int argc, char** argv) {
                     ImGui::MenuItem("locations", nullptr, &ui.overlays.locations);
                     ImGui::MenuItem("navmesh", nullptr, &ui.overlays.navmesh);
                     ImGui::Separator();
-                    ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &autoScale);
-                    ImGui::TextDisabled("3D view at %.0f%% of the window", viewScale() * 100);
+                    ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &viewScale.adapting());
+                    ImGui::TextDisabled("3D view at %.0f%% of the window", viewScale.scale() * 100);
                     ImGui::Separator();
                     const char* colours[] = {"colour by role", "colour by state", "colour by group"};
                     for (int c = 0; c < 3; ++c)
@@ -844,11 +801,11 @@ int guiCommand(int argc, char** argv) {
             ImGui::End();
 
             ImGui::Render();
-            lap(kPanels);
+            clock.lap(FrameClock::kPanels);
             // Hover and click: the ID attachment under the mouse (read when the mouse moved,
             // on a click, or every few frames as agents walk under a still mouse).
             const int qx = int(float(px) * scale), qy = int(float(py) * scale);
-            const bool look = click || mx != lastMx || my != lastMy || uiFrame % 6 == 0;
+            const bool look = click || mx != lastMx || my != lastMy || clock.frames() % 6 == 0;
             lastMx = mx, lastMy = my;
             if (io.WantCaptureMouse) ui.hovered = -1;
             else if (look && qx >= 0 && qy >= 0 && qx < rw && qy < rh) {
@@ -864,10 +821,10 @@ int guiCommand(int argc, char** argv) {
             compositor.draw(sceneFb.colorTexture(), fbw, fbh,
                             render::uncoveredRects(fbw, fbh, ui::opaqueWindowRects(sx, sy, fbh)), scale < 1.0f);
             glFlush(); // the composite in a scene of its own, not binned with the panels (see Compositor)
-            lap(kDraw);
+            clock.lap(FrameClock::kDraw);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-            imguiTriangles += ImGui::GetDrawData()->TotalIdxCount / 3;
-            lap(kImgui);
+            clock.countTriangles(ImGui::GetDrawData()->TotalIdxCount / 3);
+            clock.lap(FrameClock::kImgui);
 
             // Scripted run: once the frame is reached and the inspector has shown the agent
             // (and its view) for a few UI frames, save the window and quit.
@@ -911,61 +868,12 @@ int guiCommand(int argc, char** argv) {
             }
             glfwSwapBuffers(window);
             gl.unlock();
-            lap(kSwap);
-            frameStages.push_back(thisFrame);
-            thisFrame = {};
-            ++uiFrame;
+            clock.lap(FrameClock::kSwap);
+            clock.endFrame();
         }
-        if (!frameMs.empty()) {
-            std::vector<double> s = frameMs;
-            std::sort(s.begin(), s.end());
-            const double median = s[s.size() / 2], p95 = s[std::min(s.size() - 1, s.size() * 95 / 100)];
+        {
             const auto snap = runner ? runner->snapshot() : nullptr;
-            std::printf("crowdsim gui: %zu UI frames, median %.1f ms (%.0f FPS), p95 %.1f ms (%.0f FPS); %zu agents, sim frame %lld\n",
-                        s.size(), median, 1000.0 / median, p95, 1000.0 / p95, snap ? snap->agentCount() : size_t(0),
-                        snap ? (long long)snap->frame : 0LL);
-            // Frames per second as a frame counter shows it: frames in each whole second of the
-            // run after the first (start-up) one; the lowest and the median of those seconds.
-            std::vector<int> perSecond;
-            double clock = 0;
-            int inSecond = 0;
-            for (double f : frameMs) {
-                clock += f;
-                ++inSecond;
-                if (clock >= 1000.0) {
-                    perSecond.push_back(inSecond);
-                    clock -= 1000.0, inSecond = 0;
-                }
-            }
-            if (perSecond.size() > 2) {
-                std::vector<int> seconds(perSecond.begin() + 1, perSecond.end());
-                std::sort(seconds.begin(), seconds.end());
-                std::printf("crowdsim gui: FPS per whole second over %zu s: lowest %d, median %d\n", seconds.size(),
-                            seconds.front(), seconds[seconds.size() / 2]);
-            }
-            const double n = double(uiFrame > 0 ? uiFrame : 1);
-            std::printf("crowdsim gui: CPU per UI frame: %.1f ms in all threads, %.1f ms in the UI thread; panels: %.0f triangles\n",
-                        double(std::clock() - cpuStart) * 1000.0 / CLOCKS_PER_SEC / n, (threadCpu() - uiCpuStart) * 1000.0 / n,
-                        double(imguiTriangles) / n);
-            std::printf("crowdsim gui: 3D view at %.0f%% of the window at the end\n", viewScale() * 100);
-            std::printf("crowdsim gui: per UI frame: scene build %.1f ms, 3D draw %.1f ms, first-person view %.1f ms, "
-                        "panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
-                        stageMs[kBuild] / n, stageMs[kDraw] / n, stageMs[kView] / n, stageMs[kPanels] / n,
-                        stageMs[kImgui] / n, stageMs[kSwap] / n);
-            // The slowest tenth of the frames, stage by stage: what a p95 is made of.
-            const double p90 = s[std::min(s.size() - 1, s.size() * 90 / 100)];
-            std::array<double, kStages> slow{};
-            int slowCount = 0;
-            for (size_t k = 0; k < frameMs.size() && k < frameStages.size(); ++k)
-                if (frameMs[k] >= p90) {
-                    for (int st = 0; st < kStages; ++st) slow[st] += frameStages[k][st];
-                    ++slowCount;
-                }
-            if (slowCount > 0)
-                std::printf("crowdsim gui: slowest tenth (>= %.1f ms): scene build %.1f ms, 3D draw %.1f ms, first-person "
-                            "view %.1f ms, panels %.1f ms, ImGui draw %.1f ms, swap %.1f ms\n",
-                            p90, slow[kBuild] / slowCount, slow[kDraw] / slowCount, slow[kView] / slowCount,
-                            slow[kPanels] / slowCount, slow[kImgui] / slowCount, slow[kSwap] / slowCount);
+            clock.report(snap ? snap->agentCount() : size_t(0), snap ? (long long)snap->frame : 0LL, viewScale.scale());
         }
         // What the editor holds and what the run did at exit (scripts and their tests read it).
         std::printf("crowdsim gui: scene %s: %zu agents, %s\n", ed.doc.path().empty() ? "untitled" : ed.doc.path().c_str(),
