@@ -6,6 +6,7 @@ add_executable(crowdsim
   gui/options.cpp
   gui/camera_control.cpp
   gui/timing.cpp
+  gui/llm_form.cpp
   view_worker.cpp
   vision_worker.cpp
   run_render.cpp

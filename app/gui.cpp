@@ -29,6 +29,7 @@
 
 #include "app/commands.h"
 #include "app/gui/camera_control.h"
+#include "app/gui/llm_form.h"
 #include "app/gui/timing.h"
 #include "app/gui/options.h"
 #include "app/llm_cli.h"
@@ -38,7 +39,6 @@
 #include "render/composite.h"
 #include "render/image.h"
 #include "llm/llm_brain.h"
-#include "llm/probe.h"
 #include "render/renderer.h"
 #include "render/snapshot_scene.h"
 #include "sim/perception/perception.h"
@@ -86,106 +86,6 @@ render::Pixels readWindow(int w, int h) {
     for (int y = 0; y < h; ++y)
         std::copy_n(rows.data() + size_t(h - 1 - y) * w * 3, size_t(w) * 3, p.data.data() + size_t(y) * w * 3);
     return p;
-}
-
-// Tests the LLM endpoints of the environment's settings without blocking the UI.
-struct Probe {
-    LlmOptions options; ///< The app's LLM settings (flags on top of the environment).
-    std::mutex mutex;
-    std::string result;
-    std::atomic<bool> running{false};
-    std::thread thread;
-    ~Probe() {
-        if (thread.joinable()) thread.join();
-    }
-    void start() {
-        if (thread.joinable()) thread.join();
-        running = true;
-        result = "testing...";
-        thread = std::thread([this] {
-            LlmOptions lo = options;
-            std::string e, text;
-            std::vector<std::string> problems;
-            if (!lo.finish(&e)) problems.push_back(e);
-            for (const std::string& p : lo.config.check()) problems.push_back(p);
-            for (const std::string& p : problems) text += (text.empty() ? "" : "\n") + p;
-            if (problems.empty()) {
-                const llm::ProbeReport rep = llm::probeServers(lo.config);
-                for (const std::string& p : rep.passed) text += (text.empty() ? "" : "\n") + ("ok: " + p);
-                for (const std::string& w : rep.warnings) text += (text.empty() ? "" : "\n") + ("warning: " + w);
-                if (!rep.ok) text += (text.empty() ? "" : "\n") + ("failed: " + rep.error);
-            }
-            std::lock_guard<std::mutex> lock(mutex);
-            result = text;
-            running = false;
-        });
-    }
-    void copyTo(ui::UiState& ui) {
-        std::lock_guard<std::mutex> lock(mutex);
-        ui.llmProbe = result;
-        ui.llmProbing = running;
-    }
-};
-
-// The LLM window's form from the app's LLM options (the key is never copied into it).
-ui::LlmForm formOf(const LlmOptions& lo) {
-    const llm::LlmConfig& c = lo.config;
-    ui::LlmForm f;
-    for (const llm::Endpoint& ep : c.endpoints) f.endpoints += ep.baseUrl + "," + std::to_string(ep.maxInFlight) + "\n";
-    f.dialogModel = c.dialogModel;
-    f.movementModel = c.movementModel;
-    f.keyFromEnvironment = !c.apiKey.empty();
-    f.concurrency = lo.concurrency > 0 ? lo.concurrency : 8;
-    f.jsonSchema = c.structured == llm::StructuredMode::JsonSchema;
-    f.vision = c.vision;
-    f.imageWidth = c.imageWidth, f.imageHeight = c.imageHeight;
-    f.maxTokens = c.maxTokens;
-    f.temperature = float(c.temperature);
-    f.context = c.contextTokens;
-    return f;
-}
-
-// The app's LLM options with the form's values on top of `base`; false with `error` naming
-// every wrong setting (the same checks as crowdsim run's flags).
-bool optionsOf(const ui::LlmForm& f, const LlmOptions& base, LlmOptions* out, std::string* error) {
-    LlmOptions lo = base;
-    llm::LlmConfig& c = lo.config;
-    c.endpoints.clear();
-    lo.explicitLimit.clear();
-    lo.endpointFlags = true;
-    std::string problems;
-    size_t at = 0;
-    while (at < f.endpoints.size()) {
-        const size_t nl = std::min(f.endpoints.find('\n', at), f.endpoints.size());
-        std::string line = f.endpoints.substr(at, nl - at);
-        at = nl + 1;
-        while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) line.pop_back();
-        if (line.empty()) continue;
-        llm::Endpoint ep;
-        std::string e;
-        if (!llm::parseEndpoint(line, ep, &e)) problems += (problems.empty() ? "" : "\n") + e;
-        c.endpoints.push_back(ep);
-        lo.explicitLimit.push_back(line.find(',') != std::string::npos);
-    }
-    c.dialogModel = f.dialogModel;
-    c.movementModel = f.movementModel;
-    if (!f.key.empty()) c.apiKey = f.key;
-    lo.concurrency = f.concurrency;
-    c.structured = f.jsonSchema ? llm::StructuredMode::JsonSchema : llm::StructuredMode::JsonObject;
-    c.vision = f.vision;
-    c.imageWidth = f.imageWidth, c.imageHeight = f.imageHeight;
-    c.maxTokens = f.maxTokens;
-    c.temperature = f.temperature;
-    c.contextTokens = f.context;
-    std::string e;
-    if (!lo.finish(&e)) problems += (problems.empty() ? "" : "\n") + e;
-    for (const std::string& p : c.check()) problems += (problems.empty() ? "" : "\n") + p;
-    if (!problems.empty()) {
-        *error = problems;
-        return false;
-    }
-    *out = std::move(lo);
-    return true;
 }
 
 } // namespace
@@ -363,7 +263,7 @@ int guiCommand(int argc, char** argv) {
         GLuint sentTex = 0;              // the image of the LLM exchange the inspector shows
         std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
-        Probe probe;
+        ConnectionProbe probe;
         int smokeReadyFrames = 0;
         FrameClock clock;
         clock.start();
@@ -466,11 +366,12 @@ int guiCommand(int argc, char** argv) {
                 runner->play();
             }
             // The LLM panel's test-connection button: probes on a thread of its own.
-            if (ui.llmProbeRequested && !probe.running) {
+            if (ui.llmProbeRequested && !probe.running()) {
+                LlmOptions lo;
                 std::string e;
-                if (!optionsOf(ui.llmForm, o.llm, &probe.options, &e)) probe.options = o.llm; // the probe names the problem
+                if (!optionsOf(ui.llmForm, o.llm, &lo, &e)) lo = o.llm; // the probe names the problem
                 ui.llmProbeRequested = false;
-                probe.start();
+                probe.start(std::move(lo));
             }
             probe.copyTo(ui);
             // --select: the agent is selected (and its inspector and view shown) at start, and
