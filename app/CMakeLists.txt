@@ -7,6 +7,7 @@ add_executable(crowdsim
   gui/camera_control.cpp
   gui/timing.cpp
   gui/llm_form.cpp
+  gui/minds.cpp
   view_worker.cpp
   vision_worker.cpp
   run_render.cpp

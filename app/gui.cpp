@@ -29,7 +29,7 @@
 
 #include "app/commands.h"
 #include "app/gui/camera_control.h"
-#include "app/gui/llm_form.h"
+#include "app/gui/minds.h"
 #include "app/gui/timing.h"
 #include "app/gui/options.h"
 #include "app/llm_cli.h"
@@ -169,15 +169,14 @@ int guiCommand(int argc, char** argv) {
             std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
             status = 1;
         }
+        // This thread holds glLock for each frame's GL calls, from the first to the swap, and
+        // lets go between frames: the view threads draw then (see ViewWorker). Declared
+        // before the workers, so it outlives them.
+        std::mutex glLock;
+        ui::UiState ui;
+        auto minds = std::make_unique<Minds>(window, glLock, o);
         RunnerOptions ro;
-        ro.brain = [](const Scenario& sc, uint64_t seed) -> std::unique_ptr<Brain> {
-            (void)sc;
-            return std::make_unique<RuleBrain>(seed);
-        };
-        ro.brainName = "rule";
-        // With another mind asked for, the run waits for it (first UI frame) before playing.
-        ro.playing = !o.paused && o.brain == "rule";
-        bool startWhenSwitched = !o.paused && o.brain != "rule";
+        minds->configure(ro, ui);
         ro.speed = o.smokePng.empty() ? o.speed : 0;
         if (!o.smokePng.empty()) ro.stopAtFrame = o.smokeFrames;
         ro.world.schedule = o.realtime ? Schedule::Realtime : Schedule::Lockstep;
@@ -193,8 +192,6 @@ int guiCommand(int argc, char** argv) {
             status = 1;
         }
 
-        ui::UiState ui;
-        ui.llmForm = formOf(o.llm);
         if (!o.show.empty()) ui.overlays = ui::Overlays{false, false, false, false, false, false, false, false, false};
         for (size_t at = 0; at < o.show.size() && o.show != "none";) {
             const size_t end = std::min(o.show.find(',', at), o.show.size());
@@ -207,12 +204,6 @@ int guiCommand(int argc, char** argv) {
                        : what == "locations" ? &ui.overlays.locations : nullptr;
             if (flag) *flag = true;
             else ui.message(1, "--show: no overlay '" + what + "' (paths, goals, links, groups, trails, labels, bubbles, navmesh, locations)");
-        }
-        if (o.brain != "rule") {
-            // The world starts with the rule brain; the first UI frame switches (with the
-            // settings checked and any problem shown in the status line).
-            if (o.brain.rfind("replay:", 0) == 0) ui.replayDir = o.brain.substr(7), ui.brainRequest = "replay";
-            else ui.brainRequest = o.brain;
         }
         UiScript script;
         if (!o.script.empty()) {
@@ -230,29 +221,9 @@ int guiCommand(int argc, char** argv) {
         glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
         GLFWwindow* viewContext = glfwCreateWindow(16, 16, "crowdsim views", nullptr, nullptr);
         glfwMakeContextCurrent(window);
-        // This thread holds glLock for each frame's GL calls, from the first to the swap, and
-        // lets go between frames: the view worker draws then (see ViewWorker). Declared
-        // before the worker, so it outlives it.
-        std::mutex glLock;
         std::unique_ptr<ViewWorker> views;
         if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240, glLock);
         else ui.message(1, "no second GL context: first-person views are off");
-        // The minds' first-person views (--llm-vision on): made when a vision mind first
-        // starts, in a hidden window of their own, and kept for the session.
-        GLFWwindow* visionContext = nullptr;
-        std::shared_ptr<VisionWorker> vision;
-        auto visionFor = [&](const llm::LlmConfig& cfg) -> std::shared_ptr<VisionWorker> {
-            if (vision) return vision;
-            glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
-            visionContext = glfwCreateWindow(16, 16, "crowdsim minds' views", nullptr, nullptr);
-            glfwMakeContextCurrent(window);
-            if (!visionContext) return nullptr;
-            render::VisionOptions vo;
-            vo.width = cfg.imageWidth;
-            vo.height = cfg.imageHeight;
-            vision = std::make_shared<VisionWorker>(visionContext, vo, glLock);
-            return vision;
-        };
         ViewScale viewScale(o.renderScale);
         double lastMx = -1, lastMy = -1;
         render::Trails trails(150);
@@ -263,7 +234,6 @@ int guiCommand(int argc, char** argv) {
         GLuint sentTex = 0;              // the image of the LLM exchange the inspector shows
         std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
-        ConnectionProbe probe;
         int smokeReadyFrames = 0;
         FrameClock clock;
         clock.start();
@@ -279,101 +249,7 @@ int guiCommand(int argc, char** argv) {
             const Scenario& sc = *snap.scenario;
             camera.keepFramed(sc.bounds);
 
-            // A brain picked in the run panel. Settings are checked here, on the UI thread,
-            // so a bad one is a message, not a silent mind-less world.
-            if (ui.llmForm.applyRequested) {
-                ui.llmForm.applyRequested = false;
-                LlmOptions lo;
-                std::string e;
-                if (optionsOf(ui.llmForm, o.llm, &lo, &e)) {
-                    o.llm = std::move(lo);
-                    ui.brainRequest = "llm"; // a new mind on the running scene
-                } else {
-                    for (size_t a = 0; a < e.size();) {
-                        const size_t b = std::min(e.find('\n', a), e.size());
-                        ui.message(2, "LLM settings: " + e.substr(a, b - a));
-                        a = b + 1;
-                    }
-                }
-            }
-            if (!ui.brainRequest.empty()) {
-                const std::string want = ui.brainRequest;
-                ui.brainRequest.clear();
-                if (want == "rule") {
-                    runner->setBrain("rule", [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); });
-                    runner->setViewSource(nullptr, false);
-                } else if (want == "none") {
-                    runner->setBrain("none", nullptr);
-                    runner->setViewSource(nullptr, false);
-                } else if (want == "llm") {
-                    LlmOptions lo = o.llm;
-                    std::string problem;
-                    std::vector<std::string> problems;
-                    if (lo.config.dialogModel.empty()) lo.config.dialogModel = sc.params.llmModel;
-                    if (lo.config.movementModel.empty()) lo.config.movementModel = sc.params.llmModel;
-                    if (!lo.finish(&problem)) problems.push_back(problem);
-                    for (const std::string& p : lo.config.check()) problems.push_back(p);
-                    if (!problems.empty()) {
-                        for (const std::string& p : problems) ui.message(2, "LLM: " + p);
-                    } else {
-                        const llm::LlmConfig cfg = lo.config;
-                        // One folder per session, and in it one record per mind the runner
-                        // makes (brain switch, reset, schedule change): a record is never
-                        // truncated, nor written by two minds at once.
-                        char stamp[32];
-                        const std::time_t now = std::time(nullptr);
-                        std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-                        const std::string dir =
-                            (fs::path("out") / ("gui-" + fs::path(o.scenario).stem().string() + "-" + stamp)).string();
-                        auto generation = std::make_shared<std::atomic<int>>(0);
-                        runner->setBrain("llm", [cfg, dir, generation](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
-                            const std::string genDir = (fs::path(dir) / ("mind-" + std::to_string(++*generation))).string();
-                            std::error_code ec;
-                            fs::create_directories(genDir, ec);
-                            std::string e;
-                            // The schedule can change under a mind (a rebuild), so the record does not claim one.
-                            auto b = llm::LlmBrain::create(cfg, genDir, &e, "");
-                            if (!b) std::fprintf(stderr, "crowdsim gui: the LLM brain cannot start: %s\n", e.c_str());
-                            return b;
-                        });
-                        ui.message(0, "LLM brain on; exchanges recorded in " + dir + "/mind-N/llm.jsonl");
-                        // With vision on, deciding agents perceive through rendered views and
-                        // the model gets the image; otherwise the geometric perception.
-                        std::shared_ptr<VisionWorker> v = cfg.vision ? visionFor(cfg) : nullptr;
-                        if (cfg.vision && !v) ui.message(2, "LLM: no GL context for the minds' views: they perceive geometrically, without images");
-                        runner->setViewSource(v, v != nullptr);
-                    }
-                } else if (want == "replay") {
-                    const std::string dir = ui.replayDir, prompts = LlmOptions{}.config.promptDir;
-                    LlmOptions lo;
-                    std::string e;
-                    lo.finish(&e);
-                    const std::string promptDir = lo.config.promptDir.empty() ? prompts : lo.config.promptDir;
-                    if (dir.empty()) ui.message(1, "replay: type the folder of a recorded run (it holds llm.jsonl)");
-                    else if (!llm::ReplayBrain::create(dir, promptDir, &e)) ui.message(2, "replay: " + e);
-                    else {
-                        runner->setBrain("replay:" + dir, [dir, promptDir](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
-                            std::string err;
-                            return llm::ReplayBrain::create(dir, promptDir, &err);
-                        });
-                        runner->reset(); // a replay reproduces a run from its start
-                        ui.message(0, "replaying " + dir);
-                    }
-                }
-            }
-            if (startWhenSwitched) {
-                startWhenSwitched = false;
-                runner->play();
-            }
-            // The LLM panel's test-connection button: probes on a thread of its own.
-            if (ui.llmProbeRequested && !probe.running()) {
-                LlmOptions lo;
-                std::string e;
-                if (!optionsOf(ui.llmForm, o.llm, &lo, &e)) lo = o.llm; // the probe names the problem
-                ui.llmProbeRequested = false;
-                probe.start(std::move(lo));
-            }
-            probe.copyTo(ui);
+            minds->update(*runner, sc, ui);
             // --select: the agent is selected (and its inspector and view shown) at start, and
             // again if the run is rebuilt in the first second (a replay resets it, which clears
             // the selection); a smoke run selects at its frame.
@@ -795,8 +671,7 @@ int guiCommand(int argc, char** argv) {
                                                                                    : "none");
         }
         runner.reset(); // first: its world may wait on the vision thread
-        vision.reset();
-        if (visionContext) glfwDestroyWindow(visionContext);
+        minds.reset();
         views.reset();
         if (viewContext) glfwDestroyWindow(viewContext);
         if (viewTex) glDeleteTextures(1, &viewTex);
