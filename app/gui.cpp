@@ -29,6 +29,7 @@
 
 #include "app/commands.h"
 #include "app/gui/camera_control.h"
+#include "app/gui/inspector_images.h"
 #include "app/gui/minds.h"
 #include "app/gui/timing.h"
 #include "app/gui/options.h"
@@ -217,22 +218,12 @@ int guiCommand(int argc, char** argv) {
         CameraControl camera;
         camera.frame(scenario->bounds);
         render::Framebuffer sceneFb;
-        // First-person views render on their own thread in a hidden window's context.
-        glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
-        GLFWwindow* viewContext = glfwCreateWindow(16, 16, "crowdsim views", nullptr, nullptr);
-        glfwMakeContextCurrent(window);
-        std::unique_ptr<ViewWorker> views;
-        if (viewContext) views = std::make_unique<ViewWorker>(viewContext, 320, 240, glLock);
-        else ui.message(1, "no second GL context: first-person views are off");
+        auto images = std::make_unique<InspectorImages>(window, glLock, ui);
         ViewScale viewScale(o.renderScale);
         double lastMx = -1, lastMy = -1;
         render::Trails trails(150);
         int64_t trailFrame = -1;
         uint64_t trailGeneration = ~0ull;
-        GLuint viewTex = 0;
-        int viewTexW = 0, viewTexH = 0; // its allocated size [px]
-        GLuint sentTex = 0;              // the image of the LLM exchange the inspector shows
-        std::chrono::steady_clock::time_point lastViewRequest{};
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         int smokeReadyFrames = 0;
         FrameClock clock;
@@ -302,58 +293,7 @@ int guiCommand(int argc, char** argv) {
             camera.track(snap, ui);
 
             clock.startStages();
-            // The selected agent's first-person view: asked of the view thread 8 times a
-            // second, shown when it is done. On llvmpipe every context's drawing goes through
-            // the same rasterizer threads, so each view delays the main view a little; 8 Hz
-            // keeps the picture current. Uploaded before this frame's 3D view is queued:
-            // llvmpipe makes a texture upload wait for the rendering queued before it.
-            if (views) {
-                if (ui.selected >= 0 && ui.selected < int(snap.agentCount()) &&
-                    std::chrono::duration<double>(now - lastViewRequest).count() >= 0.125) {
-                    views->request(snapPtr, ui.selected);
-                    lastViewRequest = now;
-                }
-                render::Pixels px3;
-                int64_t viewFrame = -1;
-                int viewAgent = -1;
-                if (views->take(px3, &viewFrame, &viewAgent) && viewAgent == ui.selected && px3.channels == 4) {
-                    // RGBA rows from the bottom into an RGBA texture of the same size: a copy
-                    // (the inspector shows it with v flipped).
-                    if (!viewTex) glGenTextures(1, &viewTex);
-                    glBindTexture(GL_TEXTURE_2D, viewTex);
-                    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-                    if (viewTexW != px3.width || viewTexH != px3.height) {
-                        viewTexW = px3.width, viewTexH = px3.height;
-                        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-                        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-                        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, px3.width, px3.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-                    }
-                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, px3.width, px3.height, GL_RGBA, GL_UNSIGNED_BYTE, px3.data.data());
-                    ui.viewTexture = viewTex, ui.viewWidth = px3.width, ui.viewHeight = px3.height, ui.viewFrame = viewFrame;
-                }
-                if (ui.selected < 0) ui.viewFrame = -1, ui.viewTexture = 0;
-                if (const std::string e = views->error(); !e.empty() && (ui.messages.empty() || ui.messages.back().second != e))
-                    ui.message(2, e);
-            }
-            // The image of an LLM exchange the inspector asked for, read from the mind's record.
-            if (!ui.sentImageWanted.empty() && ui.sentImageWanted != ui.sentImageLoaded) {
-                render::Pixels png;
-                std::string e;
-                ui.sentImageLoaded = ui.sentImageWanted;
-                if (render::readPng(ui.sentImageWanted, png, &e) && (png.channels == 3 || png.channels == 4)) {
-                    if (!sentTex) glGenTextures(1, &sentTex);
-                    glBindTexture(GL_TEXTURE_2D, sentTex);
-                    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-                    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-                    const GLenum fmt = png.channels == 4 ? GL_RGBA : GL_RGB;
-                    glTexImage2D(GL_TEXTURE_2D, 0, GLint(fmt), png.width, png.height, 0, fmt, GL_UNSIGNED_BYTE, png.data.data());
-                    ui.sentImageTexture = sentTex, ui.sentImageWidth = png.width, ui.sentImageHeight = png.height;
-                } else {
-                    ui.sentImageTexture = 0;
-                    ui.message(1, "inspector: cannot read " + ui.sentImageWanted + ": " + e);
-                }
-            }
+            images->update(snapPtr, now, ui);
             clock.lap(FrameClock::kView);
 
             // The scene.
@@ -672,10 +612,7 @@ int guiCommand(int argc, char** argv) {
         }
         runner.reset(); // first: its world may wait on the vision thread
         minds.reset();
-        views.reset();
-        if (viewContext) glfwDestroyWindow(viewContext);
-        if (viewTex) glDeleteTextures(1, &viewTex);
-        if (sentTex) glDeleteTextures(1, &sentTex);
+        images.reset();
     }
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
