@@ -31,6 +31,7 @@
 #include "app/gui/camera_control.h"
 #include "app/gui/inspector_images.h"
 #include "app/gui/minds.h"
+#include "app/gui/viewport_scene.h"
 #include "app/gui/timing.h"
 #include "app/gui/options.h"
 #include "app/llm_cli.h"
@@ -54,8 +55,6 @@ namespace fs = std::filesystem;
 using namespace crowd::sim;
 
 namespace {
-
-constexpr float kPi = 3.14159265358979f;
 
 bool haveDisplay() {
     const char* x = std::getenv("DISPLAY");
@@ -193,19 +192,7 @@ int guiCommand(int argc, char** argv) {
             status = 1;
         }
 
-        if (!o.show.empty()) ui.overlays = ui::Overlays{false, false, false, false, false, false, false, false, false};
-        for (size_t at = 0; at < o.show.size() && o.show != "none";) {
-            const size_t end = std::min(o.show.find(',', at), o.show.size());
-            const std::string what = o.show.substr(at, end - at);
-            at = end + 1;
-            bool* flag = what == "paths" ? &ui.overlays.paths : what == "goals" ? &ui.overlays.goals
-                       : what == "links" ? &ui.overlays.cohesionLinks : what == "groups" ? &ui.overlays.dialogGroups
-                       : what == "trails" ? &ui.overlays.trails : what == "labels" ? &ui.overlays.idLabels
-                       : what == "bubbles" ? &ui.overlays.speechBubbles : what == "navmesh" ? &ui.overlays.navmesh
-                       : what == "locations" ? &ui.overlays.locations : nullptr;
-            if (flag) *flag = true;
-            else ui.message(1, "--show: no overlay '" + what + "' (paths, goals, links, groups, trails, labels, bubbles, navmesh, locations)");
-        }
+        showOverlays(o.show, ui);
         UiScript script;
         if (!o.script.empty()) {
             if (!script.load(o.script, &error)) {
@@ -221,9 +208,7 @@ int guiCommand(int argc, char** argv) {
         auto images = std::make_unique<InspectorImages>(window, glLock, ui);
         ViewScale viewScale(o.renderScale);
         double lastMx = -1, lastMy = -1;
-        render::Trails trails(150);
-        int64_t trailFrame = -1;
-        uint64_t trailGeneration = ~0ull;
+        ViewportScene viewportScene;
         bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
         int smokeReadyFrames = 0;
         FrameClock clock;
@@ -296,82 +281,8 @@ int guiCommand(int argc, char** argv) {
             images->update(snapPtr, now, ui);
             clock.lap(FrameClock::kView);
 
-            // The scene.
-            if (trailGeneration != snap.status.generation) trails = render::Trails(150), trailGeneration = snap.status.generation;
-            const SimState drawable = render::drawableState(snap);
-            if (snap.frame / 10 != trailFrame) trails.record(drawable), trailFrame = snap.frame / 10;
-            render::SceneOptions so;
-            so.colorBy = render::ColorBy(std::clamp(ui.colorBy, 0, 2));
-            so.paths = ui.overlays.paths;
-            so.goals = ui.overlays.goals;
-            so.locations = ui.overlays.locations;
-            so.cohesionLinks = ui.overlays.cohesionLinks;
-            so.dialogGroups = ui.overlays.dialogGroups;
-            so.speechBubbles = ui.overlays.speechBubbles;
-            so.idLabels = ui.overlays.idLabels;
-            so.trails = ui.overlays.trails ? &trails : nullptr;
-            so.env = sc.envMesh;
-            render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
-            if (ui.overlays.navmesh && snap.navPolygons)
-                for (const std::vector<Vec2>& poly : *snap.navPolygons) {
-                    render::SceneLine l;
-                    l.points = poly;
-                    l.closed = true;
-                    l.width = 0.04f;
-                    l.z = 0.03f;
-                    l.color = {0.1f, 0.75f, 0.3f, 0.8f};
-                    scene.lines.push_back(std::move(l));
-                }
-            // The editor: the wall being drawn and the picked thing.
-            if (!ed.wallDraft.empty()) {
-                render::SceneLine l;
-                l.points = ed.wallDraft;
-                l.width = 0.12f;
-                l.z = 0.05f;
-                l.color = {1.0f, 0.85f, 0.2f, 0.9f};
-                scene.lines.push_back(std::move(l));
-            }
-            if (ed.pick != ui::Pick::None) {
-                const Scenario& doc = ed.doc.current();
-                const int k = ed.pickIndex;
-                Vec2 c{};
-                float r = 0.6f;
-                bool any = true;
-                if (ed.pick == ui::Pick::Location && k < int(doc.locations.size())) c = doc.locations[k].position, r = doc.locations[k].radius + 0.2f;
-                else if (ed.pick == ui::Pick::Obstacle && k < int(doc.obstacles.size())) c = doc.obstacles[k].center, r = 0.5f * std::hypot(doc.obstacles[k].size.x, doc.obstacles[k].size.y) + 0.2f;
-                else if (ed.pick == ui::Pick::Object && k < int(doc.objects.size())) c = doc.objects[k].position, r = 0.5f;
-                else if (ed.pick == ui::Pick::Wall && k < int(doc.walls.size())) {
-                    render::SceneLine l;
-                    l.points = doc.walls[k].points;
-                    l.width = doc.walls[k].thickness + 0.15f;
-                    l.z = 0.06f;
-                    l.color = {1.0f, 0.85f, 0.2f, 0.7f};
-                    scene.lines.push_back(std::move(l));
-                    any = false;
-                } else any = false;
-                if (any) {
-                    render::SceneLine l;
-                    for (int s = 0; s < 40; ++s)
-                        l.points.push_back({c.x + r * std::cos(s * 2 * kPi / 40), c.y + r * std::sin(s * 2 * kPi / 40)});
-                    l.closed = true;
-                    l.width = 0.08f;
-                    l.z = 0.06f;
-                    l.color = {1.0f, 0.85f, 0.2f, 0.9f};
-                    scene.lines.push_back(std::move(l));
-                }
-            }
-            // Labels and bubbles: speech bubbles first, then labels, each nearest the camera's
-            // target first. The renderer draws them in this order and leaves out any that
-            // would overlap one already drawn (DrawOptions::declutterText), so what is shown
-            // can be read, and a big crowd's texts cost what the screen holds.
-            {
-                const render::Camera view = camera.camera(float(fbw) / float(fbh));
-                const float tx = view.target[0], ty = view.target[1];
-                auto d2 = [&](const render::SceneText& t) { return (t.x - tx) * (t.x - tx) + (t.y - ty) * (t.y - ty); };
-                std::sort(scene.texts.begin(), scene.texts.end(), [&](const render::SceneText& a, const render::SceneText& b) {
-                    return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
-                });
-            }
+            const render::Camera view = camera.camera(float(fbw) / float(fbh));
+            const render::RenderScene scene = viewportScene.build(snap, ui, ed, view.target[0], view.target[1]);
             if (o.smokePng.empty()) viewScale.adapt(clock.frameMs(), clock.frames());
             const float scale = viewScale.scale();
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));

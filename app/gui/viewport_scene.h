@@ -1,0 +1,44 @@
+// What the 3D view shows each UI frame: the snapshot's crowd with the overlays the View
+// menu (or --show) turns on, the navmesh, the editor's wall being drawn and the thing it
+// picked, and the texts in the order the renderer's decluttering keeps them. Thread rule:
+// main thread only.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace crowd::render {
+struct RenderScene;
+class Trails;
+} // namespace crowd::render
+namespace crowd::sim {
+struct Snapshot;
+}
+namespace crowd::ui {
+struct EditorState;
+struct UiState;
+} // namespace crowd::ui
+
+namespace crowd::app {
+
+/// Turns on the overlays `show` names (--show: comma-separated, "none": none; empty: the
+/// defaults stay); an unknown name is a warning in the status line.
+void showOverlays(const std::string& show, ui::UiState& ui);
+
+class ViewportScene {
+public:
+    ViewportScene();
+    ~ViewportScene();
+    /// The render scene of `snap`; texts nearest the camera's target (`targetX`, `targetY`
+    /// [m]) come first.
+    render::RenderScene build(const sim::Snapshot& snap, const ui::UiState& ui, const ui::EditorState& ed,
+                              float targetX, float targetY);
+
+private:
+    std::unique_ptr<render::Trails> mTrails;
+    int64_t mTrailFrame = -1;
+    uint64_t mTrailGeneration = ~0ull;
+};
+
+} // namespace crowd::app
