@@ -31,6 +31,7 @@
 #include "app/gui/camera_control.h"
 #include "app/gui/inspector_images.h"
 #include "app/gui/minds.h"
+#include "app/gui/viewport.h"
 #include "app/gui/viewport_scene.h"
 #include "app/gui/timing.h"
 #include "app/gui/options.h"
@@ -162,10 +163,9 @@ int guiCommand(int argc, char** argv) {
 
     int status = 0;
     {
-        render::Renderer renderer;
-        render::Compositor compositor;
+        Viewport viewport;
         std::string error;
-        if (!renderer.init(&error) || !compositor.init(&error)) {
+        if (!viewport.init(&error)) {
             std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
             status = 1;
         }
@@ -204,7 +204,6 @@ int guiCommand(int argc, char** argv) {
         std::string title;
         CameraControl camera;
         camera.frame(scenario->bounds);
-        render::Framebuffer sceneFb;
         auto images = std::make_unique<InspectorImages>(window, glLock, ui);
         ViewScale viewScale(o.renderScale);
         double lastMx = -1, lastMy = -1;
@@ -286,27 +285,13 @@ int guiCommand(int argc, char** argv) {
             if (o.smokePng.empty()) viewScale.adapt(clock.frameMs(), clock.frames());
             const float scale = viewScale.scale();
             const int rw = std::max(1, int(std::lround(fbw * scale))), rh = std::max(1, int(std::lround(fbh * scale)));
-            if (sceneFb.width() != rw || sceneFb.height() != rh) {
-                if (!sceneFb.create(rw, rh, &error, render::Framebuffer::kBgra)) {
-                    std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
-                    status = 1;
-                    break;
-                }
+            if (!viewport.resize(rw, rh, &error)) {
+                std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+                status = 1;
+                break;
             }
             clock.lap(FrameClock::kBuild);
-            sceneFb.bind();
-            render::DrawOptions dopt;
-            dopt.textScale = std::max(1.0f, 2.0f * scale);
-            // Hundreds of bodies: the coarse mesh (on a software renderer vertices dominate).
-            dopt.lowDetail = snap.agentCount() > 300;
-            // and the coarsest where bodies are a few pixels tall: a crowd seen whole.
-            if (dopt.lowDetail) dopt.farLodPixels = 24;
-            dopt.declutterText = true;
-            renderer.draw(scene, camera.camera(float(fbw) / float(fbh)), 0, 0, rw, rh, dopt);
-            // The rasterizer starts on the 3D view now, while this thread builds the panels;
-            // the view is read (pick) and put on the window after them.
-            glBindFramebuffer(GL_FRAMEBUFFER, 0);
-            glFlush();
+            viewport.draw(scene, view, scale, snap.agentCount());
             // Hover tooltip: what the mouse was over in the last picked frame (not over a panel).
             if (!io.WantCaptureMouse && ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
                 const int h = ui.hovered;
@@ -437,7 +422,7 @@ int guiCommand(int argc, char** argv) {
             lastMx = mx, lastMy = my;
             if (io.WantCaptureMouse) ui.hovered = -1;
             else if (look && qx >= 0 && qy >= 0 && qx < rw && qy < rh) {
-                const uint32_t id = sceneFb.readId(qx, qy);
+                const uint32_t id = viewport.idAt(qx, qy);
                 ui.hovered = (id & render::pick::kKindMask) == render::pick::kAgent ? int(id & render::pick::kIndexMask) : -1;
                 if (click && !editorUsed && ed.tool == ui::Tool::Select) {
                     ui.selected = ui.hovered;
@@ -445,10 +430,7 @@ int guiCommand(int argc, char** argv) {
                 }
             }
             // The 3D view on the window, stretched, except under the panels.
-            glBindFramebuffer(GL_FRAMEBUFFER, 0);
-            compositor.draw(sceneFb.colorTexture(), fbw, fbh,
-                            render::uncoveredRects(fbw, fbh, ui::opaqueWindowRects(sx, sy, fbh)), scale < 1.0f);
-            glFlush(); // the composite in a scene of its own, not binned with the panels (see Compositor)
+            viewport.composite(fbw, fbh, ui::opaqueWindowRects(sx, sy, fbh), scale < 1.0f);
             clock.lap(FrameClock::kDraw);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
             clock.countTriangles(ImGui::GetDrawData()->TotalIdxCount / 3);
