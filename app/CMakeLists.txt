@@ -9,6 +9,7 @@ add_executable(crowdsim
   gui/timing.cpp
   gui/llm_form.cpp
   gui/minds.cpp
+  gui/panels_host.cpp
   gui/viewport.cpp
   gui/viewport_scene.cpp
   view_worker.cpp

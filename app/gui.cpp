@@ -31,6 +31,7 @@
 #include "app/gui/camera_control.h"
 #include "app/gui/inspector_images.h"
 #include "app/gui/minds.h"
+#include "app/gui/panels_host.h"
 #include "app/gui/viewport.h"
 #include "app/gui/viewport_scene.h"
 #include "app/gui/timing.h"
@@ -208,7 +209,7 @@ int guiCommand(int argc, char** argv) {
         ViewScale viewScale(o.renderScale);
         double lastMx = -1, lastMy = -1;
         ViewportScene viewportScene;
-        bool showRun = true, showAgent = true, showConversations = true, showMetrics = true, showLlm = o.brain != "rule" && o.brain != "none";
+        PanelsHost panels(o.brain != "rule" && o.brain != "none", !o.smokePng.empty());
         int smokeReadyFrames = 0;
         FrameClock clock;
         clock.start();
@@ -292,75 +293,11 @@ int guiCommand(int argc, char** argv) {
             }
             clock.lap(FrameClock::kBuild);
             viewport.draw(scene, view, scale, snap.agentCount());
-            // Hover tooltip: what the mouse was over in the last picked frame (not over a panel).
-            if (!io.WantCaptureMouse && ui.hovered >= 0 && ui.hovered < int(snap.agentCount())) {
-                const int h = ui.hovered;
-                ImGui::SetTooltip("%s (%s)\nstate: %s\ngoal: %s", ui::agentLabel(sc, h).c_str(), sc.agents[h].role.c_str(),
-                                  snap.minds[h]->state.empty() ? "-" : snap.minds[h]->state.c_str(),
-                                  snap.goal[h] >= 0 ? sc.locations[snap.goal[h]].name.c_str() : "-");
-            }
-
+            panels.tooltip(snap, ui);
             clock.lap(FrameClock::kDraw);
             glViewport(0, 0, fbw, fbh);
 
-            // Panels.
-            if (ImGui::BeginMainMenuBar()) {
-                ui::editorMenus(ed, ui);
-                const bool editorMenu = ImGui::BeginMenu("Editor");
-                ed.items.note("menu/editor");
-                if (editorMenu) {
-                    ImGui::MenuItem("Environment", nullptr, &ed.showEnvironment);
-                    ed.items.note("editor/environment");
-                    ImGui::MenuItem("People", nullptr, &ed.showPeople);
-                    ed.items.note("editor/people");
-                    ImGui::MenuItem("Relations", nullptr, &ed.showRelations);
-                    ed.items.note("editor/relations");
-                    ImGui::MenuItem("Facts", nullptr, &ed.showFacts);
-                    ed.items.note("editor/facts");
-                    ImGui::MenuItem("Events", nullptr, &ed.showEvents);
-                    ed.items.note("editor/events");
-                    ImGui::EndMenu();
-                }
-                const bool windowsMenu = ImGui::BeginMenu("Windows");
-                ed.items.note("menu/windows");
-                if (windowsMenu) {
-                    ImGui::MenuItem("Run", nullptr, &showRun);
-                    ed.items.note("windows/run");
-                    ImGui::MenuItem("Agent", nullptr, &showAgent);
-                    ed.items.note("windows/agent");
-                    ImGui::MenuItem("Conversations", nullptr, &showConversations);
-                    ed.items.note("windows/conversations");
-                    ImGui::MenuItem("Metrics", nullptr, &showMetrics);
-                    ed.items.note("windows/metrics");
-                    ImGui::MenuItem("LLM", nullptr, &showLlm);
-                    ed.items.note("windows/llm");
-                    ImGui::EndMenu();
-                }
-                if (ImGui::BeginMenu("View")) {
-                    ImGui::MenuItem("top-down", "T", &ui.topDown);
-                    ImGui::MenuItem("follow selected agent", "F", &ui.follow);
-                    ImGui::Separator();
-                    ImGui::MenuItem("paths", nullptr, &ui.overlays.paths);
-                    ImGui::MenuItem("goals", nullptr, &ui.overlays.goals);
-                    ImGui::MenuItem("cohesion links", nullptr, &ui.overlays.cohesionLinks);
-                    ImGui::MenuItem("dialog groups", nullptr, &ui.overlays.dialogGroups);
-                    ImGui::MenuItem("trails", nullptr, &ui.overlays.trails);
-                    ImGui::MenuItem("id labels", nullptr, &ui.overlays.idLabels);
-                    ImGui::MenuItem("speech bubbles", nullptr, &ui.overlays.speechBubbles);
-                    ImGui::MenuItem("locations", nullptr, &ui.overlays.locations);
-                    ImGui::MenuItem("navmesh", nullptr, &ui.overlays.navmesh);
-                    ImGui::Separator();
-                    ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &viewScale.adapting());
-                    ImGui::TextDisabled("3D view at %.0f%% of the window", viewScale.scale() * 100);
-                    ImGui::Separator();
-                    const char* colours[] = {"colour by role", "colour by state", "colour by group"};
-                    for (int c = 0; c < 3; ++c)
-                        if (ImGui::MenuItem(colours[c], nullptr, ui.colorBy == c)) ui.colorBy = c;
-                    ImGui::EndMenu();
-                }
-                ImGui::TextDisabled("   %s: %s", sc.name.c_str(), sc.description.c_str());
-                ImGui::EndMainMenuBar();
-            }
+            panels.menuBar(sc, ed, ui, viewScale);
             // Debian's ImGui 1.86 with its GLFW backend indexes keys by GLFW key code.
             if (!io.WantCaptureKeyboard) {
                 if (ImGui::IsKeyPressed(GLFW_KEY_SPACE)) snap.status.playing ? runner->pause() : runner->play();
@@ -368,51 +305,7 @@ int guiCommand(int argc, char** argv) {
                 if (ImGui::IsKeyPressed(GLFW_KEY_F)) ui.follow = !ui.follow;
                 if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD)) runner->stepFrames(1);
             }
-            const float W = float(ww), H = float(wh);
-            ImGui::SetNextWindowPos(ImVec2(8, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(430, 250), ImGuiCond_FirstUseEver);
-            if (showRun) ui::runControls(snap, *runner, ui, ed.items, &showRun);
-            ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(440, H - 70), ImGuiCond_FirstUseEver);
-            if (!o.smokePng.empty() && ui.selected >= 0) showAgent = true;
-            if (showAgent) ui::agentInspector(snap, *runner, ui, ed.items, &showAgent);
-            ImGui::SetNextWindowPos(ImVec2(8, H - 330), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(430, 290), ImGuiCond_FirstUseEver);
-            if (showConversations) ui::conversations(snap, ui, &showConversations);
-            ImGui::SetNextWindowPos(ImVec2(W - 800, H - 330), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(340, 290), ImGuiCond_FirstUseEver);
-            if (showMetrics) ui::metricsPanel(snap, ui, &showMetrics);
-            ImGui::SetNextWindowPos(ImVec2(440, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
-            if (showLlm) ui::llmPanel(snap, ui, ed.items, &showLlm);
-            // The editor's windows, opened from the Editor menu.
-            // Default places keep the middle of the hall free for the viewport tools: the
-            // environment under Run on the left, people over the inspector's place on the right.
-            ImGui::SetNextWindowPos(ImVec2(8, 290), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(430, std::max(240.0f, H - 330)), ImGuiCond_FirstUseEver);
-            if (ed.showEnvironment) ui::environmentPanel(ed, snap, ui, &ed.showEnvironment);
-            ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(440, std::min(700.0f, H - 70)), ImGuiCond_FirstUseEver);
-            if (ed.showPeople) ui::peoplePanel(ed, snap, ui, &ed.showPeople);
-            ImGui::SetNextWindowPos(ImVec2(W / 2 - 330, 60), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(660, std::min(600.0f, H - 120)), ImGuiCond_FirstUseEver);
-            if (ed.showRelations) ui::relationsPanel(ed, ui, &ed.showRelations);
-            ImGui::SetNextWindowPos(ImVec2(W - 900, 30), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(440, 420), ImGuiCond_FirstUseEver);
-            if (ed.showFacts) ui::factsPanel(ed, ui, &ed.showFacts);
-            ImGui::SetNextWindowPos(ImVec2(W / 2 - 380, H - 360), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(760, 320), ImGuiCond_FirstUseEver);
-            if (ed.showEvents) ui::eventsPanel(ed, snap, *runner, ui, &ed.showEvents);
-            ui::editorDialogs(ed, ui);
-            ui::editorSync(ed, *runner);
-            ImGui::SetNextWindowPos(ImVec2(0, H - 28));
-            ImGui::SetNextWindowSize(ImVec2(W, 28));
-            ImGui::Begin("##status", nullptr,
-                         ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
-                             ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
-            ui::statusLine(snap, ui);
-            ImGui::End();
-
+            panels.windows(snap, *runner, ui, ed, float(ww), float(wh));
             ImGui::Render();
             clock.lap(FrameClock::kPanels);
             // Hover and click: the ID attachment under the mouse (read when the mouse moved,
