@@ -5,6 +5,7 @@ add_executable(crowdsim
   gui.cpp ui_script.cpp
   gui/options.cpp
   gui/camera_control.cpp
+  gui/input.cpp
   gui/inspector_images.cpp
   gui/timing.cpp
   gui/llm_form.cpp

@@ -29,6 +29,7 @@
 
 #include "app/commands.h"
 #include "app/gui/camera_control.h"
+#include "app/gui/input.h"
 #include "app/gui/inspector_images.h"
 #include "app/gui/minds.h"
 #include "app/gui/panels_host.h"
@@ -207,7 +208,7 @@ int guiCommand(int argc, char** argv) {
         camera.frame(scenario->bounds);
         auto images = std::make_unique<InspectorImages>(window, glLock, ui);
         ViewScale viewScale(o.renderScale);
-        double lastMx = -1, lastMy = -1;
+        ViewportInput input;
         ViewportScene viewportScene;
         PanelsHost panels(o.brain != "rule" && o.brain != "none", !o.smokePng.empty());
         int smokeReadyFrames = 0;
@@ -259,22 +260,8 @@ int guiCommand(int argc, char** argv) {
             }
             ImGui::NewFrame();
 
-            // Camera input on the viewport (when ImGui does not want the mouse).
-            // ImGui's mouse, not GLFW's: a UI script drives both the panels and the viewport.
-            const bool mouseKnown = io.MousePos.x > -1e30f && io.MousePos.y > -1e30f;
-            const double mx = mouseKnown ? double(io.MousePos.x) : -1, my = mouseKnown ? double(io.MousePos.y) : -1;
-            const float sx = ww > 0 ? float(fbw) / float(ww) : 1, sy = wh > 0 ? float(fbh) / float(wh) : 1;
-            const int px = int(mx * sx), py = fbh - 1 - int(my * sy);
-            // The editor's viewport tools come first; what they use, the camera ignores.
-            bool editorUsed = false;
-            if (!io.WantCaptureMouse || ed.dragging) {
-                Vec2 ground;
-                if (mouseKnown && render::floorUnderPixel(camera.camera(float(fbw) / float(fbh)), ww, wh, float(mx), float(my), &ground))
-                    editorUsed = ui::editorViewport(ed, ui, ground, ui.hovered, ImGui::IsMouseClicked(ImGuiMouseButton_Left),
-                                                    ImGui::IsMouseDown(ImGuiMouseButton_Left),
-                                                    ImGui::IsMouseReleased(ImGuiMouseButton_Left));
-            }
-            const bool click = camera.mouse(mx, my, editorUsed, ui);
+            const WindowSize size{fbw, fbh, ww, wh};
+            const Pointer pointer = input.mouse(size, camera, ed, ui);
             camera.track(snap, ui);
 
             clock.startStages();
@@ -298,32 +285,13 @@ int guiCommand(int argc, char** argv) {
             glViewport(0, 0, fbw, fbh);
 
             panels.menuBar(sc, ed, ui, viewScale);
-            // Debian's ImGui 1.86 with its GLFW backend indexes keys by GLFW key code.
-            if (!io.WantCaptureKeyboard) {
-                if (ImGui::IsKeyPressed(GLFW_KEY_SPACE)) snap.status.playing ? runner->pause() : runner->play();
-                if (ImGui::IsKeyPressed(GLFW_KEY_T)) ui.topDown = !ui.topDown;
-                if (ImGui::IsKeyPressed(GLFW_KEY_F)) ui.follow = !ui.follow;
-                if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD)) runner->stepFrames(1);
-            }
+            ViewportInput::shortcuts(snap, *runner, ui);
             panels.windows(snap, *runner, ui, ed, float(ww), float(wh));
             ImGui::Render();
             clock.lap(FrameClock::kPanels);
-            // Hover and click: the ID attachment under the mouse (read when the mouse moved,
-            // on a click, or every few frames as agents walk under a still mouse).
-            const int qx = int(float(px) * scale), qy = int(float(py) * scale);
-            const bool look = click || mx != lastMx || my != lastMy || clock.frames() % 6 == 0;
-            lastMx = mx, lastMy = my;
-            if (io.WantCaptureMouse) ui.hovered = -1;
-            else if (look && qx >= 0 && qy >= 0 && qx < rw && qy < rh) {
-                const uint32_t id = viewport.idAt(qx, qy);
-                ui.hovered = (id & render::pick::kKindMask) == render::pick::kAgent ? int(id & render::pick::kIndexMask) : -1;
-                if (click && !editorUsed && ed.tool == ui::Tool::Select) {
-                    ui.selected = ui.hovered;
-                    ui.selectedGeneration = snap.status.generation;
-                }
-            }
+            input.pick(pointer, viewport, scale, clock.frames(), snap, ed, ui);
             // The 3D view on the window, stretched, except under the panels.
-            viewport.composite(fbw, fbh, ui::opaqueWindowRects(sx, sy, fbh), scale < 1.0f);
+            viewport.composite(fbw, fbh, ui::opaqueWindowRects(size.scaleX(), size.scaleY(), fbh), scale < 1.0f);
             clock.lap(FrameClock::kDraw);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
             clock.countTriangles(ImGui::GetDrawData()->TotalIdxCount / 3);
