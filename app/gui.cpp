@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/gui/automation.h"
 #include "app/gui/camera_control.h"
 #include "app/gui/input.h"
 #include "app/gui/inspector_images.h"
@@ -38,7 +39,6 @@
 #include "app/gui/timing.h"
 #include "app/gui/options.h"
 #include "app/llm_cli.h"
-#include "app/ui_script.h"
 #include "app/view_worker.h"
 #include "app/vision_worker.h"
 #include "render/composite.h"
@@ -75,21 +75,6 @@ int headlessFallback(const std::string& scenario, const std::string& why) {
 }
 
 void glfwError(int code, const char* text) { std::fprintf(stderr, "crowdsim gui: GLFW error %d: %s\n", code, text); }
-
-// Reads the window's back buffer (RGB, rows from the top).
-render::Pixels readWindow(int w, int h) {
-    render::Pixels p;
-    p.width = w, p.height = h, p.channels = 3;
-    p.data.resize(size_t(w) * h * 3);
-    std::vector<uint8_t> rows(p.data.size());
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-    glReadBuffer(GL_BACK);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
-    for (int y = 0; y < h; ++y)
-        std::copy_n(rows.data() + size_t(h - 1 - y) * w * 3, size_t(w) * 3, p.data.data() + size_t(y) * w * 3);
-    return p;
-}
 
 } // namespace
 
@@ -195,14 +180,12 @@ int guiCommand(int argc, char** argv) {
         }
 
         showOverlays(o.show, ui);
-        UiScript script;
-        if (!o.script.empty()) {
-            if (!script.load(o.script, &error)) {
-                std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
-                status = 2;
-            }
-            ed.items.recording = true;
+        Automation automation(o);
+        if (!automation.load(&error)) {
+            std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+            status = 2;
         }
+        if (!o.script.empty()) ed.items.recording = true;
         std::string title;
         CameraControl camera;
         camera.frame(scenario->bounds);
@@ -211,7 +194,6 @@ int guiCommand(int argc, char** argv) {
         ViewportInput input;
         ViewportScene viewportScene;
         PanelsHost panels(o.brain != "rule" && o.brain != "none", !o.smokePng.empty());
-        int smokeReadyFrames = 0;
         FrameClock clock;
         clock.start();
 
@@ -227,18 +209,7 @@ int guiCommand(int argc, char** argv) {
             camera.keepFramed(sc.bounds);
 
             minds->update(*runner, sc, ui);
-            // --select: the agent is selected (and its inspector and view shown) at start, and
-            // again if the run is rebuilt in the first second (a replay resets it, which clears
-            // the selection); a smoke run selects at its frame.
-            const bool selectNow = o.smokePng.empty() ? o.smokeAgent >= 0 && clock.frames() < 60 : snap.frame >= o.smokeFrames;
-            if (selectNow && ui.selected < 0) {
-                for (int i = 0; i < int(sc.agents.size()); ++i)
-                    if (o.smokeAgent >= 0 ? sc.agents[i].id == o.smokeAgent : sc.agents[i].mobile) {
-                        ui.selected = i;
-                        break;
-                    }
-                ui.selectedGeneration = snap.status.generation;
-            }
+            automation.select(snap, clock.frames(), ui);
 
             int fbw = 0, fbh = 0, ww = 0, wh = 0;
             glfwGetFramebufferSize(window, &fbw, &fbh);
@@ -250,17 +221,10 @@ int guiCommand(int argc, char** argv) {
             std::unique_lock<std::mutex> gl(glLock);
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
-            if (script.active()) {
-                const render::Camera cam = camera.camera(float(fbw) / float(fbh));
-                script.feed(io, ed.items, [&](float x, float y, float* wx, float* wy) {
-                    const float p[3] = {x, y, 0};
-                    return render::projectToWindow(cam, ww, wh, p, wx, wy);
-                }, (long long)snap.frame);
-                ed.items.centre.clear(); // recorded afresh by this frame's widgets
-            }
+            const WindowSize size{fbw, fbh, ww, wh};
+            automation.feed(camera, size, (long long)snap.frame, ed.items);
             ImGui::NewFrame();
 
-            const WindowSize size{fbw, fbh, ww, wh};
             const Pointer pointer = input.mouse(size, camera, ed, ui);
             camera.track(snap, ui);
 
@@ -297,34 +261,7 @@ int guiCommand(int argc, char** argv) {
             clock.countTriangles(ImGui::GetDrawData()->TotalIdxCount / 3);
             clock.lap(FrameClock::kImgui);
 
-            // Scripted run: once the frame is reached and the inspector has shown the agent
-            // (and its view) for a few UI frames, save the window and quit.
-            if (!o.smokePng.empty() && snap.frame >= o.smokeFrames && ui.selected >= 0 && ui.viewFrame >= 0 &&
-                ++smokeReadyFrames > 3) {
-                const render::Pixels shot = readWindow(fbw, fbh);
-                if (!render::writePng(o.smokePng, shot, &error)) {
-                    std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
-                    status = 1;
-                }
-                std::printf("crowdsim gui: frame %lld, agent %s selected; screenshot %s (%dx%d)\n", (long long)snap.frame,
-                            ui::agentLabel(sc, ui.selected).c_str(), o.smokePng.c_str(), fbw, fbh);
-                break;
-            }
-            if (const std::string shot = script.takeScreenshot(); !shot.empty()) {
-                if (!render::writePng(shot, readWindow(fbw, fbh), &error)) {
-                    std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
-                    status = 1;
-                } else {
-                    std::printf("crowdsim gui: screenshot %s (%dx%d)\n", shot.c_str(), fbw, fbh);
-                }
-            }
-            if (script.quit()) {
-                if (!script.error().empty()) {
-                    std::fprintf(stderr, "crowdsim gui: script: %s\n", script.error().c_str());
-                    status = 3;
-                }
-                break;
-            }
+            if (!automation.afterFrame(snap, ui, size, &status)) break;
             if (ed.quitRequested) break;
             // Closing the window with unsaved edits asks first (not in scripted runs).
             if (glfwWindowShouldClose(window) && ed.doc.dirty() && o.script.empty() && o.smokePng.empty() && o.quitAfter == 0) {
