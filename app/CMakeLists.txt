@@ -4,6 +4,7 @@ add_executable(crowdsim
   bench.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp
+  gui/app.cpp
   gui/automation.cpp
   gui/camera_control.cpp
   gui/input.cpp

@@ -1,0 +1,233 @@
+#include "app/gui/app.h"
+
+#include <glad/glad.h>
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "app/gui/automation.h"
+#include "app/gui/camera_control.h"
+#include "app/gui/inspector_images.h"
+#include "app/gui/input.h"
+#include "app/gui/minds.h"
+#include "app/gui/panels_host.h"
+#include "app/gui/timing.h"
+#include "app/gui/viewport.h"
+#include "app/gui/viewport_scene.h"
+#include "render/renderer.h"
+#include "sim/world/runner.h"
+#include "ui/editor.h"
+#include "ui/panels.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+using namespace crowd::sim;
+
+App::App(GLFWwindow* window, GuiOptions options, std::shared_ptr<const Scenario> scenario)
+    : mWindow(window), mOptions(std::move(options)) {
+    start(std::move(scenario));
+}
+
+App::~App() {
+    mRunner.reset(); // first: its world may wait on the minds' view thread
+    mMinds.reset();
+    mImages.reset();
+}
+
+// The parts, in the order they depend on each other. A part that fails sets the status and
+// the rest are still made, so the exit report reads as after any session; the loop then
+// does not run.
+void App::start(std::shared_ptr<const Scenario> scenario) {
+    std::string error;
+    mViewport = std::make_unique<Viewport>();
+    if (!mViewport->init(&error)) {
+        std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+        mStatus = 1;
+    }
+    mUi = std::make_unique<ui::UiState>();
+    mMinds = std::make_unique<Minds>(mWindow, mGlLock, mOptions);
+    RunnerOptions ro;
+    mMinds->configure(ro, *mUi);
+    ro.speed = mOptions.smokePng.empty() ? mOptions.speed : 0;
+    if (!mOptions.smokePng.empty()) ro.stopAtFrame = mOptions.smokeFrames;
+    ro.world.schedule = mOptions.realtime ? Schedule::Realtime : Schedule::Lockstep;
+    // The editor works on its own document of the scene; the run starts on that very
+    // version (one shared scenario) and then gets each valid edited one.
+    mEditor = std::make_unique<ui::EditorState>();
+    ui::editorInit(*mEditor, *scenario, mOptions.scenario);
+    if (auto same = mEditor->doc.valid()) scenario = same;
+    if (!mStatus) mRunner = SimRunner::start(scenario, ro, &error);
+    if (!mStatus && !mRunner) {
+        std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+        mStatus = 1;
+    }
+    showOverlays(mOptions.show, *mUi);
+    mAutomation = std::make_unique<Automation>(mOptions);
+    if (!mAutomation->load(&error)) {
+        std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+        mStatus = 2;
+    }
+    if (!mOptions.script.empty()) mEditor->items.recording = true;
+    mCamera = std::make_unique<CameraControl>();
+    mCamera->frame(scenario->bounds);
+    mScene = std::make_unique<ViewportScene>();
+    mImages = std::make_unique<InspectorImages>(mWindow, mGlLock, *mUi);
+    mViewScale = std::make_unique<ViewScale>(mOptions.renderScale);
+    mInput = std::make_unique<ViewportInput>();
+    mPanels = std::make_unique<PanelsHost>(mOptions.brain != "rule" && mOptions.brain != "none", !mOptions.smokePng.empty());
+    mClock = std::make_unique<FrameClock>();
+    mClock->start();
+}
+
+int App::run() {
+    while (!mStatus && !glfwWindowShouldClose(mWindow))
+        if (!frame()) break;
+    printExitReport();
+    return mStatus;
+}
+
+// One UI frame; false when the session ends.
+bool App::frame() {
+    glfwPollEvents();
+    mClock->beginFrame(mUi->fps);
+    if (mOptions.quitAfter > 0 && mClock->secondsRunning() > mOptions.quitAfter) return false;
+    const std::shared_ptr<const Snapshot> snapPtr = mRunner->snapshot();
+    const Snapshot& snap = *snapPtr;
+    mCamera->keepFramed(snap.scenario->bounds);
+    mMinds->update(*mRunner, *snap.scenario, *mUi);
+    mAutomation->select(snap, mClock->frames(), *mUi);
+    const WindowSize size = windowSize();
+    if (size.fbWidth <= 0 || size.fbHeight <= 0) { // minimized: nothing to draw
+        glfwWaitEvents();
+        return true;
+    }
+    std::unique_lock<std::mutex> gl(mGlLock);
+    beginImGuiFrame(snap, size);
+    const Pointer pointer = mInput->mouse(size, *mCamera, *mEditor, *mUi);
+    mCamera->track(snap, *mUi);
+    mClock->startStages();
+    mImages->update(snapPtr, mClock->frameStart(), *mUi);
+    mClock->lap(FrameClock::kView);
+    float scale = 1;
+    if (!drawView(snap, size, &scale)) return false;
+    drawPanels(snap, size);
+    finishDraw(snap, size, pointer, scale);
+    if (!mAutomation->afterFrame(snap, *mUi, size, &mStatus) || mEditor->quitRequested) return false;
+    confirmClose();
+    updateTitle();
+    glfwSwapBuffers(mWindow);
+    gl.unlock();
+    mClock->lap(FrameClock::kSwap);
+    mClock->endFrame();
+    return true;
+}
+
+WindowSize App::windowSize() const {
+    WindowSize s;
+    glfwGetFramebufferSize(mWindow, &s.fbWidth, &s.fbHeight);
+    glfwGetWindowSize(mWindow, &s.width, &s.height);
+    return s;
+}
+
+void App::beginImGuiFrame(const Snapshot& snap, const WindowSize& size) {
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    mAutomation->feed(*mCamera, size, (long long)snap.frame, mEditor->items);
+    ImGui::NewFrame();
+}
+
+// The 3D view at this frame's resolution (`scale`), and the tooltip of what the mouse is
+// over; false (with the status set) when its framebuffer cannot be made.
+bool App::drawView(const Snapshot& snap, const WindowSize& size, float* scale) {
+    const render::Camera camera = mCamera->camera(float(size.fbWidth) / float(size.fbHeight));
+    const render::RenderScene scene = mScene->build(snap, *mUi, *mEditor, camera.target[0], camera.target[1]);
+    if (mOptions.smokePng.empty()) mViewScale->adapt(mClock->frameMs(), mClock->frames());
+    *scale = mViewScale->scale();
+    const int rw = std::max(1, int(std::lround(size.fbWidth * *scale)));
+    const int rh = std::max(1, int(std::lround(size.fbHeight * *scale)));
+    std::string error;
+    if (!mViewport->resize(rw, rh, &error)) {
+        std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
+        mStatus = 1;
+        return false;
+    }
+    mClock->lap(FrameClock::kBuild);
+    mViewport->draw(scene, camera, *scale, snap.agentCount());
+    mPanels->tooltip(snap, *mUi);
+    mClock->lap(FrameClock::kDraw);
+    glViewport(0, 0, size.fbWidth, size.fbHeight);
+    return true;
+}
+
+void App::drawPanels(const Snapshot& snap, const WindowSize& size) {
+    mPanels->menuBar(*snap.scenario, *mEditor, *mUi, *mViewScale);
+    ViewportInput::shortcuts(snap, *mRunner, *mUi);
+    mPanels->windows(snap, *mRunner, *mUi, *mEditor, float(size.width), float(size.height));
+    ImGui::Render();
+    mClock->lap(FrameClock::kPanels);
+}
+
+// After the panels are built: picking in this frame's 3D view, the view on the window
+// except under the panels, then the panels.
+void App::finishDraw(const Snapshot& snap, const WindowSize& size, const Pointer& pointer, float scale) {
+    mInput->pick(pointer, *mViewport, scale, mClock->frames(), snap, *mEditor, *mUi);
+    mViewport->composite(size.fbWidth, size.fbHeight, ui::opaqueWindowRects(size.scaleX(), size.scaleY(), size.fbHeight),
+                         scale < 1.0f);
+    mClock->lap(FrameClock::kDraw);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    mClock->countTriangles(ImGui::GetDrawData()->TotalIdxCount / 3);
+    mClock->lap(FrameClock::kImgui);
+}
+
+// Closing the window with unsaved edits asks first (not in scripted runs).
+void App::confirmClose() {
+    const bool scripted = !mOptions.script.empty() || !mOptions.smokePng.empty() || mOptions.quitAfter != 0;
+    if (!glfwWindowShouldClose(mWindow) || !mEditor->doc.dirty() || scripted) return;
+    glfwSetWindowShouldClose(mWindow, GLFW_FALSE);
+    mEditor->pendingAfterPrompt = "quit";
+    mEditor->promptUnsaved = true;
+}
+
+void App::updateTitle() {
+    const ui::EditorState& ed = *mEditor;
+    const std::string name = ed.doc.path().empty() ? std::string("untitled") : fs::path(ed.doc.path()).filename().string();
+    const std::string want = "crowdsim - " + name + (ed.doc.dirty() ? " *" : "");
+    if (want == mTitle) return;
+    glfwSetWindowTitle(mWindow, want.c_str());
+    mTitle = want;
+}
+
+// Frame times, then what the editor holds and what the run did at exit (scripts and their
+// tests read it).
+void App::printExitReport() const {
+    const std::shared_ptr<const Snapshot> last = mRunner ? mRunner->snapshot() : nullptr;
+    mClock->report(last ? last->agentCount() : size_t(0), last ? (long long)last->frame : 0LL, mViewScale->scale());
+    const ui::EditorState& ed = *mEditor;
+    std::printf("crowdsim gui: scene %s: %zu agents, %s\n", ed.doc.path().empty() ? "untitled" : ed.doc.path().c_str(),
+                ed.doc.current().agents.size(), ed.doc.dirty() ? "unsaved changes" : "saved");
+    if (!last) return;
+    int events = 0, injected = 0;
+    for (size_t i = 0; i < last->log->size(); ++i) {
+        const std::string& line = last->log->at(i);
+        if (line.find("\"type\":\"scenario_event\"") == std::string::npos) continue;
+        ++events;
+        injected += line.find("\"injected\":true") != std::string::npos;
+    }
+    const int selected = mUi->selected;
+    std::printf("crowdsim gui: run at frame %lld: %d scenario events (%d injected), %lld edits applied; "
+                "brain %s, %s schedule, selected %s\n",
+                (long long)last->frame, events, injected, (long long)last->status.edits, last->status.brain.c_str(),
+                last->status.schedule == Schedule::Realtime ? "realtime" : "lockstep",
+                selected >= 0 && selected < int(last->agentCount()) ? ui::agentLabel(*last->scenario, selected).c_str()
+                                                                    : "none");
+}
+
+} // namespace crowd::app
