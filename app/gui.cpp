@@ -20,6 +20,7 @@
 
 #include "app/commands.h"
 #include "app/gui/app.h"
+#include "app/gui/keys.h"
 #include "app/gui/options.h"
 #include "sim/scenario/scenario.h"
 #include "ui/panels.h"
@@ -47,6 +48,12 @@ int headlessFallback(const std::string& scenario, const std::string& why) {
 }
 
 void glfwError(int code, const char* text) { std::fprintf(stderr, "crowdsim gui: GLFW error %d: %s\n", code, text); }
+
+// The key names of app/gui/keys.h are what the GLFW backend writes io.KeysDown at.
+static_assert(key::kSpace == GLFW_KEY_SPACE && key::kPeriod == GLFW_KEY_PERIOD && key::kEscape == GLFW_KEY_ESCAPE &&
+              key::kEnter == GLFW_KEY_ENTER && key::kTab == GLFW_KEY_TAB);
+static_assert(key::kA == GLFW_KEY_A && key::kF == GLFW_KEY_F && key::kS == GLFW_KEY_S && key::kT == GLFW_KEY_T &&
+              key::kY == GLFW_KEY_Y && key::kZ == GLFW_KEY_Z);
 
 // Dear ImGui on the window's context, styled for a software renderer.
 void initImGui(GLFWwindow* window) {

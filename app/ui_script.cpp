@@ -1,19 +1,27 @@
 #include "app/ui_script.h"
 
-#include <GLFW/glfw3.h>
 #include <imgui.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "app/gui/keys.h"
 #include "ui/editor.h"
 
 namespace crowd::app {
 
 namespace {
 constexpr int kItemPatience = 180; // UI frames to wait for a widget to appear (menus open, windows fade in)
+
+// The keys a script presses (io.KeysDown indices, app/gui/keys.h); ctrl+ sets io.KeyCtrl too.
+constexpr int kKeys[] = {key::kEnter, key::kEscape, key::kTab, key::kA, key::kS, key::kZ, key::kY};
+
+int keyOf(const std::string& k) {
+    return k == "enter" ? key::kEnter : k == "escape" ? key::kEscape : k == "tab" ? key::kTab
+         : k == "ctrl+a" ? key::kA : k == "ctrl+s" ? key::kS : k == "ctrl+z" ? key::kZ : key::kY;
 }
+} // namespace
 
 bool UiScript::load(const std::string& path, std::string* error) {
     std::ifstream in(path);
@@ -75,8 +83,7 @@ void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items,
     // The script owns the mouse: the real pointer (or its absence under Xvfb) is ignored.
     io.MousePos = ImVec2(mMouseX, mMouseY);
     for (bool& d : io.MouseDown) d = false;
-    io.KeysDown[GLFW_KEY_ENTER] = io.KeysDown[GLFW_KEY_ESCAPE] = io.KeysDown[GLFW_KEY_TAB] = false;
-    io.KeysDown[GLFW_KEY_A] = io.KeysDown[GLFW_KEY_S] = io.KeysDown[GLFW_KEY_Z] = io.KeysDown[GLFW_KEY_Y] = false;
+    for (int k : kKeys) io.KeysDown[k] = false;
     io.KeyCtrl = false;
     if (mNext >= mActions.size()) {
         mDone = true;
@@ -119,9 +126,7 @@ void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items,
         if (mPhase == 0) {
             const std::string& k = a.arg;
             io.KeyCtrl = k.rfind("ctrl+", 0) == 0;
-            const char c = io.KeyCtrl ? char(k.back() - 'a' + 'A') : 0;
-            const int key = k == "enter" ? GLFW_KEY_ENTER : k == "escape" ? GLFW_KEY_ESCAPE : k == "tab" ? GLFW_KEY_TAB : c;
-            io.KeysDown[key] = true;
+            io.KeysDown[keyOf(k)] = true;
             mPhase = 1;
         } else if (++mPhase > 2) {
             next();

@@ -824,9 +824,11 @@ bool editorViewport(EditorState& ed, UiState& ui, Vec2 g, int hoveredAgent, bool
         return true;
     }
     case Tool::DrawWall: {
-        const bool finish = (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsKeyPressed(257 /* GLFW_KEY_ENTER */)) &&
+        // ImGui's named keys: the platform backend maps them to its key codes (io.KeyMap in 1.86).
+        const int enter = ImGui::GetKeyIndex(ImGuiKey_Enter), escape = ImGui::GetKeyIndex(ImGuiKey_Escape);
+        const bool finish = (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsKeyPressed(enter)) &&
                             ed.wallDraft.size() >= 2;
-        if (ImGui::IsKeyPressed(256 /* GLFW_KEY_ESCAPE */)) ed.wallDraft.clear();
+        if (ImGui::IsKeyPressed(escape)) ed.wallDraft.clear();
         if (finish) {
             const std::vector<Vec2> points = ed.wallDraft;
             apply(ed, "draw wall", [&](Scenario& s) {

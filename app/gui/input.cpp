@@ -1,9 +1,9 @@
 #include "app/gui/input.h"
 
-#include <GLFW/glfw3.h>
 #include <imgui.h>
 
 #include "app/gui/camera_control.h"
+#include "app/gui/keys.h"
 #include "app/gui/viewport.h"
 #include "render/renderer.h"
 #include "sim/world/runner.h"
@@ -33,11 +33,10 @@ Pointer ViewportInput::mouse(const WindowSize& size, CameraControl& camera, ui::
 
 void ViewportInput::shortcuts(const sim::Snapshot& snap, sim::SimRunner& runner, ui::UiState& ui) {
     if (ImGui::GetIO().WantCaptureKeyboard) return;
-    // Debian's ImGui 1.86 with its GLFW backend indexes keys by GLFW key code.
-    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE)) snap.status.playing ? runner.pause() : runner.play();
-    if (ImGui::IsKeyPressed(GLFW_KEY_T)) ui.topDown = !ui.topDown;
-    if (ImGui::IsKeyPressed(GLFW_KEY_F)) ui.follow = !ui.follow;
-    if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD)) runner.stepFrames(1);
+    if (ImGui::IsKeyPressed(key::kSpace)) snap.status.playing ? runner.pause() : runner.play();
+    if (ImGui::IsKeyPressed(key::kT)) ui.topDown = !ui.topDown;
+    if (ImGui::IsKeyPressed(key::kF)) ui.follow = !ui.follow;
+    if (ImGui::IsKeyPressed(key::kPeriod)) runner.stepFrames(1);
 }
 
 void ViewportInput::pick(const Pointer& p, const Viewport& view, float scale, int uiFrame, const sim::Snapshot& snap,
