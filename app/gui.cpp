@@ -55,8 +55,35 @@ static_assert(key::kSpace == GLFW_KEY_SPACE && key::kPeriod == GLFW_KEY_PERIOD &
 static_assert(key::kA == GLFW_KEY_A && key::kF == GLFW_KEY_F && key::kS == GLFW_KEY_S && key::kT == GLFW_KEY_T &&
               key::kY == GLFW_KEY_Y && key::kZ == GLFW_KEY_Z);
 
-// Dear ImGui on the window's context, styled for a software renderer.
-void initImGui(GLFWwindow* window) {
+// Opens the window (or runs headless without one), sets up Dear ImGui on its context, runs
+// the App in it, closes it.
+int runInWindow(GuiOptions o, std::shared_ptr<const Scenario> scenario) {
+    if (!haveDisplay()) return headlessFallback(o.scenario, "no display (DISPLAY is not set)");
+    glfwSetErrorCallback(glfwError);
+    if (!glfwInit()) return headlessFallback(o.scenario, "the display cannot be opened");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    // No depth or stencil on the window: the 3D view has its own depth (in its framebuffer),
+    // and a window depth buffer keeps llvmpipe off its fast path for 2D work (the
+    // composite of the 3D view; it needs a lone colour buffer).
+    glfwWindowHint(GLFW_DEPTH_BITS, 0);
+    glfwWindowHint(GLFW_STENCIL_BITS, 0);
+    GLFWwindow* window = glfwCreateWindow(o.width, o.height, ("crowdsim - " + scenario->name).c_str(), nullptr, nullptr);
+    if (!window) {
+        glfwTerminate();
+        return headlessFallback(o.scenario, "no OpenGL 3.3 core context on this display");
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(o.smokePng.empty() ? 1 : 0);
+    if (!gladLoadGLLoader(reinterpret_cast<GLADloadproc>(glfwGetProcAddress))) {
+        std::fprintf(stderr, "crowdsim gui: cannot load OpenGL functions\n");
+        glfwDestroyWindow(window);
+        glfwTerminate();
+        return 1;
+    }
+
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGuiIO& io = ImGui::GetIO();
@@ -89,36 +116,7 @@ void initImGui(GLFWwindow* window) {
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         glBindTexture(GL_TEXTURE_2D, 0);
     }
-}
 
-// Opens the window (or runs headless without one), runs the App in it, closes it.
-int runInWindow(GuiOptions o, std::shared_ptr<const Scenario> scenario) {
-    if (!haveDisplay()) return headlessFallback(o.scenario, "no display (DISPLAY is not set)");
-    glfwSetErrorCallback(glfwError);
-    if (!glfwInit()) return headlessFallback(o.scenario, "the display cannot be opened");
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-    // No depth or stencil on the window: the 3D view has its own depth (in its framebuffer),
-    // and a window depth buffer keeps llvmpipe off its fast path for 2D work (the
-    // composite of the 3D view; it needs a lone colour buffer).
-    glfwWindowHint(GLFW_DEPTH_BITS, 0);
-    glfwWindowHint(GLFW_STENCIL_BITS, 0);
-    GLFWwindow* window = glfwCreateWindow(o.width, o.height, ("crowdsim - " + scenario->name).c_str(), nullptr, nullptr);
-    if (!window) {
-        glfwTerminate();
-        return headlessFallback(o.scenario, "no OpenGL 3.3 core context on this display");
-    }
-    glfwMakeContextCurrent(window);
-    glfwSwapInterval(o.smokePng.empty() ? 1 : 0);
-    if (!gladLoadGLLoader(reinterpret_cast<GLADloadproc>(glfwGetProcAddress))) {
-        std::fprintf(stderr, "crowdsim gui: cannot load OpenGL functions\n");
-        glfwDestroyWindow(window);
-        glfwTerminate();
-        return 1;
-    }
-    initImGui(window);
     int status = 0;
     {
         App app(window, std::move(o), std::move(scenario));
