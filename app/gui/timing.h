@@ -8,7 +8,6 @@
 #include <chrono>
 #include <ctime>
 #include <cstddef>
-#include <cstdint>
 #include <vector>
 
 namespace crowd::app {
