@@ -3,6 +3,18 @@ add_executable(crowdsim
   run.cpp
   bench.cpp
   gui.cpp ui_script.cpp
+  gui/options.cpp
+  gui/app.cpp
+  gui/automation.cpp
+  gui/camera_control.cpp
+  gui/input.cpp
+  gui/inspector_images.cpp
+  gui/timing.cpp
+  gui/llm_form.cpp
+  gui/minds.cpp
+  gui/panels_host.cpp
+  gui/viewport.cpp
+  gui/viewport_scene.cpp
   view_worker.cpp
   vision_worker.cpp
   run_render.cpp
