@@ -1,86 +1,45 @@
 #include "llm/digest.h"
 
-#include <array>
-#include <cstring>
+#include <algorithm>
+#include <climits>
+#include <stdexcept>
+
+#include <openssl/evp.h>
 
 namespace crowd::llm {
 
-namespace {
-
-constexpr std::array<uint32_t, 64> kK = {
-    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-    0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-    0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-    0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-    0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-    0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-    0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
-
-uint32_t rotr(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
-
-void block(std::array<uint32_t, 8>& h, const unsigned char* p) {
-    uint32_t w[64];
-    for (int i = 0; i < 16; ++i)
-        w[i] = uint32_t(p[4 * i]) << 24 | uint32_t(p[4 * i + 1]) << 16 | uint32_t(p[4 * i + 2]) << 8 | p[4 * i + 3];
-    for (int i = 16; i < 64; ++i) {
-        const uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
-        const uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
-        w[i] = w[i - 16] + s0 + w[i - 7] + s1;
-    }
-    uint32_t a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5], g = h[6], k = h[7];
-    for (int i = 0; i < 64; ++i) {
-        const uint32_t t1 = k + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + kK[i] + w[i];
-        const uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
-        k = g, g = f, f = e, e = d + t1, d = c, c = b, b = a, a = t1 + t2;
-    }
-    h[0] += a, h[1] += b, h[2] += c, h[3] += d, h[4] += e, h[5] += f, h[6] += g, h[7] += k;
-}
-
-} // namespace
-
 std::string sha256Hex(std::string_view data) {
-    std::array<uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-    const auto* p = reinterpret_cast<const unsigned char*>(data.data());
-    size_t n = data.size();
-    size_t i = 0;
-    for (; i + 64 <= n; i += 64) block(h, p + i);
-    unsigned char tail[128] = {};
-    const size_t rest = n - i;
-    std::memcpy(tail, p + i, rest);
-    tail[rest] = 0x80;
-    const size_t len = rest + 1 + 8 <= 64 ? 64 : 128;
-    const uint64_t bits = uint64_t(n) * 8;
-    for (int b = 0; b < 8; ++b) tail[len - 1 - b] = static_cast<unsigned char>(bits >> (8 * b));
-    block(h, tail);
-    if (len == 128) block(h, tail + 64);
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned int size = 0;
+    // EVP_Digest fails only when libcrypto cannot allocate or has no SHA-256 provider; a
+    // wrong hash would silently break the cache and the replay records, so stop instead.
+    if (EVP_Digest(data.data(), data.size(), md, &size, EVP_sha256(), nullptr) != 1 || size != 32)
+        throw std::runtime_error("libcrypto could not compute a SHA-256 digest");
     static const char* kHex = "0123456789abcdef";
-    std::string out(64, '0');
-    for (int w = 0; w < 8; ++w)
-        for (int b = 0; b < 8; ++b) out[size_t(w * 8 + b)] = kHex[(h[w] >> (28 - 4 * b)) & 0xf];
+    std::string out(2 * size_t(size), '0');
+    for (size_t i = 0; i < size; ++i) {
+        out[2 * i] = kHex[md[i] >> 4];
+        out[2 * i + 1] = kHex[md[i] & 0xf];
+    }
     return out;
 }
 
 std::string base64(std::string_view data) {
-    static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    out.reserve((data.size() + 2) / 3 * 4);
-    const auto* p = reinterpret_cast<const unsigned char*>(data.data());
-    size_t i = 0;
-    for (; i + 3 <= data.size(); i += 3) {
-        const uint32_t v = uint32_t(p[i]) << 16 | uint32_t(p[i + 1]) << 8 | p[i + 2];
-        for (int s = 18; s >= 0; s -= 6) out += kAlphabet[(v >> s) & 63];
+    std::string out((data.size() + 2) / 3 * 4, '\0');
+    const auto* in = reinterpret_cast<const unsigned char*>(data.data());
+    auto* dst = reinterpret_cast<unsigned char*>(out.data());
+    // EVP_EncodeBlock takes an int length; whole 3-byte groups per call keep the padding
+    // at the very end only.
+    constexpr size_t kChunk = size_t(INT_MAX) / 4 * 3;
+    size_t done = 0, written = 0;
+    while (done < data.size()) {
+        const size_t n = std::min(kChunk, data.size() - done);
+        // Writes 4 * ceil(n / 3) characters and a terminating NUL, which lands on the next
+        // chunk's first byte or on std::string's own terminator.
+        written += size_t(EVP_EncodeBlock(dst + written, in + done, int(n)));
+        done += n;
     }
-    const size_t rest = data.size() - i;
-    if (rest) {
-        uint32_t v = uint32_t(p[i]) << 16;
-        if (rest == 2) v |= uint32_t(p[i + 1]) << 8;
-        out += kAlphabet[(v >> 18) & 63];
-        out += kAlphabet[(v >> 12) & 63];
-        out += rest == 2 ? kAlphabet[(v >> 6) & 63] : '=';
-        out += '=';
-    }
+    out.resize(written);
     return out;
 }
 

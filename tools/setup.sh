@@ -12,7 +12,7 @@ packages=(
   # tests and benchmarks
   doctest-dev libbenchmark-dev libvalijson-dev
   # rendering, UI, LLM (later layers)
-  libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libcurl4-openssl-dev
+  libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libcurl4-openssl-dev libssl-dev
   libosmesa6-dev libstb-dev libcpp-httplib-dev khronos-api xvfb xauth fonts-dejavu-core
   libgl1-mesa-dri
   # headless video export (crowdsim run --video); GL loader regeneration test

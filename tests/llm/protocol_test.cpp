@@ -81,6 +81,24 @@ TEST_CASE("sha256 and base64 match their standard test vectors") {
     CHECK(llm::base64("foobar") == "Zm9vYmFy");
 }
 
+TEST_CASE("sha256 of large inputs and base64 of every padding case and alphabet end") {
+    // 1 MiB covering every byte value, (31 i + 7) mod 256; its digest is sha256sum's.
+    std::string mib(size_t(1) << 20, '\0');
+    for (size_t i = 0; i < mib.size(); ++i) mib[i] = char((i * 31 + 7) % 256);
+    CHECK(llm::sha256Hex(mib) == "06b7bbfb7824aa03382051691630eb26de85102d1b08a81e907ec0744cd8a286");
+    // FIPS 180-4's long message: one million 'a'.
+    CHECK(llm::sha256Hex(std::string(1000000, 'a')) == "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+    // RFC 4648 §10: no padding, two '=' and one '=' in turn.
+    CHECK(llm::base64("foo") == "Zm9v");
+    CHECK(llm::base64("foob") == "Zm9vYg==");
+    CHECK(llm::base64("fooba") == "Zm9vYmE=");
+    // Bytes that are not text, a NUL among them, and the alphabet's last two characters.
+    CHECK(llm::base64(std::string_view("\0", 1)) == "AA==");
+    CHECK(llm::base64("\xff\xff") == "//8=");
+    CHECK(llm::base64(std::string_view("\x00\xff\xfe\xfb\xef\xbe", 6)) == "AP/+++++");
+    CHECK(llm::base64(mib).size() == (mib.size() + 2) / 3 * 4);
+}
+
 TEST_CASE("a template with an unknown placeholder or no [user] part is refused with file and line") {
     const auto dir = std::filesystem::temp_directory_path() / "crowdsim-prompts-bad";
     std::filesystem::create_directories(dir);
