@@ -1,6 +1,6 @@
 // crowdsim bench vision: first-person views per second (render, ID read-back, perception
 // from the IDs, PNG encoding) at two sizes, and overview frames per second for --video.
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <chrono>
 #include <cmath>

@@ -6,7 +6,7 @@
 // The inspector's first-person view is rendered on a view thread in a hidden window's GL
 // context (app/view_worker.h). (The glad loader's function pointers are process-wide, so
 // the app does not mix in an OSMesa context: both contexts come from the window's driver.)
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -296,7 +296,7 @@ int guiCommand(int argc, char** argv) {
     }
     glfwMakeContextCurrent(window);
     glfwSwapInterval(o.smokePng.empty() ? 1 : 0);
-    if (!gladLoadGLLoader(reinterpret_cast<GLADloadproc>(glfwGetProcAddress))) {
+    if (!gladLoadGL(glfwGetProcAddress)) {
         std::fprintf(stderr, "crowdsim gui: cannot load OpenGL functions\n");
         glfwDestroyWindow(window);
         glfwTerminate();

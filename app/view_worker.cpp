@@ -1,6 +1,6 @@
 #include "app/view_worker.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <GLFW/glfw3.h>
 

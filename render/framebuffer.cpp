@@ -2,7 +2,7 @@
 // them back.
 #include "render/renderer.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <cstring>
 

@@ -1,6 +1,6 @@
 #include "render/gl_program.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 namespace crowd::render {
 

@@ -1,6 +1,6 @@
 #include "render/meshes.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <cmath>
 

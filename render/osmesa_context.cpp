@@ -1,23 +1,20 @@
-// OSMesa context creation. GL/osmesa.h pulls in GL/gl.h, which cannot live beside glad.h,
-// so this file talks to GL only through the loader's entry point and two function
-// pointers it resolves itself.
+// OSMesa context creation. GL/osmesa.h pulls in GL/gl.h, which cannot live beside glad's
+// gl.h, so this file talks to GL only through the loader's entry point and a function
+// pointer it resolves itself.
 #include "render/osmesa_context.h"
 
 #include <GL/osmesa.h>
 
 #include <vector>
 
-// glad's entry point, declared here to keep its header (which conflicts with GL/gl.h) out.
+// glad 2's entry point (glad/gl.h), declared here to keep its header out of this file.
 extern "C" {
-typedef void* (*GLADloadproc)(const char* name);
-int gladLoadGLLoader(GLADloadproc load);
+typedef void (*GLADapiproc)(void);
+typedef GLADapiproc (*GLADloadfunc)(const char* name);
+int gladLoadGL(GLADloadfunc load);
 }
 
 namespace crowd::render {
-
-namespace {
-void* osmesaProc(const char* name) { return reinterpret_cast<void*>(OSMesaGetProcAddress(name)); }
-} // namespace
 
 struct OsMesaContext::Impl {
     OSMesaContext ctx = nullptr;
@@ -42,7 +39,8 @@ std::unique_ptr<OsMesaContext> OsMesaContext::create(std::string* error) {
         if (error) *error = "OSMesaMakeCurrent failed for the new context";
         return nullptr;
     }
-    if (!gladLoadGLLoader(osmesaProc)) {
+    // OSMesaGetProcAddress has the loader's signature (a name in, a void(void) function out).
+    if (!gladLoadGL(OSMesaGetProcAddress)) {
         if (error) *error = "the GL loader found no OpenGL version in the OSMesa context";
         return nullptr;
     }

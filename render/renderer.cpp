@@ -4,7 +4,7 @@
 // shaders.cpp, cameras in camera.cpp, Framebuffer in framebuffer.cpp.
 #include "render/renderer.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "render/text.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "render/video.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <algorithm>
 #include <csignal>

@@ -15,8 +15,10 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libcurl4-openssl-dev libssl-dev
   libosmesa6-dev libstb-dev libcpp-httplib-dev khronos-api xvfb xauth fonts-dejavu-core
   libgl1-mesa-dri
-  # headless video export (crowdsim run --video); GL loader regeneration test
-  ffmpeg python3 zlib1g-dev
+  # the GL loader, generated at build time by glad 2 from the Khronos registry it ships
+  python3-glad
+  # headless video export (crowdsim run --video); PNG compression
+  ffmpeg zlib1g-dev
 )
 
 missing=()

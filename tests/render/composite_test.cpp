@@ -2,7 +2,7 @@
 // frame, and the stretched texture drawn only there.
 #include <doctest/doctest.h>
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <algorithm>
 #include <cstdlib>

@@ -2,17 +2,13 @@
 // OSMesa (DESIGN §9, §14).
 #include <doctest/doctest.h>
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
-
-#include <sys/wait.h>
 
 #include "tests/support.h"
 #include "render/image.h"
@@ -52,13 +48,6 @@ fs::path outDir() {
     const fs::path d = fs::current_path() / "render-test-output";
     fs::create_directories(d);
     return d;
-}
-
-std::string readFile(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
 }
 
 // A fixed scene for goldens and occlusion: a 12 x 8 m room with a tall screen wall, a
@@ -144,29 +133,13 @@ TEST_CASE("the generated loader runs a 3.3 core context through OSMesa") {
     OsMesaContext& c = context();
     MESSAGE("GL_VERSION " << c.version() << ", GL_RENDERER " << c.renderer());
     CHECK(GLAD_GL_VERSION_3_3);
-    CHECK(GLVersion.major * 10 + GLVersion.minor >= 33);
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    CHECK(major * 10 + minor >= 33);
     CHECK(reinterpret_cast<void*>(glDrawElementsInstanced) != nullptr);
     CHECK(reinterpret_cast<void*>(glVertexAttribDivisor) != nullptr);
     CHECK(c.version().find("Core") != std::string::npos);
-}
-
-TEST_CASE("the loader generator reproduces the committed files") {
-    const std::string python = "/usr/bin/python3", registry = "/usr/share/khronos-api/gl.xml";
-    if (!fs::exists(python) || !fs::exists(registry)) {
-        MESSAGE("skipped: needs Debian's python3 and the khronos-api registry");
-        return;
-    }
-    const fs::path tmp = fs::temp_directory_path() / ("crowd-glad-" + std::to_string(getpid()));
-    fs::remove_all(tmp);
-    const std::string cmd = python + " " + CROWD_SOURCE_DIR + "/tools/gen_glad.py --out " + tmp.string();
-    REQUIRE(std::system(cmd.c_str()) == 0);
-    for (const char* f : {"include/glad/glad.h", "include/KHR/khrplatform.h", "src/glad.c"}) {
-        INFO(f);
-        const std::string committed = readFile(fs::path(CROWD_SOURCE_DIR) / "third_party/glad" / f);
-        CHECK(!committed.empty());
-        CHECK(readFile(tmp / f) == committed);
-    }
-    fs::remove_all(tmp);
 }
 
 TEST_CASE("the render scene holds the museum's geometry, agents and overlays") {
