@@ -9,11 +9,11 @@ packages=(
   cmake ninja-build g++ ccache pkg-config
   # simulation
   librecast-dev nlohmann-json3-dev
-  # tests and benchmarks
-  doctest-dev libbenchmark-dev libvalijson-dev
+  # tests
+  doctest-dev libvalijson-dev
   # rendering, UI, LLM (later layers)
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libcurl4-openssl-dev libssl-dev
-  libosmesa6-dev libstb-dev libcpp-httplib-dev khronos-api xvfb xauth fonts-dejavu-core
+  libosmesa6-dev libstb-dev libcpp-httplib-dev xvfb xauth fonts-dejavu-core
   libgl1-mesa-dri
   # the GL loader, generated at build time by glad 2 from the Khronos registry it ships
   python3-glad
