@@ -18,6 +18,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/data_dir.h"
 #include "llm/llm_brain.h"
 #include "sim/world/world.h"
 #include "tests/llm/fake_server.h"
@@ -77,7 +78,7 @@ int benchLlmCommand(int argc, char** argv) {
     int agents = 64, concurrency = 16, ticks = 3, frames = 500;
     double latency = 1.0;
     bool json = false;
-    std::string scenePath = "scenarios/club_fair.json", promptDir = CROWD_PROMPT_DIR;
+    std::string scenePath = dataPath("scenarios/club_fair.json"), promptDir = dataPath("prompts");
     while (args.ok() && !args.done()) {
         if (args.flag("--agents")) agents = int(args.integer("--agents", 1, 5000));
         else if (args.flag("--concurrency")) concurrency = int(args.integer("--concurrency", 1, 512));

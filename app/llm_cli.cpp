@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "app/data_dir.h"
+
 namespace crowd::app {
 
 namespace {
@@ -88,7 +90,7 @@ bool LlmOptions::parse(Args& args) {
 }
 
 bool LlmOptions::finish(std::string* error) {
-    if (config.promptDir.empty()) config.promptDir = CROWD_PROMPT_DIR;
+    if (config.promptDir.empty()) config.promptDir = dataPath("prompts");
     explicitLimit.resize(config.endpoints.size(), false);
     for (size_t e = 0; e < config.endpoints.size(); ++e)
         if (!explicitLimit[e] && concurrency > 0) config.endpoints[e].maxInFlight = concurrency;

@@ -13,6 +13,4 @@ add_library(crowd_llm STATIC
 )
 target_include_directories(crowd_llm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crowd_llm PUBLIC crowd_sim nlohmann_json::nlohmann_json PRIVATE CURL::libcurl OpenSSL::Crypto Threads::Threads)
-# Where the prompt templates are read from by default (users edit them there, or pass --prompts DIR).
-target_compile_definitions(crowd_llm PUBLIC CROWD_PROMPT_DIR="${PROJECT_SOURCE_DIR}/prompts")
 crowd_warnings(crowd_llm)
