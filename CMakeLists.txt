@@ -53,5 +53,11 @@ add_subdirectory(ui)
 add_subdirectory(app)
 add_subdirectory(tools/assetgen)
 
+# cmake --install: the programs in <prefix>/bin, what they read at run time in
+# <prefix>/share/crowdsim, where app/data_dir.h looks first. Scenarios and assets keep
+# their sibling folders, so a scenario's "../assets/..." glTF path still holds.
+install(TARGETS crowdsim crowdsim-fake-llm RUNTIME DESTINATION bin)
+install(DIRECTORY prompts assets scenarios DESTINATION share/crowdsim)
+
 enable_testing()
 add_subdirectory(tests)

@@ -7,7 +7,9 @@ add_executable(crowd_tests ${CROWD_TEST_SOURCES})
 target_include_directories(crowd_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR} ${VALIJSON_INCLUDE_DIR})
 target_include_directories(crowd_tests SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_compile_definitions(crowd_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  CROWDSIM_EXE="$<TARGET_FILE:crowdsim>")
+  CROWDSIM_EXE="$<TARGET_FILE:crowdsim>"
+  # The install suite runs cmake --install on this build tree.
+  CROWD_BINARY_DIR="${CMAKE_BINARY_DIR}" CROWD_CMAKE_COMMAND="${CMAKE_COMMAND}")
 target_link_libraries(crowd_tests PRIVATE crowd_sim crowd_render nlohmann_json::nlohmann_json)
 target_link_libraries(crowd_tests PRIVATE crowd_assetgen)
 # The LLM suites: crowd_llm against a real local server (tests/llm/fake_server.*).
@@ -15,14 +17,14 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(crowd_tests PRIVATE crowd_llm PkgConfig::HTTPLIB)
 target_include_directories(crowd_tests PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(crowd_tests crowdsim)
+add_dependencies(crowd_tests crowdsim crowdsim-fake-llm)
 crowd_warnings(crowd_tests)
 # GCC 12 at -O3 reports a false -Wrestrict inside std::string code that valijson
 # instantiates (GCC bug 105329); it is not in our code.
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios edit navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui llm_protocol llm_untrusted llm_transport llm_replay llm_threads llm_engine)
+set(CROWD_SUITES scenario scenarios edit navmesh steering world determinism validation app perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui llm_protocol llm_untrusted llm_transport llm_replay llm_threads llm_engine install)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
