@@ -3,7 +3,7 @@
 // backends), or, without a display, the scene headless. The session itself is the App and
 // its parts (app/gui/). The glad loader's function pointers are process-wide, so the app
 // does not mix in an OSMesa context: every context it makes comes from the window's driver.
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -77,7 +77,7 @@ int runInWindow(GuiOptions o, std::shared_ptr<const Scenario> scenario) {
     }
     glfwMakeContextCurrent(window);
     glfwSwapInterval(o.smokePng.empty() ? 1 : 0);
-    if (!gladLoadGLLoader(reinterpret_cast<GLADloadproc>(glfwGetProcAddress))) {
+    if (!gladLoadGL(glfwGetProcAddress)) {
         std::fprintf(stderr, "crowdsim gui: cannot load OpenGL functions\n");
         glfwDestroyWindow(window);
         glfwTerminate();

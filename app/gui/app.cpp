@@ -1,6 +1,6 @@
 #include "app/gui/app.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>

@@ -1,6 +1,6 @@
 #include "app/gui/automation.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <imgui.h>
 

@@ -1,6 +1,6 @@
 #include "app/gui/viewport.h"
 
-#include <glad/glad.h>
+#include <glad/gl.h>
 
 #include <algorithm>
 
