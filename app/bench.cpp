@@ -133,7 +133,7 @@ int benchMinds(int agents, int ticks, uint64_t seed, bool json) {
     world->setBrain(std::make_unique<RuleBrain>(seed));
     const int k = scenario->params.decisionInterval;
     std::vector<double> ms;
-    std::vector<std::string> log;
+    std::vector<sim::WorldEvent> log;
     int64_t dialogs = 0, decisions = 0;
     while (int(ms.size()) < ticks) {
         world->step();

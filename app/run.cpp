@@ -221,7 +221,7 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
-    std::vector<std::string> logLines;
+    std::vector<sim::WorldEvent> logLines;
     {
         // The copy's glTF path is relative to the copy, so the run folder's scenario.json loads.
         Scenario copy = sc;
@@ -275,7 +275,7 @@ int runCommand(int argc, char** argv) {
         metricsOut << '\n';
         logLines.clear();
         world->drainLog(logLines);
-        for (const std::string& l : logLines) eventsOut << l << '\n';
+        for (const sim::WorldEvent& e : logLines) eventsOut << sim::eventJsonLine(e) << '\n';
         speedSum += frameSpeed;
         speedCount += moving;
     };

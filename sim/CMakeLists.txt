@@ -11,7 +11,7 @@ add_library(crowd_sim STATIC
   minds/grouping.cpp minds/memory.cpp minds/minds_system.cpp
   minds/rule_brain.cpp minds/rule_text.cpp minds/rule_events.cpp minds/rule_plan.cpp minds/rule_dialog.cpp
   edit/edit.cpp edit/world_edit.cpp
-  world/world.cpp world/snapshot.cpp world/runner.cpp
+  world/world.cpp world/events.cpp world/snapshot.cpp world/runner.cpp
 )
 target_include_directories(crowd_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(crowd_sim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})

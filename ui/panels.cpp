@@ -33,23 +33,6 @@ int indexOfId(const sim::Scenario& sc, int id) {
     return -1;
 }
 
-sim::SteeringParams steeringFrom(const Json& j) {
-    sim::SteeringParams p;
-    p.pathFollowing = j.value("path_following", p.pathFollowing);
-    p.avoidance = j.value("avoidance", p.avoidance);
-    p.cohesion = j.value("cohesion", p.cohesion);
-    p.alignment = j.value("alignment", p.alignment);
-    p.separation = j.value("separation", p.separation);
-    p.maxForce = j.value("max_force", p.maxForce);
-    p.maxSpeed = j.value("max_speed", p.maxSpeed);
-    return p;
-}
-
-std::string str(const Json& j, const char* key) {
-    auto it = j.find(key);
-    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
-}
-
 const char* locationName(const sim::Scenario& sc, int l) {
     return l >= 0 && l < int(sc.locations.size()) ? sc.locations[l].name.c_str() : "(none)";
 }
@@ -90,42 +73,43 @@ void LogIndex::update(const sim::Snapshot& snap) {
     const sim::Scenario& sc = *snap.scenario;
     const sim::LogBook& book = *snap.log;
     for (; parsed < book.size(); ++parsed) {
-        const Json j = Json::parse(book.at(parsed), nullptr, false);
-        if (j.is_discarded() || !j.is_object()) continue;
-        const std::string type = str(j, "type");
-        const int64_t frame = j.value("frame", int64_t(0));
-        if (type == "dialog" && j.value("talk", false)) {
+        const sim::WorldEvent& e = book.at(parsed);
+        if (const auto* t = std::get_if<sim::DialogEvent>(&e); t && t->talk) {
             DialogEntry d;
-            d.frame = frame;
-            for (const Json& id : j.value("agents", Json::array())) d.agents.push_back(indexOfId(sc, id.get<int>()));
-            for (const Json& l : j.value("lines", Json::array()))
-                d.lines.emplace_back(indexOfId(sc, l.value("speaker", -1)), str(l, "text"));
-            for (const Json& f : j.value("facts_told", Json::array()))
-                d.factsTold.push_back(str(f, "fact") + ": #" + std::to_string(f.value("from", -1)) + " -> #" +
-                                      std::to_string(f.value("to", -1)));
-            d.reasoning = str(j, "reasoning");
+            d.frame = t->frame;
+            for (int id : t->agents) d.agents.push_back(indexOfId(sc, id));
+            for (const auto& [speaker, text] : t->lines) d.lines.emplace_back(indexOfId(sc, speaker), text);
+            for (const sim::FactTold& f : t->factsTold)
+                d.factsTold.push_back(f.fact + ": #" + std::to_string(f.from) + " -> #" + std::to_string(f.to));
+            d.reasoning = t->reasoning;
             dialogs.push_back(std::move(d));
-        } else if (type == "decision") {
+        } else if (const auto* m = std::get_if<sim::DecisionEvent>(&e)) {
             DecisionEntry d;
-            d.frame = frame;
-            d.issued = j.value("issued_frame", frame);
-            d.agent = indexOfId(sc, j.value("agent", -1));
-            d.goalBefore = j["goal_before"].is_string() ? j["goal_before"].get<std::string>() : "(none)";
-            d.goalAfter = j["goal_after"].is_string() ? j["goal_after"].get<std::string>() : "(none)";
-            d.state = str(j, "state");
-            d.summary = str(j, "summary");
-            d.vision = str(j, "vision");
-            d.reasoning = str(j, "reasoning");
-            d.before = steeringFrom(j.value("steering_before", Json::object()));
-            d.after = steeringFrom(j.value("steering_after", Json::object()));
+            d.frame = m->frame;
+            d.issued = m->issuedFrame;
+            d.agent = indexOfId(sc, m->agent);
+            d.goalBefore = m->goalBefore.value_or("(none)");
+            d.goalAfter = m->goalAfter.value_or("(none)");
+            d.state = m->state;
+            d.summary = m->summary;
+            d.vision = m->vision;
+            d.reasoning = m->reasoning;
+            d.before = m->steeringBefore;
+            d.after = m->steeringAfter;
             decisions.push_back(std::move(d));
-        } else if (type == "scenario_event") {
-            std::string text = str(j, "kind");
-            for (const char* k : {"object", "state", "text", "location"})
-                if (j.contains(k) && j[k].is_string()) text += " " + j[k].get<std::string>();
-            events.emplace_back(frame, text);
-        } else if (type == "mind_failure" || type == "view_failure") {
-            failures.emplace_back(frame, type + ": " + str(j, "error"));
+        } else if (const auto* f = std::get_if<sim::ScenarioEventFired>(&e)) {
+            std::string text;
+            switch (f->kind) {
+            case sim::ScenarioEventFired::Environment: text = "environment " + f->text; break;
+            case sim::ScenarioEventFired::ObjectState: text = "object_state " + f->object + " " + f->state; break;
+            case sim::ScenarioEventFired::Announcement: text = "announcement " + f->text; break;
+            case sim::ScenarioEventFired::Location: text = "location " + f->location; break;
+            }
+            events.emplace_back(f->frame, text);
+        } else if (const auto* mf = std::get_if<sim::MindFailure>(&e)) {
+            failures.emplace_back(mf->frame, "mind_failure: " + mf->error);
+        } else if (const auto* vf = std::get_if<sim::ViewFailure>(&e)) {
+            failures.emplace_back(vf->frame, "view_failure: " + vf->error);
         }
     }
 }

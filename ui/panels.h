@@ -28,7 +28,7 @@ struct Overlays {
     bool idLabels = true, speechBubbles = true, navmesh = false, locations = true;
 };
 
-/// One dialog, parsed from the log once.
+/// One dialog, indexed from the run's events once.
 struct DialogEntry {
     int64_t frame = 0;
     std::vector<int> agents;                         ///< Agent indices.
@@ -38,7 +38,7 @@ struct DialogEntry {
     float height = 0; ///< Its block's height in the Conversations list when last drawn [px], 0 unknown.
 };
 
-/// One applied movement decision, parsed from the log once.
+/// One applied movement decision, indexed from the run's events once.
 struct DecisionEntry {
     int64_t frame = 0, issued = 0;
     int agent = -1;
@@ -46,10 +46,10 @@ struct DecisionEntry {
     sim::SteeringParams before, after;
 };
 
-/// Everything the log says that panels show, parsed incrementally.
+/// Everything the run's events say that panels show, indexed incrementally.
 struct LogIndex {
     uint64_t generation = ~0ull;
-    size_t parsed = 0;               ///< Log lines read so far.
+    size_t parsed = 0;               ///< Events read so far.
     std::vector<DialogEntry> dialogs;
     std::vector<DecisionEntry> decisions;
     std::vector<std::pair<int64_t, std::string>> events;   ///< Scenario events: (frame, text).

@@ -216,10 +216,10 @@ void App::printExitReport() const {
     if (!last) return;
     int events = 0, injected = 0;
     for (size_t i = 0; i < last->log->size(); ++i) {
-        const std::string& line = last->log->at(i);
-        if (line.find("\"type\":\"scenario_event\"") == std::string::npos) continue;
+        const auto* fired = std::get_if<sim::ScenarioEventFired>(&last->log->at(i));
+        if (!fired) continue;
         ++events;
-        injected += line.find("\"injected\":true") != std::string::npos;
+        injected += fired->injected;
     }
     const int selected = mUi->selected;
     std::printf("crowdsim gui: run at frame %lld: %d scenario events (%d injected), %lld edits applied; "

@@ -4,13 +4,10 @@
 #include <cmath>
 #include <cstring>
 
-#include <nlohmann/json.hpp>
 
 #include "sim/world/world.h"
 
 namespace crowd::sim {
-
-using Json = nlohmann::ordered_json;
 
 namespace {
 
@@ -247,11 +244,7 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
                                           [](const ScheduledEvent& e, int64_t f) { return e.frame < f; }) -
                          next.events.begin());
 
-    log(Json{{"frame", s.frame}, {"type", "scenario_edit"}, {"agents_added", rep.added},
-             {"agents_removed", rep.removed}, {"rebaked", rep.rebaked},
-             {"rebake_ms", std::round(rep.rebakeMs * 100) / 100}, {"replans", rep.replans},
-             {"dropped_requests", rep.droppedRequests}}
-            .dump());
+    log(ScenarioEdited{s.frame, rep.added, rep.removed, rep.rebaked, rep.rebakeMs, rep.replans, rep.droppedRequests});
     if (report) *report = rep;
     return true;
 }

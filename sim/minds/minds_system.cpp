@@ -7,7 +7,6 @@
 #include <map>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 
 #include "sim/core/hash.h"
 #include "sim/minds/grouping.h"
@@ -15,15 +14,7 @@
 
 namespace crowd::sim {
 
-using Json = nlohmann::ordered_json;
-
 namespace {
-
-Json steeringJson(const SteeringParams& d) {
-    Json j = Json::object();
-    for (const SteeringLimit& l : kSteeringLimits) j[l.key] = d.*l.field;
-    return j;
-}
 
 std::string fmt1(float v) {
     char b[32];
@@ -37,9 +28,7 @@ void World::setBrain(std::unique_ptr<Brain> brain) {
     // Requests the old mind still owes are dropped: their agents keep their parameters and
     // decide again at their next tick (the new mind never saw those requests).
     for (const auto& [id, p] : mPending)
-        log(Json{{"frame", mState.frame}, {"type", "mind_cancelled"}, {"request", id},
-                 {"kind", p.kind == Pending::Dialog ? "dialog" : "movement"}}
-                .dump());
+        log(MindCancelled{mState.frame, id, p.kind == Pending::Dialog});
     mPending.clear();
     mReady.clear();
     mBrain = std::move(brain);
@@ -50,12 +39,12 @@ void World::setViewSource(std::shared_ptr<ViewSource> views, bool images) {
     mViewImages = images;
 }
 
-void World::drainLog(std::vector<std::string>& out) {
-    for (std::string& l : mLog) out.push_back(std::move(l));
+void World::drainLog(std::vector<WorldEvent>& out) {
+    for (WorldEvent& e : mLog) out.push_back(std::move(e));
     mLog.clear();
 }
 
-void World::log(std::string jsonLine) { mLog.push_back(std::move(jsonLine)); }
+void World::log(WorldEvent e) { mLog.push_back(std::move(e)); }
 
 void World::remember(int agent, HistoryEvent e) {
     e.frame = mState.frame;
@@ -102,13 +91,14 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
     SimState& s = mState;
     if (mPerceptions.size() != s.size()) mPerceptions.resize(s.size());
     {
-        Json j{{"frame", s.frame}, {"type", "scenario_event"}};
-        if (injected) j["injected"] = true;
+        ScenarioEventFired j;
+        j.frame = s.frame;
+        j.injected = injected;
         switch (e.type) {
         case EventType::Environment:
             s.environmentText = e.text;
-            j["kind"] = "environment";
-            j["text"] = e.text;
+            j.kind = ScenarioEventFired::Environment;
+            j.text = e.text;
             break;
         case EventType::ObjectState: {
             SceneObject& o = s.objects[e.object];
@@ -117,17 +107,14 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             if (e.hasElevation) o.elevation = e.elevation;
             if (e.hasTilt) o.tilt = e.tilt;
             if (!e.description.empty()) o.description = e.description;
-            j["kind"] = "object_state";
-            j["object"] = o.name;
-            j["state"] = o.state;
-            // Its pose after the change, so a viewer of the log can redraw it (to the mm and
-            // the 0.001°, not the float's binary tail).
-            auto tidy = [](float v) { return std::round(double(v) * 1000.0) / 1000.0; };
-            j["position"] = Json::array({tidy(o.position.x), tidy(o.position.y)});
-            j["elevation"] = tidy(o.elevation);
-            j["tilt"] = tidy(o.tilt);
+            j.kind = ScenarioEventFired::ObjectState;
+            j.object = o.name;
+            j.state = o.state;
+            // Its pose after the change, so a viewer of the log can redraw it.
+            j.position = o.position;
+            j.elevation = o.elevation;
+            j.tilt = o.tilt;
             // Whoever sees it happen notices at once.
-            Json noticed = Json::array();
             for (size_t i = 0; i < s.size(); ++i) {
                 if (!s.active[i] || !sees(sc, mSight, s, mOptions.perception, int(i), o.position))
                     continue;
@@ -140,16 +127,14 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
                 remember(int(i), std::move(seen));
                 // What it sees now includes the change (its next decision looks again anyway).
                 mPerceptions[i] = perceive(sc, mSight, s, mOptions.perception, int(i));
-                noticed.push_back(sc.agents[i].id);
+                j.witnesses.push_back(sc.agents[i].id);
             }
-            j["noticed_by"] = noticed;
             break;
         }
         case EventType::Announcement: {
-            j["kind"] = "announcement";
-            j["text"] = e.text;
+            j.kind = ScenarioEventFired::Announcement;
+            j.text = e.text;
             const std::string who = e.speaker >= 0 ? agentPhrase(e.speaker) : mOptions.phrases.someone;
-            Json heard = Json::array();
             for (size_t i = 0; i < s.size(); ++i) {
                 const float dx = s.pos[i].x - e.position.x, dy = s.pos[i].y - e.position.y;
                 if (!s.active[i] || dx * dx + dy * dy > e.radius * e.radius) continue;
@@ -160,19 +145,18 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
                 heardIt.quote = e.text;
                 heardIt.text = fillPhrase(mOptions.phrases.announcement, {{"speaker", who}, {"text", e.text}});
                 remember(int(i), std::move(heardIt));
-                heard.push_back(sc.agents[i].id);
+                j.witnesses.push_back(sc.agents[i].id);
             }
-            j["heard_by"] = heard;
             break;
         }
         case EventType::LocationState:
             s.locationOpen[e.location] = e.open ? 1 : 0;
-            j["kind"] = "location";
-            j["location"] = sc.locations[e.location].name;
-            j["open"] = e.open;
+            j.kind = ScenarioEventFired::Location;
+            j.location = sc.locations[e.location].name;
+            j.open = e.open;
             break;
         }
-        log(j.dump());
+        log(std::move(j));
     }
 }
 
@@ -254,9 +238,7 @@ void World::decisionTick() {
             }
         } else {
             ++s.counters.viewFailures;
-            log(Json{{"frame", s.frame}, {"type", "view_failure"},
-                     {"error", error.empty() ? "the view source returned the wrong number of views" : error}}
-                    .dump());
+            log(ViewFailure{s.frame, error.empty() ? "the view source returned the wrong number of views" : error});
         }
     }
 
@@ -359,9 +341,7 @@ bool World::applyAnswers(bool lockstep) {
             mBrain->applied(id, mState.frame);
             if (!a.ok) {
                 ++mState.counters.mindFailures;
-                log(Json{{"frame", mState.frame}, {"type", "mind_failure"}, {"request", id},
-                         {"kind", p.kind == Pending::Dialog ? "dialog" : "movement"}, {"error", a.error}}
-                        .dump());
+                log(MindFailure{mState.frame, id, p.kind == Pending::Dialog, a.error});
             }
             if (p.kind == Pending::Dialog) {
                 applyDialog(p.members, a.ok ? a.dialog : DialogResult{});
@@ -383,11 +363,14 @@ void World::applyDialog(const std::vector<int>& members, const DialogResult& r) 
     std::vector<DialogLine> lines;
     for (const DialogLine& l : r.lines)
         if (isMember(l.speaker) && !l.text.empty()) lines.push_back(l);
-    Json ids = Json::array();
+    std::vector<int> ids;
     for (int m : members) ids.push_back(sc.agents[m].id);
     if (!r.talk || lines.empty()) {
-        log(Json{{"frame", s.frame}, {"type", "dialog"}, {"agents", ids}, {"talk", false},
-                 {"reasoning", r.reasoning}}.dump());
+        DialogEvent silent;
+        silent.frame = s.frame;
+        silent.agents = ids;
+        silent.reasoning = r.reasoning;
+        log(std::move(silent));
         for (int m : members) submitMovement(m);
         return;
     }
@@ -395,11 +378,15 @@ void World::applyDialog(const std::vector<int>& members, const DialogResult& r) 
     talk.kind = EventKind::Dialog;
     talk.source = MemorySource::Talk;
     talk.lines = lines;
-    Json jl = Json::array();
+    DialogEvent said;
+    said.frame = s.frame;
+    said.agents = ids;
+    said.talk = true;
+    said.reasoning = r.reasoning;
     for (const DialogLine& l : lines) {
         if (!talk.text.empty()) talk.text += mOptions.phrases.lineSeparator;
         talk.text += fillPhrase(mOptions.phrases.line, {{"speaker", agentPhrase(l.speaker)}, {"text", l.text}});
-        jl.push_back(Json{{"speaker", sc.agents[l.speaker].id}, {"text", l.text}});
+        said.lines.emplace_back(sc.agents[l.speaker].id, l.text);
     }
     for (int m : members) {
         remember(m, talk);
@@ -407,7 +394,6 @@ void World::applyDialog(const std::vector<int>& members, const DialogResult& r) 
         s.lastDialogFrame[m] = s.frame;
     }
     // Facts told become known to the listeners, with who told whom.
-    Json facts = Json::array();
     std::vector<int> shared = r.factsShared;
     std::sort(shared.begin(), shared.end());
     shared.erase(std::unique(shared.begin(), shared.end()), shared.end());
@@ -422,12 +408,11 @@ void World::applyDialog(const std::vector<int>& members, const DialogResult& r) 
             if (m == teller || knows(m, f)) continue;
             s.knows[m].insert(std::upper_bound(s.knows[m].begin(), s.knows[m].end(), f), f);
             s.factLog.push_back({f, teller, m, s.frame});
-            facts.push_back(Json{{"fact", sc.facts[f].key}, {"from", sc.agents[teller].id}, {"to", sc.agents[m].id}});
+            said.factsTold.push_back({sc.facts[f].key, sc.agents[teller].id, sc.agents[m].id});
         }
     }
     ++s.counters.dialogs;
-    log(Json{{"frame", s.frame}, {"type", "dialog"}, {"agents", ids}, {"talk", true}, {"lines", jl},
-             {"facts_told", facts}, {"reasoning", r.reasoning}}.dump());
+    log(std::move(said));
     for (int m : members) submitMovement(m);
 }
 
@@ -461,14 +446,21 @@ void World::applyMovement(int i, const MovementResult& r, int64_t issued) {
     s.lastReasoning[i] = r.reasoning;
     ++s.mindRevision[i];
     ++s.counters.decisions;
-    auto goalName = [&](int g) { return g >= 0 ? Json(sc.locations[g].name) : Json(nullptr); };
-    Json cj = Json::array();
-    for (int j : coh) cj.push_back(sc.agents[j].id);
-    log(Json{{"frame", s.frame}, {"type", "decision"}, {"agent", sc.agents[i].id},
-             {"issued_frame", issued}, {"applied_frame", s.frame}, {"goal_before", goalName(goalBefore)}, {"goal_after", goalName(s.goal[i])},
-             {"steering_before", steeringJson(before)}, {"steering_after", steeringJson(s.steer[i])},
-             {"cohesion", cj}, {"state", s.mindState[i]}, {"summary", r.summary}, {"vision", r.vision},
-             {"reasoning", r.reasoning}}.dump());
+    auto goalName = [&](int g) { return g >= 0 ? std::optional<std::string>(sc.locations[g].name) : std::nullopt; };
+    DecisionEvent d;
+    d.frame = s.frame;
+    d.issuedFrame = issued;
+    d.agent = sc.agents[i].id;
+    d.goalBefore = goalName(goalBefore);
+    d.goalAfter = goalName(s.goal[i]);
+    d.steeringBefore = before;
+    d.steeringAfter = s.steer[i];
+    for (int j : coh) d.cohesion.push_back(sc.agents[j].id);
+    d.state = s.mindState[i];
+    d.summary = r.summary;
+    d.vision = r.vision;
+    d.reasoning = r.reasoning;
+    log(std::move(d));
 }
 
 } // namespace crowd::sim

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 
-#include <nlohmann/json.hpp>
 
 namespace crowd::sim {
 
@@ -178,7 +177,7 @@ bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed,
     return true;
 }
 
-void SimRunner::publish(std::vector<std::string>&& lines) {
+void SimRunner::publish(std::vector<WorldEvent>&& lines) {
     auto snap = mBuilder.build(*mWorld, mStatus, std::move(lines));
     {
         std::lock_guard<std::mutex> lock(mMutex);
@@ -203,7 +202,7 @@ std::shared_ptr<const Snapshot> SimRunner::waitFor(const std::function<bool(cons
 
 void SimRunner::loop() {
     std::deque<Command> commands;
-    std::vector<std::string> lines;
+    std::vector<WorldEvent> lines;
     Clock::time_point nextFrame = Clock::now();
     Clock::time_point fpsWindow = Clock::now();
     int framesInWindow = 0;
@@ -228,7 +227,7 @@ void SimRunner::loop() {
             }
             if (c.apply) c.apply(*mWorld);
             ++mStatus.commandsApplied;
-            lines.push_back(nlohmann::json{{"frame", mWorld->state().frame}, {"type", "command"}, {"what", c.what}}.dump());
+            lines.push_back(CommandApplied{mWorld->state().frame, c.what});
         }
         commands.clear();
         if (mStatus.generation != generation) lines.clear(); // a new world: its log starts empty

@@ -94,7 +94,7 @@ private:
     SimRunner() = default;
     void loop();
     bool rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error);
-    void publish(std::vector<std::string>&& lines);
+    void publish(std::vector<WorldEvent>&& lines);
 
     // Sim-thread state.
     std::unique_ptr<World> mWorld;

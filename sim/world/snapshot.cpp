@@ -76,7 +76,7 @@ void SnapshotBuilder::reset() {
 }
 
 std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const RunStatus& status,
-                                                       std::vector<std::string>&& newLog) {
+                                                       std::vector<WorldEvent>&& newLog) {
     const Scenario& sc = w.scenario();
     const SimState& s = w.state();
     auto snap = std::make_shared<Snapshot>();
@@ -137,9 +137,9 @@ std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const Run
     if (!newLog.empty()) {
         auto book = std::make_shared<LogBook>(*mLog);
         if (mOpenChunk) book->chunks.pop_back(); // the open chunk's previous copy
-        for (std::string& line : newLog) {
+        for (WorldEvent& line : newLog) {
             if (!mOpenChunk) {
-                mOpenChunk = std::make_shared<std::vector<std::string>>();
+                mOpenChunk = std::make_shared<std::vector<WorldEvent>>();
                 mOpenChunk->reserve(LogBook::kChunk);
             }
             mOpenChunk->push_back(std::move(line));
@@ -148,7 +148,7 @@ std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const Run
                 mOpenChunk.reset();
             }
         }
-        if (mOpenChunk) book->chunks.push_back(std::make_shared<const std::vector<std::string>>(*mOpenChunk));
+        if (mOpenChunk) book->chunks.push_back(std::make_shared<const std::vector<WorldEvent>>(*mOpenChunk));
         mLog = std::move(book);
     }
     snap->log = mLog;

@@ -30,9 +30,9 @@ struct MindSnapshot {
 /// snapshot shares every full chunk with the previous one.
 struct LogBook {
     static constexpr size_t kChunk = 256;
-    std::vector<std::shared_ptr<const std::vector<std::string>>> chunks;
+    std::vector<std::shared_ptr<const std::vector<WorldEvent>>> chunks;
     size_t size() const;
-    const std::string& at(size_t i) const { return (*chunks[i / kChunk])[i % kChunk]; }
+    const WorldEvent& at(size_t i) const { return (*chunks[i / kChunk])[i % kChunk]; }
 };
 
 /// One sample of the run's metrics, taken every decision tick (and at frame 0).
@@ -93,7 +93,7 @@ struct Snapshot {
     Counters counters;
     SystemTimes times;
 
-    std::shared_ptr<const LogBook> log;                       ///< events.jsonl so far.
+    std::shared_ptr<const LogBook> log;                       ///< The run's events so far (events.jsonl).
     /// The navmesh's polygon outlines [m], shared by every snapshot of one world.
     std::shared_ptr<const std::vector<std::vector<Vec2>>> navPolygons;
     /// Brain::statusJson() of the world's mind, refreshed a few times a second of simulated
@@ -109,14 +109,14 @@ class SnapshotBuilder {
 public:
     /// A snapshot of `w` now; `newLog` are the lines drained from the world this frame.
     std::shared_ptr<const Snapshot> build(const World& w, const RunStatus& status,
-                                          std::vector<std::string>&& newLog);
+                                          std::vector<WorldEvent>&& newLog);
     /// Forgets everything shared (call when the world is replaced).
     void reset();
 
 private:
     std::shared_ptr<const Snapshot> mPrevious;
     std::shared_ptr<LogBook> mLog = std::make_shared<LogBook>();
-    std::shared_ptr<std::vector<std::string>> mOpenChunk;
+    std::shared_ptr<std::vector<WorldEvent>> mOpenChunk;
     std::shared_ptr<std::vector<MetricSample>> mMetrics = std::make_shared<std::vector<MetricSample>>();
     int64_t mLastSampleFrame = -1;
     std::shared_ptr<const std::string> mBrainStatus;

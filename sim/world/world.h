@@ -11,6 +11,7 @@
 #include "sim/minds/mind.h"
 #include "sim/nav/navmesh.h"
 #include "sim/perception/perception.h"
+#include "sim/world/events.h"
 #include "sim/world/state.h"
 #include "sim/steering/steering.h"
 #include "sim/perception/view_source.h"
@@ -86,9 +87,9 @@ public:
     /// The frame offset of an agent's decision ticks: it decides at frames f > 0 with
     /// (f - phase) % k == 0. 0 for everyone unless Parameters::decisionStagger. [0..k-1]
     int decisionPhase(int agent) const;
-    /// Moves the JSON lines logged since the last call (dialogs, decisions, facts told,
-    /// scenario events; the events.jsonl format) into `out`.
-    void drainLog(std::vector<std::string>& out);
+    /// Moves the events logged since the last call (dialogs with the facts told, decisions,
+    /// scenario events, failures, edits) into `out`; eventJsonLine gives events.jsonl's lines.
+    void drainLog(std::vector<WorldEvent>& out);
     /// A flag another thread may raise to end a lockstep wait for decisions at once; the
     /// world must then be discarded (its tick is half applied). Null: wait.
     void setAbortFlag(const std::atomic<bool>* flag) { mAbort = flag; }
@@ -148,7 +149,7 @@ private:
     void remember(int agent, HistoryEvent e);
     /// "Name (agent id)" as MemoryPhrases::agent words it.
     std::string agentPhrase(int agent) const;
-    void log(std::string jsonLine);
+    void log(WorldEvent e);
     template <class F> void parallelFor(F&& f);
 
     std::shared_ptr<const Scenario> mScenario;
@@ -178,7 +179,7 @@ private:
     std::vector<Brain::Answer> mAnswers;        ///< Scratch for poll().
     std::map<uint64_t, Brain::Answer> mReady;   ///< Answers polled and not yet applied, by request.
     bool mAwaiting = false;                     ///< Lockstep: this frame's tick waits for answers.
-    std::vector<std::string> mLog;
+    std::vector<WorldEvent> mLog;
 };
 
 

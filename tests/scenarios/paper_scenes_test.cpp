@@ -61,7 +61,7 @@ TEST_CASE("club fair: word of mouth, gathering, walking together and soft groupi
         std::vector<int> together(size_t(n) * n, 0); // current run of frames side by side, per pair
         std::set<std::pair<int, int>> walkedTogether;
         int gathered = 0, gatheredFrame = 0, declined = 0;
-        std::vector<std::string> log;
+        std::vector<WorldEvent> log;
         for (int f = 0; f < 3000; ++f) {
             w->step();
             const SimState& s = w->state();
@@ -79,8 +79,8 @@ TEST_CASE("club fair: word of mouth, gathering, walking together and soft groupi
                 }
             w->drainLog(log);
         }
-        for (const std::string& l : log)
-            if (l.find("\"type\":\"decision\"") != std::string::npos && l.find("I turned down") != std::string::npos) ++declined;
+        for (const WorldEvent& e : log)
+            if (const auto* d = std::get_if<DecisionEvent>(&e); d && d->summary.find("I turned down") != std::string::npos) ++declined;
         int visitorsKnowing = 0;
         for (int i = 0; i < n; ++i)
             if (sc.agents[i].mobile)

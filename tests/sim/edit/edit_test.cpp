@@ -512,11 +512,15 @@ TEST_CASE("an injected event reaches the perception and history of exactly those
         CHECK(p.objects[0].object == fall.object);
     }
     CHECK(w->state().objects[fall.object].state == "lying broken on the floor");
-    std::vector<std::string> log;
+    std::vector<WorldEvent> log;
     w->drainLog(log);
     REQUIRE_FALSE(log.empty());
-    CHECK(log.back().find("\"injected\":true") != std::string::npos);
-    CHECK(log.back().find("\"noticed_by\":[1,2]") != std::string::npos);
+    const auto* fired = std::get_if<ScenarioEventFired>(&log.back());
+    REQUIRE(fired);
+    CHECK(fired->injected);
+    CHECK(fired->witnesses == std::vector<int>{1, 2});
+    CHECK(eventJsonLine(log.back()).find("\"injected\":true,\"kind\":\"object_state\"") != std::string::npos);
+    CHECK(eventJsonLine(log.back()).find("\"noticed_by\":[1,2]") != std::string::npos);
 
     // An announcement is heard within its radius only.
     ScheduledEvent say;
@@ -568,7 +572,7 @@ TEST_CASE("the runner applies edits and injections as commands while it plays") 
     CHECK(snap->frame < fall.frame); // long before its scheduled frame
     bool logged = false;
     for (size_t i = 0; i < snap->log->size(); ++i)
-        logged = logged || snap->log->at(i).find("\"injected\":true") != std::string::npos;
+        if (const auto* f = std::get_if<ScenarioEventFired>(&snap->log->at(i))) logged = logged || f->injected;
     CHECK(logged);
 
     // A drag posts a version per UI frame; queued ones are superseded by the newest.

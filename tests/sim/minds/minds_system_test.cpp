@@ -138,12 +138,12 @@ TEST_CASE("a decision tick groups near agents, records the dialog and passes fac
         CHECK(!m.perception.empty());
         CHECK(m.dialog.size() == (m.self.agent == 2 ? 0u : 2u));
     }
-    std::vector<std::string> log;
+    std::vector<WorldEvent> log;
     r.w->drainLog(log);
     int dialogs = 0, decisions = 0;
-    for (const auto& l : log) {
-        dialogs += l.find("\"type\":\"dialog\"") != std::string::npos;
-        decisions += l.find("\"type\":\"decision\"") != std::string::npos;
+    for (const WorldEvent& e : log) {
+        dialogs += std::holds_alternative<DialogEvent>(e);
+        decisions += std::holds_alternative<DecisionEvent>(e);
     }
     CHECK(dialogs == 1);
     CHECK(decisions == 3);
@@ -231,11 +231,19 @@ TEST_CASE("realtime: decisions apply at the first frame after they arrive, locks
     CHECK(rt.w->pendingDecisions() == 0);
     CHECK(rt.w->state().goal[0] == 1);
     // The log records when each decision was asked for and when it took effect.
-    std::vector<std::string> log;
+    std::vector<WorldEvent> log;
     rt.w->drainLog(log);
     bool late = false;
-    for (const auto& l : log)
-        late |= l.find("\"issued_frame\":11") != std::string::npos && l.find("\"applied_frame\":12") != std::string::npos;
+    for (const WorldEvent& e : log)
+        if (const auto* d = std::get_if<DecisionEvent>(&e)) {
+            late |= d->issuedFrame == 11 && d->frame == 12;
+            // and events.jsonl says so
+            if (d->issuedFrame == 11) {
+                const std::string line = eventJsonLine(e);
+                CHECK(line.find("\"issued_frame\":11") != std::string::npos);
+                CHECK(line.find("\"applied_frame\":12") != std::string::npos);
+            }
+        }
     CHECK(late);
 }
 

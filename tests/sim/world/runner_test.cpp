@@ -193,7 +193,7 @@ TEST_CASE("playing, reading and posting from other threads at once") {
             bad += s->pos.size() != s->minds.size();
             for (size_t i = 0; i < s->minds.size(); ++i) bad += s->minds[i]->history.size() > 50;
             const size_t lines = s->log->size();
-            if (lines) bad += s->log->at(lines - 1).empty();
+            if (lines) bad += eventJsonLine(s->log->at(lines - 1)).empty();
             ++reads;
         }
     });
