@@ -91,9 +91,9 @@ struct LlmBrain::Impl {
     std::map<uint64_t, Entry> entries; ///< Until applied.
     std::map<uint64_t, uint64_t> jobs; ///< Transport job → request.
     std::vector<Answer> ready;
-    // For the UI (statusJson): reply latencies and the latest exchanges, bounded.
+    // For the UI (status()): reply latencies and the latest exchanges, bounded.
     std::deque<double> latencies;  ///< [ms]
-    std::deque<Json> recent;
+    std::deque<std::shared_ptr<const sim::MindExchange>> recent;
 
     // The user-visible text of a request: its messages' text parts, images named.
     static std::string promptText(const Json& body) {
@@ -111,25 +111,27 @@ struct LlmBrain::Impl {
         return t;
     }
     void remember(uint64_t id, const Entry& e, int64_t applied) {
-        Json x{{"request", id},
-               {"kind", e.built.kind == BuiltRequest::Dialog ? "dialog" : "movement"},
-               {"agents", e.agents},
-               {"issued_frame", e.issued},
-               {"applied_frame", applied},
-               {"status", e.status},
-               {"prompt_tokens", e.prompt},
-               {"completion_tokens", e.completion}};
-        if (!e.exchanges.empty()) x["latency_ms"] = e.exchanges.back().value("seconds", 0.0) * 1000.0;
-        if (!e.kind.empty()) x["error"] = e.error;
-        x["prompt"] = promptText(e.built.body);
+        auto x = std::make_shared<sim::MindExchange>();
+        x->request = id;
+        x->dialog = e.built.kind == BuiltRequest::Dialog;
+        x->agents = e.agentIds;
+        x->issuedFrame = e.issued;
+        x->appliedFrame = applied;
+        x->status = e.status;
+        x->promptTokens = e.prompt;
+        x->completionTokens = e.completion;
+        if (!e.exchanges.empty()) x->latencyMs = e.exchanges.back().value("seconds", 0.0) * 1000.0;
+        if (!e.kind.empty()) x->error = utf8Cut(e.error, sim::MindExchange::kMaxText);
+        x->prompt = utf8Cut(promptText(e.built.body), sim::MindExchange::kMaxText);
         // The view that went with it, for the inspector (saveImage wrote it there).
         if (!e.built.imageHash.empty() && !runDir.empty())
-            x["image_file"] = (fs::absolute(fs::path(runDir)) / "llm_images" / (e.built.imageHash + ".png")).string();
-        x["reply"] = e.content;
+            x->imageFile = (fs::absolute(fs::path(runDir)) / "llm_images" / (e.built.imageHash + ".png")).string();
+        x->reply = utf8Cut(e.content, sim::MindExchange::kMaxText);
         const Json parsed = Json::parse(e.content, nullptr, false);
-        if (!parsed.is_discarded()) x["parsed"] = parsed;
+        if (!parsed.is_discarded())
+            x->parsed = utf8Cut(parsed.dump(2, ' ', false, Json::error_handler_t::replace), sim::MindExchange::kMaxText);
         recent.push_back(std::move(x));
-        while (recent.size() > 100) recent.pop_front();
+        while (recent.size() > sim::MindStatus::kMaxRecent) recent.pop_front();
     }
 
     void writeLine(uint64_t id, Entry& e, const Json& applied) {
@@ -399,28 +401,46 @@ void LlmBrain::applied(uint64_t request, int64_t frame) {
 
 const LlmStats& LlmBrain::stats() const { return mImpl->stats; }
 
-std::string LlmBrain::statusJson() const {
+namespace {
+
+// The counters the LLM window shows, from the brain's stats.
+void countersInto(const LlmStats& st, sim::MindStatus& out) {
+    out.requests = st.requests;
+    out.answered = st.answered;
+    out.failed = st.failed;
+    out.retries = st.retries;
+    out.repairs = st.repairs;
+    out.cacheHits = st.cacheHits;
+    out.promptTokens = st.promptTokens;
+    out.completionTokens = st.completionTokens;
+    out.costUsd = st.costUsd;
+    out.budgetStopped = st.budgetStopped;
+    out.failures.assign(st.failures.begin(), st.failures.end());
+    out.replayMismatches = st.replayMismatches;
+}
+
+} // namespace
+
+std::shared_ptr<const sim::MindStatus> LlmBrain::status() const {
     const Impl& m = *mImpl;
-    Json j;
-    j["model"] = {{"dialog", m.config.dialogModel}, {"movement", m.config.movementModel}};
-    j["key_set"] = !m.config.apiKey.empty(); // never the key itself
+    auto st = std::make_shared<sim::MindStatus>();
+    st->dialogModel = m.config.dialogModel;
+    st->movementModel = m.config.movementModel;
+    st->keySet = !m.config.apiKey.empty(); // never the key itself
     const std::vector<int> load = m.transport->inFlight();
-    Json eps = Json::array();
     for (size_t k = 0; k < m.config.endpoints.size(); ++k)
-        eps.push_back({{"url", m.config.endpoints[k].baseUrl},
-                       {"limit", m.config.endpoints[k].maxInFlight},
-                       {"in_flight", k < load.size() ? load[k] : 0}});
-    j["endpoints"] = eps;
-    j["in_flight"] = int(m.jobs.size());
+        st->endpoints.push_back({redactUrl(m.config.endpoints[k].baseUrl), m.config.endpoints[k].maxInFlight,
+                                 k < load.size() ? load[k] : 0});
+    st->inFlight = int(m.jobs.size());
     std::vector<double> l(m.latencies.begin(), m.latencies.end());
     std::sort(l.begin(), l.end());
     auto pct = [&](double q) { return l.empty() ? 0.0 : l[std::min(l.size() - 1, size_t(q * double(l.size())))]; };
-    j["latency_ms"] = {{"p50", pct(0.5)}, {"p95", pct(0.95)}, {"samples", l.size()}};
-    j["stats"] = m.stats.toJson();
-    Json recent = Json::array();
-    for (const Json& x : m.recent) recent.push_back(x);
-    j["recent"] = std::move(recent);
-    return j.dump();
+    st->latencyP50Ms = pct(0.5);
+    st->latencyP95Ms = pct(0.95);
+    st->latencySamples = l.size();
+    countersInto(m.stats, *st);
+    st->recent.assign(m.recent.begin(), m.recent.end());
+    return st;
 }
 
 int LlmBrain::inFlight() const { return int(mImpl->jobs.size()); }
@@ -591,13 +611,12 @@ void ReplayBrain::poll(std::vector<Answer>& out) {
     held.resize(keep);
 }
 
-std::string ReplayBrain::statusJson() const {
-    Json j;
-    j["replay"] = true;
-    j["in_flight"] = 0;
-    j["stats"] = stats().toJson();
-    j["first_mismatch"] = firstMismatch();
-    return j.dump();
+std::shared_ptr<const sim::MindStatus> ReplayBrain::status() const {
+    auto st = std::make_shared<sim::MindStatus>();
+    st->replay = true;
+    countersInto(stats(), *st);
+    st->firstMismatch = firstMismatch();
+    return st;
 }
 
 const LlmStats& ReplayBrain::stats() const { return mImpl->stats; }

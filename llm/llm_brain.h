@@ -69,7 +69,7 @@ public:
     void submitMovement(uint64_t request, const sim::Scenario& sc, const sim::MovementRequest& r) override;
     void poll(std::vector<Answer>& out) override;
     void applied(uint64_t request, int64_t frame) override;
-    std::string statusJson() const override;
+    std::shared_ptr<const sim::MindStatus> status() const override;
 
     const LlmStats& stats() const;
     /// Requests sent and not answered yet.
@@ -100,7 +100,7 @@ public:
     void submitMovement(uint64_t request, const sim::Scenario& sc, const sim::MovementRequest& r) override;
     void poll(std::vector<Answer>& out) override;
     void setFrame(int64_t frame) override;
-    std::string statusJson() const override;
+    std::shared_ptr<const sim::MindStatus> status() const override;
 
     const LlmStats& stats() const;
     /// The first request whose rebuilt hash differed from the record, with both hashes, or empty.

@@ -9,13 +9,10 @@
 #include <imgui.h>
 #include <imgui_internal.h> // the window list, for opaqueWindowRects
 #include <imgui_stdlib.h>
-#include <nlohmann/json.hpp>
 
 #include "sim/world/runner.h"
 
 namespace crowd::ui {
-
-using Json = nlohmann::json;
 
 std::string steeringTooltip(const sim::SteeringLimit& l) {
     std::string t = std::string(l.symbol) + ": " + l.meaning;
@@ -37,27 +34,16 @@ const char* locationName(const sim::Scenario& sc, int l) {
     return l >= 0 && l < int(sc.locations.size()) ? sc.locations[l].name.c_str() : "(none)";
 }
 
-// The parsed brain status of `snap` (re-parsed only when it changed), or null.
-const Json* brainStatus(const sim::Snapshot& snap, UiState& ui) {
-    if (ui.brainStatusText != snap.brainStatus) {
-        ui.brainStatusText = snap.brainStatus;
-        ui.brainStatus.reset();
-        if (snap.brainStatus) {
-            auto j = std::make_shared<Json>(Json::parse(*snap.brainStatus, nullptr, false));
-            if (!j->is_discarded() && j->is_object()) ui.brainStatus = j;
-        }
-    }
-    return static_cast<const Json*>(ui.brainStatus.get());
-}
-
-std::string text(const Json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); }
-
 } // namespace
 
 std::string agentLabel(const sim::Scenario& sc, int agent) {
     if (agent < 0 || agent >= int(sc.agents.size())) return "(none)";
     const sim::AgentDef& a = sc.agents[agent];
-    return "#" + std::to_string(a.id) + (a.name.empty() ? "" : " " + a.name);
+    // append() rather than a chain of operator+: GCC 12 warns falsely (-Wrestrict) on the latter.
+    std::string label = "#";
+    label.append(std::to_string(a.id));
+    if (!a.name.empty()) label.append(" ").append(a.name);
+    return label;
 }
 
 void UiState::message(int level, std::string text) {
@@ -332,36 +318,33 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         }
         if (!shown) ImGui::TextDisabled("no decisions yet");
     }
-    const Json* st = brainStatus(snap, ui);
-    const bool exchanges = st && st->contains("recent") && ImGui::CollapsingHeader("LLM exchanges");
-    if (st && st->contains("recent")) items.note("agent/llm-exchanges");
+    const sim::MindStatus* st = snap.brainStatus.get();
+    const bool live = st && !st->replay;
+    const bool exchanges = live && ImGui::CollapsingHeader("LLM exchanges");
+    if (live) items.note("agent/llm-exchanges");
     if (exchanges) {
         int shown = 0;
-        const Json& recent = (*st)["recent"];
-        for (auto it = recent.rbegin(); it != recent.rend(); ++it) {
-            const Json& x = *it;
-            bool mine = false;
-            for (const Json& id : x.value("agents", Json::array())) mine = mine || (id.is_number() && id.get<int>() == a.id);
-            if (!mine) continue;
+        for (auto it = st->recent.rbegin(); it != st->recent.rend(); ++it) {
+            const sim::MindExchange& x = **it;
+            if (std::find(x.agents.begin(), x.agents.end(), a.id) == x.agents.end()) continue;
             ++shown;
             ImGui::PushID(shown);
-            const std::string head = x.value("kind", std::string("?")) + " asked at frame " +
-                                     std::to_string(x.value("issued_frame", int64_t(0))) + ", " + x.value("status", std::string("?")) +
-                                     ", " + std::to_string(int(x.value("latency_ms", 0.0))) + " ms, " +
-                                     std::to_string(x.value("prompt_tokens", 0)) + "+" + std::to_string(x.value("completion_tokens", 0)) + " tokens";
-            const bool expanded = ImGui::TreeNode("x", "%s", head.c_str());
+            const bool expanded = ImGui::TreeNode("x", "%s asked at frame %lld, %s, %d ms, %lld+%lld tokens",
+                                                  x.dialog ? "dialog" : "movement", (long long)x.issuedFrame, x.status.c_str(),
+                                                  int(std::max(0.0, x.latencyMs)), (long long)x.promptTokens,
+                                                  (long long)x.completionTokens);
             if (shown == 1) items.note("agent/exchange");
             if (expanded) {
-                if (x.contains("error")) ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", text(x["error"]).c_str());
+                if (!x.error.empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", x.error.c_str());
                 if (ImGui::TreeNode("prompt")) {
-                    ImGui::TextWrapped("%s", text(x.value("prompt", Json(""))).c_str());
+                    ImGui::TextWrapped("%s", x.prompt.c_str());
                     ImGui::TreePop();
                 }
-                const bool image = x.contains("image_file") && ImGui::TreeNode("image sent");
-                if (x.contains("image_file") && shown == 1) items.note("agent/image-sent");
+                const bool image = !x.imageFile.empty() && ImGui::TreeNode("image sent");
+                if (!x.imageFile.empty() && shown == 1) items.note("agent/image-sent");
                 if (image) {
                     // The PNG exactly as it went to the model, read back from the run folder.
-                    ui.sentImageWanted = text(x["image_file"]);
+                    ui.sentImageWanted = x.imageFile;
                     if (ui.sentImageLoaded == ui.sentImageWanted && ui.sentImageTexture) {
                         const float w = std::min(ImGui::GetContentRegionAvail().x, float(ui.sentImageWidth));
                         ImGui::Image(ImTextureID(intptr_t(ui.sentImageTexture)),
@@ -373,11 +356,11 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
                     ImGui::TreePop();
                 }
                 if (ImGui::TreeNode("raw reply")) {
-                    ImGui::TextWrapped("%s", text(x.value("reply", Json(""))).c_str());
+                    ImGui::TextWrapped("%s", x.reply.c_str());
                     ImGui::TreePop();
                 }
-                if (x.contains("parsed") && ImGui::TreeNode("parsed result")) {
-                    ImGui::TextWrapped("%s", x["parsed"].dump(2).c_str());
+                if (!x.parsed.empty() && ImGui::TreeNode("parsed result")) {
+                    ImGui::TextWrapped("%s", x.parsed.c_str());
                     ImGui::TreePop();
                 }
                 ImGui::TreePop();
@@ -500,7 +483,7 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* op
         ImGui::End();
         return;
     }
-    const Json* st = brainStatus(snap, ui);
+    const sim::MindStatus* st = snap.brainStatus.get();
     ImGui::Text("brain: %s", snap.status.brain.c_str());
     if (snap.status.lastError.find("mind failed to start") != std::string::npos)
         ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", snap.status.lastError.c_str());
@@ -509,27 +492,26 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* op
                            "\"llm\" in the Run panel (the settings start from the command line and OPENAI_BASE_URL, "
                            "OPENAI_API_KEY, CROWD_LLM_MODEL), or \"replay\" with a run folder.");
     } else {
-        const Json& models = st->value("model", Json::object());
-        ImGui::Text("dialog model: %s   movement model: %s", text(models.value("dialog", Json("-"))).c_str(),
-                    text(models.value("movement", Json("-"))).c_str());
-        ImGui::Text("API key: %s", st->value("key_set", false) ? "set (not shown)" : "not set");
-        for (const Json& e : st->value("endpoints", Json::array()))
-            ImGui::BulletText("%s  (%d in flight, limit %d)", text(e.value("url", Json(""))).c_str(), e.value("in_flight", 0),
-                              e.value("limit", 0));
-        const Json& lat = st->value("latency_ms", Json::object());
-        ImGui::Text("in flight: %d   latency p50 %.0f ms, p95 %.0f ms (%d samples)", st->value("in_flight", 0),
-                    lat.value("p50", 0.0), lat.value("p95", 0.0), lat.value("samples", 0));
-        const Json& s2 = st->value("stats", Json::object());
+        if (st->replay) {
+            ImGui::Text("replaying a record: %lld mismatches", (long long)st->replayMismatches);
+            if (!st->firstMismatch.empty()) ImGui::TextWrapped("first mismatch: %s", st->firstMismatch.c_str());
+        } else {
+            ImGui::Text("dialog model: %s   movement model: %s", st->dialogModel.c_str(), st->movementModel.c_str());
+            ImGui::Text("API key: %s", st->keySet ? "set (not shown)" : "not set");
+            for (const sim::MindStatus::Endpoint& e : st->endpoints)
+                ImGui::BulletText("%s  (%d in flight, limit %d)", e.url.c_str(), e.inFlight, e.limit);
+            ImGui::Text("in flight: %d   latency p50 %.0f ms, p95 %.0f ms (%zu samples)", st->inFlight, st->latencyP50Ms,
+                        st->latencyP95Ms, st->latencySamples);
+        }
         ImGui::Text("requests %lld   answered %lld   failed %lld   retries %lld   repairs %lld   cache hits %lld",
-                    (long long)s2.value("requests", 0), (long long)s2.value("answered", 0), (long long)s2.value("failed", 0),
-                    (long long)s2.value("retries", 0), (long long)s2.value("repairs", 0), (long long)s2.value("cache_hits", 0));
-        ImGui::Text("tokens: %lld prompt + %lld completion   cost estimate $%.4f%s", (long long)s2.value("prompt_tokens", 0),
-                    (long long)s2.value("completion_tokens", 0), s2.value("cost_usd", 0.0),
-                    s2.value("budget_stopped", false) ? "   BUDGET REACHED: no new requests" : "");
-        const Json& f = s2.value("failures", Json::object());
-        if (f.empty()) ImGui::TextDisabled("no failures");
-        for (auto it = f.begin(); it != f.end(); ++it)
-            ImGui::TextColored(ImVec4(1, 0.7f, 0.4f, 1), "failures %s: %lld", it.key().c_str(), (long long)it.value().get<int64_t>());
+                    (long long)st->requests, (long long)st->answered, (long long)st->failed, (long long)st->retries,
+                    (long long)st->repairs, (long long)st->cacheHits);
+        ImGui::Text("tokens: %lld prompt + %lld completion   cost estimate $%.4f%s", (long long)st->promptTokens,
+                    (long long)st->completionTokens, st->costUsd,
+                    st->budgetStopped ? "   BUDGET REACHED: no new requests" : "");
+        if (st->failures.empty()) ImGui::TextDisabled("no failures");
+        for (const auto& [kind, n] : st->failures)
+            ImGui::TextColored(ImVec4(1, 0.7f, 0.4f, 1), "failures %s: %lld", kind.c_str(), (long long)n);
     }
     ImGui::Separator();
     const bool settings = ImGui::CollapsingHeader("Settings");

@@ -111,9 +111,6 @@ struct UiState {
     std::string sentImageWanted, sentImageLoaded;
     uint64_t sentImageTexture = 0;
     int sentImageWidth = 0, sentImageHeight = 0;
-    /// Parsed Snapshot::brainStatus, re-parsed only when the pointer changes.
-    std::shared_ptr<const std::string> brainStatusText;
-    std::shared_ptr<const void> brainStatus; ///< A nlohmann::json, type-erased to keep this header light.
     double fps = 0;                 ///< UI frames per second (shown in the status line).
 };
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sim/minds/memory.h"
+#include "sim/minds/mind_status.h"
 #include "sim/perception/perception.h"
 #include "sim/scenario/scenario.h"
 
@@ -112,10 +113,10 @@ public:
     /// The answer to `request` (ok or failed) took effect at `frame`; called once per
     /// request, in request order within a frame. A recording brain notes it for replay.
     virtual void applied(uint64_t request, int64_t frame) { (void)request, (void)frame; }
-    /// The mind's live status for the UI's panels, as a JSON object's text (empty: nothing to
-    /// show). The LLM brain gives its model, endpoints, whether a key is set (never the key),
-    /// requests in flight, latencies, tokens, cost, failures by kind and its latest exchanges.
-    virtual std::string statusJson() const { return {}; }
+    /// The mind's live status for the UI's panels (null: nothing to show). The LLM brain
+    /// gives its models, endpoints, whether a key is set (never the key), requests in flight,
+    /// latencies, tokens, cost, failures by kind and its latest exchanges.
+    virtual std::shared_ptr<const MindStatus> status() const { return nullptr; }
 };
 
 } // namespace crowd::sim

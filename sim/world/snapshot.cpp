@@ -166,8 +166,7 @@ std::shared_ptr<const Snapshot> SnapshotBuilder::build(const World& w, const Run
     // publish single snapshots) so a panel never shows a stale one for long.
     if (const Brain* b = w.brain(); b && (mBrainStatusFrame < 0 || s.frame - mBrainStatusFrame >= 10 ||
                                          s.frame < mBrainStatusFrame || !status.playing)) {
-        std::string text = b->statusJson();
-        mBrainStatus = text.empty() ? nullptr : std::make_shared<const std::string>(std::move(text));
+        mBrainStatus = b->status();
         mBrainStatusFrame = s.frame;
     } else if (!b) {
         mBrainStatus.reset();

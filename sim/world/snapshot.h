@@ -96,9 +96,9 @@ struct Snapshot {
     std::shared_ptr<const LogBook> log;                       ///< The run's events so far (events.jsonl).
     /// The navmesh's polygon outlines [m], shared by every snapshot of one world.
     std::shared_ptr<const std::vector<std::vector<Vec2>>> navPolygons;
-    /// Brain::statusJson() of the world's mind, refreshed a few times a second of simulated
-    /// time (null: no mind, or it reports nothing).
-    std::shared_ptr<const std::string> brainStatus;
+    /// Brain::status() of the world's mind, refreshed every 10 frames and whenever paused
+    /// (null: no mind, or it reports nothing).
+    std::shared_ptr<const MindStatus> brainStatus;
     std::shared_ptr<const std::vector<MetricSample>> metrics; ///< Every sample so far.
     size_t agentCount() const { return pos.size(); }
 };
@@ -119,7 +119,7 @@ private:
     std::shared_ptr<std::vector<WorldEvent>> mOpenChunk;
     std::shared_ptr<std::vector<MetricSample>> mMetrics = std::make_shared<std::vector<MetricSample>>();
     int64_t mLastSampleFrame = -1;
-    std::shared_ptr<const std::string> mBrainStatus;
+    std::shared_ptr<const MindStatus> mBrainStatus;
     int64_t mBrainStatusFrame = -1;
     std::shared_ptr<const std::vector<std::vector<Vec2>>> mNavPolygons;
     const NavMesh* mNavFor = nullptr; ///< The navmesh mNavPolygons outline.

@@ -49,8 +49,10 @@ TEST_CASE("sim thread, LLM worker, snapshot reader and command poster at once") 
                 bad += s->pos.size() != s->minds.size();
                 for (const auto& m : s->minds) bad += m->history.size() > 50;
                 if (s->brainStatus) {
-                    const auto j = nlohmann::json::parse(*s->brainStatus, nullptr, false);
-                    bad += j.is_discarded() || !j.contains("stats");
+                    // Typed and bounded; its exchanges shared, not rebuilt.
+                    bad += s->brainStatus->recent.size() > sim::MindStatus::kMaxRecent;
+                    bad += s->brainStatus->requests < s->brainStatus->answered;
+                    for (const auto& x : s->brainStatus->recent) bad += !x || x->prompt.size() > sim::MindExchange::kMaxText;
                     ++statuses;
                 }
             }
