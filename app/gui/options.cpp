@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "app/args.h"
+#include "app/data_dir.h"
 
 namespace crowd::app {
 
@@ -12,7 +13,7 @@ namespace {
 std::string defaultScenario() {
     const std::filesystem::path here = "scenarios/club_fair.json";
     if (std::filesystem::exists(here)) return here.string();
-    return std::string(CROWD_SOURCE_DIR) + "/scenarios/club_fair.json";
+    return dataPath("scenarios/club_fair.json"); // installed beside the binary, else the source tree
 }
 
 } // namespace
