@@ -233,6 +233,9 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         static int editing = -1;
         if (editing != i) edit = m.state, editing = i;
         ImGui::InputTextMultiline("##state", &edit, ImVec2(-1, 40));
+        // Say what the text does: the rule brain writes it but decides from typed data only.
+        if (snap.status.brain == "rule")
+            ImGui::TextDisabled("the rule brain keeps this text but does not read it; language-model minds do");
         if (ImGui::Button("Set state")) {
             std::string text = edit;
             runner.post({"state of " + agentLabel(sc, i), [i, text](sim::World& w) { w.setMindState(i, text); }});
