@@ -70,19 +70,7 @@ void LogIndex::update(const sim::Snapshot& snap) {
             d.reasoning = t->reasoning;
             dialogs.push_back(std::move(d));
         } else if (const auto* m = std::get_if<sim::DecisionEvent>(&e)) {
-            DecisionEntry d;
-            d.frame = m->frame;
-            d.issued = m->issuedFrame;
-            d.agent = indexOfId(sc, m->agent);
-            d.goalBefore = m->goalBefore.value_or("(none)");
-            d.goalAfter = m->goalAfter.value_or("(none)");
-            d.state = m->state;
-            d.summary = m->summary;
-            d.vision = m->vision;
-            d.reasoning = m->reasoning;
-            d.before = m->steeringBefore;
-            d.after = m->steeringAfter;
-            decisions.push_back(std::move(d));
+            decisions.push_back({indexOfId(sc, m->agent), *m});
         } else if (const auto* f = std::get_if<sim::ScenarioEventFired>(&e)) {
             std::string text;
             switch (f->kind) {
@@ -301,14 +289,14 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         ui.log.update(snap);
         int shown = 0;
         for (auto it = ui.log.decisions.rbegin(); it != ui.log.decisions.rend() && shown < 30; ++it) {
-            const DecisionEntry& d = *it;
-            if (d.agent != i) continue;
+            if (it->agent != i) continue;
+            const sim::DecisionEvent& d = it->event;
             ++shown;
             ImGui::PushID(shown);
-            if (ImGui::TreeNode("d", "frame %" PRId64 " (asked %" PRId64 "): %s -> %s", d.frame, d.issued,
-                                d.goalBefore.c_str(), d.goalAfter.c_str())) {
+            if (ImGui::TreeNode("d", "frame %" PRId64 " (asked %" PRId64 "): %s -> %s", d.frame, d.issuedFrame,
+                                d.goalBefore.value_or("(none)").c_str(), d.goalAfter.value_or("(none)").c_str())) {
                 for (const sim::SteeringLimit& f : sim::kSteeringLimits) {
-                    const float b = d.before.*f.field, x = d.after.*f.field;
+                    const float b = d.steeringBefore.*f.field, x = d.steeringAfter.*f.field;
                     if (b != x) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s: %.2f -> %.2f", f.label, b, x);
                     else ImGui::TextDisabled("%s: %.2f", f.label, b);
                 }

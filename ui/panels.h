@@ -40,10 +40,8 @@ struct DialogEntry {
 
 /// One applied movement decision, indexed from the run's events once.
 struct DecisionEntry {
-    int64_t frame = 0, issued = 0;
-    int agent = -1;
-    std::string goalBefore, goalAfter, state, summary, vision, reasoning;
-    sim::SteeringParams before, after;
+    int agent = -1;           ///< Agent index now (the event names it by id).
+    sim::DecisionEvent event;
 };
 
 /// Everything the run's events say that panels show, indexed incrementally.

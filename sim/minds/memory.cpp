@@ -12,18 +12,6 @@ const char* eventKindName(EventKind kind) {
     return "?";
 }
 
-const char* memorySourceName(MemorySource source) {
-    switch (source) {
-    case MemorySource::Place: return "place";
-    case MemorySource::Talk: return "talk";
-    case MemorySource::Announcement: return "announcement";
-    case MemorySource::ObjectChange: return "object_change";
-    case MemorySource::Sight: return "sight";
-    case MemorySource::Decision: return "decision";
-    }
-    return "?";
-}
-
 std::string fillPhrase(const std::string& tmpl, const std::vector<std::pair<const char*, std::string>>& values) {
     std::string out;
     out.reserve(tmpl.size() + 32);

@@ -27,7 +27,6 @@ enum class MemorySource : uint8_t {
     Sight,        ///< Vision: its mind's description of what it sees (text, topics).
     Decision,     ///< Movement: its mind's summary of what it decided (text, topics).
 };
-const char* memorySourceName(MemorySource source);
 
 /// One spoken line of a dialog.
 struct DialogLine {
@@ -54,8 +53,8 @@ struct HistoryEvent {
     std::vector<std::string> topics; ///< Sight, Decision: the mind's own tags (MovementResult::topics).
 };
 
-/// Entries as the world makes them, for tests and tools that build histories by hand (the
-/// world fills `text` from MemoryPhrases; here it is left empty unless given).
+/// Entries with their kind, source and payload set; the world fills `text` from
+/// MemoryPhrases (left empty here unless given), tests build histories by hand with them.
 HistoryEvent textEntry(int64_t frame, EventKind kind, std::string text, MemorySource source = MemorySource::Sight);
 HistoryEvent placeEntry(int64_t frame, Vec2 position, int goal, bool atGoal, int nearest = -1);
 HistoryEvent talkEntry(int64_t frame, std::vector<DialogLine> lines);

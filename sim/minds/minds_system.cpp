@@ -118,11 +118,7 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             for (size_t i = 0; i < s.size(); ++i) {
                 if (!s.active[i] || !sees(sc, mSight, s, mOptions.perception, int(i), o.position))
                     continue;
-                HistoryEvent seen;
-                seen.kind = EventKind::Vision;
-                seen.source = MemorySource::ObjectChange;
-                seen.object = int(e.object);
-                seen.quote = o.state;
+                HistoryEvent seen = objectChangeEntry(s.frame, int(e.object), o.state);
                 seen.text = fillPhrase(mOptions.phrases.objectChange, {{"object", o.name}, {"kind", o.kind}, {"state", o.state}});
                 remember(int(i), std::move(seen));
                 // What it sees now includes the change (its next decision looks again anyway).
@@ -138,11 +134,7 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             for (size_t i = 0; i < s.size(); ++i) {
                 const float dx = s.pos[i].x - e.position.x, dy = s.pos[i].y - e.position.y;
                 if (!s.active[i] || dx * dx + dy * dy > e.radius * e.radius) continue;
-                HistoryEvent heardIt;
-                heardIt.kind = EventKind::Dialog;
-                heardIt.source = MemorySource::Announcement;
-                heardIt.agent = e.speaker;
-                heardIt.quote = e.text;
+                HistoryEvent heardIt = announcementEntry(s.frame, e.speaker, e.text);
                 heardIt.text = fillPhrase(mOptions.phrases.announcement, {{"speaker", who}, {"text", e.text}});
                 remember(int(i), std::move(heardIt));
                 j.witnesses.push_back(sc.agents[i].id);
@@ -251,14 +243,8 @@ void World::decisionTick() {
             if (dx * dx + dy * dy < best) best = dx * dx + dy * dy, nearest = int(l);
         }
         const MemoryPhrases& ph = mOptions.phrases;
-        HistoryEvent at;
-        at.kind = EventKind::Position;
-        at.source = MemorySource::Place;
-        at.position = s.pos[i];
-        at.location = nearest;
+        HistoryEvent at = placeEntry(s.frame, s.pos[i], s.goal[i], s.arrived[i] != 0, nearest);
         at.locationDistance = nearest >= 0 ? std::sqrt(best) : 0.0f;
-        at.goal = s.goal[i];
-        at.atGoal = at.goal >= 0 && s.arrived[i];
         at.text = fillPhrase(ph.place, {{"x", fmt1(s.pos[i].x)}, {"y", fmt1(s.pos[i].y)}});
         if (nearest >= 0)
             at.text += fillPhrase(ph.nearLocation, {{"distance", fmt1(at.locationDistance)}, {"location", sc.locations[nearest].name}});
@@ -374,10 +360,7 @@ void World::applyDialog(const std::vector<int>& members, const DialogResult& r) 
         for (int m : members) submitMovement(m);
         return;
     }
-    HistoryEvent talk;
-    talk.kind = EventKind::Dialog;
-    talk.source = MemorySource::Talk;
-    talk.lines = lines;
+    HistoryEvent talk = talkEntry(s.frame, lines);
     DialogEvent said;
     said.frame = s.frame;
     said.agents = ids;

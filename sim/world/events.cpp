@@ -110,10 +110,6 @@ Json toJson(const CommandApplied& e) { return Json{{"frame", e.frame}, {"type", 
 
 } // namespace
 
-int64_t frameOf(const WorldEvent& e) {
-    return std::visit([](const auto& x) { return x.frame; }, e);
-}
-
 std::string eventJsonLine(const WorldEvent& e) {
     // Texts from minds and users may hold any bytes: replace invalid UTF-8 rather than throw.
     return std::visit([](const auto& x) { return toJson(x).dump(-1, ' ', false, Json::error_handler_t::replace); }, e);

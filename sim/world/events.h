@@ -99,7 +99,6 @@ struct CommandApplied {
 using WorldEvent = std::variant<DialogEvent, DecisionEvent, ScenarioEventFired, MindFailure, MindCancelled,
                                 ViewFailure, ScenarioEdited, CommandApplied>;
 
-int64_t frameOf(const WorldEvent& e);
 /// The event as one line of events.jsonl (no newline); the format is stable (DESIGN §13).
 std::string eventJsonLine(const WorldEvent& e);
 
