@@ -65,10 +65,24 @@ HistoryEvent objectChangeEntry(int64_t frame, int object, std::string state) {
     return e;
 }
 
-HistoryEvent announcementEntry(int64_t frame, int speaker, std::string words) {
+HistoryEvent announcementEntry(int64_t frame, int speaker, std::string words, Vec2 where) {
     HistoryEvent e = textEntry(frame, EventKind::Dialog, {}, MemorySource::Announcement);
     e.agent = speaker;
     e.quote = std::move(words);
+    e.position = where;
+    return e;
+}
+
+HistoryEvent surroundingsEntry(int64_t frame, std::string environment) {
+    HistoryEvent e = textEntry(frame, EventKind::Vision, {}, MemorySource::Surroundings);
+    e.quote = std::move(environment);
+    return e;
+}
+
+HistoryEvent accessEntry(int64_t frame, int location, bool open) {
+    HistoryEvent e = textEntry(frame, EventKind::Vision, {}, MemorySource::Access);
+    e.location = location;
+    e.open = open;
     return e;
 }
 

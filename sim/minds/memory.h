@@ -26,12 +26,20 @@ enum class MemorySource : uint8_t {
     ObjectChange, ///< Vision: it saw a scene object change (object, quote = the new state).
     Sight,        ///< Vision: its mind's description of what it sees (text, topics).
     Decision,     ///< Movement: its mind's summary of what it decided (text, topics).
+    Surroundings, ///< Vision: the environment changed (quote = the new environment text).
+    Access,       ///< Vision: a location opened or closed (location, open).
 };
 
 /// One spoken line of a dialog.
 struct DialogLine {
+    DialogLine() = default;
+    DialogLine(int speaker, std::string text, std::string topic = {})
+        : speaker(speaker), text(std::move(text)), topic(std::move(topic)) {}
     int speaker = -1; ///< Agent index.
     std::string text;
+    /// The mind's own tag for what the line tells (the rule brain tags events it passes on,
+    /// so a listener knows what it was told without reading the words); empty for most lines.
+    std::string topic;
 };
 
 /// One remembered event.
@@ -41,14 +49,19 @@ struct HistoryEvent {
     std::string text; ///< As prompts and the inspector show it.
     MemorySource source = MemorySource::Sight;
     // The payload; which fields are set depends on `source` (see MemorySource).
-    Vec2 position;                   ///< Place: where it stood [m].
-    int location = -1;               ///< Place: nearest location (Scenario::locations), -1 none.
+    Vec2 position;                   ///< Place: where it stood; Announcement: where it was made [m].
+    int location = -1;               ///< Place: nearest location; Access: the location (Scenario::locations), -1 none.
     float locationDistance = 0;      ///< Place: distance to that location's centre [m].
     int goal = -1;                   ///< Place: its goal location, -1 none.
     bool atGoal = false;             ///< Place: standing at that goal.
     int agent = -1;                  ///< Announcement: who announced (agent index), -1 someone.
-    int object = -1;                 ///< ObjectChange: SimState::objects index.
+    int object = -1;                 ///< ObjectChange: SimState::objects index. Surroundings,
+                                     ///< Announcement: the object whose change, in the same
+                                     ///< frame, they are about; -1 none.
+    std::string objectState;         ///< Surroundings, Announcement: that object's new state.
+    bool open = true;                ///< Access: true when the location opened, false closed.
     std::string quote;               ///< Announcement: its words. ObjectChange: the new state.
+                                     ///< Surroundings: the new environment text.
     std::vector<DialogLine> lines;   ///< Talk: the lines, in speaking order.
     std::vector<std::string> topics; ///< Sight, Decision: the mind's own tags (MovementResult::topics).
 };
@@ -59,7 +72,9 @@ HistoryEvent textEntry(int64_t frame, EventKind kind, std::string text, MemorySo
 HistoryEvent placeEntry(int64_t frame, Vec2 position, int goal, bool atGoal, int nearest = -1);
 HistoryEvent talkEntry(int64_t frame, std::vector<DialogLine> lines);
 HistoryEvent objectChangeEntry(int64_t frame, int object, std::string state);
-HistoryEvent announcementEntry(int64_t frame, int speaker, std::string words);
+HistoryEvent announcementEntry(int64_t frame, int speaker, std::string words, Vec2 where);
+HistoryEvent surroundingsEntry(int64_t frame, std::string environment);
+HistoryEvent accessEntry(int64_t frame, int location, bool open);
 
 /// The last `capacity` events of an agent, oldest dropped first (a ring buffer).
 class History {
@@ -93,6 +108,9 @@ struct MemoryPhrases {
     std::string line = "{speaker}: \"{text}\"";            ///< {speaker} {text}: one dialog line
     std::string lineSeparator = " ";
     std::string objectChange = "I see {object} ({kind}): {state}."; ///< {object} {kind} {state}
+    std::string surroundings = "My surroundings changed: {text}"; ///< {text}: the new environment
+    std::string locationOpened = "The {location} is open now.";  ///< {location}
+    std::string locationClosed = "The {location} is closed now."; ///< {location}
 };
 
 /// `tmpl` with each {key} replaced by its value; other braces stay as they are.

@@ -82,14 +82,35 @@ MindProfile World::profile(int i) const {
 void World::fireEvents() {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
+    // The first object change of this frame, whichever order the file lists its events in:
+    // the frame's environment texts and announcements are about it.
+    for (size_t k = s.nextEvent; k < sc.events.size() && sc.events[k].frame <= s.frame; ++k)
+        if (sc.events[k].type == EventType::ObjectState) {
+            noteChange(sc.events[k]);
+            break;
+        }
     while (s.nextEvent < sc.events.size() && sc.events[s.nextEvent].frame <= s.frame)
         fireEvent(sc.events[s.nextEvent++], false);
+}
+
+void World::noteChange(const ScheduledEvent& e) {
+    if (mChangeFrame == mState.frame) return; // the frame's first change stands
+    mChangeFrame = mState.frame;
+    mChangedObject = e.object;
+    mChangedState = e.text;
 }
 
 void World::fireEvent(const ScheduledEvent& e, bool injected) {
     const Scenario& sc = *mScenario;
     SimState& s = mState;
     if (mPerceptions.size() != s.size()) mPerceptions.resize(s.size());
+    // An environment text or an announcement that comes with an object's change in the same
+    // frame is about that change: the entry says so, so a mind need not read its words.
+    auto linkChange = [&](HistoryEvent& h) {
+        if (mChangeFrame != s.frame || mChangedObject < 0 || mChangedObject >= int(s.objects.size())) return;
+        h.object = mChangedObject;
+        h.objectState = mChangedState;
+    };
     {
         ScenarioEventFired j;
         j.frame = s.frame;
@@ -99,6 +120,14 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             s.environmentText = e.text;
             j.kind = ScenarioEventFired::Environment;
             j.text = e.text;
+            // Everyone present notices that their surroundings changed.
+            for (size_t i = 0; i < s.size(); ++i) {
+                if (!s.active[i]) continue;
+                HistoryEvent noticed = surroundingsEntry(s.frame, e.text);
+                linkChange(noticed);
+                noticed.text = fillPhrase(mOptions.phrases.surroundings, {{"text", e.text}});
+                remember(int(i), std::move(noticed));
+            }
             break;
         case EventType::ObjectState: {
             SceneObject& o = s.objects[e.object];
@@ -109,6 +138,7 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             if (!e.description.empty()) o.description = e.description;
             j.kind = ScenarioEventFired::ObjectState;
             j.object = o.name;
+            noteChange(e);
             j.state = o.state;
             // Its pose after the change, so a viewer of the log can redraw it.
             j.position = o.position;
@@ -134,7 +164,8 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             for (size_t i = 0; i < s.size(); ++i) {
                 const float dx = s.pos[i].x - e.position.x, dy = s.pos[i].y - e.position.y;
                 if (!s.active[i] || dx * dx + dy * dy > e.radius * e.radius) continue;
-                HistoryEvent heardIt = announcementEntry(s.frame, e.speaker, e.text);
+                HistoryEvent heardIt = announcementEntry(s.frame, e.speaker, e.text, e.position);
+                linkChange(heardIt);
                 heardIt.text = fillPhrase(mOptions.phrases.announcement, {{"speaker", who}, {"text", e.text}});
                 remember(int(i), std::move(heardIt));
                 j.witnesses.push_back(sc.agents[i].id);
@@ -146,6 +177,14 @@ void World::fireEvent(const ScheduledEvent& e, bool injected) {
             j.kind = ScenarioEventFired::Location;
             j.location = sc.locations[e.location].name;
             j.open = e.open;
+            // Everyone present learns it (signs, doors, word of mouth: the scene says no more).
+            for (size_t i = 0; i < s.size(); ++i) {
+                if (!s.active[i]) continue;
+                HistoryEvent learned = accessEntry(s.frame, e.location, e.open);
+                learned.text = fillPhrase(e.open ? mOptions.phrases.locationOpened : mOptions.phrases.locationClosed,
+                                          {{"location", sc.locations[e.location].name}});
+                remember(int(i), std::move(learned));
+            }
             break;
         }
         log(std::move(j));

@@ -28,6 +28,25 @@ struct PlanEntry {
     std::shared_ptr<const std::vector<std::pair<int, int>>> goals; ///< (member, goal) at dialog time.
 };
 
+/// How a summary names what happened.
+std::string happenedOf(const Scenario& sc, const Event& e) {
+    switch (e.kind) {
+    case Happening::ObjectChanged: return "what happened to " + e.what + " (" + e.state + ")";
+    case Happening::Announcement: return "the announcement (" + e.state + ")";
+    case Happening::Environment: return "that my surroundings changed";
+    case Happening::LocationOpened: return "that " + theLoc(sc, e.location) + " opened";
+    case Happening::LocationClosed: return "that " + theLoc(sc, e.location) + " closed";
+    }
+    return {};
+}
+
+/// Where the agent stood at its latest Position entry, else where the scenario put it.
+Vec2 whereNow(const Scenario& sc, const MindProfile& self) {
+    for (auto it = self.history.rbegin(); it != self.history.rend(); ++it)
+        if (it->source == MemorySource::Place) return it->position;
+    return self.agent >= 0 && self.agent < int(sc.agents.size()) ? sc.agents[size_t(self.agent)].position : Vec2{};
+}
+
 } // namespace
 
 struct RuleBrain::Impl {
@@ -103,10 +122,13 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     for (int j : r.cohesion)
         if (j >= 0 && j < int(sc.agents.size()) && j != self.agent && !contains(out.cohesion, j)) out.cohesion.push_back(j);
 
+    // The most salient event it has not reacted to yet, else the most salient one (what it
+    // sees and talks about).
     Event ev;
-    const bool hasEvent = findEvent(sc, r.environment, &r, self.history, fr, ev);
+    bool fresh = findEvent(sc, &r, self.history, fr, ev, true);
+    const bool hasEvent = fresh || findEvent(sc, &r, self.history, fr, ev);
     out.vision = describeVision(sc, r, hasEvent ? &ev : nullptr);
-    if (hasEvent && ev.seen && ev.object >= 0) out.topics.push_back(sawTopic(ev));
+    if (hasEvent && ev.seen) out.topics.push_back(sawTopic(ev));
     const std::string goalName = self.goal >= 0 && self.goal < nLoc ? theLoc(sc, self.goal) : "";
 
     if (!self.mobile) {
@@ -115,11 +137,10 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
                                 : "I stay where I am; my role keeps me here.";
         out.reasoning = "As " + (self.role.empty() ? std::string("a static agent") : self.role) + " (" + letters +
                         "), I do not move; I talk to visitors who come close.";
-        if (hasEvent && !reactedLately(self.history, ev)) {
+        if (fresh) {
             out.topics.push_back(reactedTopic(ev));
-            out.state = "Alert after noticing " + (ev.announcement ? ev.state : ev.what + ", " + ev.state);
-            out.summary += ev.announcement ? " I heard the announcement (" + ev.state + ") and stay at my post."
-                                           : " I noticed " + reactedKey(ev) + " (" + ev.state + ") and keep an eye on it.";
+            out.state = "Alert after noticing " + happenedOf(sc, ev);
+            out.summary += " I noticed " + happenedOf(sc, ev) + " and keep an eye on things.";
         }
         if (out.state.empty()) out.state = "Attentive, ready to help visitors";
         return out;
@@ -177,7 +198,7 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
                       : proposer ? "I suggested going to " + target + " together and " + names +
                                      " agreed, so we walk there side by side."
                                : "I agreed to go to " + target + " with " + names + "; we walk there together.";
-            if (plan->eventLocation == plan->target && hasEvent) summary += " We want to see " + ev.what + ".";
+            if (plan->eventLocation == plan->target && hasEvent) summary += " We want to see what happened.";
             state = "Happy to walk to " + target + " with " + names;
             why = "As an " + letters + ", " +
                   (proposer ? std::string(t.e ? "I like to take the lead and share plans with friends. "
@@ -202,45 +223,51 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     }
 
     // 2. An event I saw or heard and have not reacted to yet.
-    if (summary.empty() && hasEvent && !reactedLately(self.history, ev)) {
+    if (summary.empty() && fresh) {
         out.topics.push_back(reactedTopic(ev));
         const EventReaction re = reactionOf(mSeed, self, ev);
-        const std::string happened = ev.announcement ? "the announcement (" + ev.state + ")"
-                                                     : reactedKey(ev) + " (" + ev.state + ")";
+        const std::string happened = happenedOf(sc, ev);
         int friendNear = -1;
         for (int j : r.visibleAgents)
             if (isFriend(j)) {
                 friendNear = j;
                 break;
             }
-        if (re == EventReaction::Report && reportLocation(sc, ev) >= 0) {
-            const int loc = reportLocation(sc, ev);
-            if (loc != self.goal) newGoal = loc;
+        const int report = re == EventReaction::Report ? reportLocation(sc, ev) : -1;
+        const int exit = re == EventReaction::Leave ? nearestExit(sc, whereNow(sc, self)) : -1;
+        if (report >= 0) {
+            if (report != self.goal) newGoal = report;
             hurry = true;
-            state = "Alarmed by " + (ev.announcement ? std::string("the announcement") : reactedKey(ev));
-            summary = "I saw " + happened + "; I'm going to " + theLoc(sc, loc) + " to report it to the staff.";
+            state = "Alarmed by " + happened;
+            summary = "I saw " + happened + "; I'm going to " + theLoc(sc, report) + " to report it to the staff.";
             why = "As an " + letters + ", I take charge when something goes wrong. Standing here helps nobody, so I go to " +
-                  theLoc(sc, loc) + " and tell the people in charge about " + ev.what + ", at a quicker pace.";
+                  theLoc(sc, report) + " and tell the people in charge, at a quicker pace.";
             if (friendNear >= 0) why += " I'll tell my friend " + friendName(friendNear) + " about it later.";
-        } else if (re == EventReaction::Approach && ev.location >= 0 && !visitedNow()[size_t(ev.location)]) {
+        } else if (exit >= 0) {
+            if (exit != self.goal) newGoal = exit;
+            state = "Uneasy since " + happened;
+            summary = "I noticed " + happened + "; I'd rather leave, so I'm heading to " + theLoc(sc, exit) + ".";
+            why = "As an " + letters + ", " + std::string(t.j ? "I like to know where I stand" : "I trust my unease") +
+                  ", and a change I cannot explain is reason enough to go. " + theLoc(sc, exit) + " is the nearest way out.";
+        } else if (re == EventReaction::Approach && ev.location >= 0 && !visitedNow()[size_t(ev.location)] &&
+                   !isClosed(r.closed, ev.location)) {
             if (ev.location != self.goal) newGoal = ev.location;
-            hurry = !ev.announcement;
-            state = ev.announcement ? "Curious about the announcement" : "Concerned and curious about " + ev.what;
-            summary = ev.announcement ? "I heard " + happened + " and I'm going to " + theLoc(sc, ev.location) + "."
-                                      : "I learned " + happened + "; I'm hurrying over to see it.";
+            hurry = ev.kind == Happening::ObjectChanged;
+            state = ev.kind == Happening::ObjectChanged ? "Concerned and curious about " + ev.what
+                                                        : "Curious after " + happened;
+            summary = "I learned " + happened + "; I'm " + (hurry ? "hurrying" : "going") + " to " + theLoc(sc, ev.location) + " to see.";
             why = "As an " + letters + ", " +
                   std::string(t.n ? "I am drawn to unexpected events" : "I want to see for myself") +
                   (t.f ? " and I care about what happened" : "") + ". So I change my destination to " +
                   theLoc(sc, ev.location) + (hurry ? " and walk a bit faster." : ".");
         } else {
-            state = ev.announcement ? "Unbothered, keeping to my plan"
-                    : t.n || t.f    ? "A little shaken by " + reactedKey(ev) + ", but calm"
-                                    : "Calm; focused on my visit";
+            state = ev.kind == Happening::ObjectChanged && (t.n || t.f) ? "A little shaken by " + happened + ", but calm"
+                    : ev.kind == Happening::Environment                  ? "Alert, watching what happens around me"
+                                                                         : "Unbothered, keeping to my plan";
             summary = "I know " + happened + ", but it does not need me" +
                       (goalName.empty() ? "." : "; I stay with my plan for " + goalName + ".");
             why = "As an " + letters + ", " + std::string(t.j ? "I keep my plans" : "I don't like chasing commotion") +
-                  (ev.announcement ? ". It does not concern me much"
-                                   : ". Nothing around me looks dangerous, and people closer to it can deal with it") +
+                  ". Nothing around me looks dangerous, and it does not concern me much" +
                   (friendNear >= 0 ? ", and my friend " + friendName(friendNear) + " is nearby" : std::string()) +
                   ", so I keep my current destination.";
         }
@@ -271,11 +298,13 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
         }
     }
 
-    // 4. Idle: arrived and lingered long enough (or no goal at all): somewhere new.
-    if (summary.empty() && nLoc > 0 && (self.goal < 0 || self.arrived)) {
+    // 4. Idle: arrived and lingered long enough (or no goal at all, or a goal that closed):
+    // somewhere new.
+    const bool goalClosed = self.goal >= 0 && isClosed(r.closed, self.goal);
+    if (summary.empty() && nLoc > 0 && (self.goal < 0 || self.arrived || goalClosed)) {
         const int lingered = lingerTicks(sc, self);
         const int patience = 2 + (t.j ? 2 : 0) + (t.e ? 0 : 1) + int(hashOf({mSeed, uint64_t(TLinger), me, uint64_t(self.goal + 1)}) % 3);
-        if (self.goal < 0 || lingered >= patience) {
+        if (self.goal < 0 || goalClosed || lingered >= patience) {
             const std::vector<std::string> words = preferenceWords(self.preferences);
             const std::vector<char>& seen = visitedNow();
             int best = -1;
@@ -290,9 +319,11 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
                 newGoal = best;
                 const int score = preferenceScore(sc, words, best);
                 state = "Curious about " + theLoc(sc, best);
-                summary = (self.goal >= 0 ? "I have arrived at " + goalName + " and spent some time there; next I'll visit "
-                                          : "I had no destination, so I'll visit ") +
+                summary = (goalClosed       ? goalName + " is closed, so I'll visit "
+                           : self.goal >= 0 ? "I have arrived at " + goalName + " and spent some time there; next I'll visit "
+                                            : "I had no destination, so I'll visit ") +
                           theLoc(sc, best) + ".";
+                if (goalClosed) summary[0] = char(std::toupper(static_cast<unsigned char>(summary[0])));
                 why = "As an " + letters + ", " +
                       std::string(t.j ? "I finish one thing before starting the next" : "I like to keep exploring") +
                       ". " + (score > 0 ? theLoc(sc, best) + " matches what I like (" + trimmed(self.preferences) + ")."

@@ -52,7 +52,8 @@ Traits traitsOf(int mbti);
 enum class EventReaction : uint8_t {
     Ignore,   ///< Keeps its plans.
     Approach, ///< Walks to the event's place.
-    Report,   ///< Walks to staff (entrance, information desk) to report it.
+    Report,   ///< Walks to a help point or staff post (data, not names) to report it.
+    Leave,    ///< Walks to the nearest exit.
 };
 
 /// What a dialog group decides before any line is written. planGroup is a pure function of
@@ -63,7 +64,7 @@ struct GroupPlan {
     int initiator = -1;       ///< Agent index of who speaks first.
     std::vector<std::pair<int, int>> tells; ///< (teller agent, fact index), in telling order.
     int eventTeller = -1;     ///< Member who brings up an event it saw or heard, or -1.
-    int eventObject = -1;     ///< Scenario::objects index of that event, -1 (announcement) .
+    int eventObject = -1;     ///< Scenario::objects index of that event, or -1.
     int eventLocation = -1;   ///< Location of that event, or -1.
     int proposer = -1;        ///< Member proposing to go somewhere together, or -1.
     int target = -1;          ///< Location proposed.

@@ -73,39 +73,48 @@ const char* mbtiName(int mbti);
 // ---------------------------------------------------------------------------------------
 // What an agent noticed and knows of its scene (rule_events.cpp).
 
-/// Something that happened: a changed object or an announcement.
+/// What kind of thing happened, from the typed scenario events.
+enum class Happening : uint8_t { ObjectChanged, Announcement, Environment, LocationOpened, LocationClosed };
+
+/// Something that happened, as an agent knows it.
 struct Event {
-    int object = -1;       ///< Scenario::objects index, -1 for an announcement.
-    int location = -1;     ///< Where it happened (nearest location), or -1.
-    bool announcement = false;
+    Happening kind = Happening::ObjectChanged;
+    int object = -1;       ///< ObjectChanged: Scenario::objects index.
+    int location = -1;     ///< Where it happened or what opened/closed (Scenario::locations), or -1.
+    int64_t frame = 0;     ///< When the agent saw, heard or was told of it.
     bool seen = false;     ///< In the agent's current perception (not only heard of).
-    std::string key;       ///< Stable identity (for the reaction draw).
-    std::string what;      ///< "The Starry Night".
-    std::string state;     ///< "fallen on the floor and cracked", or the announcement.
+    std::string key;       ///< Stable identity (for the reaction draw and "reacted" tags).
+    std::string what;      ///< ObjectChanged: the object's name.
+    std::string state;     ///< The object's new state, the announcement's words, or the new environment.
 };
 
 /// Where a static agent works: the goal its scenario gives it, else its current goal, else
 /// the location nearest to where it stands.
 int postOf(const Scenario& sc, const MindProfile& p);
 /// The most salient event an agent knows of: what it sees now (`now`, a movement request;
-/// null for dialogs), then what it saw or heard lately (newest first), then a changed
-/// environment. Reads the typed history, never its text.
-bool findEvent(const Scenario& sc, const std::string& environment, const MovementRequest* now,
-               const std::vector<HistoryEvent>& history, int64_t frame, Event& out);
+/// null for dialogs), then what it saw, heard or was told lately (newest first). With
+/// `skipReacted`, events it already reacted to are passed over, so each gets its turn. Reads
+/// the typed history, never its text. An object counts as changed when its state differs
+/// from the one the scenario gave it; a changed environment counts only when nothing else
+/// happened in the same frame (then it is that incident's setting, not a second event).
+bool findEvent(const Scenario& sc, const MovementRequest* now, const std::vector<HistoryEvent>& history,
+               int64_t frame, Event& out, bool skipReacted = false);
 /// The tags a decision about `e` leaves in the agent's history (MovementResult::topics):
 /// that it saw it (so it remembers what it saw) and that it reacted (so it does not again).
 std::string sawTopic(const Event& e);
 std::string reactedTopic(const Event& e);
+/// The tag of a dialog line that tells `e` (DialogLine::topic); listeners remember it.
+std::string toldTopic(const Event& e);
 /// Where to report an event: the help point nearest to it (Location::help), else the post
 /// of the staff member nearest to it (AgentDef::staff); -1 when the scene has neither.
 int reportLocation(const Scenario& sc, const Event& e);
+/// The exit location nearest to `from`, or -1 when the scene has none.
+int nearestExit(const Scenario& sc, Vec2 from);
 /// Locations the agent has stood at as its goal, from its Position history.
 std::vector<char> visitedLocations(const Scenario& sc, const std::vector<HistoryEvent>& history);
 /// Decision ticks the agent has already stood at its current goal (newest Position events).
 int lingerTicks(const Scenario& sc, const MindProfile& self);
 bool isClosed(const std::vector<int>& closed, int loc);
-/// How summaries name `e`: the announcement, or "what happened to X".
-std::string reactedKey(const Event& e);
 /// True when one of the agent's remembered decisions reacted to `e` (reactedTopic).
 bool reactedLately(const std::vector<HistoryEvent>& history, const Event& e);
 /// Whether `p` has talked with all of `others` in the last few decision ticks.

@@ -176,6 +176,15 @@ const Templates kEventTell = {
 const Templates kAnnouncementTell = {
     "Did you hear the announcement? {State}.", "Someone just announced: {state}.",
     "There was an announcement: {state}."};
+const Templates kSurroundingsTell = {
+    "Have you noticed? Something has changed around here.", "Does it feel different in here to you?",
+    "Something's going on. Look around."};
+const Templates kOpenedTell = {
+    "Did you see? {Loc} is open now.", "{Loc} just opened.", "Apparently {loc} is open now."};
+const Templates kClosedTell = {
+    "Heads up, {loc} is closed now.", "{Loc} has closed, did you know?", "Too bad, {loc} is closed."};
+const Templates kEventLeave = {
+    "I think I'll head out.", "I'd rather leave, to be honest.", "That's my cue to go."};
 const Templates kEventApproach = {
     "Yes, I did. It's concerning.", "I hope it's not as bad as it sounds.", "That's awful, I want to see what happened.",
     "Quick, let's go and look.", "Really? I have to see that."};
@@ -289,18 +298,26 @@ public:
         if (mG.eventTeller >= 0) {
             const MindProfile& t = member(mG.eventTeller);
             Event e;
-            findEvent(mSc, mR.environment, nullptr, t.history, mR.frame, e);
+            findEvent(mSc, nullptr, t.history, mR.frame, e);
             Vars v = base(t);
             v.obj = e.what;
             v.state = e.state;
-            say(t, e.announcement ? kAnnouncementTell : kEventTell, v);
+            v.loc = e.location >= 0 ? theLoc(mSc, e.location) : "";
+            say(t, e.kind == Happening::ObjectChanged    ? kEventTell
+                   : e.kind == Happening::Announcement   ? kAnnouncementTell
+                   : e.kind == Happening::Environment    ? kSurroundingsTell
+                   : e.kind == Happening::LocationOpened ? kOpenedTell
+                                                         : kClosedTell,
+                v);
+            mOut.back().topic = toldTopic(e);
             int reactions = 0;
             for (const MindProfile& m : mR.members) {
                 if (m.agent == t.agent || reactions >= 2) continue;
                 ++reactions;
                 const EventReaction re = m.mobile ? reactionOf(mSeed, m, e) : EventReaction::Ignore;
                 say(m, re == EventReaction::Approach ? kEventApproach
-                       : re == EventReaction::Report ? kEventReport : kEventIgnore, base(m));
+                       : re == EventReaction::Report ? kEventReport
+                       : re == EventReaction::Leave  ? kEventLeave : kEventIgnore, base(m));
             }
         }
         // Facts told by visitors (or staff among acquaintances).
@@ -401,7 +418,7 @@ private:
         for (const DialogLine& l : mOut)
             if (l.text == text) tmpl = pickTemplate(list, h + 1), text = fill(tmpl, w);
         if (tmpl[0] != '{' && !isGreeting(list)) text = decorate(std::move(text), w, traitsOf(speaker.mbti), splitmix64(h));
-        mOut.push_back({speaker.agent, std::move(text)});
+        mOut.emplace_back(speaker.agent, std::move(text));
     }
     bool isGreeting(const Templates& list) const {
         return &list == &kGreetFriend || &list == &kGreetStranger || &list == &kReplyFriend ||

@@ -10,178 +10,136 @@ namespace crowd::sim::rules {
 
 namespace {
 
-const char* const kAlarmWords[] = {"fallen", " fell", "crack", "broken", "break", "damage", "shatter",
-                                   "accident", "fire", "smoke", "spill", "alarm", "collapse", "crash",
-                                   "injur", "emergency", "stolen", "missing", "flood", "evacuat", "torn",
-                                   "vandal"};
-
-bool hasAlarm(std::string_view lowerText) {
-    for (const char* w : kAlarmWords)
-        if (lowerText.find(w) != std::string_view::npos) return true;
-    return false;
-}
-
-size_t firstAlarm(std::string_view lowerText) {
-    size_t best = std::string_view::npos;
-    for (const char* w : kAlarmWords) best = std::min(best, lowerText.find(w));
-    return best;
-}
-
-/// Longest location name that occurs in `lowerText`, or -1.
-int locationNamedIn(const Scenario& sc, const std::string& lowerText) {
-    int best = -1;
-    size_t bestLen = 0;
-    for (size_t l = 0; l < sc.locations.size(); ++l) {
-        const std::string n = lower(sc.locations[l].name);
-        if (n.size() > bestLen && lowerText.find(n) != std::string::npos) best = int(l), bestLen = n.size();
-    }
-    return best;
-}
-
 int nearestLocation(const Scenario& sc, Vec2 p) {
     int best = -1;
     float bestD = 1e30f;
     for (size_t l = 0; l < sc.locations.size(); ++l) {
         if (sc.locations[l].exit) continue;
-        const float dx = sc.locations[l].position.x - p.x, dy = sc.locations[l].position.y - p.y;
-        if (dx * dx + dy * dy < bestD) bestD = dx * dx + dy * dy, best = int(l);
+        const float d = dist2(sc.locations[l].position, p);
+        if (d < bestD) bestD = d, best = int(l);
     }
     return best;
 }
 
-bool isDelimiter(char c) { return std::strchr("():;.\"!?,", c) != nullptr; }
+bool validObject(const Scenario& sc, int object) { return object >= 0 && object < int(sc.objects.size()); }
+bool validLocation(const Scenario& sc, int loc) { return loc >= 0 && loc < int(sc.locations.size()); }
 
-/// The phrase around the first alarm word in text[from, to).
-std::string alarmPhrase(const std::string& text, const std::string& lowerText, size_t from, size_t to) {
-    const size_t ap = firstAlarm(std::string_view(lowerText).substr(from, to - from));
-    if (ap == std::string_view::npos) return {};
-    size_t a = from + ap, b = a;
-    while (a > from && !isDelimiter(text[a - 1])) --a;
-    while (b < to && !isDelimiter(text[b])) ++b;
-    std::string_view phrase = std::string_view(text).substr(a, b - a);
-    // "' has just fallen from the wall" -> "fallen from the wall"
-    for (bool again = true; again;) {
-        again = false;
-        while (!phrase.empty() && (phrase[0] == '\'' || phrase[0] == ' ')) phrase.remove_prefix(1), again = true;
-        for (std::string_view w : {"has ", "have ", "had ", "just ", "is ", "was ", "been ", "now "})
-            if (phrase.substr(0, w.size()) == w) phrase.remove_prefix(w.size()), again = true;
-    }
-    return trimmed(phrase);
-}
-
-/// Where a text came from: seen or told (objects need alarm words), announced by someone
-/// (a named place suffices), or a new sentence of the environment (a named place needs a
-/// call to action: a description of the hall naming "the entrance" is not an event).
-enum class Source : uint8_t { Seen, Announced, Environment };
-
-bool hasCall(std::string_view lt) {
-    for (const char* w : {"please", "proceed", "go to", "head to", "come to", "gather", "free", "giving out",
-                          "starts", "starting", "begins", "now open", "join us"})
-        if (lt.find(w) != std::string_view::npos) return true;
-    return false;
-}
-
-/// Looks for an event in one text.
-bool eventIn(const Scenario& sc, const std::string& text, Source source, Event& out) {
-    if (source == Source::Seen && sc.objects.empty()) return false; // only objects change unannounced
-    const std::string lt = lower(text);
-    for (size_t o = 0; o < sc.objects.size(); ++o) {
-        const std::string& name = sc.objects[o].name;
-        if (name.empty()) continue;
-        const size_t pos = findLowered(lt, name);
-        if (pos == std::string::npos) continue;
-        // The words about this object: up to the end of its sentence or list item.
-        const size_t end = pos + name.size();
-        size_t stop = std::min({lt.size(), end + 160, lt.find(". ", end), lt.find("; ", end)});
-        if (stop < end) stop = lt.size();
-        if (!hasAlarm(std::string_view(lt).substr(end, stop - end))) continue;
-        out.object = int(o);
-        out.location = -1;
-        for (size_t l = 0; l < sc.locations.size() && out.location < 0; ++l)
-            if (sc.locations[l].name == name) out.location = int(l); // a place named after it
-        if (out.location < 0) out.location = nearestLocation(sc, sc.objects[o].position);
-        out.announcement = false;
-        out.key = "object:" + name;
-        out.what = name;
-        out.state = alarmPhrase(text, lt, end, stop);
-        if (out.state.empty()) out.state = "damaged";
-        return true;
-    }
-    if (source == Source::Seen) return false;
-    const bool alarm = hasAlarm(lt);
-    if (source == Source::Environment && !alarm && !hasCall(lt)) return false;
-    int loc = locationNamedIn(sc, lt);
-    if (loc < 0 && alarm && (lt.find("leave") != std::string::npos || lt.find("exit") != std::string::npos ||
-                             lt.find("evacuat") != std::string::npos))
-        for (size_t l = 0; l < sc.locations.size() && loc < 0; ++l)
-            if (sc.locations[l].exit) loc = int(l);
-    if (loc < 0) return false;
-    out.object = -1;
-    out.location = loc;
-    out.announcement = true;
-    out.key = "announcement:" + std::to_string(strHash(text));
-    out.what = "the announcement";
-    out.state = trimmed(text);
-    return true;
-}
-
-/// An object seen in a new state: an event when the state reads as alarming.
-bool objectEvent(const Scenario& sc, int object, const std::string& state, Event& out) {
-    if (object < 0 || object >= int(sc.objects.size())) return false;
-    const std::string ls = lower(state);
-    if (!hasAlarm(ls)) return false;
-    const std::string& name = sc.objects[size_t(object)].name;
+/// An object in `state`: an event when the state is not the one the scenario gave it (the
+/// scene as its author set it up is the normal; any change from it is news).
+bool objectEvent(const Scenario& sc, int object, const std::string& state, int64_t frame, Event& out) {
+    if (!validObject(sc, object) || state == sc.objects[size_t(object)].state) return false;
+    const SceneObject& o = sc.objects[size_t(object)];
+    out = Event{};
+    out.kind = Happening::ObjectChanged;
     out.object = object;
-    out.location = -1;
     for (size_t l = 0; l < sc.locations.size() && out.location < 0; ++l)
-        if (sc.locations[l].name == name) out.location = int(l); // a place named after it
-    if (out.location < 0) out.location = nearestLocation(sc, sc.objects[size_t(object)].position);
-    out.announcement = false;
-    out.key = "object:" + name;
-    out.what = name;
-    out.state = alarmPhrase(state, ls, 0, ls.size());
-    if (out.state.empty()) out.state = "damaged";
+        if (sc.locations[l].name == o.name) out.location = int(l); // a place named after it
+    if (out.location < 0) out.location = nearestLocation(sc, o.position);
+    out.frame = frame;
+    out.key = "object:" + o.name;
+    out.what = o.name;
+    out.state = state;
     return true;
 }
 
-// The rule brain's own tag for an event it saw, kept with its Sight entry: "saw:<object>|<state>".
+/// An announcement: placed at the location nearest to where it was made.
+Event announcementEvent(const Scenario& sc, const std::string& words, Vec2 where, int64_t frame) {
+    Event e;
+    e.kind = Happening::Announcement;
+    e.location = nearestLocation(sc, where);
+    e.frame = frame;
+    e.key = "announcement:" + std::to_string(strHash(words));
+    e.state = trimmed(words);
+    return e;
+}
+
+Event surroundingsEvent(const std::string& environment, int64_t frame) {
+    Event e;
+    e.kind = Happening::Environment;
+    e.frame = frame;
+    e.key = "environment:" + std::to_string(strHash(environment));
+    e.state = trimmed(environment);
+    return e;
+}
+
+bool accessEvent(const Scenario& sc, int loc, bool open, int64_t frame, Event& out) {
+    if (!validLocation(sc, loc)) return false;
+    out = Event{};
+    out.kind = open ? Happening::LocationOpened : Happening::LocationClosed;
+    out.location = loc;
+    out.frame = frame;
+    out.key = std::string(open ? "opened:" : "closed:") + sc.locations[size_t(loc)].name;
+    return true;
+}
+
+// The rule brain's own tags: an event it saw, kept with its Sight entry
+// ("saw:<object>|<state>"); an event it told in a dialog line ("told:<kind>|<object or
+// location>|<frame>|<state>"); an event it reacted to, kept with its Decision entry.
 constexpr std::string_view kSawTag = "saw:";
+constexpr std::string_view kToldTag = "told:";
 constexpr std::string_view kReactedTag = "reacted:";
 
-bool sawEvent(const Scenario& sc, const std::vector<std::string>& topics, Event& out) {
+bool startsWith(const std::string& s, std::string_view prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
+
+bool sawEvent(const Scenario& sc, const std::vector<std::string>& topics, int64_t frame, Event& out) {
     for (const std::string& t : topics) {
-        if (t.compare(0, kSawTag.size(), kSawTag) != 0) continue;
+        if (!startsWith(t, kSawTag)) continue;
         const size_t bar = t.find('|');
         if (bar == std::string::npos) continue;
-        const int object = std::atoi(t.c_str() + kSawTag.size());
-        if (object < 0 || object >= int(sc.objects.size())) continue;
-        Event e;
-        if (!objectEvent(sc, object, t.substr(bar + 1), e)) continue;
-        e.state = t.substr(bar + 1);
-        out = e;
-        return true;
+        if (objectEvent(sc, std::atoi(t.c_str() + kSawTag.size()), t.substr(bar + 1), frame, out)) return true;
     }
     return false;
 }
 
-/// Sentences of `env` that the scenario's base environment text does not contain (an
-/// Environment event).
-std::vector<std::string> newSentences(const Scenario& sc, const std::string& env) {
-    std::vector<std::string> out;
-    if (env == sc.environmentText) return out;
-    size_t b = 0;
-    while (b < env.size()) {
-        size_t e = env.find_first_of(".!?", b);
-        e = e == std::string::npos ? env.size() : e + 1;
-        const std::string s = trimmed(std::string_view(env).substr(b, e - b));
-        b = e;
-        if (s.size() < 4 || sc.environmentText.find(s) != std::string::npos) continue;
-        out.push_back(s);
+/// The event a dialog line's topic tag names (what a listener was told).
+bool toldEvent(const Scenario& sc, const std::string& topic, Event& out) {
+    if (!startsWith(topic, kToldTag)) return false;
+    const char* p = topic.c_str() + kToldTag.size();
+    char* end = nullptr;
+    const long kind = std::strtol(p, &end, 10);
+    if (*end != '|') return false;
+    const long ref = std::strtol(end + 1, &end, 10);
+    if (*end != '|') return false;
+    const long long when = std::strtoll(end + 1, &end, 10);
+    if (*end != '|') return false;
+    const std::string state = end + 1;
+    switch (Happening(kind)) {
+    case Happening::ObjectChanged: return objectEvent(sc, int(ref), state, when, out);
+    case Happening::Announcement:
+        if (!validLocation(sc, int(ref))) return false;
+        out = announcementEvent(sc, state, sc.locations[size_t(ref)].position, when);
+        out.location = int(ref);
+        return true;
+    case Happening::Environment: out = surroundingsEvent(state, when); return true;
+    case Happening::LocationOpened: return accessEvent(sc, int(ref), true, when, out);
+    case Happening::LocationClosed: return accessEvent(sc, int(ref), false, when, out);
     }
-    return out;
+    return false;
+}
+
+/// Whether another event of the same moment is in memory: changes that happen together are
+/// one incident, and the changed surroundings are then only its setting.
+bool partOfIncident(const std::vector<HistoryEvent>& history, int64_t frame) {
+    for (const HistoryEvent& h : history)
+        if (h.frame == frame && (h.source == MemorySource::ObjectChange || h.source == MemorySource::Announcement))
+            return true;
+    return false;
 }
 
 } // namespace
+
+std::string toldTopic(const Event& e) {
+    const int ref = e.kind == Happening::ObjectChanged ? e.object : e.location;
+    std::string t(kToldTag);
+    t += std::to_string(int(e.kind));
+    t += '|';
+    t += std::to_string(ref);
+    t += '|';
+    t += std::to_string(e.frame);
+    t += '|';
+    t += e.state;
+    return t;
+}
 
 int postOf(const Scenario& sc, const MindProfile& p) {
     if (p.agent >= 0 && p.agent < int(sc.agents.size())) {
@@ -193,40 +151,51 @@ int postOf(const Scenario& sc, const MindProfile& p) {
     return nearestLocation(sc, sc.agents[size_t(p.agent)].position);
 }
 
-bool findEvent(const Scenario& sc, const std::string& environment, const MovementRequest* now,
-               const std::vector<HistoryEvent>& history, int64_t frame, Event& out) {
+bool findEvent(const Scenario& sc, const MovementRequest* now, const std::vector<HistoryEvent>& history,
+               int64_t frame, Event& out, bool skipReacted) {
+    auto fresh = [&](const Event& e) { return !skipReacted || !reactedLately(history, e); };
     if (now)
         for (size_t k = 0; k < now->seen.objects.size() && k < now->objectStates.size(); ++k)
-            if (objectEvent(sc, now->seen.objects[k].object, now->objectStates[k], out)) {
+            if (objectEvent(sc, now->seen.objects[k].object, now->objectStates[k], frame, out) && fresh(out)) {
                 out.seen = true;
                 return true;
             }
     const int64_t window = int64_t(std::max(1, sc.params.decisionInterval)) * 15;
     int looked = 0;
-    for (auto it = history.rbegin(); it != history.rend() && looked < 10; ++it) {
+    Event e;
+    for (auto it = history.rbegin(); it != history.rend() && looked < 12; ++it) {
         if (it->kind != EventKind::Vision && it->kind != EventKind::Dialog) continue;
         if (it->frame < frame - window) break;
         ++looked;
+        bool found = false;
         switch (it->source) {
         case MemorySource::Announcement:
-            if (eventIn(sc, it->quote, Source::Announced, out)) return true;
+            // About an object's change (the world links them): that change, heard of.
+            found = objectEvent(sc, it->object, it->objectState, it->frame, e);
+            if (!found) e = announcementEvent(sc, it->quote, it->position, it->frame), found = true;
             break;
-        case MemorySource::ObjectChange:
-            if (objectEvent(sc, it->object, it->quote, out)) return true;
+        case MemorySource::ObjectChange: found = objectEvent(sc, it->object, it->quote, it->frame, e); break;
+        case MemorySource::Sight: found = sawEvent(sc, it->topics, it->frame, e); break;
+        case MemorySource::Surroundings:
+            found = objectEvent(sc, it->object, it->objectState, it->frame, e);
+            if (!found && !partOfIncident(history, it->frame)) e = surroundingsEvent(it->quote, it->frame), found = true;
             break;
-        case MemorySource::Sight:
-            if (sawEvent(sc, it->topics, out)) return true;
-            break;
+        case MemorySource::Access: found = accessEvent(sc, it->location, it->open, it->frame, e); break;
         case MemorySource::Talk:
-            // What was said: a listener understands the words, whoever wrote them.
+            // What was said: a listener knows what a line told by its tag, whoever spoke it.
             for (const DialogLine& l : it->lines)
-                if (eventIn(sc, l.text, Source::Seen, out)) return true;
+                if (!l.topic.empty() && toldEvent(sc, l.topic, e) && fresh(e)) {
+                    found = true;
+                    break;
+                }
             break;
         default: break;
         }
+        if (found && fresh(e)) {
+            out = std::move(e);
+            return true;
+        }
     }
-    for (const std::string& s : newSentences(sc, environment))
-        if (eventIn(sc, s, Source::Environment, out)) return true;
     return false;
 }
 
@@ -234,8 +203,8 @@ std::string sawTopic(const Event& e) { return std::string(kSawTag) + std::to_str
 std::string reactedTopic(const Event& e) { return std::string(kReactedTag) + e.key; }
 
 int reportLocation(const Scenario& sc, const Event& e) {
-    const Vec2 at = e.object >= 0 ? sc.objects[e.object].position
-                    : e.location >= 0 ? sc.locations[e.location].position : Vec2{};
+    const Vec2 at = e.object >= 0 ? sc.objects[size_t(e.object)].position
+                    : e.location >= 0 ? sc.locations[size_t(e.location)].position : Vec2{};
     int best = -1;
     float bestD = 1e30f;
     for (size_t l = 0; l < sc.locations.size(); ++l)
@@ -248,6 +217,15 @@ int reportLocation(const Scenario& sc, const Event& e) {
         const int post = a.goal >= 0 ? a.goal : nearestLocation(sc, a.position);
         if (post >= 0 && dist2(a.position, at) < bestD) bestD = dist2(a.position, at), best = post;
     }
+    return best;
+}
+
+int nearestExit(const Scenario& sc, Vec2 from) {
+    int best = -1;
+    float bestD = 1e30f;
+    for (size_t l = 0; l < sc.locations.size(); ++l)
+        if (sc.locations[l].exit && dist2(sc.locations[l].position, from) < bestD)
+            best = int(l), bestD = dist2(sc.locations[l].position, from);
     return best;
 }
 
@@ -269,8 +247,6 @@ int lingerTicks(const Scenario& sc, const MindProfile& self) {
     }
     return n;
 }
-
-std::string reactedKey(const Event& e) { return e.announcement ? e.state : "what happened to " + e.what; }
 
 bool isClosed(const std::vector<int>& closed, int loc) { return contains(closed, loc); }
 
@@ -337,18 +313,39 @@ EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e) {
     const Traits t = traitsOf(p.mbti);
     // Keyed by the event, not the frame: an agent reacts one way to one event.
     const double u = unitOf(hashOf({seed, uint64_t(TReact), uint64_t(uint32_t(p.agent)), strHash(e.key)}));
-    double report = 0;
-    if (!e.announcement) report = (t.j && !t.n) ? 0.4 : t.j ? 0.12 : 0.03; // the conscientious SJ types
-    const double approach = 0.15 + (t.n ? 0.35 : 0) + (t.f ? 0.15 : 0) + (t.j ? 0 : 0.1);
-    if (u < report) return EventReaction::Report;
-    if (u < report + (1 - report) * approach) return EventReaction::Approach;
+    const bool sj = t.j && !t.n; // the conscientious, duty-minded types
+    switch (e.kind) {
+    case Happening::ObjectChanged: {
+        // Something in the scene is not as it should be: the dutiful tell the people in
+        // charge; the curious and the caring go to see; the rest keep their plans.
+        const double report = sj ? 0.4 : t.j ? 0.12 : 0.03;
+        const double approach = 0.15 + (t.n ? 0.35 : 0) + (t.f ? 0.15 : 0) + (t.j ? 0 : 0.1);
+        if (u < report) return EventReaction::Report;
+        if (u < report + (1 - report) * approach) return EventReaction::Approach;
+        return EventReaction::Ignore;
+    }
+    case Happening::Announcement:
+    case Happening::LocationOpened: {
+        // A call from somewhere, or a place newly open: the curious and the open go.
+        const double approach = 0.15 + (t.n ? 0.35 : 0) + (t.f ? 0.15 : 0) + (t.j ? 0 : 0.1);
+        return u < approach ? EventReaction::Approach : EventReaction::Ignore;
+    }
+    case Happening::Environment: {
+        // The surroundings changed and nothing else explains it. The rule brain cannot tell
+        // good news from bad in words, so it answers with caution: the careful and the
+        // reserved leave by the nearest exit, everyone else stays alert.
+        const double leave = (sj ? 0.3 : t.j ? 0.12 : 0.06) + (t.e ? 0 : 0.08);
+        return u < leave ? EventReaction::Leave : EventReaction::Ignore;
+    }
+    case Happening::LocationClosed: return EventReaction::Ignore; // a closed goal is replanned anyway
+    }
     return EventReaction::Ignore;
 }
 
 std::string describeVision(const Scenario& sc, const MovementRequest& r, const Event* event) {
     std::string out;
     out.reserve(160);
-    if (event && event->object >= 0 && event->seen)
+    if (event && event->kind == Happening::ObjectChanged && event->seen)
         out += cat({"In front of me is ", event->what, ", ", event->state, ". The scene is startling. "});
     const Perception& p = r.seen;
     // Where a thing is, as "3.0 m ahead-left".

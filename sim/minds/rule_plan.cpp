@@ -56,7 +56,7 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r) {
     float evTalk = -1;
     for (int i = 0; i < n; ++i) {
         Event e;
-        if (!findEvent(sc, r.environment, nullptr, M[i].history, fr, e)) continue;
+        if (!findEvent(sc, nullptr, M[i].history, fr, e)) continue;
         const float score = T[i].talk + float(roll(seed, fr, TEventTell, gk, uint64_t(M[i].agent))) * 0.3f;
         if (score > evTalk) evTalk = score, evMember = i, ev = e;
     }

@@ -139,6 +139,7 @@ private:
     void metrics();
     void fireEvents();
     void fireEvent(const ScheduledEvent& e, bool injected);
+    void noteChange(const ScheduledEvent& e); ///< An object-state event of this frame.
     void initAgent(size_t i);
     void decisionTick();
     bool applyAnswers(bool lockstep);
@@ -172,6 +173,11 @@ private:
     std::vector<std::pair<uint64_t, Pending>> mPending; ///< In request order.
     uint64_t mNextRequest = 1;
     std::vector<Perception> mPerceptions;       ///< Each agent's at its latest tick, by agent index.
+    /// The object the latest object-state event changed, and its frame: an environment text or
+    /// an announcement of the same frame is about that change (DESIGN §6, events).
+    int64_t mChangeFrame = -1;
+    int mChangedObject = -1;
+    std::string mChangedState;
     std::vector<std::shared_ptr<const Image>> mImages; ///< Each agent's latest view, or null.
     std::shared_ptr<ViewSource> mViews;
     bool mViewImages = false;

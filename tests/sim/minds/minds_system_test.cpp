@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "sim/minds/rule_brain.h"
 #include "tests/support.h"
 
 using namespace crowd;
@@ -204,6 +205,22 @@ TEST_CASE("scheduled events change the world and reach those who see or hear the
     CHECK(heard(0, "Please stay calm."));  // within 3 m of the announcement
     CHECK(heard(1, "Please stay calm."));
     CHECK_FALSE(heard(2, "Please stay calm."));
+    // Everyone notices the changed surroundings; the environment text and the announcement
+    // of the frame the painting fell are linked to its change, though the file lists them first.
+    for (int a = 0; a < 3; ++a) {
+        int around = 0;
+        for (const auto& e : s.history[a].ordered()) {
+            if (e.source == MemorySource::Surroundings) {
+                ++around;
+                CHECK(e.quote == "A small gallery; an alarm is ringing.");
+            }
+            if (e.source == MemorySource::Surroundings || e.source == MemorySource::Announcement) {
+                CHECK(e.object == 0);
+                CHECK(e.objectState == "fallen on the floor and cracked");
+            }
+        }
+        CHECK(around == 1);
+    }
     // The painting at (10, 9.5): whoever faces it sees it fall. Nobody moves or faces +y here,
     // so the check is on the painting's state in the next perception text instead.
     r.run(5); // tick at frame 20
@@ -211,6 +228,41 @@ TEST_CASE("scheduled events change the world and reach those who see or hear the
     for (const MovementRequest& m : r.brain->seen)
         if (m.frame == 20 && m.perception.find("fallen on the floor and cracked") != std::string::npos) inPerception = true;
     CHECK(inPerception);
+}
+
+TEST_CASE("a place that closes is known to everyone, and rule-brain agents bound for it go elsewhere") {
+    const char* scene = R"({
+      "version": 1, "name": "closing",
+      "environment": {
+        "description": "A hall.", "bounds": {"min": [0, 0], "max": [30, 10]},
+        "locations": [{"name": "desk", "position": [2, 5]}, {"name": "shop", "position": [28, 5]},
+                      {"name": "cafe", "position": [15, 8]}]
+      },
+      "parameters": {"decision_interval": 10},
+      "agents": [
+        {"id": 1, "name": "Ann", "position": [5, 5], "goal": "shop", "mbti": "ISTJ"},
+        {"id": 2, "name": "Ben", "position": [6, 2], "goal": "shop", "mbti": "ENFP"}
+      ],
+      "events": [{"frame": 25, "kind": "location_state", "location": "shop", "open": false}]
+    })";
+    auto sc = test::inlineScene(scene);
+    auto w = test::world(sc);
+    w->setBrain(std::make_unique<RuleBrain>(1));
+    for (int f = 0; f < 45; ++f) w->step();
+    const SimState& s = w->state();
+    const int shop = sc->findLocation("shop");
+    for (int a = 0; a < 2; ++a) {
+        int told = 0;
+        for (const auto& e : s.history[a].ordered())
+            if (e.source == MemorySource::Access) {
+                ++told;
+                CHECK(e.location == shop);
+                CHECK_FALSE(e.open);
+            }
+        CHECK(told == 1);
+        CHECK(s.goal[a] != shop);
+        CHECK(s.goal[a] >= 0);
+    }
 }
 
 TEST_CASE("realtime: decisions apply at the first frame after they arrive, lockstep at once") {

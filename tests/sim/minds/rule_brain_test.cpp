@@ -571,6 +571,162 @@ TEST_CASE("events: some approach, some ignore, the conscientious report to staff
     CHECK(mentioned > 15);
 }
 
+// What the rule brain reacts to is typed: a changed object state, an announcement, changed
+// surroundings, a place opening or closing. No word of any text decides it.
+TEST_CASE("events by kind: any change from the scenario's state, announcements, surroundings, places opening and closing") {
+    auto decide = [](const Scene& t, const MovementRequest& m, int seeds, auto&& tally) {
+        for (int seed = 0; seed < seeds; ++seed) tally(RuleBrain(uint64_t(seed)).movement(t.sc, m));
+    };
+    // An object no longer as the scenario set it up is news, in whatever words; as it was, it is not.
+    for (const char* state : {"turned to face the wall", "hanging on the north wall"}) {
+        CAPTURE(state);
+        int moved = 0, n = 0;
+        for (int type = 0; type < 16; ++type) {
+            Scene t;
+            const int v = t.agent("V", sim::kMbtiTypes[size_t(type)], true, "visitor", t.music);
+            MovementRequest m = movementOf(900, t.profile(v, t.music));
+            m.seen = {};
+            m.activities = {};
+            m.visibleAgents = {};
+            m.seen.objects = {{0, 4.0f, 0.0f}};
+            m.objectStates = {state};
+            decide(t, m, 10, [&](const MovementResult& r) {
+                ++n;
+                const int g = effectiveGoal(r, t.music);
+                moved += g == t.paintingLoc || g == t.entrance;
+            });
+        }
+        if (std::string(state) == "hanging on the north wall") CHECK(moved == 0);
+        else CHECK(moved > n / 5);
+    }
+    // An announcement, words unread: placed at the location nearest to where it was made.
+    {
+        int toChess = 0, elsewhere = 0, n = 0;
+        for (int type = 0; type < 16; ++type) {
+            Scene t;
+            const int v = t.agent("V", sim::kMbtiTypes[size_t(type)], true, "visitor", t.music);
+            MovementRequest m = movementOf(1000, t.profile(v, t.music));
+            m.self.history.push_back(sim::announcementEntry(990, -1, "Qwx vbn zzq.", {31.0f, 19.0f}));
+            decide(t, m, 10, [&](const MovementResult& r) {
+                ++n;
+                const int g = effectiveGoal(r, t.music);
+                toChess += g == t.chess;
+                elsewhere += g != t.chess && g != t.music;
+            });
+        }
+        CHECK(toChess > n / 5);
+        CHECK(elsewhere == 0);
+    }
+    // Changed surroundings that nothing else explains: the careful leave by the nearest exit
+    // (SJ types most), the rest stay alert; in a scene without an exit nobody leaves.
+    for (bool withExit : {true, false}) {
+        CAPTURE(withExit);
+        int leaveSJ = 0, nSJ = 0, leaveNP = 0, nNP = 0, elsewhere = 0;
+        for (int type = 0; type < 16; ++type) {
+            const std::string letters = sim::kMbtiTypes[size_t(type)];
+            Scene t;
+            int exitLoc = -1;
+            if (withExit) {
+                exitLoc = t.location("west door", {0, 2}, "A door to the street.");
+                t.sc.locations[size_t(exitLoc)].exit = true;
+            }
+            const int v = t.agent("V", letters.c_str(), true, "visitor", t.music);
+            MovementRequest m = movementOf(1000, t.profile(v, t.music));
+            m.self.history.push_back(sim::surroundingsEntry(990, "Xq zvv wqk."));
+            const bool sj = letters[1] == 'S' && letters[3] == 'J', np = letters[1] == 'N' && letters[3] == 'P';
+            decide(t, m, 25, [&](const MovementResult& r) {
+                const int g = effectiveGoal(r, t.music);
+                const bool left = withExit && g == exitLoc;
+                if (sj) ++nSJ, leaveSJ += left;
+                if (np) ++nNP, leaveNP += left;
+                elsewhere += g != t.music && !left;
+                CHECK(!r.state.empty());
+            });
+        }
+        CHECK(elsewhere == 0);
+        if (withExit) {
+            CHECK(leaveSJ > nSJ / 5);
+            CHECK(double(leaveSJ) / nSJ > 2 * double(leaveNP) / nNP);
+        } else {
+            CHECK(leaveSJ + leaveNP == 0);
+        }
+    }
+    // The same surroundings with an object's change of the same frame are that incident's
+    // setting: nobody leaves, and a linked entry is that change, heard of.
+    {
+        Scene t;
+        const int exitLoc = t.location("west door", {0, 2}, "A door to the street.");
+        t.sc.locations[size_t(exitLoc)].exit = true;
+        int left = 0, toPainting = 0;
+        for (int type = 0; type < 16; ++type) {
+            const int v = t.agent("V" + std::to_string(type), sim::kMbtiTypes[size_t(type)], true, "visitor", t.music);
+            MovementRequest m = movementOf(1000, t.profile(v, t.music));
+            sim::HistoryEvent around = sim::surroundingsEntry(990, "Xq zvv wqk.");
+            around.object = 0;
+            around.objectState = "lying on the floor";
+            m.self.history.push_back(around);
+            decide(t, m, 10, [&](const MovementResult& r) {
+                const int g = effectiveGoal(r, t.music);
+                left += g == exitLoc;
+                toPainting += g == t.paintingLoc;
+            });
+        }
+        CHECK(left == 0);
+        CHECK(toPainting > 10);
+    }
+    // A closed goal is given up for another open place; a place that opens draws the curious.
+    {
+        Scene t;
+        const int v = t.agent("V", "ISTJ", true, "visitor", t.music);
+        MovementRequest m = movementOf(1000, t.profile(v, t.music));
+        m.self.history.push_back(sim::accessEntry(990, t.music, false));
+        m.closed = {t.music};
+        decide(t, m, 20, [&](const MovementResult& r) {
+            CHECK(r.goal != MovementResult::kKeepGoal);
+            CHECK(r.goal != t.music);
+            CHECK(r.goal >= 0);
+        });
+        int toChess = 0, n = 0;
+        for (const char* type : {"ENFP", "INFP", "ENTP", "INTP"}) {
+            Scene u;
+            const int w = u.agent("W", type, true, "visitor", u.music);
+            MovementRequest o = movementOf(1000, u.profile(w, u.music));
+            o.self.history.push_back(sim::accessEntry(990, u.chess, true));
+            decide(u, o, 20, [&](const MovementResult& r) { ++n, toChess += effectiveGoal(r, u.music) == u.chess; });
+        }
+        CHECK(toChess > n / 4);
+    }
+}
+
+TEST_CASE("a listener knows what a rule-brain line told by its tag, not by its words") {
+    Scene t;
+    const int teller = t.agent("Ola", "ENFP", true, "visitor", t.chess);
+    const int listener = t.agent("Ned", "ISTJ", true, "visitor", t.music);
+    MindProfile knows = t.profile(teller, t.chess);
+    knows.history.push_back(sim::objectChangeEntry(950, 0, "turned to face the wall"));
+    int told = 0, reacted = 0;
+    for (int seed = 0; seed < 40; ++seed) {
+        auto d = RuleBrain(uint64_t(seed)).dialog(t.sc, dialogOf(1000, {knows, t.profile(listener, t.music)}));
+        bool tagged = false;
+        for (sim::DialogLine& l : d.lines) {
+            tagged |= !l.topic.empty();
+            l.text = "~"; // the words are gone; the tag remains
+        }
+        if (!tagged) continue;
+        ++told;
+        MovementRequest m = movementOf(1000, t.profile(listener, t.music));
+        m.self.history.push_back(sim::talkEntry(1000, d.lines));
+        for (int s2 = 0; s2 < 5; ++s2) {
+            const MovementResult r = RuleBrain(uint64_t(s2)).movement(t.sc, m);
+            reacted += std::find_if(r.topics.begin(), r.topics.end(), [](const std::string& x) {
+                           return x.rfind("reacted:object:", 0) == 0;
+                       }) != r.topics.end();
+        }
+    }
+    CHECK(told > 10);
+    CHECK(reacted == told * 5);
+}
+
 TEST_CASE("idle agents pick a place they have not visited, preferring their taste") {
     Scene s;
     const int v = s.agent("Pia", "ENFP", true, "visitor", s.kayak);
@@ -703,6 +859,7 @@ TEST_CASE("rewording every history phrase and blotting out every rendered text c
         const char* name() const override { return "blind rule"; }
         void submitDialog(uint64_t id, const sim::Scenario& sc, const DialogRequest& r) override {
             DialogRequest c = r;
+            c.environment = "~";
             for (MindProfile& m : c.members) blot(m);
             mInner.submitDialog(id, sc, c);
         }
@@ -710,6 +867,7 @@ TEST_CASE("rewording every history phrase and blotting out every rendered text c
             MovementRequest c = r;
             blot(c.self);
             c.perception = "~";
+            c.environment = "~";
             mInner.submitMovement(id, sc, c);
         }
         void poll(std::vector<Answer>& out) override { mInner.poll(out); }
@@ -724,7 +882,8 @@ TEST_CASE("rewording every history phrase and blotting out every rendered text c
     int k = 0;
     for (std::string* p : {&reworded.place, &reworded.nearLocation, &reworded.atGoal, &reworded.walkingTo,
                            &reworded.placeEnd, &reworded.agent, &reworded.someone, &reworded.announcement,
-                           &reworded.line, &reworded.lineSeparator, &reworded.objectChange})
+                           &reworded.line, &reworded.lineSeparator, &reworded.objectChange, &reworded.surroundings,
+                           &reworded.locationOpened, &reworded.locationClosed})
         *p = "<" + std::to_string(k++) + ":{y}|{x}|{goal}|{text}>";
     for (const char* scene : {"club_fair.json", "museum.json"}) {
         CAPTURE(scene);
