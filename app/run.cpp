@@ -95,6 +95,7 @@ int runCommand(int argc, char** argv) {
     double drainSeconds = 10;
     RenderFlags renderFlags;
     LlmOptions llmOptions;
+    std::shared_ptr<const RulePhrases> ruleWords; // --rule-phrases; null: built in
     while (args.ok() && !args.done()) {
         if (renderFlags.parse(args)) continue;
         if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
@@ -112,6 +113,11 @@ int runCommand(int argc, char** argv) {
             if (v != "max" && (end == v.c_str() || *end || !(speed >= 0.01 && speed <= 1000)))
                 args.fail("--speed expects a factor in 0.01..1000 or max, got '" + v + "'");
         } else if (args.flag("--drain")) drainSeconds = double(args.integer("--drain", 0, 3600));
+        else if (args.flag("--rule-phrases")) {
+            RulePhrasesLoad load = loadRulePhrases(args.value("--rule-phrases"));
+            if (!load.phrases) args.fail("--rule-phrases: " + load.error);
+            ruleWords = std::move(load.phrases);
+        }
         else if (llmOptions.parse(args)) {}
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (scenarioPath.empty()) scenarioPath = args.next();
@@ -125,7 +131,8 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim run: %s\nusage: crowdsim run SCENARIO [--frames N] "
                              "[--seed S] [--out DIR] [--threads T] [--every N]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--quiet]\n"
-                             "       [--speed X|max] [--drain SECONDS]   (realtime: pace at X times the scene's fps)\n%s%s",
+                             "       [--speed X|max] [--drain SECONDS]   (realtime: pace at X times the scene's fps)\n"
+                             "       [--rule-phrases FILE]   (the rule brain's words; default prompts/rule_phrases.json)\n%s%s",
                      args.error().c_str(), RenderFlags::usage(), llmUsage());
         return 2;
     }
@@ -162,7 +169,7 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
-    if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed));
+    if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed, ruleWords));
     llm::LlmBrain* llmBrain = nullptr;
     llm::ReplayBrain* replayBrain = nullptr;
     if (brainName == "llm" || replay) {

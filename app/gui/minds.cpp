@@ -22,7 +22,10 @@ using namespace crowd::sim;
 
 namespace {
 
-std::unique_ptr<Brain> ruleBrain(const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); }
+/// Rule brains that write with `words` (--rule-phrases; null: the built-in table).
+BrainFactory ruleBrain(std::shared_ptr<const RulePhrases> words) {
+    return [words](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed, words); };
+}
 
 // One folder per session, and in it one record per mind the runner makes (brain switch,
 // reset, schedule change): a record is never truncated, nor written by two minds at once.
@@ -36,7 +39,7 @@ std::string sessionFolder(const std::string& scenarioPath) {
 } // namespace
 
 Minds::Minds(GLFWwindow* window, std::mutex& glLock, const GuiOptions& o)
-    : mWindow(window), mGlLock(glLock), mLlm(o.llm), mScenarioPath(o.scenario), mStartBrain(o.brain),
+    : mWindow(window), mGlLock(glLock), mLlm(o.llm), mScenarioPath(o.scenario), mStartBrain(o.brain), mRuleWords(o.rulePhrases),
       mPaused(o.paused), mStartWhenSwitched(!o.paused && o.brain != "rule") {}
 
 Minds::~Minds() {
@@ -45,7 +48,7 @@ Minds::~Minds() {
 }
 
 void Minds::configure(RunnerOptions& ro, ui::UiState& ui) const {
-    ro.brain = ruleBrain;
+    ro.brain = ruleBrain(mRuleWords);
     ro.brainName = "rule";
     // With another mind asked for, the run waits for it (first UI frame) before playing.
     ro.playing = !mPaused && mStartBrain == "rule";
@@ -90,7 +93,7 @@ void Minds::applyForm(ui::UiState& ui) {
 
 void Minds::switchBrain(const std::string& want, SimRunner& runner, const Scenario& sc, ui::UiState& ui) {
     if (want == "rule") {
-        runner.setBrain("rule", ruleBrain);
+        runner.setBrain("rule", ruleBrain(mRuleWords));
         runner.setViewSource(nullptr, false);
     } else if (want == "none") {
         runner.setBrain("none", nullptr);

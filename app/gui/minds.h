@@ -16,6 +16,7 @@
 struct GLFWwindow;
 
 namespace crowd::sim {
+struct RulePhrases;
 class SimRunner;
 struct RunnerOptions;
 struct Scenario;
@@ -61,6 +62,7 @@ private:
     LlmOptions mLlm;          ///< The settings of the next LLM mind (flags, then each Apply).
     std::string mScenarioPath;
     std::string mStartBrain;  ///< --brain.
+    std::shared_ptr<const sim::RulePhrases> mRuleWords; ///< --rule-phrases (null: built in).
     bool mPaused;
     bool mStartWhenSwitched;  ///< Play once the first switch is done.
     ConnectionProbe mProbe;

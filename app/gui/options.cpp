@@ -41,6 +41,11 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
                 args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
         }
+        else if (args.flag("--rule-phrases")) {
+            sim::RulePhrasesLoad words = sim::loadRulePhrases(args.value("--rule-phrases"));
+            if (!words.phrases) args.fail("--rule-phrases: " + words.error);
+            o.rulePhrases = std::move(words.phrases);
+        }
         else if (o.llm.parse(args)) {}
         else if (args.peek().rfind("--", 0) == 0) args.fail("unknown option " + args.peek());
         else if (o.scenario.empty()) o.scenario = args.next();
@@ -50,7 +55,7 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
                              "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
-                             "       [--render-scale PERCENT]\n%s",
+                             "       [--render-scale PERCENT] [--rule-phrases FILE]\n%s",
                      args.error().c_str(), llmUsage());
         return false;
     }

@@ -3,7 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
+
+#include "sim/minds/rule_phrases.h"
 
 #include "app/llm_cli.h"
 
@@ -20,6 +23,8 @@ struct GuiOptions {
     bool paused = false;
     std::string script;         ///< UI script to play (GUI tests).
     std::string brain = "rule"; ///< The mind at start: rule, none, llm or replay:RUN_DIR.
+    /// --rule-phrases: the rule brain's phrase table (null: the built-in one).
+    std::shared_ptr<const sim::RulePhrases> rulePhrases;
     std::string show;           ///< The overlays shown at start, comma-separated ("none"; empty: the defaults).
     int renderScale = 0;        ///< 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS.
     bool realtime = false;      ///< --schedule realtime: decisions land when they arrive, the run never waits.

@@ -28,18 +28,6 @@ struct PlanEntry {
     std::shared_ptr<const std::vector<std::pair<int, int>>> goals; ///< (member, goal) at dialog time.
 };
 
-/// How a summary names what happened.
-std::string happenedOf(const Scenario& sc, const Event& e) {
-    switch (e.kind) {
-    case Happening::ObjectChanged: return "what happened to " + e.what + " (" + e.state + ")";
-    case Happening::Announcement: return "the announcement (" + e.state + ")";
-    case Happening::Environment: return "that my surroundings changed";
-    case Happening::LocationOpened: return "that " + theLoc(sc, e.location) + " opened";
-    case Happening::LocationClosed: return "that " + theLoc(sc, e.location) + " closed";
-    }
-    return {};
-}
-
 /// Where the agent stood at its latest Position entry, else where the scenario put it.
 Vec2 whereNow(const Scenario& sc, const MindProfile& self) {
     for (auto it = self.history.rbegin(); it != self.history.rend(); ++it)
@@ -55,12 +43,13 @@ struct RuleBrain::Impl {
     std::unordered_map<int, PlanEntry> plans; ///< Keyed by agent index.
 };
 
-RuleBrain::RuleBrain(uint64_t seed) : mSeed(seed), mImpl(std::make_unique<Impl>()) {}
+RuleBrain::RuleBrain(uint64_t seed, std::shared_ptr<const RulePhrases> words)
+    : mSeed(seed), mWords(words ? std::move(words) : builtinRulePhrases()), mImpl(std::make_unique<Impl>()) {}
 RuleBrain::~RuleBrain() = default;
 
 DialogResult RuleBrain::dialog(const Scenario& sc, const DialogRequest& r) const {
     const GroupPlan g = planGroup(mSeed, sc, r);
-    return writeDialog(mSeed, sc, r, g);
+    return writeDialog(mSeed, *mWords, sc, r, g);
 }
 
 void RuleBrain::submitDialog(uint64_t request, const Scenario& sc, const DialogRequest& r) {
@@ -68,7 +57,7 @@ void RuleBrain::submitDialog(uint64_t request, const Scenario& sc, const DialogR
     a.request = request;
     try {
         auto plan = std::make_shared<const GroupPlan>(planGroup(mSeed, sc, r));
-        a.dialog = writeDialog(mSeed, sc, r, *plan);
+        a.dialog = writeDialog(mSeed, *mWords, sc, r, *plan);
         a.ok = true;
         {
             auto goals = std::make_shared<std::vector<std::pair<int, int>>>();
@@ -110,12 +99,12 @@ void RuleBrain::poll(std::vector<Answer>& out) {
 }
 
 MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r) const {
+    const RulePhrases& w = *mWords;
     const MindProfile& self = r.self;
     const Traits t = traitsOf(self.mbti);
     const int64_t fr = r.frame;
     const uint64_t me = uint64_t(uint32_t(self.agent));
     const int nLoc = int(sc.locations.size());
-    const std::string letters = mbtiName(self.mbti);
     MovementResult out;
     out.steering = r.steering;
     out.state = self.state;
@@ -127,22 +116,33 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     Event ev;
     bool fresh = findEvent(sc, &r, self.history, fr, ev, true);
     const bool hasEvent = fresh || findEvent(sc, &r, self.history, fr, ev);
-    out.vision = describeVision(sc, r, hasEvent ? &ev : nullptr);
+    out.vision = describeVision(w, sc, r, hasEvent ? &ev : nullptr);
     if (hasEvent && ev.seen) out.topics.push_back(sawTopic(ev));
-    const std::string goalName = self.goal >= 0 && self.goal < nLoc ? theLoc(sc, self.goal) : "";
+    // The words of this decision: every field a phrase may name.
+    Vars v;
+    v.type = mbtiName(self.mbti);
+    v.goal = self.goal >= 0 && self.goal < nLoc ? theLoc(w, sc, self.goal) : "";
+    v.pref = trimmed(self.preferences);
+    if (hasEvent) {
+        v.happened = happenedOf(w, sc, ev);
+        v.obj = ev.what;
+    }
+    const bool hasGoal = !v.goal.empty();
+    auto P = [&](Phrase p) { return say(w, p, v, hashOf({mSeed, uint64_t(fr), me, uint64_t(p)})); };
+    const std::string asType = P(Phrase::as_type);
 
     if (!self.mobile) {
-        const int club = postOf(sc, self);
-        out.summary = club >= 0 ? "I stay at my post at " + theLoc(sc, club) + " and welcome whoever comes by."
-                                : "I stay where I am; my role keeps me here.";
-        out.reasoning = "As " + (self.role.empty() ? std::string("a static agent") : self.role) + " (" + letters +
-                        "), I do not move; I talk to visitors who come close.";
+        const int post = postOf(sc, self);
+        v.post = post >= 0 ? theLoc(w, sc, post) : "";
+        v.role = self.role.empty() ? P(Phrase::post_role_none) : self.role;
+        out.summary = P(post >= 0 ? Phrase::post_summary : Phrase::post_summary_none);
+        out.reasoning = P(Phrase::post_why);
         if (fresh) {
             out.topics.push_back(reactedTopic(ev));
-            out.state = "Alert after noticing " + happenedOf(sc, ev);
-            out.summary += " I noticed " + happenedOf(sc, ev) + " and keep an eye on things.";
+            out.state = P(Phrase::post_alert_state);
+            out.summary += P(Phrase::post_alert_summary);
         }
-        if (out.state.empty()) out.state = "Attentive, ready to help visitors";
+        if (out.state.empty()) out.state = P(Phrase::post_state);
         return out;
     }
 
@@ -171,7 +171,6 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
         if (visited.empty()) visited = visitedLocations(sc, self.history);
         return visited;
     };
-    auto friendName = [&](int agent) { return agentName(sc, agent); };
     auto isFriend = [&](int agent) { return contains(self.friends, agent); };
 
     // 1. A proposal in this tick's dialog.
@@ -186,90 +185,83 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
             for (int a : plan->accepted)
                 if (a != self.agent) together.push_back(a);
         }
+        v.target = theLoc(w, sc, plan->target);
         if (!together.empty()) {
             if (plan->target != self.goal) newGoal = plan->target;
             groupWalk = true;
-            std::string names;
-            for (size_t k = 0; k < together.size(); ++k)
-                names += (k == 0 ? "" : k + 1 == together.size() ? " and " : ", ") + friendName(together[k]);
-            const std::string target = theLoc(sc, plan->target);
-            summary = proposer && plan->join ? "I asked " + names + " if I could join them on their way to " + target +
-                                                   "; they welcomed me, so we walk there together."
-                      : proposer ? "I suggested going to " + target + " together and " + names +
-                                     " agreed, so we walk there side by side."
-                               : "I agreed to go to " + target + " with " + names + "; we walk there together.";
-            if (plan->eventLocation == plan->target && hasEvent) summary += " We want to see what happened.";
-            state = "Happy to walk to " + target + " with " + names;
-            why = "As an " + letters + ", " +
-                  (proposer ? std::string(t.e ? "I like to take the lead and share plans with friends. "
-                                              : "I rarely propose things, but this felt worth sharing. ")
-                            : std::string(t.f ? "I am warm toward my friends' ideas" : "The suggestion made sense") +
-                                  (t.j ? ", even though I usually stick to my plans. " : " and I am open to a change of plan. ")) +
-                  "Walking together means keeping close (cohesion) and matching pace (alignment) with " + names + ".";
+            std::vector<std::string> names;
+            for (int a : together) names.push_back(agentName(w, sc, a));
+            v.names = joinNames(w, names);
+            summary = P(proposer && plan->join ? Phrase::walk_join_summary
+                        : proposer             ? Phrase::walk_propose_summary
+                                               : Phrase::walk_agree_summary);
+            if (plan->eventLocation == plan->target && hasEvent) summary += P(Phrase::walk_event_suffix);
+            state = P(Phrase::walk_state);
+            why = asType +
+                  (proposer ? P(t.e ? Phrase::walk_why_lead : Phrase::walk_why_lead_rarely)
+                            : P(t.f ? Phrase::walk_why_warm : Phrase::walk_why_sensible) +
+                                  P(t.j ? Phrase::walk_why_committed : Phrase::walk_why_open)) +
+                  P(Phrase::walk_why_end);
         } else if (proposer || declined) {
             const int other = proposer ? (plan->declined.empty() ? -1 : plan->declined[0]) : plan->proposer;
             for (int d : plan->declined) out.cohesion.erase(std::remove(out.cohesion.begin(), out.cohesion.end(), d), out.cohesion.end());
             out.cohesion.erase(std::remove(out.cohesion.begin(), out.cohesion.end(), plan->proposer), out.cohesion.end());
-            summary = proposer ? "I asked " + friendName(other) + " to come to " + theLoc(sc, plan->target) +
-                                     " with me, but they have other plans; I go on alone."
-                               : "I turned down " + friendName(other) + "'s suggestion to go to " +
-                                     theLoc(sc, plan->target) + "; I keep my own plan" +
-                                     (goalName.empty() ? "." : " and head to " + goalName + ".");
-            state = proposer ? "A little disappointed, but fine going alone" : "Glad to have seen " + friendName(other) + "; sticking to my plan";
-            why = "As an " + letters + ", " +
-                  std::string(t.j ? "I am committed to my current goal" : "I did not feel like changing plans right now") +
-                  (t.e ? "" : " and prefer my own pace") + ". We agreed to catch up later, so we do not walk together.";
+            v.name = agentName(w, sc, other);
+            summary = proposer ? P(Phrase::alone_proposer_summary)
+                               : P(Phrase::alone_decliner_summary) +
+                                     (hasGoal ? P(Phrase::alone_goal_suffix) : P(Phrase::reason_final));
+            state = P(proposer ? Phrase::alone_proposer_state : Phrase::alone_decliner_state);
+            why = asType + P(t.j ? Phrase::alone_why_committed : Phrase::alone_why_mood) +
+                  (t.e ? std::string() : P(Phrase::alone_why_pace)) + P(Phrase::alone_why_end);
         }
     }
 
-    // 2. An event I saw or heard and have not reacted to yet.
-    if (summary.empty() && fresh) {
+    // 2. An event I saw or heard and have not reacted to yet. A place that closed needs no
+    // reaction of its own: a goal there is replanned below (rule 4), like any closed goal.
+    if (summary.empty() && fresh && ev.kind == Happening::LocationClosed) out.topics.push_back(reactedTopic(ev));
+    if (summary.empty() && fresh && ev.kind != Happening::LocationClosed) {
         out.topics.push_back(reactedTopic(ev));
         const EventReaction re = reactionOf(mSeed, self, ev);
-        const std::string happened = happenedOf(sc, ev);
         int friendNear = -1;
         for (int j : r.visibleAgents)
             if (isFriend(j)) {
                 friendNear = j;
                 break;
             }
+        if (friendNear >= 0) v.name = agentName(w, sc, friendNear);
         const int report = re == EventReaction::Report ? reportLocation(sc, ev) : -1;
         const int exit = re == EventReaction::Leave ? nearestExit(sc, whereNow(sc, self)) : -1;
         if (report >= 0) {
             if (report != self.goal) newGoal = report;
             hurry = true;
-            state = "Alarmed by " + happened;
-            summary = "I saw " + happened + "; I'm going to " + theLoc(sc, report) + " to report it to the staff.";
-            why = "As an " + letters + ", I take charge when something goes wrong. Standing here helps nobody, so I go to " +
-                  theLoc(sc, report) + " and tell the people in charge, at a quicker pace.";
-            if (friendNear >= 0) why += " I'll tell my friend " + friendName(friendNear) + " about it later.";
+            v.target = theLoc(w, sc, report);
+            state = P(Phrase::report_state);
+            summary = P(Phrase::report_summary);
+            why = asType + P(Phrase::report_why);
+            if (friendNear >= 0) why += P(Phrase::report_why_friend);
         } else if (exit >= 0) {
             if (exit != self.goal) newGoal = exit;
-            state = "Uneasy since " + happened;
-            summary = "I noticed " + happened + "; I'd rather leave, so I'm heading to " + theLoc(sc, exit) + ".";
-            why = "As an " + letters + ", " + std::string(t.j ? "I like to know where I stand" : "I trust my unease") +
-                  ", and a change I cannot explain is reason enough to go. " + theLoc(sc, exit) + " is the nearest way out.";
+            v.target = theLoc(w, sc, exit);
+            state = P(Phrase::leave_state);
+            summary = P(Phrase::leave_summary);
+            why = asType + P(t.j ? Phrase::leave_why_judging : Phrase::leave_why_perceiving) + P(Phrase::leave_why_end);
         } else if (re == EventReaction::Approach && ev.location >= 0 && !visitedNow()[size_t(ev.location)] &&
                    !isClosed(r.closed, ev.location)) {
             if (ev.location != self.goal) newGoal = ev.location;
             hurry = ev.kind == Happening::ObjectChanged;
-            state = ev.kind == Happening::ObjectChanged ? "Concerned and curious about " + ev.what
-                                                        : "Curious after " + happened;
-            summary = "I learned " + happened + "; I'm " + (hurry ? "hurrying" : "going") + " to " + theLoc(sc, ev.location) + " to see.";
-            why = "As an " + letters + ", " +
-                  std::string(t.n ? "I am drawn to unexpected events" : "I want to see for myself") +
-                  (t.f ? " and I care about what happened" : "") + ". So I change my destination to " +
-                  theLoc(sc, ev.location) + (hurry ? " and walk a bit faster." : ".");
+            v.target = theLoc(w, sc, ev.location);
+            state = P(ev.kind == Happening::ObjectChanged ? Phrase::approach_state_object : Phrase::approach_state);
+            summary = P(hurry ? Phrase::approach_summary_hurry : Phrase::approach_summary);
+            why = asType + P(t.n ? Phrase::approach_why_novelty : Phrase::approach_why_see) +
+                  (t.f ? P(Phrase::approach_why_care) : std::string()) + P(Phrase::approach_why_end) +
+                  P(hurry ? Phrase::approach_why_hurry : Phrase::reason_final);
         } else {
-            state = ev.kind == Happening::ObjectChanged && (t.n || t.f) ? "A little shaken by " + happened + ", but calm"
-                    : ev.kind == Happening::Environment                  ? "Alert, watching what happens around me"
-                                                                         : "Unbothered, keeping to my plan";
-            summary = "I know " + happened + ", but it does not need me" +
-                      (goalName.empty() ? "." : "; I stay with my plan for " + goalName + ".");
-            why = "As an " + letters + ", " + std::string(t.j ? "I keep my plans" : "I don't like chasing commotion") +
-                  ". Nothing around me looks dangerous, and it does not concern me much" +
-                  (friendNear >= 0 ? ", and my friend " + friendName(friendNear) + " is nearby" : std::string()) +
-                  ", so I keep my current destination.";
+            state = P(ev.kind == Happening::ObjectChanged && (t.n || t.f) ? Phrase::ignore_state_shaken
+                      : ev.kind == Happening::Environment                  ? Phrase::ignore_state_alert
+                                                                           : Phrase::ignore_state_calm);
+            summary = P(hasGoal ? Phrase::ignore_summary_goal : Phrase::ignore_summary);
+            why = asType + P(t.j ? Phrase::ignore_why_plans : Phrase::ignore_why_commotion) + P(Phrase::ignore_why_safe) +
+                  (friendNear >= 0 ? P(Phrase::ignore_why_friend) : std::string()) + P(Phrase::ignore_why_end);
         }
     }
 
@@ -287,13 +279,13 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
             if (!out.cohesion.empty()) p *= 0.5; // walking with friends: less eager to split off
             if (roll(mSeed, fr, TFactDraw, me, uint64_t(f)) >= p) continue;
             newGoal = loc;
-            const std::string fact = trimmed(sc.facts[size_t(f)].text);
-            state = "Excited about the news: " + lowerFirst(fact);
-            summary = "I heard that " + lowerFirst(fact) + ", so I'm heading to " + theLoc(sc, loc) + ".";
-            why = "As an " + letters + ", " +
-                  std::string(t.n ? "new things catch my interest" : "I don't usually chase rumours, but this sounds worth it") +
-                  (t.j ? "" : ", and I'm happy to change plans") +
-                  (self.arrived ? ". I've already seen " + goalName + ", so now is a good time." : ".");
+            v.fact = trimmed(sc.facts[size_t(f)].text);
+            v.target = theLoc(w, sc, loc);
+            state = P(Phrase::fact_state);
+            summary = P(Phrase::fact_summary);
+            why = asType + P(t.n ? Phrase::fact_why_novelty : Phrase::fact_why_rumour) +
+                  (t.j ? std::string() : P(Phrase::fact_why_open)) +
+                  P(self.arrived ? Phrase::fact_why_arrived : Phrase::reason_final);
             break;
         }
     }
@@ -305,7 +297,7 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
         const int lingered = lingerTicks(sc, self);
         const int patience = 2 + (t.j ? 2 : 0) + (t.e ? 0 : 1) + int(hashOf({mSeed, uint64_t(TLinger), me, uint64_t(self.goal + 1)}) % 3);
         if (self.goal < 0 || goalClosed || lingered >= patience) {
-            const std::vector<std::string> words = preferenceWords(self.preferences);
+            const std::vector<std::string> words = preferenceWords(w, self.preferences);
             const std::vector<char>& seen = visitedNow();
             int best = -1;
             double bestScore = -1e9;
@@ -318,22 +310,16 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
             if (best >= 0) {
                 newGoal = best;
                 const int score = preferenceScore(sc, words, best);
-                state = "Curious about " + theLoc(sc, best);
-                summary = (goalClosed       ? goalName + " is closed, so I'll visit "
-                           : self.goal >= 0 ? "I have arrived at " + goalName + " and spent some time there; next I'll visit "
-                                            : "I had no destination, so I'll visit ") +
-                          theLoc(sc, best) + ".";
-                if (goalClosed) summary[0] = char(std::toupper(static_cast<unsigned char>(summary[0])));
-                why = "As an " + letters + ", " +
-                      std::string(t.j ? "I finish one thing before starting the next" : "I like to keep exploring") +
-                      ". " + (score > 0 ? theLoc(sc, best) + " matches what I like (" + trimmed(self.preferences) + ")."
-                                        : "I have not been to " + theLoc(sc, best) + " yet.");
+                v.target = theLoc(w, sc, best);
+                state = P(Phrase::next_state);
+                summary = P(goalClosed ? Phrase::next_closed : self.goal >= 0 ? Phrase::next_arrived : Phrase::next_none);
+                why = asType + P(t.j ? Phrase::next_why_finish : Phrase::next_why_explore) +
+                      P(score > 0 ? Phrase::next_why_taste : Phrase::next_why_new);
             }
         } else if (self.arrived) {
-            summary = "I have arrived at " + goalName + " and take my time here.";
-            why = "As an " + letters + ", " +
-                  std::string(t.j ? "I like to take things in properly before moving on." : "I'm enjoying the moment here.");
-            if (state.empty() && self.state.empty()) state = "Content, taking in " + goalName;
+            summary = P(Phrase::linger_summary);
+            why = asType + P(t.j ? Phrase::linger_why_judging : Phrase::linger_why_perceiving);
+            if (state.empty() && self.state.empty()) state = P(Phrase::linger_state);
         }
     }
 
@@ -374,24 +360,24 @@ MovementResult RuleBrain::movement(const Scenario& sc, const MovementRequest& r)
     s = clampSteering(s);
 
     if (summary.empty()) {
-        summary = goalName.empty() ? "I keep looking around for now."
-                                   : "I keep walking to " + goalName + (out.cohesion.empty() ? "." : " with my companions.");
-        why = "As an " + letters + ", " +
-              std::string(t.j ? "I stick to my plan" : "nothing new calls for a change") +
-              (goalName.empty() ? "." : "; " + goalName + " is still where I want to go.");
+        summary = P(!hasGoal ? Phrase::keep_summary_none : out.cohesion.empty() ? Phrase::keep_summary : Phrase::keep_summary_group);
+        why = asType + P(t.j ? Phrase::keep_why_plan : Phrase::keep_why_nothing) +
+              P(hasGoal ? Phrase::keep_why_goal : Phrase::reason_final);
         for (int j : r.visibleAgents)
             if (isFriend(j)) {
-                why += " My friend " + friendName(j) + " is nearby.";
+                v.name = agentName(w, sc, j);
+                why += P(Phrase::keep_why_friend);
                 break;
             }
     }
-    if (!self.knownFacts.empty() && why.find("heard") == std::string::npos && self.knownFacts[0] >= 0 &&
-        self.knownFacts[0] < int(sc.facts.size()))
-        why += " I know that " + lowerFirst(trimmed(sc.facts[size_t(self.knownFacts[0])].text)) + ".";
+    if (!self.knownFacts.empty() && self.knownFacts[0] >= 0 && self.knownFacts[0] < int(sc.facts.size())) {
+        v.fact = trimmed(sc.facts[size_t(self.knownFacts[0])].text);
+        why += P(Phrase::knows_fact);
+    }
     out.summary = summary;
     out.reasoning = why;
     if (!state.empty()) out.state = state;
-    if (out.state.empty()) out.state = t.e ? "Upbeat and sociable" : "Relaxed, taking my time";
+    if (out.state.empty()) out.state = P(t.e ? Phrase::state_extravert : Phrase::state_introvert);
     return out;
 }
 

@@ -9,17 +9,24 @@
 // Rules in brief (personality: E/I talk, J/P commitment, F/T warmth, N/S novelty):
 // - Dialog: talk is likely for friends, for staff with visitors and after an event; two
 //   introverted strangers mostly keep silent; people who talked moments ago skip greetings.
-//   Staff whose role names a location welcome visitors, describe it and tell the facts they
-//   know; visitors pass facts on (the talkative more often) and bring up events they saw or
-//   heard. A friend (E/F more likely) may propose going somewhere together (its goal, a
-//   fact's place, an event's place); each friend accepts or declines (J/I with another goal
-//   tend to decline). Someone heading elsewhere may ask to join members going to one place.
+//   Staff (AgentDef::staff) welcome visitors at their post, describe it and tell the facts
+//   they know; visitors pass facts on (the talkative more often) and bring up events they saw
+//   or heard, tagging the line so listeners know what they were told. A friend (E/F more
+//   likely) may propose going somewhere together (its goal, a fact's place, an event's place);
+//   each friend accepts or declines (J/I with another goal tend to decline). Someone heading
+//   elsewhere may ask to join members going to one place.
 // - Movement, first rule that applies: the group plan (agreed: same goal, each other in κⁿ,
-//   κ 0.8–1.0, α 0.5–0.8, one pace; declined: own goal, no cohesion); a new event (N/F
-//   approach it and hurry, SJ types report it to staff, others keep their plans); a known
-//   fact with a place draws the agent there (N/P and arrived agents more likely); idle at a
-//   goal long enough (P/E sooner) or without one: a place not visited yet, preferring the
-//   agent's taste. Cohesion to companions heading elsewhere, or left behind, is dropped.
+//   κ 0.8–1.0, α 0.5–0.8, one pace; declined: own goal, no cohesion); a new event, by its
+//   typed kind (an object no longer in the state the scenario gave it: N/F approach it and
+//   hurry, SJ types report it at the nearest help point or staff post; an announcement or a
+//   place that opened: the curious go there; changed surroundings nothing else explains: the
+//   careful leave by the nearest exit; others keep their plans); a known fact with a place
+//   draws the agent there (N/P and arrived agents more likely); idle at a goal long enough
+//   (P/E sooner), without one, or bound for a place that closed: a place not visited yet,
+//   preferring the agent's taste. Cohesion to companions heading elsewhere, or left behind,
+//   is dropped. It reads the typed request (memory, perception, facts), never a text.
+// - Words: every line, summary, reasoning and mood is a template of its phrase table
+//   (rule_phrases.h, prompts/rule_phrases.json), picked after every decision is made.
 // A dialog is first planned (planGroup: who talks, which facts are told, who proposes what
 // and who accepts), then written out as lines from many templates. The movement answer of a
 // group member applies the same plan: submitDialog keeps it in a small cache keyed by
@@ -33,6 +40,7 @@
 #include <vector>
 
 #include "sim/minds/mind.h"
+#include "sim/minds/rule_phrases.h"
 
 namespace crowd::sim {
 
@@ -80,7 +88,9 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r);
 /// answer, poll() hands the queued answers out in submission order.
 class RuleBrain final : public Brain {
 public:
-    explicit RuleBrain(uint64_t seed);
+    /// `words`: the phrase table its lines, summaries, reasoning and moods are written from
+    /// (null: the built-in prompts/rule_phrases.json). Words never change a decision.
+    explicit RuleBrain(uint64_t seed, std::shared_ptr<const RulePhrases> words = nullptr);
     ~RuleBrain() override;
     RuleBrain(const RuleBrain&) = delete;
     RuleBrain& operator=(const RuleBrain&) = delete;
@@ -101,6 +111,7 @@ public:
 private:
     struct Impl;
     uint64_t mSeed;
+    std::shared_ptr<const RulePhrases> mWords;
     std::unique_ptr<Impl> mImpl;
 };
 

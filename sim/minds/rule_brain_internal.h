@@ -12,6 +12,7 @@
 
 #include "sim/core/hash.h"
 #include "sim/minds/rule_brain.h"
+#include "sim/minds/rule_phrases.h"
 
 namespace crowd::sim::rules {
 
@@ -59,16 +60,29 @@ std::string trimmed(std::string_view s);
 std::string upperFirst(std::string s);
 /// Lowercases the first letter unless the first word looks like an acronym ("NASA").
 std::string lowerFirst(std::string s);
-/// The part of a one-line description after "Kayaking Club booth:", without the full stop.
+/// The part of a one-line description after a short "Name of the place:" lead, without the full stop.
 std::string gist(const std::string& description);
-/// A location's name with underscores as spaces; "somewhere" for -1.
-std::string placeName(const Scenario& sc, int loc);
-/// "the kayaking club", but "The Starry Night" for proper names.
-std::string theLoc(const Scenario& sc, int loc);
-std::string nameOf(const MindProfile& p);
+/// A location's name with underscores as spaces; the `somewhere` phrase for -1.
+std::string placeName(const RulePhrases& w, const Scenario& sc, int loc);
+/// "the west hall" (the `the_place` phrase), but a proper name ("The Night Watch") as it is.
+std::string theLoc(const RulePhrases& w, const Scenario& sc, int loc);
+std::string nameOf(const RulePhrases& w, const MindProfile& p);
 const AgentDef* agentById(const Scenario& sc, int id);
-std::string agentName(const Scenario& sc, int index);
+std::string agentName(const RulePhrases& w, const Scenario& sc, int index);
 const char* mbtiName(int mbti);
+
+/// Values for the {fields} of a phrase template (rule_phrases.h). {factl} is {fact} with a
+/// lowercase first letter.
+struct Vars {
+    std::string me, a, loc, goal, desc, fact, pref, obj, state, post;
+    std::string type, role, names, target, happened, who, name, id, n, things;
+};
+/// `t` with its fields filled; {Key} capitalises the value; an unknown field stays as written.
+std::string fill(std::string_view t, const Vars& v);
+/// The variant of `p` that hash `h` picks, filled.
+inline std::string say(const RulePhrases& w, Phrase p, const Vars& v, uint64_t h = 0) { return fill(w.pick(p, h), v); }
+/// Names joined with the list phrases: "A", "A and B", "A, B and C".
+std::string joinNames(const RulePhrases& w, const std::vector<std::string>& names);
 
 // ---------------------------------------------------------------------------------------
 // What an agent noticed and knows of its scene (rule_events.cpp).
@@ -122,16 +136,19 @@ bool metLately(const Scenario& sc, const MindProfile& p, const std::vector<const
 bool knows(const MindProfile& p, int fact);
 bool friendsWith(const MindProfile& a, const MindProfile& b);
 /// Words of the preferences worth matching (4+ letters, lowercase).
-std::vector<std::string> preferenceWords(const std::string& prefs);
+std::vector<std::string> preferenceWords(const RulePhrases& w, const std::string& prefs);
 int preferenceScore(const Scenario& sc, const std::vector<std::string>& words, int loc);
 /// How `p` answers `e`: keyed by the event, not the frame, so it reacts one way to one event.
 EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e);
 /// A short first-person description of what the agent sees, from its typed perception.
-std::string describeVision(const Scenario& sc, const MovementRequest& r, const Event* event);
+std::string describeVision(const RulePhrases& w, const Scenario& sc, const MovementRequest& r, const Event* event);
+/// How a summary names what happened (the `happened_*` phrases).
+std::string happenedOf(const RulePhrases& w, const Scenario& sc, const Event& e);
 
 // ---------------------------------------------------------------------------------------
 // Writing a planned dialog out as lines (rule_dialog.cpp).
 
-DialogResult writeDialog(uint64_t seed, const Scenario& sc, const DialogRequest& r, const GroupPlan& plan);
+DialogResult writeDialog(uint64_t seed, const RulePhrases& w, const Scenario& sc, const DialogRequest& r,
+                         const GroupPlan& plan);
 
 } // namespace crowd::sim::rules

@@ -281,17 +281,16 @@ bool friendsWith(const MindProfile& a, const MindProfile& b) {
     return contains(a.friends, b.agent) || contains(b.friends, a.agent);
 }
 
-std::vector<std::string> preferenceWords(const std::string& prefs) {
+std::vector<std::string> preferenceWords(const RulePhrases& w, const std::string& prefs) {
+    const std::vector<std::string>& stop = w[Phrase::preference_stop_words];
     std::vector<std::string> words;
-    std::string w;
+    std::string word;
     for (char c : prefs + " ") {
         if (std::isalpha(static_cast<unsigned char>(c))) {
-            w += char(std::tolower(static_cast<unsigned char>(c)));
+            word += char(std::tolower(static_cast<unsigned char>(c)));
         } else {
-            if (w.size() >= 4 && w != "with" && w != "that" && w != "like" && w != "love" && w != "loves" &&
-                w != "enjoy" && w != "enjoys" && w != "likes" && w != "about" && w != "from")
-                words.push_back(w);
-            w.clear();
+            if (word.size() >= 4 && std::find(stop.begin(), stop.end(), word) == stop.end()) words.push_back(word);
+            word.clear();
         }
     }
     return words;
@@ -342,17 +341,36 @@ EventReaction reactionOf(uint64_t seed, const MindProfile& p, const Event& e) {
     return EventReaction::Ignore;
 }
 
-std::string describeVision(const Scenario& sc, const MovementRequest& r, const Event* event) {
+std::string happenedOf(const RulePhrases& w, const Scenario& sc, const Event& e) {
+    Vars v;
+    v.obj = e.what;
+    v.state = e.state;
+    v.loc = e.location >= 0 ? theLoc(w, sc, e.location) : std::string();
+    switch (e.kind) {
+    case Happening::ObjectChanged: return say(w, Phrase::happened_object, v);
+    case Happening::Announcement: return say(w, Phrase::happened_announcement, v);
+    case Happening::Environment: return say(w, Phrase::happened_surroundings, v);
+    case Happening::LocationOpened: return say(w, Phrase::happened_opened, v);
+    case Happening::LocationClosed: return say(w, Phrase::happened_closed, v);
+    }
+    return {};
+}
+
+std::string describeVision(const RulePhrases& w, const Scenario& sc, const MovementRequest& r, const Event* event) {
     std::string out;
     out.reserve(160);
-    if (event && event->kind == Happening::ObjectChanged && event->seen)
-        out += cat({"In front of me is ", event->what, ", ", event->state, ". The scene is startling. "});
+    if (event && event->kind == Happening::ObjectChanged && event->seen) {
+        Vars v;
+        v.obj = event->what;
+        v.state = event->state;
+        out += say(w, Phrase::vision_event, v);
+    }
     const Perception& p = r.seen;
-    // Where a thing is, as "3.0 m ahead-left".
+    // Where a thing is, as "3.0 m ahead-left" (the perception's own words, as prompts show them).
     auto where = [](float distance, float bearing) {
-        std::string w;
-        appendMetres(w, distance);
-        return w + bearingWords(bearing);
+        std::string at;
+        appendMetres(at, distance);
+        return at + bearingWords(bearing);
     };
     int people = 0, friendCount = 0;
     std::string friends;
@@ -362,9 +380,11 @@ std::string describeVision(const Scenario& sc, const MovementRequest& r, const E
         ++people;
         if (!a.isFriend || ++friendCount > 2) continue;
         const AgentDef& def = sc.agents[size_t(a.agent)];
-        const std::string ids = std::to_string(def.id);
-        friends += friendCount == 1 ? "my friend " : " and my friend ";
-        friends += def.name.empty() ? cat({"agent ", ids}) : cat({def.name, " (agent ", ids, ")"});
+        Vars v;
+        v.id = std::to_string(def.id);
+        v.name = def.name;
+        friends += w.pick(friendCount == 1 ? Phrase::vision_friend_first : Phrase::vision_friend_next, 0);
+        friends += say(w, def.name.empty() ? Phrase::agent_unnamed : Phrase::agent_named, v);
         friends += cat({" ", where(a.distance, a.bearing), k < r.activities.size() ? ", " + r.activities[k] : ""});
     }
     // The first three obstacles and places in view, as the prompt lists them; a proper name
@@ -373,27 +393,34 @@ std::string describeVision(const Scenario& sc, const MovementRequest& r, const E
     int thingCount = 0;
     auto thing = [&](const std::string& name, float distance, float bearing) {
         if (thingCount >= 3) return;
-        if (thingCount > 0) things += ", ";
+        if (thingCount > 0) things += w.pick(Phrase::vision_thing_separator, 0);
         const bool proper = !name.empty() && std::isupper(static_cast<unsigned char>(name[0]));
-        things += cat({proper ? "" : "the ", name, " ", where(distance, bearing)});
+        Vars v;
+        v.name = name;
+        things += cat({proper ? name : say(w, Phrase::the_thing, v), " ", where(distance, bearing)});
         ++thingCount;
     };
     for (const SeenObstacle& o : p.obstacles)
         if (o.obstacle >= 0 && o.obstacle < int(sc.obstacles.size())) thing(sc.obstacles[size_t(o.obstacle)].name, o.distance, o.bearing);
     for (const SeenLocation& l : p.locations)
         if (l.location >= 0 && l.location < int(sc.locations.size())) thing(sc.locations[size_t(l.location)].name, l.distance, l.bearing);
-    if (!people && !thingCount) return out + "Nothing in particular is around me.";
+    if (!people && !thingCount) return out + w.pick(Phrase::vision_nothing, 0);
     const int strangers = people - friendCount;
     if (people) {
-        if (strangers <= 0) out += "I see ";
-        else if (people == 1) out += "One person is near me";
-        else out += cat({std::to_string(people), " people are around me"});
-        if (friendCount) out += cat({strangers > 0 ? ", including " : "", friends});
-        out += ". ";
+        Vars v;
+        v.n = std::to_string(people);
+        if (strangers <= 0) out += w.pick(Phrase::vision_see, 0);
+        else out += say(w, people == 1 ? Phrase::vision_one : Phrase::vision_many, v);
+        if (friendCount) out += cat({strangers > 0 ? w.pick(Phrase::vision_including, 0) : "", friends});
+        out += w.pick(Phrase::sentence_end, 0);
     }
-    if (thingCount) out += cat({"I can see ", things, "."});
+    if (thingCount) {
+        Vars v;
+        v.things = things;
+        out += say(w, Phrase::vision_things, v);
+    }
     while (!out.empty() && out.back() == ' ') out.pop_back();
-    if (out.back() != '.') out += '.';
+    if (!out.empty() && out.back() != '.') out += '.';
     return out;
 }
 

@@ -32,14 +32,14 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r) {
     const uint64_t gk = groupKey(M);
     const int64_t fr = r.frame;
     std::vector<Traits> T(static_cast<size_t>(n));
-    std::vector<int> club(static_cast<size_t>(n), -1);
-    bool anyFriends = false, anyE = false, anyVisitor = false, anyClub = false;
+    std::vector<int> post(static_cast<size_t>(n), -1);
+    bool anyFriends = false, anyE = false, anyVisitor = false, anyPost = false;
     for (int i = 0; i < n; ++i) {
         T[i] = traitsOf(M[i].mbti);
-        if (M[i].staff) club[i] = postOf(sc, M[i]);
+        if (M[i].staff) post[i] = postOf(sc, M[i]);
         anyE |= T[i].e;
         anyVisitor |= M[i].mobile;
-        anyClub |= club[i] >= 0;
+        anyPost |= post[i] >= 0;
         for (int k = i + 1; k < n; ++k)
             if (M[i].mobile && M[k].mobile && friendsWith(M[i], M[k])) anyFriends = true;
     }
@@ -60,7 +60,7 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r) {
         const float score = T[i].talk + float(roll(seed, fr, TEventTell, gk, uint64_t(M[i].agent))) * 0.3f;
         if (score > evTalk) evTalk = score, evMember = i, ev = e;
     }
-    const bool staffWelcome = anyClub && anyVisitor;
+    const bool staffWelcome = anyPost && anyVisitor;
 
     double pTalk;
     if (staffWelcome) pTalk = g.acquainted ? 0.3 : 0.92;
@@ -75,7 +75,7 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r) {
     float bestStart = -1;
     for (int i = 0; i < n; ++i) {
         float s = T[i].talk + float(roll(seed, fr, TInitiator, gk, uint64_t(M[i].agent))) * 0.5f;
-        if (staffWelcome && !g.acquainted && club[i] >= 0) s += 10;
+        if (staffWelcome && !g.acquainted && post[i] >= 0) s += 10;
         if (s > bestStart) bestStart = s, g.initiator = M[i].agent;
     }
 
@@ -88,7 +88,7 @@ GroupPlan planGroup(uint64_t seed, const Scenario& sc, const DialogRequest& r) {
     std::vector<int> order(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        if ((club[a] >= 0) != (club[b] >= 0)) return club[a] >= 0;
+        if ((post[a] >= 0) != (post[b] >= 0)) return post[a] >= 0;
         return T[a].talk > T[b].talk;
     });
     for (int i : order) {

@@ -68,20 +68,29 @@ std::string gist(const std::string& description) {
     return lowerFirst(trimmed(g));
 }
 
-std::string placeName(const Scenario& sc, int loc) {
-    if (loc < 0 || loc >= int(sc.locations.size())) return "somewhere";
+std::string placeName(const RulePhrases& w, const Scenario& sc, int loc) {
+    if (loc < 0 || loc >= int(sc.locations.size())) return w.pick(Phrase::somewhere, 0);
     std::string n = sc.locations[loc].name;
     std::replace(n.begin(), n.end(), '_', ' ');
     return n;
 }
 
-std::string theLoc(const Scenario& sc, int loc) {
-    std::string n = placeName(sc, loc);
-    if (!n.empty() && std::islower(static_cast<unsigned char>(n[0]))) return "the " + n;
+std::string theLoc(const RulePhrases& w, const Scenario& sc, int loc) {
+    std::string n = placeName(w, sc, loc);
+    if (!n.empty() && std::islower(static_cast<unsigned char>(n[0]))) {
+        Vars v;
+        v.name = std::move(n);
+        return say(w, Phrase::the_place, v);
+    }
     return n;
 }
 
-std::string nameOf(const MindProfile& p) { return p.name.empty() ? "agent " + std::to_string(p.id) : p.name; }
+std::string nameOf(const RulePhrases& w, const MindProfile& p) {
+    if (!p.name.empty()) return p.name;
+    Vars v;
+    v.id = std::to_string(p.id);
+    return say(w, Phrase::agent_unnamed, v);
+}
 
 const AgentDef* agentById(const Scenario& sc, int id) {
     auto it = std::lower_bound(sc.agents.begin(), sc.agents.end(), id,
@@ -92,10 +101,61 @@ const AgentDef* agentById(const Scenario& sc, int id) {
     return nullptr;
 }
 
-std::string agentName(const Scenario& sc, int index) {
-    if (index < 0 || index >= int(sc.agents.size())) return "someone";
+std::string agentName(const RulePhrases& w, const Scenario& sc, int index) {
+    if (index < 0 || index >= int(sc.agents.size())) return w.pick(Phrase::someone, 0);
     const AgentDef& a = sc.agents[index];
-    return a.name.empty() ? "agent " + std::to_string(a.id) : a.name;
+    if (!a.name.empty()) return a.name;
+    Vars v;
+    v.id = std::to_string(a.id);
+    return say(w, Phrase::agent_unnamed, v);
+}
+
+std::string fill(std::string_view t, const Vars& v) {
+    static constexpr struct {
+        const char* key;
+        const std::string Vars::*field;
+    } kFields[] = {{"me", &Vars::me},         {"a", &Vars::a},           {"loc", &Vars::loc},
+                   {"goal", &Vars::goal},     {"desc", &Vars::desc},     {"fact", &Vars::fact},
+                   {"pref", &Vars::pref},     {"obj", &Vars::obj},       {"state", &Vars::state},
+                   {"post", &Vars::post},     {"type", &Vars::type},     {"role", &Vars::role},
+                   {"names", &Vars::names},   {"target", &Vars::target}, {"happened", &Vars::happened},
+                   {"who", &Vars::who},       {"name", &Vars::name},     {"id", &Vars::id},
+                   {"n", &Vars::n},           {"things", &Vars::things}};
+    std::string out;
+    out.reserve(t.size() + 48);
+    for (size_t i = 0; i < t.size(); ++i) {
+        const size_t close = t[i] == '{' ? t.find('}', i) : std::string_view::npos;
+        if (close == std::string_view::npos) {
+            out += t[i];
+            continue;
+        }
+        const std::string k = lower(t.substr(i + 1, close - i - 1));
+        const bool cap = std::isupper(static_cast<unsigned char>(t[i + 1]));
+        const std::string* val = nullptr;
+        std::string lowered;
+        if (k == "factl") {
+            lowered = lowerFirst(v.fact);
+            val = &lowered;
+        }
+        for (const auto& f : kFields)
+            if (!val && k == f.key) val = &(v.*f.field);
+        if (!val) { // not a field: keep it as written
+            out += t[i];
+            continue;
+        }
+        out += cap ? upperFirst(*val) : *val;
+        i = close;
+    }
+    return out;
+}
+
+std::string joinNames(const RulePhrases& w, const std::vector<std::string>& names) {
+    std::string out;
+    for (size_t k = 0; k < names.size(); ++k) {
+        if (k > 0) out += w.pick(k + 1 == names.size() ? Phrase::list_last : Phrase::list_separator, 0);
+        out += names[k];
+    }
+    return out;
 }
 
 const char* mbtiName(int mbti) { return mbti >= 0 && mbti < 16 ? kMbtiTypes[size_t(mbti)] : "XXXX"; }

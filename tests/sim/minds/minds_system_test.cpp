@@ -243,7 +243,7 @@ TEST_CASE("a place that closes is known to everyone, and rule-brain agents bound
         {"id": 1, "name": "Ann", "position": [5, 5], "goal": "shop", "mbti": "ISTJ"},
         {"id": 2, "name": "Ben", "position": [6, 2], "goal": "shop", "mbti": "ENFP"}
       ],
-      "events": [{"frame": 25, "kind": "location_state", "location": "shop", "open": false}]
+      "events": [{"frame": 25, "kind": "location", "location": "shop", "open": false}]
     })";
     auto sc = test::inlineScene(scene);
     auto w = test::world(sc);
