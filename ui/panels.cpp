@@ -225,8 +225,12 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         if (snap.status.brain == "rule")
             ImGui::TextDisabled("the rule brain keeps this text but does not read it; language-model minds do");
         if (ImGui::Button("Set state")) {
-            std::string text = edit;
-            runner.post({"state of " + agentLabel(sc, i), [i, text](sim::World& w) { w.setMindState(i, text); }});
+            sim::Intervention set;
+            set.kind = sim::Intervention::Kind::MindState;
+            set.what = "state of " + agentLabel(sc, i);
+            set.agent = i;
+            set.text = edit;
+            runner.intervene(std::move(set));
         }
         ImGui::SameLine();
         ImGui::TextDisabled("now: %s", m.state.empty() ? "(empty)" : m.state.c_str());
@@ -238,8 +242,14 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             changed |= ImGui::SliderFloat(f.label, &(p.*f.field), float(f.lo), float(f.hi), "%.2f");
             if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", steeringTooltip(f).c_str());
         }
-        if (changed)
-            runner.post({"steering of " + agentLabel(sc, i), [i, p](sim::World& w) { w.setSteering(i, p); }});
+        if (changed) {
+            sim::Intervention set;
+            set.kind = sim::Intervention::Kind::Steering;
+            set.what = "steering of " + agentLabel(sc, i);
+            set.agent = i;
+            set.steering = p;
+            runner.intervene(std::move(set));
+        }
         // Cohesion neighbours: the current list with removal, and a picker to add.
         std::vector<int> coh = snap.cohesion[i];
         ImGui::Text("cohesion neighbours:");
@@ -261,7 +271,12 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         if (remove >= 0 || add >= 0) {
             if (remove >= 0) coh.erase(coh.begin() + remove);
             if (add >= 0) coh.push_back(add);
-            runner.post({"cohesion of " + agentLabel(sc, i), [i, coh](sim::World& w) { w.setCohesion(i, coh); }});
+            sim::Intervention set;
+            set.kind = sim::Intervention::Kind::Cohesion;
+            set.what = "cohesion of " + agentLabel(sc, i);
+            set.agent = i;
+            set.cohesion = coh;
+            runner.intervene(std::move(set));
         }
     }
     if (ImGui::CollapsingHeader("First-person view", ImGuiTreeNodeFlags_DefaultOpen)) {

@@ -70,29 +70,45 @@ void SimRunner::setSpeed(double speed) {
     post({"speed", [this, speed](World&) { mStatus.speed = speed <= 0 ? 0.0 : std::clamp(speed, 0.1, 10.0); }, true});
 }
 void SimRunner::reset(std::optional<uint64_t> seed) {
-    post({"reset", [this, seed](World&) {
+    post({"reset", [this, seed](World& w) {
               std::string error;
-              if (!rebuild(mScenario, seed.value_or(mStatus.seed), &error)) mStatus.lastError = error;
+              Intervention i;
+              i.kind = Intervention::Kind::Reset;
+              i.seed = seed.value_or(mStatus.seed);
+              const int64_t frame = w.state().frame;
+              const std::shared_ptr<const Scenario> before = mScenario;
+              if (!rebuild(mScenario, i.seed, &error, [&] { record(frame, i, *before); })) mStatus.lastError = error;
           }, true});
 }
 void SimRunner::load(std::shared_ptr<const Scenario> scenario) {
-    post({"load scenario", [this, scenario](World&) {
+    post({"load scenario", [this, scenario](World& w) {
               std::string error;
-              if (!rebuild(scenario, scenario->params.seed, &error)) mStatus.lastError = error;
+              Intervention i;
+              i.kind = Intervention::Kind::Load;
+              i.scenario = scenario;
+              const int64_t frame = w.state().frame;
+              const std::shared_ptr<const Scenario> before = mScenario;
+              if (!rebuild(scenario, scenario->params.seed, &error, [&] { record(frame, i, *before); }))
+                  mStatus.lastError = error;
           }, true});
 }
 void SimRunner::edit(std::shared_ptr<const Scenario> scenario, std::string what) {
     const uint64_t seq = ++mLatestEdit;
-    post({"edit: " + what, [this, scenario, seq](World& w) {
+    post({"edit: " + what, [this, scenario, seq, what](World& w) {
               // Each edit is a whole version: when a newer one is already queued (a drag
               // sends one per UI frame), this one is skipped and the newer carries it.
               if (seq != mLatestEdit.load()) return;
               std::string error;
               EditReport r;
-              if (!w.setScenario(scenario, &error, &r)) {
+              Intervention i;
+              i.kind = Intervention::Kind::Edit;
+              i.what = what;
+              i.scenario = scenario;
+              if (!applyIntervention(w, i, &error, &r)) {
                   mStatus.lastError = "edit not applied: " + error;
                   return;
               }
+              record(w.state().frame, i, *scenario);
               mScenario = scenario;
               ++mStatus.edits;
               mStatus.lastEditReport = r;
@@ -110,11 +126,27 @@ void SimRunner::edit(std::shared_ptr<const Scenario> scenario, std::string what)
 void SimRunner::inject(ScheduledEvent event) {
     post({"inject event", [this, event](World& w) {
               std::string error;
-              if (!w.inject(event, &error)) mStatus.lastError = "event not injected: " + error;
+              Intervention i;
+              i.kind = Intervention::Kind::Inject;
+              i.event = event;
+              if (!applyIntervention(w, i, &error)) mStatus.lastError = "event not injected: " + error;
+              else record(w.state().frame, i, w.scenario());
           }});
 }
-void SimRunner::setBrain(std::string name, BrainFactory factory) {
-    post({"brain " + name, [this, name, factory](World& w) {
+void SimRunner::intervene(Intervention i) {
+    std::string what = i.what.empty() ? interventionKindName(i.kind) : i.what;
+    post({std::move(what), [this, i = std::move(i)](World& w) {
+              std::string error;
+              if (!isWorldIntervention(i.kind) || i.kind == Intervention::Kind::Edit || i.kind == Intervention::Kind::Inject) {
+                  mStatus.lastError = std::string(interventionKindName(i.kind)) + ": use the runner's own command";
+                  return;
+              }
+              if (!applyIntervention(w, i, &error)) mStatus.lastError = i.what + " not applied: " + error;
+              else record(w.state().frame, i, w.scenario());
+          }});
+}
+void SimRunner::setBrain(std::string name, BrainFactory factory, std::string recordDir) {
+    post({"brain " + name, [this, name, factory, recordDir](World& w) {
               std::unique_ptr<Brain> b = factory ? factory(w.scenario(), mStatus.seed) : nullptr;
               if (factory && !b) {
                   // A mind that fails to start (a record it cannot write, ...) leaves the run
@@ -126,14 +158,29 @@ void SimRunner::setBrain(std::string name, BrainFactory factory) {
               mOptions.brainName = name;
               mStatus.brain = name;
               w.setBrain(std::move(b));
+              Intervention i;
+              i.kind = Intervention::Kind::Brain;
+              i.text = name;
+              i.record = recordDir;
+              record(w.state().frame, i, w.scenario());
           }, true});
 }
 void SimRunner::setSchedule(Schedule schedule) {
-    post({"schedule", [this, schedule](World&) {
+    post({"schedule", [this, schedule](World& w) {
+              const WorldOptions before = mOptions.world;
               mOptions.world.schedule = schedule;
-              mStatus.schedule = schedule;
               std::string error;
-              if (!rebuild(mScenario, mStatus.seed, &error)) mStatus.lastError = error;
+              Intervention i;
+              i.kind = Intervention::Kind::Schedule;
+              i.schedule = schedule;
+              const int64_t frame = w.state().frame;
+              const std::shared_ptr<const Scenario> current = mScenario;
+              if (!rebuild(mScenario, mStatus.seed, &error, [&] { record(frame, i, *current); })) {
+                  mOptions.world = before; // the old world, and its schedule, run on
+                  mStatus.lastError = error;
+                  return;
+              }
+              mStatus.schedule = schedule;
           }, true});
 }
 
@@ -145,7 +192,12 @@ void SimRunner::setViewSource(std::shared_ptr<ViewSource> views, bool images) {
           }, true});
 }
 
-bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error) {
+void SimRunner::record(int64_t frame, const Intervention& i, const Scenario& current) {
+    if (mOptions.recorder) mOptions.recorder->intervened(frame, i, current);
+}
+
+bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error,
+                        const std::function<void()>& recordIt) {
     std::shared_ptr<const Scenario> sc = scenario;
     if (seed != 0 && seed != scenario->params.seed) {
         auto copy = std::make_shared<Scenario>(*scenario);
@@ -161,6 +213,8 @@ bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed,
         if (!world->brain()) brainError = "the " + mOptions.brainName + " mind failed to start; the new run has none";
     }
     world->setAbortFlag(&mAbort);
+    // The intervention that made it goes on record before the new world's first frame.
+    if (recordIt) recordIt();
     mWorld = std::move(world);
     mScenario = scenario;
     mStatus.seed = sc->params.seed;
@@ -174,10 +228,12 @@ bool SimRunner::rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed,
     // its scenario, and a reset means "start over".
     mHeld.clear();
     mBuilder.reset();
+    if (mOptions.recorder) mOptions.recorder->worldBuilt(*mWorld);
     return true;
 }
 
 void SimRunner::publish(std::vector<WorldEvent>&& lines) {
+    if (mOptions.recorder) mOptions.recorder->logged(lines);
     auto snap = mBuilder.build(*mWorld, mStatus, std::move(lines));
     {
         std::lock_guard<std::mutex> lock(mMutex);
@@ -280,6 +336,7 @@ void SimRunner::loop() {
         }
         mStatus.waitingAnswers = 0;
         mStatus.waitingSeconds = 0;
+        if (mOptions.recorder) mOptions.recorder->frameDone(*mWorld);
         if (mStepsLeft > 0) --mStepsLeft;
         ++framesInWindow;
         const Clock::time_point now = Clock::now();

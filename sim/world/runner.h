@@ -17,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "sim/world/intervention.h"
 #include "sim/world/snapshot.h"
 #include "sim/world/world.h"
 
@@ -33,6 +34,23 @@ struct Command {
     bool control = false;
 };
 
+/// Where a run is recorded (the app's run folder): called on the sim thread, in order, and
+/// must not throw (a recorder that cannot write says so in its own files and status).
+class RunRecorder {
+public:
+    virtual ~RunRecorder() = default;
+    /// A world was built: at start, and after each reset, load or schedule switch (its
+    /// frames start again at 0).
+    virtual void worldBuilt(const World& world) = 0;
+    /// `i` took effect at `frame`, before that frame was simulated; `current` is the
+    /// scenario in force when it was applied (agents and places are named against it).
+    virtual void intervened(int64_t frame, const Intervention& i, const Scenario& current) = 0;
+    /// A frame was simulated (the world is at its end).
+    virtual void frameDone(const World& world) = 0;
+    /// The world's log since the previous call (dialogs, decisions, events, commands).
+    virtual void logged(const std::vector<WorldEvent>& events) = 0;
+};
+
 /// Makes the mind of a (re)created world; null result: no decisions.
 using BrainFactory = std::function<std::unique_ptr<Brain>(const Scenario&, uint64_t seed)>;
 
@@ -45,6 +63,7 @@ struct RunnerOptions {
     int64_t stopAtFrame = -1;      ///< Pause on reaching this frame (-1: never).
     std::shared_ptr<ViewSource> views; ///< First-person views for the minds (World::setViewSource); null: geometric.
     bool viewImages = false;       ///< The movement requests also carry the rendered image.
+    std::shared_ptr<RunRecorder> recorder; ///< Null: the run is not recorded.
 };
 
 class SimRunner {
@@ -77,7 +96,12 @@ public:
     void edit(std::shared_ptr<const Scenario> scenario, std::string what);
     /// Fires an event now (World::inject); it is also logged as injected.
     void inject(ScheduledEvent event);
-    void setBrain(std::string name, BrainFactory factory); ///< Takes effect at once (pending requests are dropped).
+    /// An agent's state, steering, cohesion or goal set by hand (a world intervention:
+    /// Intervention::Kind::MindState, Steering, Cohesion or Goal).
+    void intervene(Intervention i);
+    /// Takes effect at once (pending requests are dropped). `record`: the folder where the
+    /// new mind records its exchanges, relative to the run folder (for the recorder).
+    void setBrain(std::string name, BrainFactory factory, std::string record = {});
     void setSchedule(Schedule schedule);                  ///< Rebuilds the world (a schedule is a property of a run).
     /// Where the minds' first-person views come from, from the next tick on, for this world
     /// and every rebuilt one (null: the geometric perception). See World::setViewSource.
@@ -93,8 +117,12 @@ public:
 private:
     SimRunner() = default;
     void loop();
-    bool rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error);
+    /// Builds a new world; `recordIt` (if any) runs once it is built, before it replaces the old.
+    bool rebuild(std::shared_ptr<const Scenario> scenario, uint64_t seed, std::string* error,
+                 const std::function<void()>& recordIt = {});
     void publish(std::vector<WorldEvent>&& lines);
+    /// Hands an applied intervention to the recorder.
+    void record(int64_t frame, const Intervention& i, const Scenario& current);
 
     // Sim-thread state.
     std::unique_ptr<World> mWorld;
