@@ -46,6 +46,19 @@ std::string agentLabel(const sim::Scenario& sc, int agent) {
     return label;
 }
 
+namespace {
+
+/// An agent's parameter set by hand, as the intervention the run records.
+sim::Intervention byHand(sim::Intervention::Kind kind, const char* what, const sim::Scenario& sc, int agent) {
+    sim::Intervention set;
+    set.kind = kind;
+    set.what = what + agentLabel(sc, agent);
+    set.agent = agent;
+    return set;
+}
+
+} // namespace
+
 void UiState::message(int level, std::string text) {
     messages.emplace_back(level, std::move(text));
     while (messages.size() > 200) messages.pop_front();
@@ -225,10 +238,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         if (snap.status.brain == "rule")
             ImGui::TextDisabled("the rule brain keeps this text but does not read it; language-model minds do");
         if (ImGui::Button("Set state")) {
-            sim::Intervention set;
-            set.kind = sim::Intervention::Kind::MindState;
-            set.what = "state of " + agentLabel(sc, i);
-            set.agent = i;
+            sim::Intervention set = byHand(sim::Intervention::Kind::MindState, "state of ", sc, i);
             set.text = edit;
             runner.intervene(std::move(set));
         }
@@ -243,10 +253,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", steeringTooltip(f).c_str());
         }
         if (changed) {
-            sim::Intervention set;
-            set.kind = sim::Intervention::Kind::Steering;
-            set.what = "steering of " + agentLabel(sc, i);
-            set.agent = i;
+            sim::Intervention set = byHand(sim::Intervention::Kind::Steering, "steering of ", sc, i);
             set.steering = p;
             runner.intervene(std::move(set));
         }
@@ -271,10 +278,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         if (remove >= 0 || add >= 0) {
             if (remove >= 0) coh.erase(coh.begin() + remove);
             if (add >= 0) coh.push_back(add);
-            sim::Intervention set;
-            set.kind = sim::Intervention::Kind::Cohesion;
-            set.what = "cohesion of " + agentLabel(sc, i);
-            set.agent = i;
+            sim::Intervention set = byHand(sim::Intervention::Kind::Cohesion, "cohesion of ", sc, i);
             set.cohesion = coh;
             runner.intervene(std::move(set));
         }

@@ -67,16 +67,12 @@ bool applyIntervention(World& w, const Intervention& i, std::string* error, Edit
         return w.setScenario(i.scenario, error, report);
     case Kind::Inject: return w.inject(i.event, error);
     case Kind::MindState:
-        if (!agentOk) return *error = "no agent " + std::to_string(i.agent), false;
-        w.setMindState(i.agent, i.text);
-        return true;
     case Kind::Steering:
-        if (!agentOk) return *error = "no agent " + std::to_string(i.agent), false;
-        w.setSteering(i.agent, i.steering);
-        return true;
     case Kind::Cohesion:
         if (!agentOk) return *error = "no agent " + std::to_string(i.agent), false;
-        w.setCohesion(i.agent, i.cohesion);
+        if (i.kind == Kind::MindState) w.setMindState(i.agent, i.text);
+        else if (i.kind == Kind::Steering) w.setSteering(i.agent, i.steering);
+        else w.setCohesion(i.agent, i.cohesion);
         return true;
     case Kind::Goal:
         if (!agentOk) return *error = "no agent " + std::to_string(i.agent), false;
