@@ -31,15 +31,20 @@ inline std::shared_ptr<const sim::Scenario> inlineScene(const std::string& json)
     return std::make_shared<const sim::Scenario>(std::move(load.scenario));
 }
 
-/// A world for the scene; fails the test when the navmesh does not build.
-inline std::unique_ptr<sim::World> world(std::shared_ptr<const sim::Scenario> sc, int threads = 1) {
+/// A world for the scene with these options; fails the test when the navmesh does not build.
+inline std::unique_ptr<sim::World> world(std::shared_ptr<const sim::Scenario> sc, const sim::WorldOptions& options) {
     std::string error;
-    sim::WorldOptions options;
-    options.threads = threads;
     auto w = sim::World::create(std::move(sc), &error, options);
     INFO(error);
     REQUIRE(w);
     return w;
+}
+
+/// A world for the scene; fails the test when the navmesh does not build.
+inline std::unique_ptr<sim::World> world(std::shared_ptr<const sim::Scenario> sc, int threads = 1) {
+    sim::WorldOptions options;
+    options.threads = threads;
+    return world(std::move(sc), options);
 }
 
 /// Fails on warnings a healthy run never produces (DESIGN §14).
