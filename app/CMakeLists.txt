@@ -1,17 +1,19 @@
 # The run folder's files (app/run_files.h): scenario.json, trajectories.csv, metrics.csv,
 # events.jsonl. A library of its own with nothing but crowd_sim beneath it, so that the
 # desktop app, `crowdsim run` and the tests write the same files, and no GL or UI creeps in.
-add_library(crowd_run_files STATIC run_files.cpp)
-target_link_libraries(crowd_run_files PUBLIC crowd_sim)
+add_library(crowd_run_files STATIC run_files.cpp run_summary.cpp)
+target_link_libraries(crowd_run_files PUBLIC crowd_sim nlohmann_json::nlohmann_json)
 crowd_warnings(crowd_run_files)
 
 add_executable(crowdsim
   main.cpp
   run.cpp
+  replay.cpp
   bench.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp
   gui/app.cpp
+  gui/run_folder.cpp
   gui/automation.cpp
   gui/camera_control.cpp
   gui/input.cpp

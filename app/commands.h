@@ -6,6 +6,7 @@
 namespace crowd::app {
 
 int runCommand(int argc, char** argv);      ///< crowdsim run SCENARIO [...]
+int replayCommand(int argc, char** argv);   ///< crowdsim replay RUN_DIR [...] (replay.cpp)
 int validateCommand(int argc, char** argv); ///< crowdsim validate SCENARIO
 int benchCommand(int argc, char** argv);    ///< crowdsim bench steering [...]
 int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]: the desktop app

@@ -17,6 +17,8 @@ void usage(FILE* out) {
                  "                        [--schedule lockstep|realtime] [--quiet]\n"
                  "                        [--video] [--video-every N] [--video-size WxH]\n"
                  "                        [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n"
+                 "  crowdsim replay RUN_DIR [--out DIR]   simulate a recorded run (run or app) again and\n"
+                 "                        compare its trajectories: exit 0 identical, 1 different\n"
                  "  crowdsim validate SCENARIO\n"
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
                  "  crowdsim bench minds [--agents N] [--ticks T] [--seed S] [--json]\n"
@@ -38,6 +40,7 @@ int main(int argc, char** argv) {
     // A scenario file (or a gui option) as the first argument opens the app on it.
     if (cmd.size() > 5 && cmd.compare(cmd.size() - 5, 5, ".json") == 0) return crowd::app::guiCommand(argc - 1, argv + 1);
     if (cmd == "run") return crowd::app::runCommand(argc - 2, argv + 2);
+    if (cmd == "replay") return crowd::app::replayCommand(argc - 2, argv + 2);
     if (cmd == "validate") return crowd::app::validateCommand(argc - 2, argv + 2);
     if (cmd == "bench") return crowd::app::benchCommand(argc - 2, argv + 2);
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {

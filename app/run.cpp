@@ -19,6 +19,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/run_files.h"
+#include "app/run_summary.h"
 #include "app/run_render.h"
 #include "app/llm_cli.h"
 #include "llm/llm_brain.h"
@@ -272,11 +273,8 @@ int runCommand(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
 
     const SimState& s = world->state();
-    int arrived = 0, active = 0;
-    for (size_t i = 0; i < s.size(); ++i) {
-        active += s.active[i];
-        arrived += s.active[i] && s.arrived[i];
-    }
+    int arrived = 0;
+    for (size_t i = 0; i < s.size(); ++i) arrived += s.active[i] && s.arrived[i];
     nlohmann::ordered_json summary;
     summary["scenario"] = sc.name;
     summary["scenario_file"] = scenarioPath;
@@ -288,24 +286,9 @@ int runCommand(int argc, char** argv) {
     summary["simulated_seconds"] = double(s.frame) * dt;
     summary["wall_seconds"] = wallSeconds;
     summary["threads"] = threads;
-    summary["overlaps_deeper_than_5cm"] = s.counters.overlapEvents;
-    summary["max_overlap_m"] = s.counters.maxOverlap;
-    summary["stuck_agents"] = world->stuckNow();
-    summary["stuck_episodes"] = s.counters.stuckEpisodes;
     summary["mean_speed_mps"] = files->meanSpeed();
-    summary["arrived_agents"] = arrived;
-    summary["active_agents"] = active;
-    summary["exited_agents"] = s.counters.exited;
-    summary["replans"] = s.counters.replans;
-    summary["stray_replans"] = s.counters.strayReplans;
-    summary["path_failures"] = s.counters.pathFailures;
-    summary["numeric_resets"] = s.counters.numericResets;
     summary["brain"] = brainName;
     summary["schedule"] = scheduleName;
-    summary["dialogs"] = s.counters.dialogs;
-    summary["decisions"] = s.counters.decisions;
-    summary["mind_failures"] = s.counters.mindFailures;
-    summary["view_failures"] = s.counters.viewFailures;
     {
         std::vector<double> sorted = frameMs;
         std::sort(sorted.begin(), sorted.end());
@@ -322,60 +305,20 @@ int runCommand(int argc, char** argv) {
         // The brain goes first: it writes the exchanges still in flight to llm.jsonl.
         world->setBrain(nullptr);
     }
-    nlohmann::ordered_json knowledge;
-    for (size_t f = 0; f < sc.facts.size(); ++f) {
-        int c = 0;
-        for (const auto& k : s.knows) c += std::binary_search(k.begin(), k.end(), int(f));
-        knowledge[sc.facts[f].key] = c;
-    }
-    summary["fact_knowers"] = knowledge;
-    // Provenance tree of each fact: who knew it at the start (the roots) and every telling
-    // (an edge from teller to listener, at a frame), in the order they happened.
-    nlohmann::ordered_json provenance;
-    for (size_t f = 0; f < sc.facts.size(); ++f) {
-        nlohmann::ordered_json roots = nlohmann::ordered_json::array(), told = nlohmann::ordered_json::array();
-        for (int a : sc.facts[f].knowers) roots.push_back(sc.agents[a].id);
-        for (const auto& t : s.factLog)
-            if (t.fact == int(f))
-                told.push_back({{"from", sc.agents[t.from].id}, {"to", sc.agents[t.to].id}, {"frame", t.frame}});
-        provenance[sc.facts[f].key] = {{"known_at_start", roots}, {"told", told}};
-    }
-    summary["fact_provenance"] = provenance;
+    addWorldFigures(summary, *world);
     if (rendering && !rendering->finish(summary, &error)) renderOk = false;
     if (!renderOk) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         summary["render_error"] = error;
     }
-    summary["navmesh_build_ms"] = world->navMesh().info().buildMs;
-    summary["navmesh_polygons"] = world->navMesh().info().polygons;
-    char hash[32];
-    std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)world->hash());
-    summary["state_hash"] = hash;
-    nlohmann::ordered_json times;
-    for (int k = 0; k < SystemTimes::Count; ++k)
-        times[SystemTimes::name(k)] = world->times().total[k];
-    summary["system_ms"] = times;
-
     // summary.json last and atomically: its presence means the other files are complete,
     // so a run whose files failed (a full disk) writes none.
     if (!files->close()) {
         std::fprintf(stderr, "crowdsim run: %s\n", files->error().c_str());
         return 1;
     }
-    const fs::path tmp = dir / "summary.json.tmp";
-    {
-        std::ofstream out(tmp);
-        out << summary.dump(2) << "\n";
-        if (!out) {
-            std::fprintf(stderr, "crowdsim run: failed writing %s\n", tmp.c_str());
-            return 1;
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, dir / "summary.json", ec);
-    if (ec) {
-        std::fprintf(stderr, "crowdsim run: cannot write %s: %s\n", (dir / "summary.json").c_str(),
-                     ec.message().c_str());
+    if (!writeSummary(outDir, summary, &error)) {
+        std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
     std::printf("%s: %lld frames (%.1f s simulated) in %.2f s%s; %zu agents, %d arrived, "

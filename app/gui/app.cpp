@@ -17,6 +17,7 @@
 #include "app/gui/inspector_images.h"
 #include "app/gui/input.h"
 #include "app/gui/minds.h"
+#include "app/gui/run_folder.h"
 #include "app/gui/panels_host.h"
 #include "app/gui/timing.h"
 #include "app/gui/viewport.h"
@@ -64,7 +65,11 @@ void App::start(std::shared_ptr<const Scenario> scenario) {
     mEditor = std::make_unique<ui::EditorState>();
     ui::editorInit(*mEditor, *scenario, mOptions.scenario);
     if (auto same = mEditor->doc.valid()) scenario = same;
+    // Every session is a run folder: what `crowdsim run` writes, plus its interventions.
+    mRecord = std::make_shared<RunFolder>(mOptions.out, mOptions.scenario, ro.brainName, ro.world.schedule, ro.world.threads);
+    ro.recorder = mRecord;
     if (!mStatus) mRunner = SimRunner::start(scenario, ro, &error);
+    if (mRunner) mUi->message(0, "recording this run into " + mOptions.out + "/");
     if (!mStatus && !mRunner) {
         std::fprintf(stderr, "crowdsim gui: %s\n", error.c_str());
         mStatus = 1;
@@ -91,6 +96,14 @@ int App::run() {
     while (!mStatus && !glfwWindowShouldClose(mWindow))
         if (!frame()) break;
     printExitReport();
+    // Ending the run writes its folder's summary.json (the minds' views still run: the
+    // runner goes first, as in the destructor).
+    mRunner.reset();
+    if (mRecord && !mRecord->error().empty())
+        std::fprintf(stderr, "crowdsim gui: the run folder is incomplete: %s\n", mRecord->error().c_str());
+    else if (mRecord)
+        std::printf("crowdsim gui: run recorded in %s/ (crowdsim replay %s simulates it again)\n", mOptions.out.c_str(),
+                    mOptions.out.c_str());
     return mStatus;
 }
 

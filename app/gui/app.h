@@ -32,6 +32,7 @@ class CameraControl;
 class FrameClock;
 class InspectorImages;
 class Minds;
+class RunFolder;
 class PanelsHost;
 class ViewportInput;
 class Viewport;
@@ -83,6 +84,7 @@ private:
     std::unique_ptr<ViewScale> mViewScale;
     std::unique_ptr<Automation> mAutomation;
     std::unique_ptr<Minds> mMinds;
+    std::shared_ptr<RunFolder> mRecord; ///< The session's run folder (the runner's recorder).
     std::unique_ptr<InspectorImages> mImages;
     std::unique_ptr<sim::SimRunner> mRunner;
 };

@@ -27,19 +27,10 @@ BrainFactory ruleBrain(std::shared_ptr<const RulePhrases> words) {
     return [words](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed, words); };
 }
 
-// One folder per session, and in it one record per mind the runner makes (brain switch,
-// reset, schedule change): a record is never truncated, nor written by two minds at once.
-std::string sessionFolder(const std::string& scenarioPath) {
-    char stamp[32];
-    const std::time_t now = std::time(nullptr);
-    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-    return (fs::path("out") / ("gui-" + fs::path(scenarioPath).stem().string() + "-" + stamp)).string();
-}
-
 } // namespace
 
 Minds::Minds(GLFWwindow* window, std::mutex& glLock, const GuiOptions& o)
-    : mWindow(window), mGlLock(glLock), mLlm(o.llm), mScenarioPath(o.scenario), mStartBrain(o.brain), mRuleWords(o.rulePhrases),
+    : mWindow(window), mGlLock(glLock), mLlm(o.llm), mRunFolder(o.out), mStartBrain(o.brain), mRuleWords(o.rulePhrases),
       mPaused(o.paused), mStartWhenSwitched(!o.paused && o.brain != "rule") {}
 
 Minds::~Minds() {
@@ -118,8 +109,10 @@ void Minds::startLlm(SimRunner& runner, const Scenario& sc, ui::UiState& ui) {
         return;
     }
     const llm::LlmConfig cfg = lo.config;
-    const std::string dir = sessionFolder(mScenarioPath);
-    auto generation = std::make_shared<std::atomic<int>>(0);
+    // One record per mind the runner makes (this switch, then each reset or schedule
+    // switch): never truncated, never written by two minds; numbered for the whole session.
+    const std::string dir = mRunFolder;
+    auto generation = mMindCount;
     runner.setBrain("llm", [cfg, dir, generation](const Scenario&, uint64_t) -> std::unique_ptr<Brain> {
         const std::string genDir = (fs::path(dir) / ("mind-" + std::to_string(++*generation))).string();
         std::error_code ec;
@@ -129,7 +122,7 @@ void Minds::startLlm(SimRunner& runner, const Scenario& sc, ui::UiState& ui) {
         auto b = llm::LlmBrain::create(cfg, genDir, &e, "");
         if (!b) std::fprintf(stderr, "crowdsim gui: the LLM brain cannot start: %s\n", e.c_str());
         return b;
-    });
+    }, "mind-" + std::to_string(*mMindCount + 1));
     ui.message(0, "LLM brain on; exchanges recorded in " + dir + "/mind-N/llm.jsonl");
     // With vision on, deciding agents perceive through rendered views and the model gets
     // the image; otherwise the geometric perception.

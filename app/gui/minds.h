@@ -6,6 +6,7 @@
 // leaves the run the one it had. Thread rule: main thread only.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -60,7 +61,8 @@ private:
     GLFWwindow* mWindow;
     std::mutex& mGlLock;
     LlmOptions mLlm;          ///< The settings of the next LLM mind (flags, then each Apply).
-    std::string mScenarioPath;
+    std::string mRunFolder; ///< The session's run folder (--out): mind-N/ records go in it.
+    std::shared_ptr<std::atomic<int>> mMindCount = std::make_shared<std::atomic<int>>(0); ///< LLM minds made.
     std::string mStartBrain;  ///< --brain.
     std::shared_ptr<const sim::RulePhrases> mRuleWords; ///< --rule-phrases (null: built in).
     bool mPaused;

@@ -1,5 +1,8 @@
 #include "app/gui/options.h"
 
+#include <ctime>
+#include <filesystem>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -41,6 +44,10 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
                 args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
         }
+        else if (args.flag("--out")) {
+            o.out = args.value("--out");
+            if (args.ok() && o.out.empty()) args.fail("--out needs a folder name");
+        }
         else if (args.flag("--rule-phrases")) {
             sim::RulePhrasesLoad words = sim::loadRulePhrases(args.value("--rule-phrases"));
             if (!words.phrases) args.fail("--rule-phrases: " + words.error);
@@ -55,12 +62,21 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
                              "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
-                             "       [--render-scale PERCENT] [--rule-phrases FILE]\n%s",
+                             "       [--render-scale PERCENT] [--rule-phrases FILE] [--out RUN_DIR]\n%s",
                      args.error().c_str(), llmUsage());
         return false;
     }
     if (o.scenario.empty()) o.scenario = defaultScenario();
+    if (o.out.empty()) o.out = defaultRunFolder(o.scenario);
     return true;
+}
+
+std::string defaultRunFolder(const std::string& scenarioPath) {
+    char stamp[32];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+    return (std::filesystem::path("out") / ("gui-" + std::filesystem::path(scenarioPath).stem().string() + "-" + stamp))
+        .string();
 }
 
 } // namespace crowd::app

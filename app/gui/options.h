@@ -29,7 +29,13 @@ struct GuiOptions {
     int renderScale = 0;        ///< 3D view resolution [% of the window, 25..100]; 0: adapts to keep 30 FPS.
     bool realtime = false;      ///< --schedule realtime: decisions land when they arrive, the run never waits.
     LlmOptions llm;             ///< The LLM flags, as crowdsim run takes them (on top of the environment).
+    /// --out: the session's run folder (default out/gui-<scene>-<date-time>); it holds the
+    /// run's files, its interventions and the minds' records (mind-N/).
+    std::string out;
 };
+
+/// out/gui-<scene file name>-<YYYYmmdd-HHMMSS>: a new folder per session.
+std::string defaultRunFolder(const std::string& scenarioPath);
 
 /// Reads the app's flags into `out` (the scenario defaults to the club fair); on a bad flag
 /// prints it with the usage and returns false (the exit status is then 2).

@@ -20,11 +20,13 @@ int agentIndex(const Scenario& sc, long long id) {
 
 /// An event in the scenario file's own format: written and read by the scenario module, so
 /// a recorded injection is checked exactly as a scheduled one would be.
-Json eventJson(const Scenario& current, const ScheduledEvent& e) {
+nlohmann::ordered_json eventJson(const Scenario& current, const ScheduledEvent& e) {
     Scenario one = current;
     one.events = {e};
-    Json doc = Json::parse(scenarioToJson(one));
-    return doc["events"][0];
+    nlohmann::ordered_json doc = nlohmann::ordered_json::parse(scenarioToJson(one));
+    nlohmann::ordered_json event = doc["events"][0];
+    event.erase("frame"); // it fires at the intervention's frame, not its own
+    return event;
 }
 
 bool eventOf(const Scenario& current, Json event, int64_t frame, ScheduledEvent* out, std::string* error) {
@@ -85,7 +87,8 @@ bool applyIntervention(World& w, const Intervention& i, std::string* error, Edit
 
 std::string interventionJsonLine(int64_t frame, const Intervention& i, const Scenario& current,
                                  const std::string& scenarioFile) {
-    Json j;
+    nlohmann::ordered_json j; // frame and kind first, for people reading the file
+    using Ordered = nlohmann::ordered_json;
     j["frame"] = frame;
     j["kind"] = interventionKindName(i.kind);
     if (!i.what.empty()) j["what"] = i.what;
@@ -100,15 +103,15 @@ std::string interventionJsonLine(int64_t frame, const Intervention& i, const Sce
         for (const SteeringLimit& l : kSteeringLimits) j["steering"][l.key] = double(i.steering.*l.field);
         break;
     case Kind::Cohesion: {
-        Json ids = Json::array();
+        Ordered ids = Ordered::array();
         for (int a : i.cohesion)
             if (a >= 0 && a < int(current.agents.size())) ids.push_back(current.agents[size_t(a)].id);
         j["with"] = ids;
         break;
     }
     case Kind::Goal:
-        j["goal"] = i.goal >= 0 && i.goal < int(current.locations.size()) ? Json(current.locations[size_t(i.goal)].name)
-                                                                           : Json(nullptr);
+        j["goal"] = i.goal >= 0 && i.goal < int(current.locations.size()) ? Ordered(current.locations[size_t(i.goal)].name)
+                                                                           : Ordered(nullptr);
         break;
     case Kind::Brain:
         j["brain"] = i.text;

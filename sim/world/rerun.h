@@ -34,7 +34,7 @@ using BrainMaker = std::function<std::unique_ptr<Brain>(const std::string& name,
 struct RerunSink {
     std::function<void(const World&)> worldBuilt;  ///< At the start and after every rebuild.
     std::function<void(int64_t, const Intervention&, const Scenario&)> intervened; ///< As the runner's recorder.
-    std::function<void(const World&)> frameDone;   ///< After every simulated frame.
+    std::function<void(World&)> frameDone;         ///< After every simulated frame (it may drain the log).
 };
 
 /// Runs `run` to its end; false with `error` when a world cannot be built or an

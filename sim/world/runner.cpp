@@ -33,6 +33,7 @@ SimRunner::~SimRunner() {
     mAbort = true;
     mWake.notify_all();
     if (mThread.joinable()) mThread.join();
+    if (mOptions.recorder && mWorld) mOptions.recorder->runEnded(*mWorld);
 }
 
 void SimRunner::post(Command command) {

@@ -49,6 +49,9 @@ public:
     virtual void frameDone(const World& world) = 0;
     /// The world's log since the previous call (dialogs, decisions, events, commands).
     virtual void logged(const std::vector<WorldEvent>& events) = 0;
+    /// The runner is being destroyed; its sim thread has stopped, `world` is the last one.
+    /// Called on the destroying thread.
+    virtual void runEnded(const World& world) { (void)world; }
 };
 
 /// Makes the mind of a (re)created world; null result: no decisions.

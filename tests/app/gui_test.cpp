@@ -329,4 +329,36 @@ quit
     fs::remove_all(dir);
 }
 
+// Every run in the app is a run folder with its interventions; `crowdsim replay` simulates
+// it again bit for bit (lockstep): here with an event injected by hand mid-run.
+TEST_CASE("under Xvfb: a run in the app, with an injected event, is recorded and replays identically") {
+    const fs::path dir = tempDir("record");
+    const fs::path out = dir / "run";
+    const std::string script = std::string(kClearView) + R"(wait-sim 120
+click menu/editor
+click editor/events
+wait 5
+click events/marker 0
+click events/inject
+wait-sim 400
+quit
+)";
+    Run r = scripted(dir, "museum.json", script, "--out " + out.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("run recorded in " + out.string()) != std::string::npos);
+    for (const char* f : {"scenario.json", "run.json", "trajectories.csv", "metrics.csv", "events.jsonl",
+                          "interventions.jsonl", "summary.json"})
+        CHECK_MESSAGE(fs::exists(out / f), f);
+    std::ifstream in(out / "interventions.jsonl");
+    std::string line, all;
+    while (std::getline(in, line)) all += line + "\n";
+    CHECK(all.find("\"kind\":\"inject\"") != std::string::npos);
+    r = shell(std::string(CROWDSIM_EXE) + " replay " + out.string());
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("replay: trajectories identical") != std::string::npos);
+    fs::remove_all(dir);
+}
+
 } // TEST_SUITE

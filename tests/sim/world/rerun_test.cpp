@@ -163,7 +163,7 @@ TEST_CASE("a lockstep run driven by hand is simulated again bit for bit from its
     int generation = 0;
     RerunSink sink;
     sink.worldBuilt = [&](const World& w) { again.push_back({++generation, w.state().frame, w.hash()}); };
-    sink.frameDone = [&](const World& w) { again.push_back({generation, w.state().frame, w.hash()}); };
+    sink.frameDone = [&](World& w) { again.push_back({generation, w.state().frame, w.hash()}); };
     REQUIRE_MESSAGE(rerun(run, [](const std::string& n, const std::string&, const Scenario& s, uint64_t seed) { return ruleOrNone(n, s, seed); },
                           sink, &error),
                     error);

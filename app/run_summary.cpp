@@ -1,0 +1,99 @@
+#include "app/run_summary.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "sim/world/world.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+using namespace crowd::sim;
+using Json = nlohmann::ordered_json;
+
+void addWorldFigures(Json& summary, const World& world) {
+    const Scenario& sc = world.scenario();
+    const SimState& s = world.state();
+    int arrived = 0, active = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+        active += s.active[i];
+        arrived += s.active[i] && s.arrived[i];
+    }
+    summary["overlaps_deeper_than_5cm"] = s.counters.overlapEvents;
+    summary["max_overlap_m"] = s.counters.maxOverlap;
+    summary["stuck_agents"] = world.stuckNow();
+    summary["stuck_episodes"] = s.counters.stuckEpisodes;
+    summary["arrived_agents"] = arrived;
+    summary["active_agents"] = active;
+    summary["exited_agents"] = s.counters.exited;
+    summary["replans"] = s.counters.replans;
+    summary["stray_replans"] = s.counters.strayReplans;
+    summary["path_failures"] = s.counters.pathFailures;
+    summary["numeric_resets"] = s.counters.numericResets;
+    summary["dialogs"] = s.counters.dialogs;
+    summary["decisions"] = s.counters.decisions;
+    summary["mind_failures"] = s.counters.mindFailures;
+    summary["view_failures"] = s.counters.viewFailures;
+    Json knowledge = Json::object();
+    for (size_t f = 0; f < sc.facts.size(); ++f) {
+        int c = 0;
+        for (const auto& k : s.knows) c += std::binary_search(k.begin(), k.end(), int(f));
+        knowledge[sc.facts[f].key] = c;
+    }
+    summary["fact_knowers"] = knowledge;
+    // Provenance tree of each fact: who knew it at the start (the roots) and every telling
+    // (an edge from teller to listener, at a frame), in the order they happened.
+    Json provenance = Json::object();
+    for (size_t f = 0; f < sc.facts.size(); ++f) {
+        Json roots = Json::array(), told = Json::array();
+        for (int a : sc.facts[f].knowers) roots.push_back(sc.agents[size_t(a)].id);
+        for (const auto& t : s.factLog)
+            if (t.fact == int(f))
+                told.push_back({{"from", sc.agents[size_t(t.from)].id}, {"to", sc.agents[size_t(t.to)].id}, {"frame", t.frame}});
+        provenance[sc.facts[f].key] = {{"known_at_start", roots}, {"told", told}};
+    }
+    summary["fact_provenance"] = provenance;
+    summary["navmesh_build_ms"] = world.navMesh().info().buildMs;
+    summary["navmesh_polygons"] = world.navMesh().info().polygons;
+    char hash[32];
+    std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)world.hash());
+    summary["state_hash"] = hash;
+    Json times;
+    for (int k = 0; k < SystemTimes::Count; ++k) times[SystemTimes::name(k)] = world.times().total[k];
+    summary["system_ms"] = times;
+}
+
+bool writeSummary(const std::string& folder, const Json& summary, std::string* error) {
+    const fs::path dir(folder), tmp = dir / "summary.json.tmp";
+    {
+        std::ofstream out(tmp);
+        out << summary.dump(2) << "\n";
+        if (!out) {
+            *error = "failed writing " + tmp.string();
+            std::error_code ignored;
+            fs::remove(tmp, ignored);
+            return false;
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, dir / "summary.json", ec);
+    if (ec) return *error = "cannot write " + (dir / "summary.json").string() + ": " + ec.message(), false;
+    return true;
+}
+
+bool writeScenarioCopy(const Scenario& sc, const std::string& path, std::string* error) {
+    Scenario copy = sc;
+    std::error_code ec;
+    if (!copy.environmentGltf.empty())
+        copy.environmentGltf = fs::relative(fs::absolute(fs::path(sc.sourcePath).parent_path() / sc.environmentGltf),
+                                            fs::absolute(fs::path(path).parent_path()), ec)
+                                   .generic_string();
+    std::ofstream out(path);
+    out << scenarioToJson(copy);
+    if (!out) return *error = "failed writing " + path, false;
+    return true;
+}
+
+} // namespace crowd::app
