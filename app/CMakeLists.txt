@@ -9,6 +9,7 @@ add_executable(crowdsim
   main.cpp
   run.cpp
   replay.cpp
+  bench_record.cpp
   bench.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp

@@ -170,6 +170,7 @@ int benchMinds(int agents, int ticks, uint64_t seed, bool json) {
 
 int benchCommand(int argc, char** argv) {
     if (argc > 0 && std::string(argv[0]) == "llm") return benchLlmCommand(argc - 1, argv + 1);
+    if (argc > 0 && std::string(argv[0]) == "record") return benchRecord(argc - 1, argv + 1);
     Args args(argc, argv);
     std::string what;
     int agents = 10000, frames = 200, threads = 1, ticks = 5;

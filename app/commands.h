@@ -13,5 +13,6 @@ int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]
 /// crowdsim bench vision: first-person views/s and overview frames/s (app/bench_vision.cpp).
 int benchVision(int agents, int rounds, uint64_t seed, bool json);
 int benchLlmCommand(int argc, char** argv); ///< crowdsim bench llm [...] (bench_llm.cpp)
+int benchRecord(int argc, char** argv);     ///< crowdsim bench record [...] (bench_record.cpp)
 
 } // namespace crowd::app

@@ -23,6 +23,7 @@ void usage(FILE* out) {
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
                  "  crowdsim bench minds [--agents N] [--ticks T] [--seed S] [--json]\n"
                  "  crowdsim bench vision [--agents N] [--ticks ROUNDS] [--seed S] [--json]\n"
+                 "  crowdsim bench record [--frames F] [--rounds R] [--json]\n"
                  "  crowdsim bench llm [--agents N] [--concurrency C] [--latency-ms L] [--ticks T] [--frames F] [--json]\n"
                  "  crowdsim --help\n"
                  "\n"

@@ -310,18 +310,21 @@ quit
     fs::remove_all(dir);
 }
 
-TEST_CASE("under Xvfb: the museum's painting falls at frame 150 when injected from the events panel") {
+// Paused at start, so the clicks land at frame 0 however slow the machine draws; the run
+// then plays to frame 150 and the session ends long before the scheduled fall at 799.
+TEST_CASE("under Xvfb: the museum's painting falls when injected from the events panel, before its frame") {
     const fs::path dir = tempDir("inject");
-    const std::string script = std::string(kClearView) + R"(wait-sim 150
-click menu/editor
+    const std::string script = std::string(kClearView) + R"(click menu/editor
 click editor/events
 wait 5
 click events/marker 0
 click events/inject
-wait 30
+wait 5
+click run/play
+wait-sim 150
 quit
 )";
-    const Run r = scripted(dir, "museum.json", script);
+    const Run r = scripted(dir, "museum.json", script, "--paused");
     INFO(r.out);
     REQUIRE(r.code == 0);
     // Frame 799 is not reached: the only fired event is the injected one.

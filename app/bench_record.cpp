@@ -1,0 +1,119 @@
+// crowdsim bench record: what recording a run costs. The club fair with the rule brain runs
+// on the sim thread as in the app (SimRunner, as fast as possible, lockstep), alternately
+// without a recorder and with the app's run folder, and the recorded folder is replayed;
+// medians of the rounds and the ratio are printed side by side.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "app/args.h"
+#include "app/commands.h"
+#include "app/data_dir.h"
+#include "app/gui/run_folder.h"
+#include "sim/minds/rule_brain.h"
+#include "sim/world/runner.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+using namespace crowd::sim;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+/// Seconds to run `frames` frames on the sim thread, recorded into `folder` (empty: not).
+double timedRun(std::shared_ptr<const Scenario> sc, int64_t frames, const std::string& folder, std::string* error) {
+    RunnerOptions o;
+    o.brain = [](const Scenario&, uint64_t seed) { return std::make_unique<RuleBrain>(seed); };
+    o.brainName = "rule";
+    o.speed = 0;
+    o.stopAtFrame = frames;
+    if (!folder.empty()) o.recorder = std::make_shared<RunFolder>(folder, sc->sourcePath, "rule", Schedule::Lockstep, 1);
+    const auto t0 = Clock::now();
+    auto runner = SimRunner::start(sc, o, error);
+    if (!runner) return -1;
+    runner->play();
+    runner->waitFor([&](const Snapshot& s) { return s.frame >= frames && !s.status.playing; }, 3600);
+    runner.reset(); // a recorder writes its summary here: part of the cost
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+} // namespace
+
+int benchRecord(int argc, char** argv) {
+    Args args(argc, argv);
+    int64_t frames = 3000;
+    int rounds = 3;
+    bool json = false;
+    while (args.ok() && !args.done()) {
+        if (args.flag("--frames")) frames = args.integer("--frames", 1, 1000000);
+        else if (args.flag("--rounds")) rounds = int(args.integer("--rounds", 1, 50));
+        else if (args.flag("--json")) json = true;
+        else args.fail("unknown option " + args.peek());
+    }
+    if (!args.ok()) {
+        std::fprintf(stderr, "crowdsim bench record: %s\nusage: crowdsim bench record [--frames F] [--rounds R] [--json]\n",
+                     args.error().c_str());
+        return 2;
+    }
+    ScenarioLoad load = loadScenarioFile(dataPath("scenarios/club_fair.json"));
+    if (!load.ok) {
+        std::fprintf(stderr, "crowdsim bench record: %s\n", load.errors[0].text().c_str());
+        return 1;
+    }
+    auto sc = std::make_shared<const Scenario>(std::move(load.scenario));
+    const fs::path dir = fs::temp_directory_path() / ("crowdsim-bench-record-" + std::to_string(::getpid()));
+    std::string error;
+    std::vector<double> plain, recorded, replayed;
+    for (int r = 0; r < rounds; ++r) {
+        const double a = timedRun(sc, frames, "", &error);
+        fs::remove_all(dir);
+        const double b = timedRun(sc, frames, dir.string(), &error);
+        if (a < 0 || b < 0) {
+            std::fprintf(stderr, "crowdsim bench record: %s\n", error.c_str());
+            return 1;
+        }
+        plain.push_back(a);
+        recorded.push_back(b);
+        // The replay of what was just recorded (it says whether it is identical).
+        std::string runDir = dir.string(), outFlag = "--out", out = (dir / "replay").string();
+        char* replayArgs[] = {runDir.data(), outFlag.data(), out.data()};
+        const auto t0 = Clock::now();
+        const int code = replayCommand(3, replayArgs);
+        replayed.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        if (code != 0) {
+            std::fprintf(stderr, "crowdsim bench record: the replay differs from the record (exit %d)\n", code);
+            return 1;
+        }
+    }
+    fs::remove_all(dir);
+    const double p = median(plain), q = median(recorded), rp = median(replayed);
+    const double perFrameMs = (q - p) / double(frames) * 1000.0, frameMs = p / double(frames) * 1000.0;
+    if (json) {
+        nlohmann::ordered_json j = {{"scene", "club_fair"}, {"frames", frames}, {"rounds", rounds},
+                                    {"plain_s", p}, {"recorded_s", q}, {"ratio", q / p},
+                                    {"recording_ms_per_frame", perFrameMs}, {"frame_ms", frameMs}, {"replay_s", rp}};
+        std::printf("%s\n", j.dump(2).c_str());
+    } else {
+        std::printf("club fair, %lld frames, rule brain, sim thread as fast as possible (median of %d rounds):\n"
+                    "  not recorded   %.3f s  (%.3f ms/frame)\n"
+                    "  recorded       %.3f s  (x%.3f; recording %.3f ms/frame = %.1f%% of a frame)\n"
+                    "  replay         %.3f s  (of the recorded folder, identical)\n",
+                    (long long)frames, rounds, p, frameMs, q, q / p, perFrameMs, 100.0 * perFrameMs / frameMs, rp);
+    }
+    return 0;
+}
+
+} // namespace crowd::app
