@@ -1,3 +1,10 @@
+# The run folder's files (app/run_files.h): scenario.json, trajectories.csv, metrics.csv,
+# events.jsonl. A library of its own with nothing but crowd_sim beneath it, so that the
+# desktop app, `crowdsim run` and the tests write the same files, and no GL or UI creeps in.
+add_library(crowd_run_files STATIC run_files.cpp)
+target_link_libraries(crowd_run_files PUBLIC crowd_sim)
+crowd_warnings(crowd_run_files)
+
 add_executable(crowdsim
   main.cpp
   run.cpp
@@ -27,7 +34,7 @@ add_executable(crowdsim
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
 target_include_directories(crowdsim SYSTEM PRIVATE ${RECAST_INCLUDE_DIR})
-target_link_libraries(crowdsim PRIVATE crowd_sim crowd_render crowd_ui crowd_llm PkgConfig::GLFW3 ${CMAKE_DL_LIBS} nlohmann_json::nlohmann_json ${DETOUR_CROWD_LIB} ${DETOUR_LIB})
+target_link_libraries(crowdsim PRIVATE crowd_run_files crowd_sim crowd_render crowd_ui crowd_llm PkgConfig::GLFW3 ${CMAKE_DL_LIBS} nlohmann_json::nlohmann_json ${DETOUR_CROWD_LIB} ${DETOUR_LIB})
 crowd_warnings(crowdsim)
 target_compile_definitions(crowdsim PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

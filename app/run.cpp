@@ -1,7 +1,6 @@
 // crowdsim run / validate: headless runs that write the output files of DESIGN §13.
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -19,12 +18,12 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/run_files.h"
 #include "app/run_render.h"
 #include "app/llm_cli.h"
 #include "llm/llm_brain.h"
 #include "llm/probe.h"
 #include "sim/minds/rule_brain.h"
-#include "sim/world/snapshot.h"
 #include "sim/world/world.h"
 
 namespace crowd::app {
@@ -143,23 +142,16 @@ int runCommand(int argc, char** argv) {
     const Scenario& sc = *scenario;
 
     if (outDir.empty()) outDir = (fs::path("out") / fs::path(scenarioPath).stem()).string();
-    std::error_code ec;
-    fs::create_directories(outDir, ec);
-    if (ec) {
-        std::fprintf(stderr, "crowdsim run: cannot create output folder '%s': %s\n",
-                     outDir.c_str(), ec.message().c_str());
+    std::string error;
+    RunFiles::Options fileOptions;
+    fileOptions.every = every;
+    std::unique_ptr<RunFiles> files = RunFiles::open(outDir, sc, fileOptions, &error);
+    if (!files) {
+        std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
     const fs::path dir(outDir);
-    std::ofstream scenarioOut(dir / "scenario.json"), traj(dir / "trajectories.csv"),
-        metricsOut(dir / "metrics.csv"), eventsOut(dir / "events.jsonl");
-    if (!scenarioOut || !traj || !metricsOut || !eventsOut) {
-        std::fprintf(stderr, "crowdsim run: cannot write into '%s' (is it writable?)\n",
-                     outDir.c_str());
-        return 1;
-    }
 
-    std::string error;
     const auto wallStart = std::chrono::steady_clock::now();
     WorldOptions options;
     options.threads = threads;
@@ -228,63 +220,13 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
-    std::vector<sim::WorldEvent> logLines;
-    {
-        // The copy's glTF path is relative to the copy, so the run folder's scenario.json loads.
-        Scenario copy = sc;
-        if (!copy.environmentGltf.empty())
-            copy.environmentGltf =
-                fs::relative(fs::absolute(fs::path(scenarioPath).parent_path() / sc.environmentGltf),
-                             fs::absolute(dir), ec)
-                    .generic_string();
-        scenarioOut << scenarioToJson(copy);
-    }
-    scenarioOut.close();
-
     const double dt = 1.0 / sc.params.fps;
-    traj << "frame,time,agent,x,y,vx,vy,goal\n";
-    metricsOut << "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
-                  "walking_groups,largest_walking_group";
-    for (const Fact& f : sc.facts) metricsOut << ",knows_" << f.key;
-    for (const Location& l : sc.locations) metricsOut << ",at_" << l.name;
-    metricsOut << "\n";
-    double speedSum = 0;    // over agent-frames of active mobile agents
-    int64_t speedCount = 0;
-    auto writeFrame = [&](const SimState& s) {
-        char line[256];
-        const double t = double(s.frame) * dt;
-        int active = 0, arrived = 0, moving = 0;
-        double frameSpeed = 0;
-        for (size_t i = 0; i < s.size(); ++i) {
-            if (!s.active[i]) continue;
-            ++active;
-            arrived += s.arrived[i];
-            if (sc.agents[i].mobile) {
-                ++moving;
-                frameSpeed += std::sqrt(double(s.vel[i].x) * s.vel[i].x + double(s.vel[i].y) * s.vel[i].y);
-            }
-            if (s.frame % every != 0) continue;
-            const int g = s.goal[i];
-            std::snprintf(line, sizeof line, "%lld,%.3f,%d,%.4f,%.4f,%.4f,%.4f,%s\n",
-                          (long long)s.frame, t, sc.agents[i].id, s.pos[i].x, s.pos[i].y,
-                          s.vel[i].x, s.vel[i].y, g >= 0 ? sc.locations[g].name.c_str() : "");
-            traj << line;
-        }
-        std::snprintf(line, sizeof line, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame,
-                      t, active, arrived, moving, moving ? frameSpeed / moving : 0.0,
-                      world->stuckNow(), (long long)s.counters.overlapEvents,
-                      (long long)s.counters.dialogs);
-        metricsOut << line;
-        const MetricSample m = sampleMetrics(*world);
-        metricsOut << ',' << m.walkingGroups << ',' << m.largestGroup;
-        for (int c : m.factKnowers) metricsOut << ',' << c;
-        for (int c : m.atLocation) metricsOut << ',' << c;
-        metricsOut << '\n';
+    std::vector<sim::WorldEvent> logLines;
+    auto writeFrame = [&] {
+        const bool rows = files->writeFrame(*world);
         logLines.clear();
         world->drainLog(logLines);
-        for (const sim::WorldEvent& e : logLines) eventsOut << sim::eventJsonLine(e) << '\n';
-        speedSum += frameSpeed;
-        speedCount += moving;
+        return files->writeEvents(logLines) && rows;
     };
 
     gInterrupted = false;
@@ -297,7 +239,7 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim run: warning: --speed max runs frames as fast as possible: answers arrive "
                              "many frames after they were asked for, or never (cancelled at the end)\n");
     Progress progress(!quiet);
-    writeFrame(world->state());
+    bool filesOk = writeFrame();
     bool renderOk = !rendering || rendering->afterFrame(sc, world->state(), &error);
     int64_t done = 0;
     using Clock = std::chrono::steady_clock;
@@ -305,7 +247,7 @@ int runCommand(int argc, char** argv) {
     const double frameWall = paced ? dt / speed : 0;
     std::vector<double> frameMs; // compute time of each frame: step, outputs, rendering
     frameMs.reserve(size_t(std::min<int64_t>(frames, 1000000)));
-    for (; done < frames && !gInterrupted.load() && renderOk; ++done) {
+    for (; done < frames && !gInterrupted.load() && renderOk && filesOk; ++done) {
         if (paced) {
             // Frame n starts at n x dt / speed of wall time; a late frame starts at once
             // (the sim falls behind rather than skipping).
@@ -317,7 +259,7 @@ int runCommand(int argc, char** argv) {
         const Clock::time_point t0 = Clock::now();
         world->step();
         if (world->awaitingAnswers()) break; // interrupted inside a lockstep wait
-        writeFrame(world->state());
+        filesOk = writeFrame();
         renderOk = !rendering || rendering->afterFrame(sc, world->state(), &error);
         frameMs.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         progress.update(done + 1, frames);
@@ -350,7 +292,7 @@ int runCommand(int argc, char** argv) {
     summary["max_overlap_m"] = s.counters.maxOverlap;
     summary["stuck_agents"] = world->stuckNow();
     summary["stuck_episodes"] = s.counters.stuckEpisodes;
-    summary["mean_speed_mps"] = speedCount ? speedSum / double(speedCount) : 0.0;
+    summary["mean_speed_mps"] = files->meanSpeed();
     summary["arrived_agents"] = arrived;
     summary["active_agents"] = active;
     summary["exited_agents"] = s.counters.exited;
@@ -414,10 +356,12 @@ int runCommand(int argc, char** argv) {
         times[SystemTimes::name(k)] = world->times().total[k];
     summary["system_ms"] = times;
 
-    traj.close();
-    metricsOut.close();
-    eventsOut.close();
-    // summary.json last and atomically: its presence means the other files are complete.
+    // summary.json last and atomically: its presence means the other files are complete,
+    // so a run whose files failed (a full disk) writes none.
+    if (!files->close()) {
+        std::fprintf(stderr, "crowdsim run: %s\n", files->error().c_str());
+        return 1;
+    }
     const fs::path tmp = dir / "summary.json.tmp";
     {
         std::ofstream out(tmp);
@@ -427,10 +371,11 @@ int runCommand(int argc, char** argv) {
             return 1;
         }
     }
+    std::error_code ec;
     fs::rename(tmp, dir / "summary.json", ec);
-    if (ec || !traj || !metricsOut || !eventsOut) {
-        std::fprintf(stderr, "crowdsim run: failed writing into '%s' (disk full?)\n",
-                     outDir.c_str());
+    if (ec) {
+        std::fprintf(stderr, "crowdsim run: cannot write %s: %s\n", (dir / "summary.json").c_str(),
+                     ec.message().c_str());
         return 1;
     }
     std::printf("%s: %lld frames (%.1f s simulated) in %.2f s%s; %zu agents, %d arrived, "

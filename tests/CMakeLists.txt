@@ -10,7 +10,7 @@ target_compile_definitions(crowd_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURC
   CROWDSIM_EXE="$<TARGET_FILE:crowdsim>"
   # The install suite runs cmake --install on this build tree.
   CROWD_BINARY_DIR="${CMAKE_BINARY_DIR}" CROWD_CMAKE_COMMAND="${CMAKE_COMMAND}")
-target_link_libraries(crowd_tests PRIVATE crowd_sim crowd_render nlohmann_json::nlohmann_json)
+target_link_libraries(crowd_tests PRIVATE crowd_run_files crowd_sim crowd_render nlohmann_json::nlohmann_json)
 target_link_libraries(crowd_tests PRIVATE crowd_assetgen)
 # The LLM suites: crowd_llm against a real local server (tests/llm/fake_server.*).
 find_package(PkgConfig REQUIRED)

@@ -15,40 +15,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/shell.h"
+#include "tests/app/cli.h"
+
 namespace fs = std::filesystem;
-
-namespace {
-
-struct Result {
-    int code;
-    std::string out;
-};
-
-// Runs the binary through the shell, capturing stdout and stderr together.
-Result sh(const std::string& args) {
-    crowd::test::ShellResult r = crowd::test::shell(std::string(CROWDSIM_EXE) + " " + args);
-    return {r.code, std::move(r.out)};
-}
-
-std::string scenario(const std::string& rel) {
-    return std::string(CROWD_SOURCE_DIR) + "/scenarios/" + rel;
-}
-
-fs::path tempDir(const std::string& name) {
-    fs::path d = fs::temp_directory_path() / ("crowdsim-test-" + name + "-" + std::to_string(getpid()));
-    fs::remove_all(d);
-    return d;
-}
-
-std::string readAll(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-} // namespace
+using crowd::test::Result;
+using crowd::test::readAll;
+using crowd::test::scenario;
+using crowd::test::sh;
+using crowd::test::tempDir;
 
 TEST_SUITE("app") {
 

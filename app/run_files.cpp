@@ -1,0 +1,196 @@
+#include "app/run_files.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <utility>
+
+#include "sim/world/snapshot.h"
+#include "sim/world/world.h"
+
+namespace crowd::app {
+
+namespace fs = std::filesystem;
+using namespace crowd::sim;
+
+namespace {
+
+std::string failure(const char* what, const std::string& path, int err) {
+    std::string e = what;
+    e.append(" ").append(path).append(": ").append(std::strerror(err));
+    return e;
+}
+
+} // namespace
+
+/// An output file; stdio rather than iostreams so that a failed write leaves its errno.
+struct RunFiles::File {
+    std::string path;
+    std::FILE* f = nullptr;
+    /// Opens `p` for writing; null with `error` naming it.
+    static std::unique_ptr<File> open(const fs::path& p, std::string* error) {
+        auto file = std::make_unique<File>();
+        file->path = p.string();
+        file->f = std::fopen(file->path.c_str(), "wb");
+        if (!file->f) {
+            *error = failure("cannot write", file->path, errno);
+            return nullptr;
+        }
+        return file;
+    }
+    /// Closes it (fclose flushes what is buffered: a full disk shows here at the latest);
+    /// false with `error` naming it when that or an earlier write failed.
+    bool close(std::string* error) {
+        if (!f) return true;
+        const bool ok = std::ferror(f) == 0;
+        const int err = errno;
+        if (std::fclose(std::exchange(f, nullptr)) != 0 || !ok) {
+            if (error->empty()) *error = failure("failed writing", path, ok ? errno : err);
+            return false;
+        }
+        return true;
+    }
+    ~File() {
+        if (f) std::fclose(f);
+    }
+};
+
+RunFiles::RunFiles() = default;
+RunFiles::~RunFiles() { close(); }
+
+bool RunFiles::write(File& file, const std::string& text) {
+    if (!mError.empty()) return false;
+    if (!file.f || std::fwrite(text.data(), 1, text.size(), file.f) != text.size()) {
+        mError = failure("failed writing", file.path, errno);
+        return false;
+    }
+    return true;
+}
+
+std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenario& sc,
+                                         const Options& options, std::string* error) {
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) {
+        *error = "cannot create output folder '" + folder + "': " + ec.message();
+        return nullptr;
+    }
+    const fs::path dir(folder);
+    std::unique_ptr<RunFiles> files(new RunFiles());
+    files->mFolder = folder;
+    files->mOptions = options;
+    {
+        // The copy's glTF path is relative to the copy, so the run folder's scenario.json loads.
+        Scenario copy = sc;
+        if (!copy.environmentGltf.empty())
+            copy.environmentGltf =
+                fs::relative(fs::absolute(fs::path(sc.sourcePath).parent_path() / sc.environmentGltf),
+                             fs::absolute(dir), ec)
+                    .generic_string();
+        std::unique_ptr<File> out = File::open(dir / "scenario.json", error);
+        if (!out) return nullptr;
+        files->write(*out, scenarioToJson(copy));
+        if (!out->close(&files->mError)) {
+            *error = files->mError;
+            return nullptr;
+        }
+    }
+    if (!(files->mTrajectories = File::open(dir / "trajectories.csv", error)) ||
+        !(files->mMetrics = File::open(dir / "metrics.csv", error)) ||
+        !(files->mEvents = File::open(dir / "events.jsonl", error)))
+        return nullptr;
+
+    for (const Fact& f : sc.facts) files->mFactKeys.push_back(f.key);
+    for (const Location& l : sc.locations) files->mLocationNames.push_back(l.name);
+    std::string header = "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
+                         "walking_groups,largest_walking_group";
+    for (const std::string& key : files->mFactKeys) header.append(",knows_").append(key);
+    for (const std::string& name : files->mLocationNames) header.append(",at_").append(name);
+    header += '\n';
+    if (!files->write(*files->mTrajectories, "frame,time,agent,x,y,vx,vy,goal\n") ||
+        !files->write(*files->mMetrics, header)) {
+        *error = files->mError;
+        return nullptr;
+    }
+    return files;
+}
+
+bool RunFiles::writeFrame(const World& world) {
+    if (!mError.empty()) return false;
+    const Scenario& sc = world.scenario();
+    const SimState& s = world.state();
+    if (mMappedFor != world.scenarioPtr()) {
+        // A new scenario (an edit of the running world): find each column's fact and
+        // location again by key and name.
+        mMappedFor = world.scenarioPtr();
+        mFactColumn.clear();
+        for (const std::string& key : mFactKeys) mFactColumn.push_back(sc.findFact(key));
+        mLocationColumn.clear();
+        for (const std::string& name : mLocationNames) mLocationColumn.push_back(sc.findLocation(name));
+    }
+    const double dt = 1.0 / sc.params.fps;
+    char line[256];
+    const double t = double(s.frame) * dt;
+    int active = 0, arrived = 0, moving = 0;
+    double frameSpeed = 0;
+    mBuffer.clear();
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (!s.active[i]) continue;
+        ++active;
+        arrived += s.arrived[i];
+        if (sc.agents[i].mobile) {
+            ++moving;
+            frameSpeed += std::sqrt(double(s.vel[i].x) * s.vel[i].x + double(s.vel[i].y) * s.vel[i].y);
+        }
+        if (s.frame % mOptions.every != 0) continue;
+        const int g = s.goal[i];
+        std::snprintf(line, sizeof line, "%lld,%.3f,%d,%.4f,%.4f,%.4f,%.4f,%s\n",
+                      (long long)s.frame, t, sc.agents[i].id, s.pos[i].x, s.pos[i].y,
+                      s.vel[i].x, s.vel[i].y, g >= 0 ? sc.locations[g].name.c_str() : "");
+        mBuffer += line;
+    }
+    if (!write(*mTrajectories, mBuffer)) return false;
+    std::snprintf(line, sizeof line, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame,
+                  t, active, arrived, moving, moving ? frameSpeed / moving : 0.0,
+                  world.stuckNow(), (long long)s.counters.overlapEvents,
+                  (long long)s.counters.dialogs);
+    mBuffer = line;
+    const MetricSample m = sampleMetrics(world);
+    mBuffer.append(",").append(std::to_string(m.walkingGroups));
+    mBuffer.append(",").append(std::to_string(m.largestGroup));
+    for (int f : mFactColumn) {
+        mBuffer += ',';
+        if (f >= 0) mBuffer += std::to_string(m.factKnowers[size_t(f)]);
+    }
+    for (int l : mLocationColumn) {
+        mBuffer += ',';
+        if (l >= 0) mBuffer += std::to_string(m.atLocation[size_t(l)]);
+    }
+    mBuffer += '\n';
+    mSpeedSum += frameSpeed;
+    mSpeedCount += moving;
+    return write(*mMetrics, mBuffer);
+}
+
+bool RunFiles::writeEvents(const std::vector<WorldEvent>& events) {
+    mBuffer.clear();
+    for (const WorldEvent& e : events) mBuffer.append(eventJsonLine(e)).append("\n");
+    return write(*mEvents, mBuffer);
+}
+
+bool RunFiles::flush() {
+    for (File* file : {mTrajectories.get(), mMetrics.get(), mEvents.get()})
+        if (mError.empty() && file && file->f && std::fflush(file->f) != 0)
+            mError = failure("failed writing", file->path, errno);
+    return mError.empty();
+}
+
+bool RunFiles::close() {
+    for (File* file : {mTrajectories.get(), mMetrics.get(), mEvents.get()})
+        if (file) file->close(&mError);
+    return mError.empty();
+}
+
+} // namespace crowd::app

@@ -1,0 +1,78 @@
+// The files a run writes into its folder (DESIGN §13): scenario.json, trajectories.csv,
+// metrics.csv and events.jsonl. `crowdsim run` writes them through this class and so can
+// any other driver of a World (the desktop app): nothing here touches GL, the UI or a
+// terminal. summary.json stays with the driver, which alone knows how the run went.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/world/events.h" // sim::WorldEvent is a variant alias: it cannot be forward-declared
+
+namespace crowd::sim {
+struct Scenario;
+class World;
+} // namespace crowd::sim
+
+namespace crowd::app {
+
+/// One run folder's output files, open for writing.
+/// Thread rule: one thread at a time, the one that steps the World it reads (writeFrame
+/// reads the world's state, which only its owning thread may do while it runs).
+class RunFiles {
+public:
+    struct Options {
+        int64_t every = 1; ///< Trajectory rows every N-th frame (metrics: every frame). [Limit: >= 1]
+    };
+
+    /// Creates `folder` (and its parents), writes scenario.json (the scenario as run; its
+    /// glTF path, relative to Scenario::sourcePath's folder, made relative to `folder`, so
+    /// the copy loads again) and opens the other files with their header rows. The
+    /// metrics columns are the facts and locations of `sc`; a later frame of a world whose
+    /// scenario was edited fills them by fact key and location name (empty when gone).
+    /// Null with `error` naming the folder or file on failure.
+    static std::unique_ptr<RunFiles> open(const std::string& folder, const sim::Scenario& sc,
+                                          const Options& options, std::string* error);
+    ~RunFiles();
+    RunFiles(const RunFiles&) = delete;
+    RunFiles& operator=(const RunFiles&) = delete;
+
+    /// Appends the world's current frame: its rows of trajectories.csv (on every N-th
+    /// frame) and its metrics.csv row. False once a file failed (error() names it).
+    bool writeFrame(const sim::World& world);
+    /// Appends events as events.jsonl lines (the ones drained from the world this frame).
+    bool writeEvents(const std::vector<sim::WorldEvent>& events);
+    /// Hands everything written so far to the operating system (a reader sees whole rows).
+    bool flush();
+    /// Flushes and closes every file; false when any write failed. Idempotent.
+    bool close();
+
+    /// The first write error, naming the file ("failed writing DIR/metrics.csv: No space
+    /// left on device"); empty while all is well.
+    const std::string& error() const { return mError; }
+    const std::string& folder() const { return mFolder; }
+    /// Mean speed over the agent-frames written so far of active mobile agents [m/s]
+    /// (0 before any): the run's mean_speed_mps.
+    double meanSpeed() const { return mSpeedCount ? mSpeedSum / double(mSpeedCount) : 0.0; }
+
+private:
+    struct File;
+    RunFiles();
+    bool write(File& file, const std::string& text);
+
+    std::string mFolder;
+    std::string mError;
+    Options mOptions;
+    std::unique_ptr<File> mTrajectories, mMetrics, mEvents;
+    std::vector<std::string> mFactKeys, mLocationNames; ///< metrics.csv's columns, in order.
+    /// The scenario the column maps below were made for, held so its address stays unique.
+    std::shared_ptr<const sim::Scenario> mMappedFor;
+    std::vector<int> mFactColumn, mLocationColumn; ///< Column -> its index there, -1 gone.
+    std::string mBuffer;   ///< One frame's text, reused.
+    double mSpeedSum = 0;  ///< Over agent-frames of active mobile agents [m/s].
+    int64_t mSpeedCount = 0;
+};
+
+} // namespace crowd::app
