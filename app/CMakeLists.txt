@@ -1,7 +1,7 @@
 # The run folder's files (app/run_files.h): scenario.json, trajectories.csv, metrics.csv,
 # events.jsonl. A library of its own with nothing but crowd_sim beneath it, so that the
 # desktop app, `crowdsim run` and the tests write the same files, and no GL or UI creeps in.
-add_library(crowd_run_files STATIC run_files.cpp)
+add_library(crowd_run_files STATIC run_files.cpp csv.cpp)
 target_link_libraries(crowd_run_files PUBLIC crowd_sim)
 crowd_warnings(crowd_run_files)
 

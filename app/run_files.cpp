@@ -2,11 +2,13 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <utility>
 
+#include "app/csv.h"
 #include "sim/world/snapshot.h"
 #include "sim/world/world.h"
 
@@ -21,6 +23,25 @@ std::string failure(const char* what, const std::string& path, int err) {
     std::string e = what;
     e.append(" ").append(path).append(": ").append(std::strerror(err));
     return e;
+}
+
+/// printf onto the end of `out`, however long the result (no fixed buffer cuts it).
+[[gnu::format(printf, 2, 3)]] void appendf(std::string& out, const char* format, ...) {
+    char small[256];
+    va_list args, again;
+    va_start(args, format);
+    va_copy(again, args);
+    const int n = std::vsnprintf(small, sizeof small, format, args);
+    va_end(args);
+    if (n > 0 && size_t(n) < sizeof small) {
+        out.append(small, size_t(n));
+    } else if (n > 0) {
+        const size_t at = out.size();
+        out.resize(at + size_t(n) + 1);
+        std::vsnprintf(out.data() + at, size_t(n) + 1, format, again);
+        out.resize(at + size_t(n));
+    }
+    va_end(again);
 }
 
 } // namespace
@@ -106,8 +127,15 @@ std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenar
     for (const Location& l : sc.locations) files->mLocationNames.push_back(l.name);
     std::string header = "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
                          "walking_groups,largest_walking_group";
-    for (const std::string& key : files->mFactKeys) header.append(",knows_").append(key);
-    for (const std::string& name : files->mLocationNames) header.append(",at_").append(name);
+    std::string column;
+    for (const std::string& key : files->mFactKeys) {
+        column.assign("knows_").append(key);
+        appendCsvField(header += ',', column);
+    }
+    for (const std::string& name : files->mLocationNames) {
+        column.assign("at_").append(name);
+        appendCsvField(header += ',', column);
+    }
     header += '\n';
     if (!files->write(*files->mTrajectories, "frame,time,agent,x,y,vx,vy,goal\n") ||
         !files->write(*files->mMetrics, header)) {
@@ -131,7 +159,6 @@ bool RunFiles::writeFrame(const World& world) {
         for (const std::string& name : mLocationNames) mLocationColumn.push_back(sc.findLocation(name));
     }
     const double dt = 1.0 / sc.params.fps;
-    char line[256];
     const double t = double(s.frame) * dt;
     int active = 0, arrived = 0, moving = 0;
     double frameSpeed = 0;
@@ -146,17 +173,16 @@ bool RunFiles::writeFrame(const World& world) {
         }
         if (s.frame % mOptions.every != 0) continue;
         const int g = s.goal[i];
-        std::snprintf(line, sizeof line, "%lld,%.3f,%d,%.4f,%.4f,%.4f,%.4f,%s\n",
-                      (long long)s.frame, t, sc.agents[i].id, s.pos[i].x, s.pos[i].y,
-                      s.vel[i].x, s.vel[i].y, g >= 0 ? sc.locations[g].name.c_str() : "");
-        mBuffer += line;
+        appendf(mBuffer, "%lld,%.3f,%d,%.4f,%.4f,%.4f,%.4f,", (long long)s.frame, t, sc.agents[i].id,
+                s.pos[i].x, s.pos[i].y, s.vel[i].x, s.vel[i].y);
+        if (g >= 0) appendCsvField(mBuffer, sc.locations[size_t(g)].name);
+        mBuffer += '\n';
     }
     if (!write(*mTrajectories, mBuffer)) return false;
-    std::snprintf(line, sizeof line, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame,
-                  t, active, arrived, moving, moving ? frameSpeed / moving : 0.0,
-                  world.stuckNow(), (long long)s.counters.overlapEvents,
-                  (long long)s.counters.dialogs);
-    mBuffer = line;
+    mBuffer.clear();
+    appendf(mBuffer, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame, t, active, arrived,
+            moving, moving ? frameSpeed / moving : 0.0, world.stuckNow(),
+            (long long)s.counters.overlapEvents, (long long)s.counters.dialogs);
     const MetricSample m = sampleMetrics(world);
     mBuffer.append(",").append(std::to_string(m.walkingGroups));
     mBuffer.append(",").append(std::to_string(m.largestGroup));

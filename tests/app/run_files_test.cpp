@@ -1,8 +1,11 @@
-// app/run_files: the run folder's files as other programs read them: write errors that name
-// the file, and metrics columns kept by name when the running world's scenario is edited.
+// app/run_files: the run folder's files as other programs read them: RFC 4180 fields for
+// any name, rows never cut, write errors that name the file, and metrics columns kept by
+// name when the running world's scenario is edited.
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -37,9 +40,79 @@ nlohmann::json twoPlaces() {
               {{"id", 2}, {"position", {2, 9}}, {"goal", "north hall"}}}}};
 }
 
+/// A name with every character CSV must quote.
+const std::string kAwkward = "Hall, \"North\"\nwing";
+/// A name longer than any fixed line buffer, with nothing to quote.
+std::string longName() {
+    std::string s;
+    while (s.size() < 400) s += "The gallery of long names ";
+    s.resize(400);
+    return s;
+}
+
+/// Writes `scene` into `dir`/scene.json after checking it loads; returns the file.
+fs::path writeScene(const fs::path& dir, const nlohmann::json& scene) {
+    test::inlineScene(scene.dump()); // fails the test with every error
+    fs::create_directories(dir);
+    const fs::path file = dir / "scene.json";
+    std::ofstream(file) << scene.dump(2);
+    return file;
+}
+
+/// Two walkers bound for the two awkward places, two mobile agents with nowhere to go and
+/// a static one.
+nlohmann::json awkwardPlaces() {
+    nlohmann::json scene = twoPlaces();
+    scene["name"] = "awkward places";
+    scene["environment"]["locations"][0]["name"] = kAwkward;
+    scene["environment"]["locations"][1]["name"] = longName();
+    scene["agents"][0]["goal"] = kAwkward;
+    scene["agents"][1]["goal"] = longName();
+    scene["agents"].push_back({{"id", 3}, {"position", {8, 6}}});
+    scene["agents"].push_back({{"id", 4}, {"position", {12, 6}}});
+    scene["agents"].push_back({{"id", 5}, {"position", {10, 11}}, {"mobile", false}});
+    return scene;
+}
+
 } // namespace
 
 TEST_SUITE("app") {
+
+TEST_CASE("names with commas, quotes and line breaks, and long ones, round-trip through the CSV files") {
+    const fs::path dir = tempDir("quoting");
+    const fs::path scene = writeScene(dir, awkwardPlaces());
+    const test::Result r = sh("run " + scene.string() + " --frames 40 --brain none --quiet --out " + (dir / "run").string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+
+    const auto traj = parseCsv(readAll(dir / "run" / "trajectories.csv"));
+    REQUIRE(traj.size() == 1 + 41 * 5);
+    CHECK(traj[0] == std::vector<std::string>{"frame", "time", "agent", "x", "y", "vx", "vy", "goal"});
+    std::set<std::string> goals;
+    for (size_t i = 1; i < traj.size(); ++i) {
+        REQUIRE(traj[i].size() == 8);
+        if (traj[i][2] == "1") CHECK(traj[i][7] == kAwkward);
+        if (traj[i][2] == "2") CHECK(traj[i][7] == longName());
+        if (traj[i][2] == "3") CHECK(traj[i][7].empty());
+        goals.insert(traj[i][7]);
+    }
+    CHECK(goals == std::set<std::string>{kAwkward, longName(), ""});
+    // The long name is written whole, and as it is: a plain name is not quoted, so files
+    // without awkward names are what they always were.
+    const std::string raw = readAll(dir / "run" / "trajectories.csv");
+    CHECK(raw.find("," + longName() + "\n") != std::string::npos);
+    CHECK(raw.find("\"Hall, \"\"North\"\"\nwing\"\n") != std::string::npos);
+
+    const auto metrics = parseCsv(readAll(dir / "run" / "metrics.csv"));
+    REQUIRE(metrics.size() == 1 + 41);
+    const auto& header = metrics[0];
+    REQUIRE(header.size() >= 3);
+    CHECK(header.back() == "at_" + longName());
+    CHECK(header[header.size() - 2] == "at_" + kAwkward);
+    CHECK(header[header.size() - 3] == "knows_news");
+    for (const auto& row : metrics) CHECK(row.size() == header.size());
+    fs::remove_all(dir);
+}
 
 TEST_CASE("a failed write names the file, exits 1 and leaves no summary.json") {
     REQUIRE(fs::exists("/dev/full"));
