@@ -125,7 +125,7 @@ std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenar
 
     for (const Fact& f : sc.facts) files->mFactKeys.push_back(f.key);
     for (const Location& l : sc.locations) files->mLocationNames.push_back(l.name);
-    std::string header = "frame,time,active,arrived,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
+    std::string header = "frame,time,active,arrived,mobile,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
                          "walking_groups,largest_walking_group";
     std::string column;
     for (const std::string& key : files->mFactKeys) {
@@ -160,16 +160,18 @@ bool RunFiles::writeFrame(const World& world) {
     }
     const double dt = 1.0 / sc.params.fps;
     const double t = double(s.frame) * dt;
-    int active = 0, arrived = 0, moving = 0;
-    double frameSpeed = 0;
+    int active = 0, arrived = 0, mobile = 0, moving = 0;
+    double frameSpeed = 0; // summed over the active mobile agents, standing ones included
     mBuffer.clear();
     for (size_t i = 0; i < s.size(); ++i) {
         if (!s.active[i]) continue;
         ++active;
         arrived += s.arrived[i];
         if (sc.agents[i].mobile) {
-            ++moving;
-            frameSpeed += std::sqrt(double(s.vel[i].x) * s.vel[i].x + double(s.vel[i].y) * s.vel[i].y);
+            ++mobile;
+            const double speed = std::sqrt(double(s.vel[i].x) * s.vel[i].x + double(s.vel[i].y) * s.vel[i].y);
+            frameSpeed += speed;
+            moving += speed > kMovingSpeed;
         }
         if (s.frame % mOptions.every != 0) continue;
         const int g = s.goal[i];
@@ -180,8 +182,8 @@ bool RunFiles::writeFrame(const World& world) {
     }
     if (!write(*mTrajectories, mBuffer)) return false;
     mBuffer.clear();
-    appendf(mBuffer, "%lld,%.3f,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame, t, active, arrived,
-            moving, moving ? frameSpeed / moving : 0.0, world.stuckNow(),
+    appendf(mBuffer, "%lld,%.3f,%d,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame, t, active, arrived,
+            mobile, moving, mobile ? frameSpeed / mobile : 0.0, world.stuckNow(),
             (long long)s.counters.overlapEvents, (long long)s.counters.dialogs);
     const MetricSample m = sampleMetrics(world);
     mBuffer.append(",").append(std::to_string(m.walkingGroups));
@@ -196,7 +198,7 @@ bool RunFiles::writeFrame(const World& world) {
     }
     mBuffer += '\n';
     mSpeedSum += frameSpeed;
-    mSpeedCount += moving;
+    mSpeedCount += mobile;
     return write(*mMetrics, mBuffer);
 }
 

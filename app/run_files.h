@@ -18,6 +18,10 @@ class World;
 
 namespace crowd::app {
 
+/// metrics.csv's `moving` counts the mobile agents faster than this [m/s]: a walker is well
+/// above it (1.3 m/s preferred), an agent standing at its goal or waiting in a crowd below.
+inline constexpr double kMovingSpeed = 0.1;
+
 /// One run folder's output files, open for writing.
 /// Thread rule: one thread at a time, the one that steps the World it reads (writeFrame
 /// reads the world's state, which only its owning thread may do while it runs).
@@ -71,7 +75,7 @@ private:
     std::shared_ptr<const sim::Scenario> mMappedFor;
     std::vector<int> mFactColumn, mLocationColumn; ///< Column -> its index there, -1 gone.
     std::string mBuffer;   ///< One frame's text, reused.
-    double mSpeedSum = 0;  ///< Over agent-frames of active mobile agents [m/s].
+    double mSpeedSum = 0;  ///< Speeds summed over agent-frames of active mobile agents [m/s].
     int64_t mSpeedCount = 0;
 };
 

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "tests/shell.h"
+#include "tests/support.h"
 
 namespace crowd::test {
 
@@ -46,6 +47,21 @@ inline std::string readAll(const std::filesystem::path& p) {
     std::stringstream ss;
     ss << in.rdbuf();
     return ss.str();
+}
+
+/// Writes `sceneJson` to dir/scene.json (after checking it loads) and runs it for `frames`
+/// (no mind unless `flags` names one) into dir/`out`, which it returns; fails the test
+/// when the run fails.
+inline std::filesystem::path runScene(const std::filesystem::path& dir, const std::string& sceneJson, int frames,
+                                      const std::string& flags = "", const std::string& out = "run") {
+    inlineScene(sceneJson); // fails the test with every error
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "scene.json") << sceneJson;
+    const Result r = sh("run " + (dir / "scene.json").string() + " --frames " + std::to_string(frames) +
+                        " --brain none --quiet " + flags + " --out " + (dir / out).string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    return dir / out;
 }
 
 /// Every record of RFC 4180 text: fields separated by commas, records by CRLF or LF (the

@@ -1,10 +1,10 @@
 // app/run_files: the run folder's files as other programs read them: RFC 4180 fields for
-// any name, rows never cut, write errors that name the file, and metrics columns kept by
-// name when the running world's scenario is edited.
+// any name, rows never cut, metrics.csv's moving and mobile counts, write errors that name
+// the file, and metrics columns kept by name when the running world's scenario is edited.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <string>
 
@@ -50,15 +50,6 @@ std::string longName() {
     return s;
 }
 
-/// Writes `scene` into `dir`/scene.json after checking it loads; returns the file.
-fs::path writeScene(const fs::path& dir, const nlohmann::json& scene) {
-    test::inlineScene(scene.dump()); // fails the test with every error
-    fs::create_directories(dir);
-    const fs::path file = dir / "scene.json";
-    std::ofstream(file) << scene.dump(2);
-    return file;
-}
-
 /// Two walkers bound for the two awkward places, two mobile agents with nowhere to go and
 /// a static one.
 nlohmann::json awkwardPlaces() {
@@ -80,12 +71,8 @@ TEST_SUITE("app") {
 
 TEST_CASE("names with commas, quotes and line breaks, and long ones, round-trip through the CSV files") {
     const fs::path dir = tempDir("quoting");
-    const fs::path scene = writeScene(dir, awkwardPlaces());
-    const test::Result r = sh("run " + scene.string() + " --frames 40 --brain none --quiet --out " + (dir / "run").string());
-    INFO(r.out);
-    REQUIRE(r.code == 0);
-
-    const auto traj = parseCsv(readAll(dir / "run" / "trajectories.csv"));
+    const fs::path run = test::runScene(dir, awkwardPlaces().dump(), 40);
+    const auto traj = parseCsv(readAll(run / "trajectories.csv"));
     REQUIRE(traj.size() == 1 + 41 * 5);
     CHECK(traj[0] == std::vector<std::string>{"frame", "time", "agent", "x", "y", "vx", "vy", "goal"});
     std::set<std::string> goals;
@@ -99,11 +86,11 @@ TEST_CASE("names with commas, quotes and line breaks, and long ones, round-trip 
     CHECK(goals == std::set<std::string>{kAwkward, longName(), ""});
     // The long name is written whole, and as it is: a plain name is not quoted, so files
     // without awkward names are what they always were.
-    const std::string raw = readAll(dir / "run" / "trajectories.csv");
+    const std::string raw = readAll(run / "trajectories.csv");
     CHECK(raw.find("," + longName() + "\n") != std::string::npos);
     CHECK(raw.find("\"Hall, \"\"North\"\"\nwing\"\n") != std::string::npos);
 
-    const auto metrics = parseCsv(readAll(dir / "run" / "metrics.csv"));
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
     REQUIRE(metrics.size() == 1 + 41);
     const auto& header = metrics[0];
     REQUIRE(header.size() >= 3);
@@ -111,6 +98,50 @@ TEST_CASE("names with commas, quotes and line breaks, and long ones, round-trip 
     CHECK(header[header.size() - 2] == "at_" + kAwkward);
     CHECK(header[header.size() - 3] == "knows_news");
     for (const auto& row : metrics) CHECK(row.size() == header.size());
+    fs::remove_all(dir);
+}
+
+TEST_CASE("metrics.csv: moving counts mobile agents faster than 0.1 m/s, mobile all mobile ones") {
+    CHECK(app::kMovingSpeed == 0.1);
+    const fs::path dir = tempDir("moving");
+    const fs::path run = test::runScene(dir, awkwardPlaces().dump(), 100);
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    const auto traj = parseCsv(readAll(run / "trajectories.csv"));
+    REQUIRE(metrics.size() == 1 + 101);
+    const auto& h = metrics[0];
+    const size_t frame = column(h, "frame"), active = column(h, "active"), mobile = column(h, "mobile"),
+                 moving = column(h, "moving"), meanSpeed = column(h, "mean_speed");
+    CHECK(mobile + 1 == moving); // the new column stands just before the one it was split from
+    // Frame 0: nobody walks yet. Frame 50 (1 s): the two with a goal walk, the two without
+    // stand, and the static one never moves.
+    CHECK(metrics[1][moving] == "0");
+    const auto& row = metrics[1 + 50];
+    CHECK(row[frame] == "50");
+    CHECK(row[active] == "5");
+    CHECK(row[mobile] == "4");
+    CHECK(row[moving] == "2");
+    // The same count from trajectories.csv, frame by frame (skipping a frame where a speed,
+    // printed to 0.1 mm/s, is too close to the threshold to tell), and the mean speed over
+    // the mobile agents, standing ones included.
+    int compared = 0;
+    for (size_t m = 1; m < metrics.size(); ++m) {
+        int fast = 0, near = 0, mobiles = 0;
+        double speedSum = 0;
+        for (size_t t = 1; t < traj.size(); ++t) {
+            if (traj[t][0] != metrics[m][frame] || traj[t][2] == "5") continue; // 5 is static
+            const double v = std::hypot(std::stod(traj[t][5]), std::stod(traj[t][6]));
+            fast += v > 0.1;
+            near += std::abs(v - 0.1) < 1e-3;
+            speedSum += v;
+            ++mobiles;
+        }
+        CHECK(mobiles == 4);
+        CHECK(std::stod(metrics[m][meanSpeed]) == doctest::Approx(speedSum / 4).epsilon(1e-3));
+        if (near) continue;
+        CHECK(std::stoi(metrics[m][moving]) == fast);
+        ++compared;
+    }
+    CHECK(compared > 90);
     fs::remove_all(dir);
 }
 
