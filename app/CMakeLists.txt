@@ -1,13 +1,15 @@
 # The run folder's files (app/run_files.h): scenario.json, trajectories.csv, metrics.csv,
-# events.jsonl. A library of its own with nothing but crowd_sim beneath it, so that the
-# desktop app, `crowdsim run` and the tests write the same files, and no GL or UI creeps in.
-add_library(crowd_run_files STATIC run_files.cpp csv.cpp)
+# events.jsonl, and what reads them back (CSV, the walkable area of `crowdsim export`). A
+# library of its own with nothing but crowd_sim beneath it, so that the desktop app,
+# `crowdsim run` and the tests write the same files, and no GL or UI creeps in.
+add_library(crowd_run_files STATIC run_files.cpp csv.cpp walkable_area.cpp)
 target_link_libraries(crowd_run_files PUBLIC crowd_sim)
 crowd_warnings(crowd_run_files)
 
 add_executable(crowdsim
   main.cpp
   run.cpp
+  export.cpp
   bench.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp

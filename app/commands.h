@@ -7,6 +7,7 @@ namespace crowd::app {
 
 int runCommand(int argc, char** argv);      ///< crowdsim run SCENARIO [...]
 int validateCommand(int argc, char** argv); ///< crowdsim validate SCENARIO
+int exportCommand(int argc, char** argv);   ///< crowdsim export RUN_DIR --format pedpy [--out DIR] (export.cpp)
 int benchCommand(int argc, char** argv);    ///< crowdsim bench steering [...]
 int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]: the desktop app
 /// crowdsim bench vision: first-person views/s and overview frames/s (app/bench_vision.cpp).

@@ -1,5 +1,7 @@
 #include "app/csv.h"
 
+#include <istream>
+
 namespace crowd::app {
 
 void appendCsvField(std::string& out, std::string_view field) {
@@ -13,6 +15,56 @@ void appendCsvField(std::string& out, std::string_view field) {
         out += c;
     }
     out += '"';
+}
+
+bool CsvReader::next(std::vector<std::string>& fields) {
+    fields.clear();
+    std::streambuf& in = *mIn.rdbuf();
+    using Traits = std::streambuf::traits_type;
+    if (!mError.empty() || Traits::eq_int_type(in.sgetc(), Traits::eof())) return false;
+    mRecordLine = mLine;
+    auto fail = [&](const char* what) {
+        mError = "line " + std::to_string(mRecordLine) + ": " + what;
+        return false;
+    };
+    fields.emplace_back();
+    for (;;) {
+        std::string& field = fields.back();
+        int c = in.sbumpc();
+        if (c == '"' && field.empty()) {
+            // A quoted field: up to the quote not followed by another one.
+            for (;;) {
+                c = in.sbumpc();
+                if (Traits::eq_int_type(c, Traits::eof())) return fail("a quoted field is not closed");
+                if (c == '\n') ++mLine;
+                if (c != '"') {
+                    field += char(c);
+                    continue;
+                }
+                if (in.sgetc() != '"') break;
+                field += char(in.sbumpc());
+            }
+            c = in.sbumpc();
+            if (c != ',' && c != '\n' && c != '\r' && !Traits::eq_int_type(c, Traits::eof()))
+                return fail("text after a closing quote (a quote in a field must be doubled)");
+        } else {
+            while (c != ',' && c != '\n' && c != '\r' && !Traits::eq_int_type(c, Traits::eof())) {
+                if (c == '"') return fail("a quote inside an unquoted field");
+                field += char(c);
+                c = in.sbumpc();
+            }
+        }
+        if (c == ',') {
+            fields.emplace_back();
+            continue;
+        }
+        if (c == '\r') {
+            if (in.sgetc() != '\n') return fail("a CR that does not end a line");
+            in.sbumpc();
+        }
+        if (c == '\r' || c == '\n') ++mLine;
+        return true;
+    }
 }
 
 } // namespace crowd::app

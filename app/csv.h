@@ -3,12 +3,34 @@
 // written as it is, so plain names and numbers read the same to any reader.
 #pragma once
 
+#include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace crowd::app {
 
 /// Appends `field` to `out`, quoted when it needs to be (see above).
 void appendCsvField(std::string& out, std::string_view field);
+
+/// Reads RFC 4180 records one by one. Records end with LF or CRLF (the last may end the
+/// input instead); a quoted field may hold commas, doubled quotes and line breaks.
+class CsvReader {
+public:
+    explicit CsvReader(std::istream& in) : mIn(in) {}
+    /// The next record's fields; false at the end of the input or on a malformed record
+    /// (error() then says what and where).
+    bool next(std::vector<std::string>& fields);
+    /// What was wrong with the input, with the line its record starts on; empty at a clean end.
+    const std::string& error() const { return mError; }
+    /// Line on which the record last returned started (1-based).
+    int64_t recordLine() const { return mRecordLine; }
+
+private:
+    std::istream& mIn;
+    int64_t mLine = 1, mRecordLine = 0;
+    std::string mError;
+};
 
 } // namespace crowd::app

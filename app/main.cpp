@@ -1,4 +1,4 @@
-// crowdsim: command-line entry point. The subcommands live in run.cpp and bench.cpp.
+// crowdsim: command-line entry point. The subcommands live in run.cpp, export.cpp and bench.cpp.
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -18,6 +18,8 @@ void usage(FILE* out) {
                  "                        [--video] [--video-every N] [--video-size WxH]\n"
                  "                        [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n"
                  "  crowdsim validate SCENARIO\n"
+                 "  crowdsim export RUN_DIR --format pedpy [--out DIR]   a run's trajectories and\n"
+                 "                        walkable area for PedPy (default DIR: RUN_DIR)\n"
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
                  "  crowdsim bench minds [--agents N] [--ticks T] [--seed S] [--json]\n"
                  "  crowdsim bench vision [--agents N] [--ticks ROUNDS] [--seed S] [--json]\n"
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
     if (cmd.size() > 5 && cmd.compare(cmd.size() - 5, 5, ".json") == 0) return crowd::app::guiCommand(argc - 1, argv + 1);
     if (cmd == "run") return crowd::app::runCommand(argc - 2, argv + 2);
     if (cmd == "validate") return crowd::app::validateCommand(argc - 2, argv + 2);
+    if (cmd == "export") return crowd::app::exportCommand(argc - 2, argv + 2);
     if (cmd == "bench") return crowd::app::benchCommand(argc - 2, argv + 2);
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
         usage(stdout);

@@ -181,20 +181,9 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
         rcMarkConvexPolyArea(&ctx, poly.data(), n, -1.0f, height, RC_NULL_AREA, *chf);
     };
     for (const Wall& wall : sc.walls) {
-        const float h = wall.thickness * 0.5f;
-        for (size_t i = 0; i + 1 < wall.points.size(); ++i) {
-            Vec2 a = wall.points[i], b = wall.points[i + 1];
-            const float dx = b.x - a.x, dy = b.y - a.y;
-            const float len = std::sqrt(dx * dx + dy * dy);
-            if (len < 1e-6f) continue;
-            const float ux = dx / len * h, uy = dy / len * h; // along, half thickness
-            // Extend both ends by half the thickness so joints between segments close.
-            const Vec2 q[4] = {{a.x - ux + uy, a.y - uy - ux},
-                               {b.x + ux + uy, b.y + uy - ux},
-                               {b.x + ux - uy, b.y + uy + ux},
-                               {a.x - ux - uy, a.y - uy + ux}};
-            cut(q, 4, wall.height);
-        }
+        std::array<Vec2, 4> q;
+        for (size_t i = 0; i + 1 < wall.points.size(); ++i)
+            if (wallSegmentCorners(wall, i, q)) cut(q.data(), 4, wall.height);
     }
     for (const Obstacle& o : sc.obstacles) {
         const auto q = obstacleCorners(o);

@@ -44,6 +44,13 @@ struct Obstacle {
 /// they agree to the last bit.
 std::array<Vec2, 4> obstacleCorners(const Obstacle& o);
 
+/// The footprint of segment `i` of a wall (from points[i] to points[i + 1]): a rectangle of
+/// the wall's thickness whose ends reach half the thickness past the two points, so that
+/// the segments of a polyline close at their joints; counter-clockwise. False (corners
+/// untouched) for a segment shorter than 1 µm, which has no direction. The one formula the
+/// navmesh cut and the exported walkable area use.
+bool wallSegmentCorners(const Wall& wall, size_t i, std::array<Vec2, 4>& corners);
+
 /// A named place: the paper's "locations and possible goals".
 struct Location {
     std::string name;        ///< Unique; goals refer to it.

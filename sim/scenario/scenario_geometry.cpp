@@ -18,4 +18,17 @@ std::array<Vec2, 4> obstacleCorners(const Obstacle& o) {
     return c;
 }
 
+bool wallSegmentCorners(const Wall& wall, size_t i, std::array<Vec2, 4>& corners) {
+    const float h = wall.thickness * 0.5f;
+    const Vec2 a = wall.points[i], b = wall.points[i + 1];
+    const float dx = b.x - a.x, dy = b.y - a.y;
+    const float len = std::sqrt(dx * dx + dy * dy);
+    if (len < 1e-6f) return false;
+    const float ux = dx / len * h, uy = dy / len * h; // along, half thickness
+    // Extend both ends by half the thickness so joints between segments close.
+    corners = {Vec2{a.x - ux + uy, a.y - uy - ux}, Vec2{b.x + ux + uy, b.y + uy - ux},
+               Vec2{b.x + ux - uy, b.y + uy + ux}, Vec2{a.x - ux - uy, a.y - uy + ux}};
+    return true;
+}
+
 } // namespace crowd::sim
