@@ -1,7 +1,9 @@
 # The run folder's files (app/run_files.h): scenario.json, trajectories.csv, metrics.csv,
-# events.jsonl. A library of its own with nothing but crowd_sim beneath it, so that the
-# desktop app, `crowdsim run` and the tests write the same files, and no GL or UI creeps in.
-add_library(crowd_run_files STATIC run_files.cpp run_summary.cpp)
+# events.jsonl, summary.json (run_summary.h), and what reads them back (CSV, the walkable
+# area of `crowdsim export`). A library of its own with nothing but crowd_sim beneath it,
+# so that the desktop app, `crowdsim run` and the tests write the same files, and no GL or
+# UI creeps in.
+add_library(crowd_run_files STATIC run_files.cpp run_summary.cpp csv.cpp walkable_area.cpp)
 target_link_libraries(crowd_run_files PUBLIC crowd_sim nlohmann_json::nlohmann_json)
 crowd_warnings(crowd_run_files)
 
@@ -10,6 +12,7 @@ add_executable(crowdsim
   run.cpp
   replay.cpp
   bench_record.cpp
+  export.cpp
   bench.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp

@@ -1,8 +1,11 @@
-// app/run_files: the run folder's files as other programs read them: write errors that name
+// app/run_files: the run folder's files as other programs read them: RFC 4180 fields for
+// any name, rows never cut, metrics.csv's moving and mobile counts, write errors that name
 // the file, and metrics columns kept by name when the running world's scenario is edited.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -37,9 +40,110 @@ nlohmann::json twoPlaces() {
               {{"id", 2}, {"position", {2, 9}}, {"goal", "north hall"}}}}};
 }
 
+/// A name with every character CSV must quote.
+const std::string kAwkward = "Hall, \"North\"\nwing";
+/// A name longer than any fixed line buffer, with nothing to quote.
+std::string longName() {
+    std::string s;
+    while (s.size() < 400) s += "The gallery of long names ";
+    s.resize(400);
+    return s;
+}
+
+/// Two walkers bound for the two awkward places, two mobile agents with nowhere to go and
+/// a static one.
+nlohmann::json awkwardPlaces() {
+    nlohmann::json scene = twoPlaces();
+    scene["name"] = "awkward places";
+    scene["environment"]["locations"][0]["name"] = kAwkward;
+    scene["environment"]["locations"][1]["name"] = longName();
+    scene["agents"][0]["goal"] = kAwkward;
+    scene["agents"][1]["goal"] = longName();
+    scene["agents"].push_back({{"id", 3}, {"position", {8, 6}}});
+    scene["agents"].push_back({{"id", 4}, {"position", {12, 6}}});
+    scene["agents"].push_back({{"id", 5}, {"position", {10, 11}}, {"mobile", false}});
+    return scene;
+}
+
 } // namespace
 
 TEST_SUITE("app") {
+
+TEST_CASE("names with commas, quotes and line breaks, and long ones, round-trip through the CSV files") {
+    const fs::path dir = tempDir("quoting");
+    const fs::path run = test::runScene(dir, awkwardPlaces().dump(), 40);
+    const auto traj = parseCsv(readAll(run / "trajectories.csv"));
+    REQUIRE(traj.size() == 1 + 41 * 5);
+    CHECK(traj[0] == std::vector<std::string>{"frame", "time", "agent", "x", "y", "vx", "vy", "goal"});
+    std::set<std::string> goals;
+    for (size_t i = 1; i < traj.size(); ++i) {
+        REQUIRE(traj[i].size() == 8);
+        if (traj[i][2] == "1") CHECK(traj[i][7] == kAwkward);
+        if (traj[i][2] == "2") CHECK(traj[i][7] == longName());
+        if (traj[i][2] == "3") CHECK(traj[i][7].empty());
+        goals.insert(traj[i][7]);
+    }
+    CHECK(goals == std::set<std::string>{kAwkward, longName(), ""});
+    // The long name is written whole, and as it is: a plain name is not quoted, so files
+    // without awkward names are what they always were.
+    const std::string raw = readAll(run / "trajectories.csv");
+    CHECK(raw.find("," + longName() + "\n") != std::string::npos);
+    CHECK(raw.find("\"Hall, \"\"North\"\"\nwing\"\n") != std::string::npos);
+
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    REQUIRE(metrics.size() == 1 + 41);
+    const auto& header = metrics[0];
+    REQUIRE(header.size() >= 3);
+    CHECK(header.back() == "at_" + longName());
+    CHECK(header[header.size() - 2] == "at_" + kAwkward);
+    CHECK(header[header.size() - 3] == "knows_news");
+    for (const auto& row : metrics) CHECK(row.size() == header.size());
+    fs::remove_all(dir);
+}
+
+TEST_CASE("metrics.csv: moving counts mobile agents faster than 0.1 m/s, mobile all mobile ones") {
+    CHECK(app::kMovingSpeed == 0.1);
+    const fs::path dir = tempDir("moving");
+    const fs::path run = test::runScene(dir, awkwardPlaces().dump(), 100);
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    const auto traj = parseCsv(readAll(run / "trajectories.csv"));
+    REQUIRE(metrics.size() == 1 + 101);
+    const auto& h = metrics[0];
+    const size_t frame = column(h, "frame"), active = column(h, "active"), mobile = column(h, "mobile"),
+                 moving = column(h, "moving"), meanSpeed = column(h, "mean_speed");
+    CHECK(mobile + 1 == moving); // the new column stands just before the one it was split from
+    // Frame 0: nobody walks yet. Frame 50 (1 s): the two with a goal walk, the two without
+    // stand, and the static one never moves.
+    CHECK(metrics[1][moving] == "0");
+    const auto& row = metrics[1 + 50];
+    CHECK(row[frame] == "50");
+    CHECK(row[active] == "5");
+    CHECK(row[mobile] == "4");
+    CHECK(row[moving] == "2");
+    // The same count from trajectories.csv, frame by frame (skipping a frame where a speed,
+    // printed to 0.1 mm/s, is too close to the threshold to tell), and the mean speed over
+    // the mobile agents, standing ones included.
+    int compared = 0;
+    for (size_t m = 1; m < metrics.size(); ++m) {
+        int fast = 0, near = 0, mobiles = 0;
+        double speedSum = 0;
+        for (size_t t = 1; t < traj.size(); ++t) {
+            if (traj[t][0] != metrics[m][frame] || traj[t][2] == "5") continue; // 5 is static
+            const double v = std::hypot(std::stod(traj[t][5]), std::stod(traj[t][6]));
+            fast += v > 0.1;
+            near += std::abs(v - 0.1) < 1e-3;
+            speedSum += v;
+            ++mobiles;
+        }
+        CHECK(mobiles == 4);
+        CHECK(std::stod(metrics[m][meanSpeed]) == doctest::Approx(speedSum / 4).epsilon(1e-3));
+        if (near) continue;
+        CHECK(std::stoi(metrics[m][moving]) == fast);
+        ++compared;
+    }
+    CHECK(compared > 90);
+    fs::remove_all(dir);
+}
 
 TEST_CASE("a failed write names the file, exits 1 and leaves no summary.json") {
     REQUIRE(fs::exists("/dev/full"));
