@@ -45,7 +45,8 @@ double timedRun(std::shared_ptr<const Scenario> sc, int64_t frames, const std::s
     auto runner = SimRunner::start(sc, o, error);
     if (!runner) return -1;
     runner->play();
-    runner->waitFor([&](const Snapshot& s) { return s.frame >= frames && !s.status.playing; }, 3600);
+    // The runner pauses itself at stopAtFrame (its last snapshot may still say playing).
+    runner->waitFor([&](const Snapshot& s) { return s.frame >= frames; }, 3600);
     runner.reset(); // a recorder writes its summary here: part of the cost
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
