@@ -19,6 +19,9 @@ packages=(
   python3-glad
   # headless video export (crowdsim run --video); PNG compression
   ffmpeg zlib1g-dev
+  # crowdsim report's figures (tools/report/crowd_report.py); the report test renders the
+  # page in a headless browser
+  python3-matplotlib chromium
 )
 
 missing=()
