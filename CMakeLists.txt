@@ -58,6 +58,9 @@ add_subdirectory(tools/assetgen)
 # their sibling folders, so a scenario's "../assets/..." glTF path still holds.
 install(TARGETS crowdsim crowdsim-fake-llm RUNTIME DESTINATION bin)
 install(DIRECTORY prompts assets scenarios DESTINATION share/crowdsim)
+# crowdsim report runs this script; under share/crowdsim at the path it has in the source
+# tree, so one dataPath("tools/report/crowd_report.py") finds it in both.
+install(PROGRAMS tools/report/crowd_report.py DESTINATION share/crowdsim/tools/report)
 
 enable_testing()
 add_subdirectory(tests)

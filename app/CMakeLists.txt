@@ -2,6 +2,7 @@ add_executable(crowdsim
   main.cpp
   run.cpp
   bench.cpp
+  report.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp
   gui/app.cpp

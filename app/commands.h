@@ -12,5 +12,7 @@ int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]
 /// crowdsim bench vision: first-person views/s and overview frames/s (app/bench_vision.cpp).
 int benchVision(int agents, int rounds, uint64_t seed, bool json);
 int benchLlmCommand(int argc, char** argv); ///< crowdsim bench llm [...] (bench_llm.cpp)
+/// crowdsim report RUN_DIR [--out FILE.html]: the run's HTML report (report.cpp).
+int reportCommand(int argc, char** argv);
 
 } // namespace crowd::app

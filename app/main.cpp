@@ -1,4 +1,4 @@
-// crowdsim: command-line entry point. The subcommands live in run.cpp and bench.cpp.
+// crowdsim: command-line entry point. The subcommands live in run.cpp, bench.cpp and report.cpp.
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -18,6 +18,7 @@ void usage(FILE* out) {
                  "                        [--video] [--video-every N] [--video-size WxH]\n"
                  "                        [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n"
                  "  crowdsim validate SCENARIO\n"
+                 "  crowdsim report RUN_DIR [--out FILE.html]   one self-contained HTML page about a run\n"
                  "  crowdsim bench steering [--agents N] [--frames F] [--seed S] [--threads T] [--json] [--no-baseline]\n"
                  "  crowdsim bench minds [--agents N] [--ticks T] [--seed S] [--json]\n"
                  "  crowdsim bench vision [--agents N] [--ticks ROUNDS] [--seed S] [--json]\n"
@@ -26,7 +27,8 @@ void usage(FILE* out) {
                  "\n"
                  "run writes scenario.json, trajectories.csv, metrics.csv, events.jsonl and\n"
                  "summary.json"
-                 " into DIR (default: out/<scenario file name>).\n");
+                 " into DIR (default: out/<scenario file name>); report reads that folder and\n"
+                 "writes RUN_DIR/report.html unless --out says otherwise.\n");
 }
 
 } // namespace
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
     if (cmd == "run") return crowd::app::runCommand(argc - 2, argv + 2);
     if (cmd == "validate") return crowd::app::validateCommand(argc - 2, argv + 2);
     if (cmd == "bench") return crowd::app::benchCommand(argc - 2, argv + 2);
+    if (cmd == "report") return crowd::app::reportCommand(argc - 2, argv + 2);
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
         usage(stdout);
         return 0;

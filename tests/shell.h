@@ -1,9 +1,13 @@
-// Running commands from tests: the crowdsim binary as users and scripts call it.
+// Running commands from tests: the crowdsim binary as users and scripts call it, and reading
+// what it wrote.
 #pragma once
 
 #include <doctest/doctest.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <sys/wait.h>
@@ -25,6 +29,14 @@ inline ShellResult shell(const std::string& command) {
     while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
     const int status = pclose(p);
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+/// The whole of a file a command wrote; empty when it cannot be read.
+inline std::string readAll(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
 }
 
 } // namespace crowd::test

@@ -1,5 +1,5 @@
 // cmake --install: the installed crowdsim runs from any working folder and finds the
-// prompts, scenarios and assets installed beside it, not the source tree's.
+// prompts, scenarios, assets and the report tool installed beside it, not the source tree's.
 #include <doctest/doctest.h>
 
 #include <csignal>
@@ -86,7 +86,8 @@ TEST_CASE("the installed crowdsim runs, validates and finds its prompts from out
     REQUIRE(inst.code == 0);
     for (const fs::path& f : {crowdsim, prefix / "bin" / "crowdsim-fake-llm", share / "prompts" / "dialog.v2.txt",
                               share / "prompts" / "movement.v2.txt", share / "prompts" / "repair.v2.txt", scene,
-                              share / "scenarios" / "schema.json", share / "assets" / "club_fair.gltf"})
+                              share / "scenarios" / "schema.json", share / "assets" / "club_fair.gltf",
+                              share / "tools" / "report" / "crowd_report.py"})
         CHECK_MESSAGE(fs::exists(f), f.string());
 
     {
@@ -100,6 +101,20 @@ TEST_CASE("the installed crowdsim runs, validates and finds its prompts from out
         INFO(r.out);
         CHECK(r.code == 0);
         CHECK(fs::exists(work / "o" / "summary.json"));
+    }
+    {
+        const ShellResult r = shell(in + quoted(crowdsim) + " report " + quoted(work / "o"));
+        INFO(r.out);
+        CHECK(r.code == 0);
+        CHECK(fs::exists(work / "o" / "report.html"));
+    }
+    {
+        // The report tool run is the installed one, and its exit status is the command's:
+        // spoil the installed copy and the command fails with the status it exits with.
+        const fs::path tool = share / "tools" / "report" / "crowd_report.py";
+        { std::ofstream(tool) << "import sys\nsys.exit(7)\n"; }
+        const ShellResult r = shell(in + quoted(crowdsim) + " report " + quoted(work / "o"));
+        CHECK(r.code == 7);
     }
     {
         // bench llm's default scene and prompts, with its in-process test server.
