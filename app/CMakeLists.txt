@@ -14,6 +14,7 @@ add_executable(crowdsim
   bench_record.cpp
   export.cpp
   bench.cpp
+  report.cpp
   gui.cpp ui_script.cpp
   gui/options.cpp
   gui/app.cpp

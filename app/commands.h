@@ -15,5 +15,7 @@ int guiCommand(int argc, char** argv);      ///< crowdsim [gui] [SCENARIO] [...]
 int benchVision(int agents, int rounds, uint64_t seed, bool json);
 int benchLlmCommand(int argc, char** argv); ///< crowdsim bench llm [...] (bench_llm.cpp)
 int benchRecord(int argc, char** argv);     ///< crowdsim bench record [...] (bench_record.cpp)
+/// crowdsim report RUN_DIR [--out FILE.html]: the run's HTML report (report.cpp).
+int reportCommand(int argc, char** argv);
 
 } // namespace crowd::app
