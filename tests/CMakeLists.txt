@@ -34,7 +34,8 @@ endforeach()
 # tsan preset): the sim thread, command posters and snapshot readers at once.
 if(CROWD_TSAN)
   set(CROWD_TSAN_SUITES runner edit llm_threads)
-  add_executable(crowd_tsan_tests main.cpp sim/world/runner_test.cpp sim/edit/edit_test.cpp llm/threads_test.cpp llm/fake_server.cpp)
+  add_executable(crowd_tsan_tests main.cpp sim/world/runner_test.cpp sim/world/rerun_test.cpp sim/edit/edit_test.cpp llm/threads_test.cpp
+                 llm/fake_server.cpp)
   target_include_directories(crowd_tsan_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR})
   target_include_directories(crowd_tsan_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(crowd_tsan_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -42,13 +42,6 @@ inline std::filesystem::path tempDir(const std::string& name) {
     return d;
 }
 
-inline std::string readAll(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
 /// Writes `sceneJson` to dir/scene.json (after checking it loads) and runs it for `frames`
 /// (no mind unless `flags` names one) into dir/`out`, which it returns; fails the test
 /// when the run fails.
