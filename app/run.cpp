@@ -20,6 +20,7 @@
 #include "app/commands.h"
 #include "app/run_files.h"
 #include "app/run_summary.h"
+#include "app/scenario_set.h"
 #include "app/run_render.h"
 #include "app/llm_cli.h"
 #include "llm/llm_brain.h"
@@ -96,6 +97,7 @@ int runCommand(int argc, char** argv) {
     RenderFlags renderFlags;
     LlmOptions llmOptions;
     std::shared_ptr<const RulePhrases> ruleWords; // --rule-phrases; null: built in
+    std::vector<std::string> sets; // --set KEY=VALUE, in order
     while (args.ok() && !args.done()) {
         if (renderFlags.parse(args)) continue;
         if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
@@ -113,6 +115,7 @@ int runCommand(int argc, char** argv) {
             if (v != "max" && (end == v.c_str() || *end || !(speed >= 0.01 && speed <= 1000)))
                 args.fail("--speed expects a factor in 0.01..1000 or max, got '" + v + "'");
         } else if (args.flag("--drain")) drainSeconds = double(args.integer("--drain", 0, 3600));
+        else if (args.flag("--set")) sets.push_back(args.value("--set"));
         else if (args.flag("--rule-phrases")) {
             RulePhrasesLoad load = loadRulePhrases(args.value("--rule-phrases"));
             if (!load.phrases) args.fail("--rule-phrases: " + load.error);
@@ -132,12 +135,30 @@ int runCommand(int argc, char** argv) {
                              "[--seed S] [--out DIR] [--threads T] [--every N]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--quiet]\n"
                              "       [--speed X|max] [--drain SECONDS]   (realtime: pace at X times the scene's fps)\n"
-                             "       [--rule-phrases FILE]   (the rule brain's words; default prompts/rule_phrases.json)\n%s%s",
+                             "       [--rule-phrases FILE]   (the rule brain's words; default prompts/rule_phrases.json)\n"
+                             "       [--set KEY=VALUE]...   (a scenario field by JSON pointer or dotted path, e.g. parameters.seed=4)\n%s%s",
                      args.error().c_str(), RenderFlags::usage(), llmUsage());
         return 2;
     }
 
-    ScenarioLoad load = loadScenarioFile(scenarioPath, seed);
+    ScenarioLoad load;
+    if (sets.empty()) {
+        load = loadScenarioFile(scenarioPath, seed);
+    } else {
+        // The overrides go into the file's JSON; the result is validated as the file would be.
+        std::ifstream in(scenarioPath, std::ios::binary);
+        nlohmann::ordered_json doc = in ? nlohmann::ordered_json::parse(in, nullptr, false) : nlohmann::ordered_json();
+        if (!in || doc.is_discarded()) {
+            std::fprintf(stderr, "crowdsim run: %s: %s\n", scenarioPath.c_str(), in ? "not valid JSON" : "cannot open");
+            return 1;
+        }
+        std::string error;
+        if (!applySets(doc, sets, &error)) {
+            std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+            return 2;
+        }
+        load = loadScenarioText(doc.dump(), scenarioPath, seed);
+    }
     if (!load.ok) return printLoadErrors(load);
     auto scenario = std::make_shared<const Scenario>(std::move(load.scenario));
     const Scenario& sc = *scenario;
@@ -278,6 +299,7 @@ int runCommand(int argc, char** argv) {
     nlohmann::ordered_json summary;
     summary["scenario"] = sc.name;
     summary["scenario_file"] = scenarioPath;
+    if (!sets.empty()) summary["set"] = sets;
     summary["seed"] = sc.params.seed;
     summary["agents"] = sc.agents.size();
     summary["frames"] = s.frame;
