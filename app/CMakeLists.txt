@@ -11,6 +11,7 @@ add_executable(crowdsim
   main.cpp
   run.cpp
   replay.cpp
+  sweep.cpp
   bench_record.cpp
   export.cpp
   bench.cpp

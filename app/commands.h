@@ -7,6 +7,7 @@ namespace crowd::app {
 
 int runCommand(int argc, char** argv);      ///< crowdsim run SCENARIO [...]
 int replayCommand(int argc, char** argv);   ///< crowdsim replay RUN_DIR [...] (replay.cpp)
+int sweepCommand(int argc, char** argv);    ///< crowdsim sweep SCENARIO --seeds ... (sweep.cpp)
 int validateCommand(int argc, char** argv); ///< crowdsim validate SCENARIO
 int exportCommand(int argc, char** argv);   ///< crowdsim export RUN_DIR --format pedpy [--out DIR] (export.cpp)
 int benchCommand(int argc, char** argv);    ///< crowdsim bench steering [...]

@@ -20,6 +20,9 @@ void usage(FILE* out) {
                  "                        [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n"
                  "  crowdsim replay RUN_DIR [--out DIR]   simulate a recorded run (run or app) again and\n"
                  "                        compare its trajectories: exit 0 identical, 1 different\n"
+                 "  crowdsim sweep SCENARIO --seeds 1-20 [--set KEY=V1,V2]... [--ablate dialogs] [--frames N]\n"
+                 "                        [--jobs J] --out DIR [--emit slurm|parallel]   every combination as a run\n"
+                 "  crowdsim sweep --aggregate DIR   the sweep's tables from finished run folders\n"
                  "  crowdsim validate SCENARIO\n"
                  "  crowdsim export RUN_DIR --format pedpy [--out DIR]   a run's trajectories and\n"
                  "                        walkable area for PedPy (default DIR: RUN_DIR)\n"
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
     if (cmd.size() > 5 && cmd.compare(cmd.size() - 5, 5, ".json") == 0) return crowd::app::guiCommand(argc - 1, argv + 1);
     if (cmd == "run") return crowd::app::runCommand(argc - 2, argv + 2);
     if (cmd == "replay") return crowd::app::replayCommand(argc - 2, argv + 2);
+    if (cmd == "sweep") return crowd::app::sweepCommand(argc - 2, argv + 2);
     if (cmd == "validate") return crowd::app::validateCommand(argc - 2, argv + 2);
     if (cmd == "export") return crowd::app::exportCommand(argc - 2, argv + 2);
     if (cmd == "bench") return crowd::app::benchCommand(argc - 2, argv + 2);

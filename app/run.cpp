@@ -98,6 +98,7 @@ int runCommand(int argc, char** argv) {
     LlmOptions llmOptions;
     std::shared_ptr<const RulePhrases> ruleWords; // --rule-phrases; null: built in
     std::vector<std::string> sets; // --set KEY=VALUE, in order
+    std::string ablate;            // --ablate dialogs: no dialog groups form (minds decide alone)
     while (args.ok() && !args.done()) {
         if (renderFlags.parse(args)) continue;
         if (args.flag("--frames")) frames = args.integer("--frames", 1, 100000000);
@@ -116,6 +117,7 @@ int runCommand(int argc, char** argv) {
                 args.fail("--speed expects a factor in 0.01..1000 or max, got '" + v + "'");
         } else if (args.flag("--drain")) drainSeconds = double(args.integer("--drain", 0, 3600));
         else if (args.flag("--set")) sets.push_back(args.value("--set"));
+        else if (args.flag("--ablate")) ablate = args.choice("--ablate", {"dialogs"});
         else if (args.flag("--rule-phrases")) {
             RulePhrasesLoad load = loadRulePhrases(args.value("--rule-phrases"));
             if (!load.phrases) args.fail("--rule-phrases: " + load.error);
@@ -136,7 +138,8 @@ int runCommand(int argc, char** argv) {
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--quiet]\n"
                              "       [--speed X|max] [--drain SECONDS]   (realtime: pace at X times the scene's fps)\n"
                              "       [--rule-phrases FILE]   (the rule brain's words; default prompts/rule_phrases.json)\n"
-                             "       [--set KEY=VALUE]...   (a scenario field by JSON pointer or dotted path, e.g. parameters.seed=4)\n%s%s",
+                             "       [--set KEY=VALUE]...   (a scenario field by JSON pointer or dotted path, e.g. parameters.seed=4)\n"
+                             "       [--ablate dialogs]   (no dialog groups form: the minds decide alone)\n%s%s",
                      args.error().c_str(), RenderFlags::usage(), llmUsage());
         return 2;
     }
@@ -178,6 +181,7 @@ int runCommand(int argc, char** argv) {
     WorldOptions options;
     options.threads = threads;
     options.schedule = scheduleName == "realtime" ? Schedule::Realtime : Schedule::Lockstep;
+    options.dialogs = ablate != "dialogs";
     auto world = World::create(scenario, &error, options);
     if (!world) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
@@ -300,6 +304,7 @@ int runCommand(int argc, char** argv) {
     summary["scenario"] = sc.name;
     summary["scenario_file"] = scenarioPath;
     if (!sets.empty()) summary["set"] = sets;
+    if (!ablate.empty()) summary["ablate"] = ablate;
     summary["seed"] = sc.params.seed;
     summary["agents"] = sc.agents.size();
     summary["frames"] = s.frame;
