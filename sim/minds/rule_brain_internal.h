@@ -50,8 +50,6 @@ uint64_t linesHash(const std::vector<DialogLine>& lines);
 // Text.
 
 std::string lower(std::string_view s);
-/// Position of `needle` in `lowerHay` ignoring ASCII case of the needle, without allocating.
-size_t findLowered(std::string_view lowerHay, std::string_view needle);
 /// Concatenation with one allocation.
 std::string cat(std::initializer_list<std::string_view> parts);
 bool contains(const std::vector<int>& v, int x);
@@ -67,7 +65,6 @@ std::string placeName(const RulePhrases& w, const Scenario& sc, int loc);
 /// "the west hall" (the `the_place` phrase), but a proper name ("The Night Watch") as it is.
 std::string theLoc(const RulePhrases& w, const Scenario& sc, int loc);
 std::string nameOf(const RulePhrases& w, const MindProfile& p);
-const AgentDef* agentById(const Scenario& sc, int id);
 std::string agentName(const RulePhrases& w, const Scenario& sc, int index);
 const char* mbtiName(int mbti);
 

@@ -24,13 +24,6 @@ std::string lower(std::string_view s) {
     return out;
 }
 
-size_t findLowered(std::string_view lowerHay, std::string_view needle) {
-    auto low = [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; };
-    auto it = std::search(lowerHay.begin(), lowerHay.end(), needle.begin(), needle.end(),
-                          [&](char h, char n) { return h == low(n); });
-    return it == lowerHay.end() && !needle.empty() ? std::string_view::npos : size_t(it - lowerHay.begin());
-}
-
 std::string cat(std::initializer_list<std::string_view> parts) {
     size_t n = 0;
     for (std::string_view p : parts) n += p.size();
@@ -90,15 +83,6 @@ std::string nameOf(const RulePhrases& w, const MindProfile& p) {
     Vars v;
     v.id = std::to_string(p.id);
     return say(w, Phrase::agent_unnamed, v);
-}
-
-const AgentDef* agentById(const Scenario& sc, int id) {
-    auto it = std::lower_bound(sc.agents.begin(), sc.agents.end(), id,
-                               [](const AgentDef& a, int v) { return a.id < v; });
-    if (it != sc.agents.end() && it->id == id) return &*it;
-    for (const AgentDef& a : sc.agents) // not sorted after all (built in code)
-        if (a.id == id) return &a;
-    return nullptr;
 }
 
 std::string agentName(const RulePhrases& w, const Scenario& sc, int index) {
