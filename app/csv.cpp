@@ -1,5 +1,6 @@
 #include "app/csv.h"
 
+#include <charconv>
 #include <istream>
 
 namespace crowd::app {
@@ -15,6 +16,20 @@ void appendCsvField(std::string& out, std::string_view field) {
         out += c;
     }
     out += '"';
+}
+
+void appendFixed(std::string& out, double v, int decimals) {
+    // Fixed notation of a double with up to 17 decimals needs at most 309 + 1 + 17 + sign
+    // characters; anything larger falls back to nothing less than the whole text.
+    char buffer[400];
+    const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed, decimals);
+    out.append(buffer, r.ptr);
+}
+
+void appendInt(std::string& out, long long v) {
+    char buffer[24];
+    const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
+    out.append(buffer, r.ptr);
 }
 
 bool CsvReader::next(std::vector<std::string>& fields) {

@@ -14,6 +14,13 @@ namespace crowd::app {
 /// Appends `field` to `out`, quoted when it needs to be (see above).
 void appendCsvField(std::string& out, std::string_view field);
 
+/// Appends `v` with exactly `decimals` digits after the point, as printf's "%.Nf" writes it
+/// (correctly rounded, "-0.0000" for a small negative), but several times faster: the run
+/// folder's tables write a few hundred numbers a frame on the sim thread. [decimals: 0-17]
+void appendFixed(std::string& out, double v, int decimals);
+/// Appends `v` in decimal, as printf's "%lld".
+void appendInt(std::string& out, long long v);
+
 /// Reads RFC 4180 records one by one. Records end with LF or CRLF (the last may end the
 /// input instead); a quoted field may hold commas, doubled quotes and line breaks.
 class CsvReader {

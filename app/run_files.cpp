@@ -1,11 +1,16 @@
 #include "app/run_files.h"
 
+#include <atomic>
 #include <cerrno>
 #include <cmath>
-#include <cstdarg>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <filesystem>
+#include <limits>
+#include <mutex>
+#include <thread>
 #include <utility>
 
 #include "app/csv.h"
@@ -23,25 +28,6 @@ std::string failure(const char* what, const std::string& path, int err) {
     std::string e = what;
     e.append(" ").append(path).append(": ").append(std::strerror(err));
     return e;
-}
-
-/// printf onto the end of `out`, however long the result (no fixed buffer cuts it).
-[[gnu::format(printf, 2, 3)]] void appendf(std::string& out, const char* format, ...) {
-    char small[256];
-    va_list args, again;
-    va_start(args, format);
-    va_copy(again, args);
-    const int n = std::vsnprintf(small, sizeof small, format, args);
-    va_end(args);
-    if (n > 0 && size_t(n) < sizeof small) {
-        out.append(small, size_t(n));
-    } else if (n > 0) {
-        const size_t at = out.size();
-        out.resize(at + size_t(n) + 1);
-        std::vsnprintf(out.data() + at, size_t(n) + 1, format, again);
-        out.resize(at + size_t(n));
-    }
-    va_end(again);
 }
 
 } // namespace
@@ -78,16 +64,116 @@ struct RunFiles::File {
     }
 };
 
+/// Frames and events copied from the world, not yet formatted: what the stepping thread
+/// hands the writer.
+struct RunFiles::Batch {
+    struct Row {
+        int agent, goal; ///< Agent id; goal location index in the frame's scenario, -1 none.
+        float x, y, vx, vy;
+    };
+    struct Frame {
+        int64_t frame;
+        double time, meanSpeed;
+        bool rows;                  ///< Whether the frame has trajectory rows.
+        size_t rowBegin, rowEnd;    ///< Its rows in `rows`.
+        size_t valueBegin, valueEnd; ///< Its metrics integers in `values`.
+        std::shared_ptr<const Scenario> scenario; ///< For the goals' names.
+    };
+    /// metrics.csv's integer columns after mean_speed; kEmpty for a fact or place now gone.
+    static constexpr long long kEmpty = std::numeric_limits<long long>::min();
+    std::vector<Frame> frames;
+    std::vector<Row> rows;
+    std::vector<long long> values;
+    std::vector<WorldEvent> events;
+    bool flush = false; ///< Whether the writer hands everything to the system after it.
+    bool empty() const { return frames.empty() && events.empty() && !flush; }
+};
+
+/// The writer thread: takes batches in order, formats them, writes them.
+class RunFiles::Writer {
+public:
+    explicit Writer(RunFiles& files) : mFiles(files), mThread([this] { loop(); }) {}
+    ~Writer() {
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            mStop = true;
+        }
+        mWork.notify_one();
+        mThread.join(); // after it wrote every batch queued
+    }
+    void push(std::unique_ptr<Batch> batch) {
+        std::unique_lock<std::mutex> lock(mutex);
+        mSpace.wait(lock, [&] { return mQueue.size() < size_t(kQueuedBatches); });
+        mQueue.push_back(std::move(batch));
+        ++mPushed;
+        lock.unlock();
+        mWork.notify_one();
+    }
+    /// Waits until every batch pushed so far was written.
+    void drain() {
+        std::unique_lock<std::mutex> lock(mutex);
+        const uint64_t target = mPushed;
+        mIdle.wait(lock, [&] { return mDone >= target; });
+    }
+    /// Set once a write failed; the message is RunFiles::mError, guarded by `mutex`.
+    std::atomic<bool> failed{false};
+    std::mutex mutex;
+
+private:
+    void loop() {
+        std::string text;
+        for (;;) {
+            std::unique_lock<std::mutex> lock(mutex);
+            mWork.wait(lock, [&] { return mStop || !mQueue.empty(); });
+            if (mQueue.empty()) return;
+            std::unique_ptr<Batch> batch = std::move(mQueue.front());
+            mQueue.pop_front();
+            lock.unlock();
+            mSpace.notify_one();
+            mFiles.writeBatch(*batch, text);
+            lock.lock();
+            ++mDone;
+            lock.unlock();
+            mIdle.notify_all();
+        }
+    }
+
+    RunFiles& mFiles;
+    std::condition_variable mWork, mSpace, mIdle;
+    std::deque<std::unique_ptr<Batch>> mQueue;
+    uint64_t mPushed = 0, mDone = 0;
+    bool mStop = false;
+    std::thread mThread; // last: it starts with every other member built
+};
+
 RunFiles::RunFiles() = default;
 RunFiles::~RunFiles() { close(); }
 
 bool RunFiles::write(File& file, const std::string& text) {
-    if (!mError.empty()) return false;
+    if (failed()) return false;
     if (!file.f || std::fwrite(text.data(), 1, text.size(), file.f) != text.size()) {
-        mError = failure("failed writing", file.path, errno);
+        setError(failure("failed writing", file.path, errno));
         return false;
     }
     return true;
+}
+
+void RunFiles::setError(std::string what) {
+    if (!mWriter) {
+        if (mError.empty()) mError = std::move(what);
+        return;
+    }
+    std::lock_guard<std::mutex> lock(mWriter->mutex);
+    if (mError.empty()) mError = std::move(what);
+    mWriter->failed = true;
+}
+
+bool RunFiles::failed() const { return mWriter ? mWriter->failed.load() : !mError.empty(); }
+
+std::string RunFiles::error() const {
+    if (!mWriter) return mError;
+    std::lock_guard<std::mutex> lock(mWriter->mutex);
+    return mError;
 }
 
 std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenario& sc,
@@ -142,11 +228,15 @@ std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenar
         *error = files->mError;
         return nullptr;
     }
+    for (File* file : {files->mTrajectories.get(), files->mMetrics.get(), files->mEvents.get()})
+        std::setvbuf(file->f, nullptr, _IOFBF, 1 << 16); // the writer's rows come a batch at a time
+    files->mBatch = std::make_unique<Batch>();
+    files->mWriter = std::make_unique<Writer>(*files);
     return files;
 }
 
 bool RunFiles::writeFrame(const World& world) {
-    if (!mError.empty()) return false;
+    if (failed() || !mWriter) return false;
     const Scenario& sc = world.scenario();
     const SimState& s = world.state();
     if (mMappedFor != world.scenarioPtr()) {
@@ -158,11 +248,15 @@ bool RunFiles::writeFrame(const World& world) {
         mLocationColumn.clear();
         for (const std::string& name : mLocationNames) mLocationColumn.push_back(sc.findLocation(name));
     }
-    const double dt = 1.0 / sc.params.fps;
-    const double t = double(s.frame) * dt;
+    Batch& b = *mBatch;
+    Batch::Frame fr;
+    fr.frame = s.frame;
+    fr.time = double(s.frame) * (1.0 / sc.params.fps);
+    fr.rows = s.frame % mOptions.every == 0;
+    fr.rowBegin = b.rows.size();
+    fr.scenario = mMappedFor;
     int active = 0, arrived = 0, mobile = 0, moving = 0;
     double frameSpeed = 0; // summed over the active mobile agents, standing ones included
-    mBuffer.clear();
     for (size_t i = 0; i < s.size(); ++i) {
         if (!s.active[i]) continue;
         ++active;
@@ -173,49 +267,101 @@ bool RunFiles::writeFrame(const World& world) {
             frameSpeed += speed;
             moving += speed > kMovingSpeed;
         }
-        if (s.frame % mOptions.every != 0) continue;
-        const int g = s.goal[i];
-        appendf(mBuffer, "%lld,%.3f,%d,%.4f,%.4f,%.4f,%.4f,", (long long)s.frame, t, sc.agents[i].id,
-                s.pos[i].x, s.pos[i].y, s.vel[i].x, s.vel[i].y);
-        if (g >= 0) appendCsvField(mBuffer, sc.locations[size_t(g)].name);
-        mBuffer += '\n';
+        if (fr.rows) b.rows.push_back({sc.agents[i].id, s.goal[i], s.pos[i].x, s.pos[i].y, s.vel[i].x, s.vel[i].y});
     }
-    if (!write(*mTrajectories, mBuffer)) return false;
-    mBuffer.clear();
-    appendf(mBuffer, "%lld,%.3f,%d,%d,%d,%d,%.4f,%d,%lld,%lld", (long long)s.frame, t, active, arrived,
-            mobile, moving, mobile ? frameSpeed / mobile : 0.0, world.stuckNow(),
-            (long long)s.counters.overlapEvents, (long long)s.counters.dialogs);
+    fr.rowEnd = b.rows.size();
+    fr.meanSpeed = mobile ? frameSpeed / mobile : 0.0;
+    fr.valueBegin = b.values.size();
     const MetricSample m = sampleMetrics(world);
-    mBuffer.append(",").append(std::to_string(m.walkingGroups));
-    mBuffer.append(",").append(std::to_string(m.largestGroup));
-    for (int f : mFactColumn) {
-        mBuffer += ',';
-        if (f >= 0) mBuffer += std::to_string(m.factKnowers[size_t(f)]);
-    }
-    for (int l : mLocationColumn) {
-        mBuffer += ',';
-        if (l >= 0) mBuffer += std::to_string(m.atLocation[size_t(l)]);
-    }
-    mBuffer += '\n';
+    for (long long v : {(long long)active, (long long)arrived, (long long)mobile, (long long)moving,
+                        (long long)world.stuckNow(), (long long)s.counters.overlapEvents,
+                        (long long)s.counters.dialogs, (long long)m.walkingGroups, (long long)m.largestGroup})
+        b.values.push_back(v);
+    for (int f : mFactColumn) b.values.push_back(f >= 0 ? m.factKnowers[size_t(f)] : Batch::kEmpty);
+    for (int l : mLocationColumn) b.values.push_back(l >= 0 ? m.atLocation[size_t(l)] : Batch::kEmpty);
+    fr.valueEnd = b.values.size();
+    b.frames.push_back(std::move(fr));
     mSpeedSum += frameSpeed;
     mSpeedCount += mobile;
-    return write(*mMetrics, mBuffer);
+    if (b.frames.size() >= size_t(kBatchFrames)) handOver();
+    return !failed();
 }
 
 bool RunFiles::writeEvents(const std::vector<WorldEvent>& events) {
-    mBuffer.clear();
-    for (const WorldEvent& e : events) mBuffer.append(eventJsonLine(e)).append("\n");
-    return write(*mEvents, mBuffer);
+    if (failed() || !mWriter) return false;
+    mBatch->events.insert(mBatch->events.end(), events.begin(), events.end());
+    return true;
+}
+
+void RunFiles::handOver() {
+    if (mBatch->empty()) return;
+    mWriter->push(std::exchange(mBatch, std::make_unique<Batch>()));
+}
+
+void RunFiles::writeBatch(const Batch& b, std::string& text) {
+    // The same text the rows had when the stepping thread wrote them with printf's "%.4f".
+    text.clear();
+    std::string frameTime;
+    for (const Batch::Frame& fr : b.frames) {
+        frameTime.clear();
+        appendInt(frameTime, (long long)fr.frame);
+        frameTime += ',';
+        appendFixed(frameTime, fr.time, 3);
+        frameTime += ',';
+        for (size_t r = fr.rowBegin; r < fr.rowEnd; ++r) {
+            const Batch::Row& row = b.rows[r];
+            text.append(frameTime);
+            appendInt(text, row.agent);
+            for (float v : {row.x, row.y, row.vx, row.vy}) {
+                text += ',';
+                appendFixed(text, v, 4);
+            }
+            text += ',';
+            if (row.goal >= 0) appendCsvField(text, fr.scenario->locations[size_t(row.goal)].name);
+            text += '\n';
+        }
+    }
+    if (!write(*mTrajectories, text)) return;
+    text.clear();
+    for (const Batch::Frame& fr : b.frames) {
+        appendInt(text, (long long)fr.frame);
+        text += ',';
+        appendFixed(text, fr.time, 3);
+        size_t v = fr.valueBegin;
+        for (int k = 0; k < 4; ++k) { // active, arrived, mobile, moving
+            text += ',';
+            appendInt(text, b.values[v++]);
+        }
+        text += ',';
+        appendFixed(text, fr.meanSpeed, 4);
+        for (; v < fr.valueEnd; ++v) {
+            text += ',';
+            if (b.values[v] != Batch::kEmpty) appendInt(text, b.values[v]);
+        }
+        text += '\n';
+    }
+    if (!write(*mMetrics, text)) return;
+    text.clear();
+    for (const WorldEvent& e : b.events) text.append(eventJsonLine(e)).append("\n");
+    if (!write(*mEvents, text)) return;
+    if (b.flush)
+        for (File* file : {mTrajectories.get(), mMetrics.get(), mEvents.get()})
+            if (std::fflush(file->f) != 0) return setError(failure("failed writing", file->path, errno));
 }
 
 bool RunFiles::flush() {
-    for (File* file : {mTrajectories.get(), mMetrics.get(), mEvents.get()})
-        if (mError.empty() && file && file->f && std::fflush(file->f) != 0)
-            mError = failure("failed writing", file->path, errno);
-    return mError.empty();
+    if (!mWriter) return mError.empty();
+    mBatch->flush = true;
+    handOver();
+    mWriter->drain();
+    return !failed();
 }
 
 bool RunFiles::close() {
+    if (mWriter) {
+        handOver();
+        mWriter.reset(); // joins the writer after its last batch: one thread from here on
+    }
     for (File* file : {mTrajectories.get(), mMetrics.get(), mEvents.get()})
         if (file) file->close(&mError);
     return mError.empty();

@@ -24,7 +24,11 @@ inline constexpr double kMovingSpeed = 0.1;
 
 /// One run folder's output files, open for writing.
 /// Thread rule: one thread at a time, the one that steps the World it reads (writeFrame
-/// reads the world's state, which only its owning thread may do while it runs).
+/// reads the world's state, which only its owning thread may do while it runs). Behind it,
+/// a writer thread of its own formats the rows and writes them: the stepping thread only
+/// copies a frame's numbers (a few microseconds), so neither number formatting nor a slow
+/// or full disk holds up the simulation. At most kQueuedBatches batches of kBatchFrames
+/// frames wait for the writer; past that the stepping thread waits, so nothing is dropped.
 class RunFiles {
 public:
     struct Options {
@@ -54,27 +58,42 @@ public:
     bool close();
 
     /// The first write error, naming the file ("failed writing DIR/metrics.csv: No space
-    /// left on device"); empty while all is well.
-    const std::string& error() const { return mError; }
+    /// left on device"); empty while all is well. The writer finds errors a little after
+    /// the frame that caused them; flush() and close() wait for it, so after them this is
+    /// the whole truth.
+    std::string error() const;
     const std::string& folder() const { return mFolder; }
     /// Mean speed over the agent-frames written so far of active mobile agents [m/s]
     /// (0 before any): the run's mean_speed_mps.
     double meanSpeed() const { return mSpeedCount ? mSpeedSum / double(mSpeedCount) : 0.0; }
 
+    static constexpr int kBatchFrames = 32;  ///< Frames handed to the writer at once.
+    static constexpr int kQueuedBatches = 8; ///< Batches that may wait for the writer.
+
 private:
     struct File;
+    struct Batch;
+    class Writer;
     RunFiles();
     bool write(File& file, const std::string& text);
+    /// Records the first error (from either thread).
+    void setError(std::string what);
+    bool failed() const;
+    /// Formats and writes a batch (on the writer thread; `text` is its scratch buffer).
+    void writeBatch(const Batch& b, std::string& text);
+    /// Hands the open batch to the writer (waiting while kQueuedBatches are queued).
+    void handOver();
 
     std::string mFolder;
-    std::string mError;
+    std::string mError; ///< Before the writer starts, and the writer's own (see Writer).
     Options mOptions;
     std::unique_ptr<File> mTrajectories, mMetrics, mEvents;
+    std::unique_ptr<Batch> mBatch; ///< Frames and events not yet handed over.
+    std::unique_ptr<Writer> mWriter;
     std::vector<std::string> mFactKeys, mLocationNames; ///< metrics.csv's columns, in order.
     /// The scenario the column maps below were made for, held so its address stays unique.
     std::shared_ptr<const sim::Scenario> mMappedFor;
     std::vector<int> mFactColumn, mLocationColumn; ///< Column -> its index there, -1 gone.
-    std::string mBuffer;   ///< One frame's text, reused.
     double mSpeedSum = 0;  ///< Speeds summed over agent-frames of active mobile agents [m/s].
     int64_t mSpeedCount = 0;
 };

@@ -33,13 +33,13 @@ endforeach()
 # The threaded suites again, in their own small binary, for the ThreadSanitizer build (the
 # tsan preset): the sim thread, command posters and snapshot readers at once.
 if(CROWD_TSAN)
-  set(CROWD_TSAN_SUITES runner edit llm_threads)
+  set(CROWD_TSAN_SUITES runner edit llm_threads app)
   add_executable(crowd_tsan_tests main.cpp sim/world/runner_test.cpp sim/world/rerun_test.cpp sim/edit/edit_test.cpp llm/threads_test.cpp
-                 llm/fake_server.cpp)
+                 llm/fake_server.cpp app/run_files_writer_test.cpp)
   target_include_directories(crowd_tsan_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR})
   target_include_directories(crowd_tsan_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(crowd_tsan_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(crowd_tsan_tests PRIVATE crowd_sim crowd_llm PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+  target_link_libraries(crowd_tsan_tests PRIVATE crowd_run_files crowd_sim crowd_llm PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
   crowd_warnings(crowd_tsan_tests)
   foreach(suite ${CROWD_TSAN_SUITES})
     add_test(NAME tsan_${suite} COMMAND crowd_tsan_tests --test-suite=${suite} --no-intro=true)
