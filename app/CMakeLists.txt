@@ -3,7 +3,7 @@
 # area of `crowdsim export`). A library of its own with nothing but crowd_sim beneath it,
 # so that the desktop app, `crowdsim run` and the tests write the same files, and no GL or
 # UI creeps in.
-add_library(crowd_run_files STATIC run_files.cpp run_summary.cpp scenario_set.cpp csv.cpp walkable_area.cpp)
+add_library(crowd_run_files STATIC run_files.cpp run_summary.cpp scenario_set.cpp csv.cpp walkable_area.cpp playback.cpp)
 target_link_libraries(crowd_run_files PUBLIC crowd_sim nlohmann_json::nlohmann_json)
 crowd_warnings(crowd_run_files)
 

@@ -102,4 +102,9 @@ using WorldEvent = std::variant<DialogEvent, DecisionEvent, ScenarioEventFired, 
 /// The event as one line of events.jsonl (no newline); the format is stable (DESIGN §13).
 std::string eventJsonLine(const WorldEvent& e);
 
+/// The event an events.jsonl line holds, the inverse of eventJsonLine (eventJsonLine of the
+/// result gives the line back); nullopt with `error` naming the field when it is not one.
+/// Lines come from files: anything may be in them.
+std::optional<WorldEvent> parseEventJsonLine(const std::string& line, std::string* error);
+
 } // namespace crowd::sim
