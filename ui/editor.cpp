@@ -279,6 +279,10 @@ void editorMenus(EditorState& ed, UiState& ui) {
         if (ImGui::MenuItem("Save as...", nullptr, false, ed.doc.valid() != nullptr)) ed.saveAsDialog = true;
         ed.items.note("file/save as");
         ImGui::Separator();
+        if (ImGui::MenuItem("Open run...")) ui.playback.openDialog = true;
+        ed.items.note("file/open run");
+        if (ImGui::MenuItem("Back to live run", nullptr, false, ui.playback.active)) ui.playback.closeRequested = true;
+        ImGui::Separator();
         if (ImGui::MenuItem("Quit")) guarded(ed, ui, "quit");
         ImGui::EndMenu();
     }

@@ -188,6 +188,72 @@ void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui,
     ImGui::End();
 }
 
+void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open) {
+    PlaybackUi& pb = ui.playback;
+    if (pb.openDialog) {
+        ImGui::OpenPopup("Open run");
+        pb.openDialog = false;
+    }
+    if (ImGui::BeginPopupModal("Open run", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        ImGui::TextUnformatted("A run folder (from crowdsim run, the app, replay or sweep):");
+        ImGui::SetNextItemWidth(420);
+        const bool enter = ImGui::InputText("##runfolder", &pb.openPath, ImGuiInputTextFlags_EnterReturnsTrue);
+        if ((ImGui::Button("Open") || enter) && !pb.openPath.empty()) {
+            pb.openRequest = pb.openPath;
+            ImGui::CloseCurrentPopup();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+        ImGui::EndPopup();
+    }
+    if (!pb.active) return;
+    if (!ImGui::Begin("Playback", open)) {
+        ImGui::End();
+        return;
+    }
+    ImGui::TextWrapped("%s", pb.folder.c_str());
+    if (ImGui::Button(pb.playing ? "Pause" : "Play")) {
+        if (!pb.playing && int64_t(pb.frame) >= pb.last) pb.frame = double(pb.first); // from the start again
+        pb.playing = !pb.playing;
+    }
+    items.note("playback/play");
+    ImGui::SameLine();
+    if (ImGui::Button("<")) pb.playing = false, pb.frame = std::max(double(pb.first), std::floor(pb.frame) - 1);
+    items.note("playback/back");
+    ImGui::SameLine();
+    if (ImGui::Button(">")) pb.playing = false, pb.frame = std::min(double(pb.last), std::floor(pb.frame) + 1);
+    items.note("playback/next");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(140);
+    ImGui::SliderFloat("speed", &pb.speed, 0.1f, 20.0f, "x%.1f", ImGuiSliderFlags_Logarithmic);
+    int frame = int(pb.frame);
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::SliderInt("##frame", &frame, int(pb.first), int(pb.last), "frame %d")) pb.frame = frame, pb.playing = false;
+    // The scenario events under the slider, as ticks a click jumps to.
+    const ImVec2 at = ImGui::GetCursorScreenPos();
+    const float width = ImGui::GetContentRegionAvail().x;
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    const double span = std::max<double>(1, double(pb.last - pb.first));
+    for (int64_t m : pb.markers) {
+        const float x = at.x + float(double(m - pb.first) / span) * width;
+        draw->AddLine(ImVec2(x, at.y), ImVec2(x, at.y + 8), IM_COL32(255, 170, 40, 255), 2);
+    }
+    ImGui::InvisibleButton("##markers", ImVec2(std::max(1.0f, width), 10));
+    items.note("playback/markers");
+    if (ImGui::IsItemClicked() && !pb.markers.empty()) {
+        const double clicked = double(pb.first) + double(ImGui::GetIO().MousePos.x - at.x) / width * span;
+        int64_t best = pb.markers.front();
+        for (int64_t m : pb.markers)
+            if (std::abs(double(m) - clicked) < std::abs(double(best) - clicked)) best = m;
+        pb.frame = double(best + 1), pb.playing = false; // the first frame that shows it
+    }
+    ImGui::Text("%.1f s of %.1f s   %zu scenario events   %zu logged events", snap.time,
+                double(pb.last) / std::max(1, pb.fps), pb.markers.size(), snap.log ? snap.log->size() : size_t(0));
+    if (ImGui::Button("Back to live run")) pb.closeRequested = true;
+    if (!pb.note.empty()) ImGui::TextWrapped("%s", pb.note.c_str());
+    ImGui::End();
+}
+
 void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open) {
     if (!ImGui::Begin("Agent", open)) {
         ImGui::End();
@@ -233,6 +299,8 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
         static std::string edit;
         static int editing = -1;
         if (editing != i) edit = m.state, editing = i;
+        // A played-back run is a record: nothing in it can be changed.
+        ImGui::BeginDisabled(ui.playback.active);
         ImGui::InputTextMultiline("##state", &edit, ImVec2(-1, 40));
         // Say what the text does: the rule brain writes it but decides from typed data only.
         if (snap.status.brain == "rule")
@@ -242,10 +310,12 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             set.text = edit;
             runner.intervene(std::move(set));
         }
+        ImGui::EndDisabled();
         ImGui::SameLine();
         ImGui::TextDisabled("now: %s", m.state.empty() ? "(empty)" : m.state.c_str());
     }
-    if (ImGui::CollapsingHeader("Steering (live)", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::CollapsingHeader(ui.playback.active ? "Steering (recorded)" : "Steering (live)", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::BeginDisabled(ui.playback.active);
         sim::SteeringParams p = snap.steer[i];
         bool changed = false;
         for (const sim::SteeringLimit& f : sim::kSteeringLimits) {
@@ -282,6 +352,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             set.cohesion = coh;
             runner.intervene(std::move(set));
         }
+        ImGui::EndDisabled();
     }
     if (ImGui::CollapsingHeader("First-person view", ImGuiTreeNodeFlags_DefaultOpen)) {
         if (ui.viewTexture && ui.viewWidth > 0) {

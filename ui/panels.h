@@ -75,7 +75,27 @@ struct LlmForm {
     bool shown = false;             ///< The form was open last frame (the window grows once when it opens).
 };
 
+/// A recorded run played back (File > Open run...): the app reads the run folder and hands the
+/// panels its snapshots; the panel sets the frame, the playing flag and the speed, and asks
+/// for the rest through the request fields. Plain values: crowd_ui does not read run folders.
+struct PlaybackUi {
+    bool active = false;            ///< A run is shown instead of the live one.
+    std::string folder;
+    int64_t first = 0, last = 0;    ///< Recorded frames.
+    double frame = 0;               ///< Shown frame (fractional while playing).
+    bool playing = false;
+    float speed = 1.0f;             ///< Recorded seconds per wall second. [Limit: 0.1..20]
+    int fps = 50;                   ///< Of the recorded run.
+    std::vector<int64_t> markers;   ///< Frames of the recorded scenario events.
+    std::string openRequest;        ///< Set by the panels: a run folder to open.
+    bool openDialog = false;        ///< The Open run dialog is shown.
+    std::string openPath;           ///< What it holds.
+    bool closeRequested = false;    ///< Back to the live run.
+    std::string note;               ///< What the app says of the record (limits, continue).
+};
+
 struct UiState {
+    PlaybackUi playback;
     int selected = -1;              ///< Agent index, -1 none.
     uint64_t selectedGeneration = 0;
     int hovered = -1;
@@ -116,6 +136,13 @@ struct UiState {
 /// a timeline with the frame, simulated time, the next decision tick and event markers.
 /// `items`: where a UI script finds run/play (Play or Pause).
 void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open);
+
+/// The recorded run's timeline: play, pause, speed, step, a slider to scrub any frame with
+/// the scenario events marked, and "Back to live run"; and the Open run
+/// dialog (shown whenever `ui.playback.openDialog`, even while no run is played).
+/// `items`: where a UI script finds playback/play, playback/back, playback/next and
+/// playback/markers (a click on the markers line jumps to the event nearest to it).
+void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open);
 
 /// The selected agent: profile, state, goal and path, steering weights and cohesion
 /// neighbours (editable live), history, latest dialog and decision texts, first-person view,

@@ -19,6 +19,7 @@
 #include "app/gui/minds.h"
 #include "app/gui/run_folder.h"
 #include "app/gui/panels_host.h"
+#include "app/playback.h"
 #include "app/gui/timing.h"
 #include "app/gui/viewport.h"
 #include "app/gui/viewport_scene.h"
@@ -90,6 +91,7 @@ void App::start(std::shared_ptr<const Scenario> scenario) {
     mPanels = std::make_unique<PanelsHost>(mOptions.brain != "rule" && mOptions.brain != "none", !mOptions.smokePng.empty());
     mClock = std::make_unique<FrameClock>();
     mClock->start();
+    if (!mOptions.play.empty()) mUi->playback.openRequest = mOptions.play;
 }
 
 int App::run() {
@@ -112,7 +114,9 @@ bool App::frame() {
     glfwPollEvents();
     mClock->beginFrame(mUi->fps);
     if (mOptions.quitAfter > 0 && mClock->secondsRunning() > mOptions.quitAfter) return false;
-    const std::shared_ptr<const Snapshot> snapPtr = mRunner->snapshot();
+    updatePlayback(mClock->frameMs().empty() ? 1.0 / 60 : mClock->frameMs().back() / 1000.0);
+    const std::shared_ptr<const Snapshot> snapPtr =
+        mPlayback ? mPlayback->at(int64_t(mUi->playback.frame)) : mRunner->snapshot();
     const Snapshot& snap = *snapPtr;
     mCamera->keepFramed(snap.scenario->bounds);
     mMinds->update(*mRunner, *snap.scenario, *mUi);
@@ -182,7 +186,7 @@ bool App::drawView(const Snapshot& snap, const WindowSize& size, float* scale) {
 
 void App::drawPanels(const Snapshot& snap, const WindowSize& size) {
     mPanels->menuBar(*snap.scenario, *mEditor, *mUi, *mViewScale);
-    ViewportInput::shortcuts(snap, *mRunner, *mUi);
+    if (!mPlayback) ViewportInput::shortcuts(snap, *mRunner, *mUi);
     mPanels->windows(snap, *mRunner, *mUi, *mEditor, float(size.width), float(size.height));
     ImGui::Render();
     mClock->lap(FrameClock::kPanels);
@@ -198,6 +202,49 @@ void App::finishDraw(const Snapshot& snap, const WindowSize& size, const Pointer
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     mClock->countTriangles(ImGui::GetDrawData()->TotalIdxCount / 3);
     mClock->lap(FrameClock::kImgui);
+}
+
+void App::updatePlayback(double frameSeconds) {
+    ui::PlaybackUi& pb = mUi->playback;
+    if (!pb.openRequest.empty()) {
+        std::string error;
+        auto opened = Playback::open(pb.openRequest, &error);
+        if (!opened) {
+            mUi->message(2, "cannot play " + pb.openRequest + ": " + error);
+        } else {
+            mPlayback = std::move(opened);
+            mRunner->pause(); // the live run waits behind the record
+            pb = ui::PlaybackUi{};
+            pb.active = true;
+            pb.folder = mPlayback->folder();
+            pb.first = mPlayback->firstFrame();
+            pb.last = mPlayback->lastFrame();
+            pb.frame = double(pb.first);
+            pb.fps = mPlayback->fps();
+            pb.markers = mPlayback->eventFrames();
+            pb.openPath = mPlayback->folder();
+            mUi->selected = -1;
+            mUi->message(0, "playing back " + pb.folder + " (frames " + std::to_string(pb.first) + "-" +
+                                std::to_string(pb.last) + ", nothing simulated)");
+        }
+        pb.openRequest.clear();
+    }
+    if (!mPlayback) return;
+    if (pb.closeRequested) {
+        mPlayback.reset();
+        const std::string path = pb.openPath;
+        pb = ui::PlaybackUi{};
+        pb.openPath = path;
+        mUi->selected = -1;
+        mUi->message(0, "back to the live run (paused)");
+        return;
+    }
+    if (pb.playing) {
+        // A long stall (a window drag) does not jump far ahead.
+        pb.frame += std::min(frameSeconds, 0.25) * pb.speed * pb.fps;
+        if (pb.frame >= double(pb.last)) pb.frame = double(pb.last), pb.playing = false;
+    }
+    pb.frame = std::clamp(pb.frame, double(pb.first), double(pb.last));
 }
 
 // Closing the window with unsaved edits asks first (not in scripted runs).
@@ -221,6 +268,17 @@ void App::updateTitle() {
 // Frame times, then what the editor holds and what the run did at exit (scripts and their
 // tests read it).
 void App::printExitReport() const {
+    if (mPlayback) {
+        // What the played-back record showed last (the GUI tests read it).
+        const std::shared_ptr<const Snapshot> shown = mPlayback->at(int64_t(mUi->playback.frame));
+        int fired = 0, changed = 0;
+        for (size_t i = 0; i < shown->log->size(); ++i) fired += std::holds_alternative<sim::ScenarioEventFired>(shown->log->at(i));
+        for (size_t o = 0; o < shown->objects.size(); ++o) changed += shown->objects[o].state != shown->scenario->objects[o].state;
+        std::printf("crowdsim gui: playback of %s at frame %lld of %lld-%lld: %zu events logged, %d scenario events, "
+                    "%d objects changed\n",
+                    mPlayback->folder().c_str(), (long long)shown->frame, (long long)mPlayback->firstFrame(),
+                    (long long)mPlayback->lastFrame(), shown->log->size(), fired, changed);
+    }
     const std::shared_ptr<const Snapshot> last = mRunner ? mRunner->snapshot() : nullptr;
     mClock->report(last ? last->agentCount() : size_t(0), last ? (long long)last->frame : 0LL, mViewScale->scale());
     const ui::EditorState& ed = *mEditor;

@@ -31,6 +31,7 @@ class Automation;
 class CameraControl;
 class FrameClock;
 class InspectorImages;
+class Playback;
 class Minds;
 class RunFolder;
 class PanelsHost;
@@ -64,6 +65,8 @@ private:
     void confirmClose();
     void updateTitle();
     void printExitReport() const;
+    /// Opens, advances, closes and continues the played-back run as the panels ask.
+    void updatePlayback(double frameSeconds);
 
     GLFWwindow* mWindow;
     GuiOptions mOptions;
@@ -87,6 +90,7 @@ private:
     std::shared_ptr<RunFolder> mRecord; ///< The session's run folder (the runner's recorder).
     std::unique_ptr<InspectorImages> mImages;
     std::unique_ptr<sim::SimRunner> mRunner;
+    std::unique_ptr<Playback> mPlayback; ///< A recorded run shown instead of the live one.
 };
 
 } // namespace crowd::app

@@ -44,6 +44,7 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
             if (o.brain != "rule" && o.brain != "none" && o.brain != "llm" && o.brain.rfind("replay:", 0) != 0)
                 args.fail("--brain expects rule, none, llm or replay:RUN_DIR, got '" + o.brain + "'");
         }
+        else if (args.flag("--play")) o.play = args.value("--play");
         else if (args.flag("--out")) {
             o.out = args.value("--out");
             if (args.ok() && o.out.empty()) args.fail("--out needs a folder name");
@@ -62,10 +63,12 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
         std::fprintf(stderr, "crowdsim gui: %s\nusage: crowdsim [gui] [SCENARIO] [--size WxH] [--paused]\n"
                              "       [--smoke PNG [--frames N]] [--select ID] [--quit-after SECONDS] [--script FILE]\n"
                              "       [--brain rule|none|llm|replay:RUN_DIR] [--schedule lockstep|realtime] [--show OVERLAYS]\n"
-                             "       [--render-scale PERCENT] [--rule-phrases FILE] [--out RUN_DIR]\n%s",
+                             "       [--render-scale PERCENT] [--rule-phrases FILE] [--out RUN_DIR] [--play RUN_DIR]\n%s",
                      args.error().c_str(), llmUsage());
         return false;
     }
+    // A run opened for playback brings its scene: the live run behind it is on the same one.
+    if (o.scenario.empty() && !o.play.empty()) o.scenario = (std::filesystem::path(o.play) / "scenario.json").string();
     if (o.scenario.empty()) o.scenario = defaultScenario();
     if (o.out.empty()) o.out = defaultRunFolder(o.scenario);
     return true;

@@ -32,6 +32,8 @@ struct GuiOptions {
     /// --out: the session's run folder (default out/gui-<scene>-<date-time>); it holds the
     /// run's files, its interventions and the minds' records (mind-N/).
     std::string out;
+    /// --play RUN_DIR: open this recorded run for playback at start (File > Open run...).
+    std::string play;
 };
 
 /// out/gui-<scene file name>-<YYYYmmdd-HHMMSS>: a new folder per session.

@@ -105,7 +105,15 @@ void PanelsHost::watchWindows(const Snapshot& snap, SimRunner& runner, ui::UiSta
                               float H) {
     ImGui::SetNextWindowPos(ImVec2(8, 30), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(430, 250), ImGuiCond_FirstUseEver);
-    if (mShowRun) ui::runControls(snap, runner, ui, ed.items, &mShowRun);
+    // A played-back run has the playback timeline where the live run has its controls.
+    if (ui.playback.active) {
+        bool open = true;
+        ui::playbackControls(snap, ui, ed.items, &open);
+        if (!open) ui.playback.closeRequested = true;
+    } else {
+        ui::playbackControls(snap, ui, ed.items, nullptr); // the Open run dialog only
+        if (mShowRun) ui::runControls(snap, runner, ui, ed.items, &mShowRun);
+    }
     ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(440, H - 70), ImGuiCond_FirstUseEver);
     if (mSmoke && ui.selected >= 0) mShowAgent = true;

@@ -365,3 +365,41 @@ quit
 }
 
 } // TEST_SUITE
+
+// A recorded run played back in the app without simulating: the timeline jumps to the
+// painting's fall and steps on, the scene shows what the record says, the live run behind
+// it stays where it was.
+TEST_CASE("under Xvfb: a recorded run is played back from its folder, scrubbed to its event and stepped") {
+    const fs::path dir = tempDir("playback");
+    const fs::path rec = dir / "rec";
+    Run r = shell(std::string(CROWDSIM_EXE) + " run " + std::string(CROWD_SOURCE_DIR) +
+                  "/scenarios/museum.json --frames 1200 --quiet --out " + rec.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const std::string script = R"(wait 5
+click playback/markers
+wait 2
+click playback/next
+click playback/next
+wait 2
+screenshot )" + (dir / "playback.png").string() + R"(
+quit
+)";
+    r = scripted(dir, "museum.json", script, "--paused --play " + rec.string() + " --out " + (dir / "live").string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    // The marker of the fall (frame 799: the painting, the surroundings and an announcement)
+    // shows from frame 800; two steps on: 802.
+    CHECK(r.out.find("playback of " + rec.string() + " at frame 802 of 0-1200") != std::string::npos);
+    CHECK(r.out.find("3 scenario events, 1 objects changed") != std::string::npos);
+    // Nothing was simulated behind it: the live run is still at its first frame.
+    CHECK(r.out.find("run at frame 0:") != std::string::npos);
+    CHECK(fs::file_size(dir / "playback.png") > 0);
+    // A folder that is not a run is named in the status line and the live run is shown.
+    r = scripted(dir, "museum.json", "wait 5\nquit\n", "--paused --play " + (dir / "nothing").string() +
+                                                          " --out " + (dir / "live2").string());
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("playback of") == std::string::npos);
+    fs::remove_all(dir);
+}
