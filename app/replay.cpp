@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 
 #include <nlohmann/json.hpp>
 
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/data_dir.h"
+#include "app/replay.h"
 #include "app/run_files.h"
 #include "llm/llm_brain.h"
 #include "sim/minds/rule_brain.h"
@@ -39,13 +39,19 @@ int64_t frameOf(const std::string& line) {
     return end != line.c_str() && *end == ',' ? f : -1;
 }
 
-/// Rows every N-th frame, as the recorded trajectories were written (`run --every N`).
+/// Rows every N-th frame, as the recorded trajectories were written (`run --every N`): the
+/// step between the first two frames with rows (a continued run's first is not frame 0).
 int64_t rowEvery(const fs::path& trajectories) {
     std::ifstream in(trajectories);
     std::string line;
     std::getline(in, line); // header
-    while (std::getline(in, line))
-        if (const int64_t f = frameOf(line); f > 0) return f;
+    int64_t first = -1;
+    while (std::getline(in, line)) {
+        const int64_t f = frameOf(line);
+        if (f < 0) continue;
+        if (first < 0) first = f;
+        else if (f > first) return f - first;
+    }
     return 1;
 }
 
@@ -60,6 +66,104 @@ int64_t endFrameOf(const fs::path& dir, const nlohmann::json& summary) {
 }
 
 } // namespace
+
+bool readRecordedRun(const fs::path& dir, RecordedRun* out, ScenarioVersions* versionsOut, std::string* error) {
+    // How it started: run.json (the app) or summary.json (crowdsim run).
+    nlohmann::json start, summary;
+    const bool hasSummary = fs::exists(dir / "summary.json");
+    if (hasSummary && !readJson(dir / "summary.json", &summary, error)) return false;
+    if (fs::exists(dir / "run.json")) {
+        if (!readJson(dir / "run.json", &start, error)) return false;
+    } else if (hasSummary) {
+        start = summary;
+    } else {
+        return *error = dir.string() + " holds neither run.json nor summary.json: not a run folder", false;
+    }
+    ScenarioLoad load = loadScenarioFile((dir / "scenario.json").string());
+    if (!load.ok)
+        return *error = load.errors.empty() ? (dir / "scenario.json").string() + ": cannot load" : load.errors[0].text(),
+               false;
+    RecordedRun run;
+    run.scenario = std::make_shared<const Scenario>(std::move(load.scenario));
+    run.brain = start.value("brain", std::string("rule"));
+    run.options.schedule =
+        start.value("schedule", std::string("lockstep")) == "realtime" ? Schedule::Realtime : Schedule::Lockstep;
+    run.options.threads = start.value("threads", 1);
+    run.endFrame = endFrameOf(dir, summary);
+    if (start.contains("continued_from")) {
+        const nlohmann::json& c = start["continued_from"];
+        if (!c.is_object() || !c.contains("folder") || !c["folder"].is_string() || !c.contains("frame") ||
+            !c["frame"].is_number_integer())
+            return *error = (dir / "run.json").string() + ": continued_from: expected {\"folder\": ..., \"frame\": N}",
+                   false;
+        run.continuedFrom = c["folder"].get<std::string>();
+        run.continuedAt = c["frame"].get<int64_t>();
+    }
+
+    // The interventions, each against the scenario in force when it was applied.
+    ScenarioVersions versions;
+    auto readVersion = [&](const std::string& file, std::string* why) -> std::shared_ptr<const Scenario> {
+        if (file.find("..") != std::string::npos || fs::path(file).is_absolute())
+            return *why = file + ": a scenario version must be a file in the run folder", nullptr;
+        ScenarioLoad v = loadScenarioFile((dir / file).string());
+        if (!v.ok) return *why = v.errors.empty() ? file + ": cannot load" : v.errors[0].text(), nullptr;
+        return versions[file] = std::make_shared<const Scenario>(std::move(v.scenario));
+    };
+    if (std::ifstream in(dir / "interventions.jsonl"); in) {
+        std::shared_ptr<const Scenario> current = run.scenario;
+        std::string line;
+        for (int n = 1; std::getline(in, line); ++n) {
+            if (line.empty()) continue;
+            int64_t frame = 0;
+            Intervention i;
+            if (!parseInterventionLine(line, *current, readVersion, &frame, &i, error)) {
+                *error = (dir / "interventions.jsonl").string() + " line " + std::to_string(n) + ": " + *error;
+                return false;
+            }
+            if (i.scenario) current = i.scenario;
+            run.interventions.push_back({frame, std::move(i)});
+        }
+    }
+    *out = std::move(run);
+    if (versionsOut) *versionsOut = std::move(versions);
+    return true;
+}
+
+bool rerunRecord(const fs::path& dir, const std::string& promptDir, int64_t stopAt, const RerunSink& sink,
+                 std::unique_ptr<World>* world, RecordedRun* runOut, ScenarioVersions* versions, std::string* error,
+                 int depth) {
+    RecordedRun run;
+    if (!readRecordedRun(dir, &run, versions, error)) return false;
+    std::unique_ptr<World> keep;
+    if (!run.continuedFrom.empty()) {
+        // A run continued from another's frame starts from that run's world there.
+        if (depth >= 16) return *error = dir.string() + ": runs continued from each other more than 16 deep", false;
+        std::string why;
+        if (!rerunRecord(run.continuedFrom, promptDir, run.continuedAt, RerunSink{}, &keep, nullptr, nullptr, &why,
+                         depth + 1))
+            return *error = dir.string() + " continues " + run.continuedFrom + ", which cannot be simulated again: " + why,
+                   false;
+    }
+    if (stopAt >= 0) run = truncatedRun(run, stopAt);
+    // The minds: the rule brain from its seed; a language model from its record.
+    std::string mindError;
+    BrainMaker makeBrain = [&](const std::string& name, const std::string& record, const Scenario&,
+                               uint64_t seed) -> std::unique_ptr<Brain> {
+        if (name == "rule") return std::make_unique<RuleBrain>(seed);
+        if (name == "none") return nullptr;
+        std::string from = name.rfind("replay:", 0) == 0 ? name.substr(7) : (dir / record).string();
+        std::string why;
+        auto b = llm::ReplayBrain::create(from, promptDir, &why);
+        if (!b && mindError.empty()) mindError = "the " + name + " mind cannot be replayed: " + why;
+        return b;
+    };
+    const bool ran = rerun(run, makeBrain, sink, error, &keep);
+    if (ran && !mindError.empty()) return *error = mindError, false;
+    if (!ran) return false;
+    if (world) *world = std::move(keep);
+    if (runOut) *runOut = std::move(run);
+    return true;
+}
 
 int replayCommand(int argc, char** argv) {
     Args args(argc, argv);
@@ -86,79 +190,12 @@ int replayCommand(int argc, char** argv) {
     if (promptDir.empty()) promptDir = dataPath("prompts");
     std::string error;
 
-    // How it started: run.json (the app) or summary.json (crowdsim run).
-    nlohmann::json start, summary;
-    const bool hasSummary = fs::exists(dir / "summary.json");
-    if (hasSummary && !readJson(dir / "summary.json", &summary, &error)) {
+    RecordedRun run;
+    ScenarioVersions versions;
+    if (!readRecordedRun(dir, &run, &versions, &error)) {
         std::fprintf(stderr, "crowdsim replay: %s\n", error.c_str());
         return 1;
     }
-    if (fs::exists(dir / "run.json")) {
-        if (!readJson(dir / "run.json", &start, &error)) {
-            std::fprintf(stderr, "crowdsim replay: %s\n", error.c_str());
-            return 1;
-        }
-    } else if (hasSummary) {
-        start = summary;
-    } else {
-        std::fprintf(stderr, "crowdsim replay: %s holds neither run.json nor summary.json: not a run folder\n",
-                     runDir.c_str());
-        return 1;
-    }
-    ScenarioLoad load = loadScenarioFile((dir / "scenario.json").string());
-    if (!load.ok) {
-        for (const ScenarioError& e : load.errors) std::fprintf(stderr, "crowdsim replay: %s\n", e.text().c_str());
-        return 1;
-    }
-    RecordedRun run;
-    run.scenario = std::make_shared<const Scenario>(std::move(load.scenario));
-    run.brain = start.value("brain", std::string("rule"));
-    run.options.schedule = start.value("schedule", std::string("lockstep")) == "realtime" ? Schedule::Realtime : Schedule::Lockstep;
-    run.options.threads = start.value("threads", 1);
-    run.endFrame = endFrameOf(dir, summary);
-
-    // The interventions, each against the scenario in force when it was applied.
-    std::map<std::string, std::shared_ptr<const Scenario>> versions;
-    auto readVersion = [&](const std::string& file, std::string* why) -> std::shared_ptr<const Scenario> {
-        if (file.find("..") != std::string::npos || fs::path(file).is_absolute())
-            return *why = file + ": a scenario version must be a file in the run folder", nullptr;
-        ScenarioLoad v = loadScenarioFile((dir / file).string());
-        if (!v.ok) return *why = v.errors.empty() ? file + ": cannot load" : v.errors[0].text(), nullptr;
-        return versions[file] = std::make_shared<const Scenario>(std::move(v.scenario));
-    };
-    if (std::ifstream in(dir / "interventions.jsonl"); in) {
-        std::shared_ptr<const Scenario> current = run.scenario;
-        std::string line;
-        for (int n = 1; std::getline(in, line); ++n) {
-            if (line.empty()) continue;
-            int64_t frame = 0;
-            Intervention i;
-            if (!parseInterventionLine(line, *current, readVersion, &frame, &i, &error)) {
-                std::fprintf(stderr, "crowdsim replay: %s line %d: %s\n", (dir / "interventions.jsonl").c_str(), n,
-                             error.c_str());
-                return 1;
-            }
-            if (i.scenario) current = i.scenario;
-            run.interventions.push_back({frame, std::move(i)});
-        }
-    }
-
-    // The minds: the rule brain from its seed; a language model from its record.
-    bool mindFailed = false;
-    BrainMaker makeBrain = [&](const std::string& name, const std::string& record, const Scenario&,
-                               uint64_t seed) -> std::unique_ptr<Brain> {
-        if (name == "rule") return std::make_unique<RuleBrain>(seed);
-        if (name == "none") return nullptr;
-        std::string from = name.rfind("replay:", 0) == 0 ? name.substr(7) : (dir / record).string();
-        std::string why;
-        auto b = llm::ReplayBrain::create(from, promptDir, &why);
-        if (!b) {
-            std::fprintf(stderr, "crowdsim replay: the %s mind cannot be replayed: %s\n", name.c_str(), why.c_str());
-            mindFailed = true;
-        }
-        return b;
-    };
-
     RunFiles::Options fileOptions;
     fileOptions.every = rowEvery(dir / "trajectories.csv");
     std::unique_ptr<RunFiles> files = RunFiles::open(outDir, *run.scenario, fileOptions, &error);
@@ -186,10 +223,10 @@ int replayCommand(int argc, char** argv) {
         w.drainLog(events);
         files->writeEvents(events);
     };
-    const bool ran = rerun(run, makeBrain, sink, &error);
+    const bool ran = rerunRecord(dir, promptDir, -1, sink, nullptr, &run, &versions, &error);
     const bool written = files->close();
-    if (!ran || mindFailed) {
-        std::fprintf(stderr, "crowdsim replay: %s\n", ran ? "a mind could not be replayed" : error.c_str());
+    if (!ran) {
+        std::fprintf(stderr, "crowdsim replay: %s\n", error.c_str());
         return 1;
     }
     if (!written) {

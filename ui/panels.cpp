@@ -249,6 +249,11 @@ void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, 
     }
     ImGui::Text("%.1f s of %.1f s   %zu scenario events   %zu logged events", snap.time,
                 double(pb.last) / std::max(1, pb.fps), pb.markers.size(), snap.log ? snap.log->size() : size_t(0));
+    if (ImGui::Button("Continue from here")) pb.continueRequested = true;
+    items.note("playback/continue");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("a live run from this frame: the record simulated again up to it (exact in lockstep)");
+    ImGui::SameLine();
     if (ImGui::Button("Back to live run")) pb.closeRequested = true;
     if (!pb.note.empty()) ImGui::TextWrapped("%s", pb.note.c_str());
     ImGui::End();

@@ -91,6 +91,7 @@ struct PlaybackUi {
     bool openDialog = false;        ///< The Open run dialog is shown.
     std::string openPath;           ///< What it holds.
     bool closeRequested = false;    ///< Back to the live run.
+    bool continueRequested = false; ///< A live run from the shown frame.
     std::string note;               ///< What the app says of the record (limits, continue).
 };
 
@@ -138,10 +139,10 @@ struct UiState {
 void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open);
 
 /// The recorded run's timeline: play, pause, speed, step, a slider to scrub any frame with
-/// the scenario events marked, and "Back to live run"; and the Open run
+/// the scenario events marked, "Continue from here" and "Back to live run"; and the Open run
 /// dialog (shown whenever `ui.playback.openDialog`, even while no run is played).
-/// `items`: where a UI script finds playback/play, playback/back, playback/next and
-/// playback/markers (a click on the markers line jumps to the event nearest to it).
+/// `items`: where a UI script finds playback/play, playback/back, playback/next,
+/// playback/continue and playback/markers (a click on the markers line jumps to the event nearest to it).
 void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open);
 
 /// The selected agent: profile, state, goal and path, steering weights and cohesion

@@ -19,7 +19,9 @@
 #include "app/gui/minds.h"
 #include "app/gui/run_folder.h"
 #include "app/gui/panels_host.h"
+#include "app/data_dir.h"
 #include "app/playback.h"
+#include "app/replay.h"
 #include "app/gui/timing.h"
 #include "app/gui/viewport.h"
 #include "app/gui/viewport_scene.h"
@@ -104,8 +106,8 @@ int App::run() {
     if (mRecord && !mRecord->error().empty())
         std::fprintf(stderr, "crowdsim gui: the run folder is incomplete: %s\n", mRecord->error().c_str());
     else if (mRecord)
-        std::printf("crowdsim gui: run recorded in %s/ (crowdsim replay %s simulates it again)\n", mOptions.out.c_str(),
-                    mOptions.out.c_str());
+        std::printf("crowdsim gui: run recorded in %s/ (crowdsim replay %s simulates it again)\n",
+                    mRecord->folder().c_str(), mRecord->folder().c_str());
     return mStatus;
 }
 
@@ -239,12 +241,60 @@ void App::updatePlayback(double frameSeconds) {
         mUi->message(0, "back to the live run (paused)");
         return;
     }
+    if (pb.continueRequested) {
+        pb.continueRequested = false;
+        continueFromPlayback();
+        return;
+    }
     if (pb.playing) {
         // A long stall (a window drag) does not jump far ahead.
         pb.frame += std::min(frameSeconds, 0.25) * pb.speed * pb.fps;
         if (pb.frame >= double(pb.last)) pb.frame = double(pb.last), pb.playing = false;
     }
     pb.frame = std::clamp(pb.frame, double(pb.first), double(pb.last));
+}
+
+void App::continueFromPlayback() {
+    ui::PlaybackUi& pb = mUi->playback;
+    const int64_t frame = int64_t(pb.frame);
+    const std::string from = fs::absolute(mPlayback->folder()).lexically_normal().string();
+    // The record simulated again to the shown frame (exact in lockstep), on this thread: a
+    // few seconds at most for the paper's scenes; the window waits meanwhile.
+    std::unique_ptr<World> world;
+    RecordedRun run;
+    std::string error;
+    if (!rerunRecord(from, dataPath("prompts"), frame, RerunSink{}, &world, &run, nullptr, &error)) {
+        mUi->message(2, "cannot continue from frame " + std::to_string(frame) + ": " + error);
+        return;
+    }
+    RunnerOptions ro;
+    mMinds->configure(ro, *mUi);
+    ro.speed = mOptions.speed;
+    ro.world = world->options();
+    // Beside the session's own run folder, named after the frame it starts from.
+    const std::string out = mOptions.out + "-from-" + std::to_string(frame);
+    auto record = std::make_shared<RunFolder>(out, (fs::path(from) / "scenario.json").string(), ro.brainName,
+                                              ro.world.schedule, ro.world.threads);
+    record->continuesFrom(from, frame);
+    ro.recorder = record;
+    // The world keeps the record's mind when the app runs the same kind (the rule brain
+    // goes on from its state, exactly); a recorded language model is replaced by the app's.
+    const bool sameMind = run.brain == ro.brainName && (run.brain == "rule" || run.brain == "none");
+    mRunner.reset(); // the live run ends here and writes its summary
+    if (mRecord && !mRecord->error().empty()) mUi->message(2, "the previous run folder is incomplete: " + mRecord->error());
+    mRunner = SimRunner::adopt(std::move(world), ro, &error);
+    if (!mRunner) { // cannot happen with a world in hand; keep a live run anyway
+        mUi->message(2, "cannot continue: " + error);
+        return;
+    }
+    if (!sameMind) mRunner->setBrain(ro.brainName, ro.brain);
+    mRecord = record;
+    // The editor holds the continued run's scene from now on, as an untitled document.
+    ui::editorInit(*mEditor, mRunner->snapshot()->scenario ? *mRunner->snapshot()->scenario : *run.scenario, "");
+    mPlayback.reset();
+    pb = ui::PlaybackUi{};
+    mUi->selected = -1;
+    mUi->message(0, "continuing " + from + " from frame " + std::to_string(frame) + " (paused), recording into " + out + "/");
 }
 
 // Closing the window with unsaved edits asks first (not in scripted runs).

@@ -67,6 +67,8 @@ private:
     void printExitReport() const;
     /// Opens, advances, closes and continues the played-back run as the panels ask.
     void updatePlayback(double frameSeconds);
+    /// A live run from the played-back frame: the record simulated again up to it.
+    void continueFromPlayback();
 
     GLFWwindow* mWindow;
     GuiOptions mOptions;

@@ -39,6 +39,7 @@ void RunFolder::worldBuilt(const World& world) {
     start["brain"] = mBrain;
     start["schedule"] = mSchedule == Schedule::Realtime ? "realtime" : "lockstep";
     start["threads"] = mThreads;
+    if (!mContinuedFrom.empty()) start["continued_from"] = {{"folder", mContinuedFrom}, {"frame", mContinuedAt}};
     char stamp[32];
     const std::time_t now = std::time(nullptr);
     std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", std::localtime(&now));

@@ -30,6 +30,10 @@ public:
     void logged(const std::vector<sim::WorldEvent>& events) override;
     void runEnded(const sim::World& world) override;
 
+    /// This run continues the run in `folder` from its `frame` (the app's "Continue from
+    /// here"): run.json says so, and replay simulates that run to that frame first. Call
+    /// before the runner starts.
+    void continuesFrom(std::string folder, int64_t frame) { mContinuedFrom = std::move(folder), mContinuedAt = frame; }
     const std::string& folder() const { return mFolder; }
     /// The first write error, naming the file; empty while all is well (any thread may ask
     /// after the run ended; during the run, only the sim thread).
@@ -39,7 +43,8 @@ private:
     void fail(const std::string& what);
     std::string writeScenarioVersion(const sim::Scenario& sc);
 
-    std::string mFolder, mScenarioFile, mBrain, mError;
+    std::string mFolder, mScenarioFile, mBrain, mError, mContinuedFrom;
+    int64_t mContinuedAt = 0;
     sim::Schedule mSchedule;
     int mThreads;
     std::unique_ptr<RunFiles> mFiles;

@@ -14,7 +14,23 @@ std::shared_ptr<const Scenario> seeded(std::shared_ptr<const Scenario> sc, uint6
 
 } // namespace
 
-bool rerun(const RecordedRun& run, const BrainMaker& makeBrain, const RerunSink& sink, std::string* error) {
+RecordedRun truncatedRun(const RecordedRun& run, int64_t frame) {
+    using Kind = Intervention::Kind;
+    RecordedRun out = run;
+    out.interventions.clear();
+    size_t lastRebuild = 0; // one past it
+    for (size_t i = 0; i < run.interventions.size(); ++i) {
+        const Kind k = run.interventions[i].second.kind;
+        if (k == Kind::Reset || k == Kind::Load || k == Kind::Schedule) lastRebuild = i + 1;
+    }
+    for (size_t i = 0; i < run.interventions.size(); ++i)
+        if (i < lastRebuild || run.interventions[i].first <= frame) out.interventions.push_back(run.interventions[i]);
+    out.endFrame = frame;
+    return out;
+}
+
+bool rerun(const RecordedRun& run, const BrainMaker& makeBrain, const RerunSink& sink, std::string* error,
+           std::unique_ptr<World>* continued) {
     using Kind = Intervention::Kind;
     std::shared_ptr<const Scenario> scenario = run.scenario; // as edits leave it (a reset restarts from it)
     WorldOptions options = run.options;
@@ -36,7 +52,13 @@ bool rerun(const RecordedRun& run, const BrainMaker& makeBrain, const RerunSink&
         if (sink.worldBuilt) sink.worldBuilt(*world);
         return true;
     };
-    if (!build(scenario, seed)) return false;
+    if (continued && *continued) {
+        world = std::move(*continued);
+        seed = world->scenario().params.seed;
+        if (sink.worldBuilt) sink.worldBuilt(*world);
+    } else if (!build(scenario, seed)) {
+        return false;
+    }
     size_t next = 0;
     const size_t count = run.interventions.size();
     for (;;) {
@@ -77,7 +99,10 @@ bool rerun(const RecordedRun& run, const BrainMaker& makeBrain, const RerunSink&
         }
         // The last world ends where the record ends; earlier ones where their rebuild was.
         const bool last = next >= count;
-        if (last && world->state().frame >= run.endFrame) return true;
+        if (last && world->state().frame >= run.endFrame) {
+            if (continued) *continued = std::move(world);
+            return true;
+        }
         if (!last && run.interventions[next].first < world->state().frame) {
             *error = "frame " + std::to_string(run.interventions[next].first) +
                      ": interventions out of order (the world is already at frame " +

@@ -25,6 +25,26 @@ std::unique_ptr<SimRunner> SimRunner::start(std::shared_ptr<const Scenario> scen
     return r;
 }
 
+std::unique_ptr<SimRunner> SimRunner::adopt(std::unique_ptr<World> world, RunnerOptions options, std::string* error) {
+    if (!world) return *error = "no world to continue", nullptr;
+    std::unique_ptr<SimRunner> r(new SimRunner());
+    r->mOptions = std::move(options);
+    r->mStatus.playing = r->mOptions.playing;
+    r->mStatus.speed = r->mOptions.speed;
+    r->mStatus.brain = r->mOptions.brainName;
+    r->mStatus.schedule = world->options().schedule;
+    r->mOptions.world.schedule = world->options().schedule;
+    r->mStatus.seed = world->scenario().params.seed;
+    world->setViewSource(r->mOptions.views, r->mOptions.viewImages);
+    world->setAbortFlag(&r->mAbort);
+    r->mScenario = world->scenarioPtr();
+    r->mWorld = std::move(world);
+    if (r->mOptions.recorder) r->mOptions.recorder->worldBuilt(*r->mWorld);
+    r->publish({});
+    r->mThread = std::thread([p = r.get()] { p->loop(); });
+    return r;
+}
+
 SimRunner::~SimRunner() {
     {
         std::lock_guard<std::mutex> lock(mMutex);

@@ -75,6 +75,11 @@ public:
     /// set when the world cannot be built.
     static std::unique_ptr<SimRunner> start(std::shared_ptr<const Scenario> scenario,
                                             RunnerOptions options, std::string* error);
+    /// Starts the sim thread on a world built elsewhere, as it stands (its frame, mind and
+    /// state: a run continued from a recorded one's frame). Its scenario is the one a reset
+    /// restarts from; options.brain makes the mind of rebuilt worlds only. Null with `error`
+    /// when `world` is null.
+    static std::unique_ptr<SimRunner> adopt(std::unique_ptr<World> world, RunnerOptions options, std::string* error);
     /// Stops the sim thread and joins it.
     ~SimRunner();
     SimRunner(const SimRunner&) = delete;

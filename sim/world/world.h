@@ -125,6 +125,7 @@ public:
 
     const Scenario& scenario() const { return *mScenario; }
     const std::shared_ptr<const Scenario>& scenarioPtr() const { return mScenario; }
+    const WorldOptions& options() const { return mOptions; }
     const SimState& state() const { return mState; }
     const NavMesh& navMesh() const { return *mNav; }
     const SystemTimes& times() const { return mTimes; }

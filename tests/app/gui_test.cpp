@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "render/image.h"
 #include "sim/scenario/scenario.h"
 #include "tests/llm/fake_server.h"
@@ -76,6 +78,16 @@ click windows/metrics
 click menu/windows
 click windows/agent
 )";
+
+// The museum run headless for 1200 frames (past the painting's fall at 799) into dir/rec.
+fs::path recordMuseum(const fs::path& dir) {
+    const fs::path rec = dir / "rec";
+    const Run r = shell(std::string(CROWDSIM_EXE) + " run " + std::string(CROWD_SOURCE_DIR) +
+                        "/scenarios/museum.json --frames 1200 --quiet --out " + rec.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    return rec;
+}
 
 } // namespace
 
@@ -371,11 +383,8 @@ quit
 // it stays where it was.
 TEST_CASE("under Xvfb: a recorded run is played back from its folder, scrubbed to its event and stepped") {
     const fs::path dir = tempDir("playback");
-    const fs::path rec = dir / "rec";
-    Run r = shell(std::string(CROWDSIM_EXE) + " run " + std::string(CROWD_SOURCE_DIR) +
-                  "/scenarios/museum.json --frames 1200 --quiet --out " + rec.string());
-    INFO(r.out);
-    REQUIRE(r.code == 0);
+    const fs::path rec = recordMuseum(dir);
+    Run r;
     const std::string script = R"(wait 5
 click playback/markers
 wait 2
@@ -401,5 +410,42 @@ quit
     INFO(r.out);
     CHECK(r.code == 0);
     CHECK(r.out.find("playback of") == std::string::npos);
+    fs::remove_all(dir);
+}
+
+// "Continue from here": a live run from the played-back frame, the record simulated again up
+// to it; its own run folder says so, and replay simulates both parts bit for bit.
+TEST_CASE("under Xvfb: a played-back run continues live from the shown frame and replays identically") {
+    const fs::path dir = tempDir("continue");
+    const fs::path rec = recordMuseum(dir);
+    Run r;
+    const std::string script = R"(wait 5
+click playback/markers
+wait 2
+click playback/continue
+wait 5
+click run/play
+wait-sim 1000
+quit
+)";
+    const fs::path live = dir / "live";
+    r = scripted(dir, "museum.json", script, "--paused --play " + rec.string() + " --out " + live.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const fs::path continued = dir / "live-from-800";
+    REQUIRE(fs::exists(continued / "run.json"));
+    const nlohmann::json start = nlohmann::json::parse(crowd::test::readAll(continued / "run.json"));
+    CHECK(start["continued_from"]["frame"] == 800);
+    // The continued run's rows start at the frame it continued from, and match the record
+    // there: the same world.
+    const std::string recorded = crowd::test::readAll(rec / "trajectories.csv"), ours = crowd::test::readAll(continued / "trajectories.csv");
+    const std::string row800 = "\n800,16.000,";
+    REQUIRE(recorded.find(row800) != std::string::npos);
+    REQUIRE(ours.find(row800) != std::string::npos);
+    CHECK(recorded.substr(recorded.find(row800), 2000) == ours.substr(ours.find(row800), 2000));
+    r = shell(std::string(CROWDSIM_EXE) + " replay " + continued.string());
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("replay: trajectories identical") != std::string::npos);
     fs::remove_all(dir);
 }

@@ -174,6 +174,28 @@ TEST_CASE("a lockstep run driven by hand is simulated again bit for bit from its
     CHECK_MESSAGE(firstDiff == again.size(), "first difference at generation " << again[firstDiff].generation << " frame "
                                                                             << again[firstDiff].frame);
     CHECK(recorded.size() == 1 + 1100 + 1 + 400); // two worlds: frames 0..1100 and 0..400
+
+    // Continued from frame 250 of its last world ("Continue from here"): the record up to
+    // there gives that very world, and a runner that adopts it goes on as the record did.
+    const RecordedRun upTo = truncatedRun(run, 250);
+    CHECK(upTo.interventions.size() == run.interventions.size()); // all before the reset, none after
+    std::unique_ptr<World> kept;
+    REQUIRE_MESSAGE(rerun(upTo, [](const std::string& n, const std::string&, const Scenario& s, uint64_t seed) { return ruleOrNone(n, s, seed); },
+                          RerunSink{}, &error, &kept),
+                    error);
+    REQUIRE(kept);
+    CHECK(kept->state().frame == 250);
+    CHECK(recorded[1 + 1100 + 250].frame == 250);
+    CHECK(kept->hash() == recorded[1 + 1100 + 250].hash);
+    RunnerOptions again2;
+    again2.brainName = "rule";
+    auto adopted = SimRunner::adopt(std::move(kept), again2, &error);
+    REQUIRE_MESSAGE(adopted, error);
+    CHECK(adopted->snapshot()->frame == 250);
+    adopted->stepFrames(150);
+    auto last = adopted->waitFor([](const Snapshot& x) { return x.frame == 400; }, 120);
+    REQUIRE(last->frame == 400);
+    CHECK(last->hash == recorded.back().hash);
 }
 
 TEST_CASE("an intervention line naming what the scenario lacks is refused with its field") {
