@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Builds the release binaries, runs the threaded suites under ThreadSanitizer and the whole
 # test suite under AddressSanitizer and UndefinedBehaviorSanitizer. Ends with ctest's summary; exit status is ctest's.
+# The sanitizer builds use -O1 -g1 (CMakePresets.json): line tables are all a sanitizer's
+# report needs, and they compile in about two thirds of the time of -O2 -g; the ASan suites
+# run two at a time (every suite passes on a loaded machine: no test is timed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
