@@ -61,6 +61,8 @@ install(DIRECTORY prompts assets scenarios DESTINATION share/crowdsim)
 # crowdsim report runs this script; under share/crowdsim at the path it has in the source
 # tree, so one dataPath("tools/report/crowd_report.py") finds it in both.
 install(PROGRAMS tools/report/crowd_report.py DESTINATION share/crowdsim/tools/report)
+# The sweep page's half, which crowd_report.py imports from its own folder.
+install(FILES tools/report/sweep_report.py DESTINATION share/crowdsim/tools/report)
 
 enable_testing()
 add_subdirectory(tests)

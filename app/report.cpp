@@ -1,7 +1,8 @@
-// crowdsim report RUN_DIR [--out FILE.html]: one self-contained HTML page about a run folder.
-// The page is made by tools/report/crowd_report.py (its figures are matplotlib's, which has
-// no C++ counterpart in Debian); this command finds the script where the other shipped files
-// are (app/data_dir.h), runs it with Python 3 and returns its exit status.
+// crowdsim report RUN_DIR|SWEEP_DIR [--out FILE.html]: one self-contained HTML page about a
+// run folder, or about a sweep folder (one holding sweep.json). The page is made by
+// tools/report/crowd_report.py (its figures are matplotlib's, which has no C++ counterpart
+// in Debian); runReportTool finds the script where the other shipped files are
+// (app/data_dir.h), runs it with Python 3 and returns its exit status.
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/data_dir.h"
+#include "app/report_tool.h"
 
 extern char** environ;
 
@@ -24,7 +26,8 @@ namespace crowd::app {
 
 namespace {
 
-const char* kUsage = "usage: crowdsim report RUN_DIR [--out FILE.html]   (default: RUN_DIR/report.html)\n";
+const char* kUsage = "usage: crowdsim report RUN_DIR|SWEEP_DIR [--out FILE.html]\n"
+                     "       (default: RUN_DIR/report.html; a folder crowdsim sweep wrote: SWEEP_DIR/sweep_report.html)\n";
 
 /// The Python to run: $CROWD_PYTHON when set; else Debian's /usr/bin/python3, the
 /// interpreter the python3-matplotlib package installs for (a python3 earlier on PATH, such
@@ -37,44 +40,23 @@ std::string pythonProgram() {
 
 } // namespace
 
-int reportCommand(int argc, char** argv) {
-    Args a(argc, argv);
-    std::string runDir, out;
-    while (!a.done() && a.ok()) {
-        if (a.flag("--out")) {
-            out = a.value("--out");
-        } else if (a.peek() == "--help" || a.peek() == "-h") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (a.peek().size() > 1 && a.peek()[0] == '-') {
-            a.fail("unknown option '" + a.peek() + "'");
-        } else if (runDir.empty()) {
-            runDir = a.next();
-        } else {
-            a.fail("one RUN_DIR only, got '" + runDir + "' and '" + a.peek() + "'");
-        }
-    }
-    if (a.ok() && runDir.empty()) a.fail("needs RUN_DIR, the folder crowdsim run wrote");
-    if (!a.ok()) {
-        std::fprintf(stderr, "crowdsim report: %s\n%s", a.error().c_str(), kUsage);
-        return 2;
-    }
-
+int runReportTool(const std::vector<std::string>& toolArgs, const char* who) {
     const std::string script = dataPath("tools/report/crowd_report.py");
     if (access(script.c_str(), R_OK) != 0) {
-        std::fprintf(stderr, "crowdsim report: cannot read the report tool %s: %s (reinstall crowdsim)\n",
-                     script.c_str(), std::strerror(errno));
+        std::fprintf(stderr, "%s: cannot read the report tool %s: %s (reinstall crowdsim)\n", who, script.c_str(),
+                     std::strerror(errno));
         return 1;
     }
     const std::string python = pythonProgram();
     // An argument vector, no shell: a folder name with spaces or quotes reaches the script as
-    // it is. "--" ends the options, so a RUN_DIR is never taken for one.
+    // it is.
     std::vector<std::string> args = {python, script};
-    if (!out.empty()) args.insert(args.end(), {"--out", out});
-    args.insert(args.end(), {"--", runDir});
+    args.insert(args.end(), toolArgs.begin(), toolArgs.end());
     std::vector<char*> cargs;
     for (std::string& s : args) cargs.push_back(s.data());
     cargs.push_back(nullptr);
+    // What this process printed so far comes before the script's lines, in a pipe too.
+    std::fflush(nullptr);
 
     // As system() does: while the script runs, Ctrl-C is the script's to handle (it exits
     // and we report its status), so ignore it here but give the child the default action.
@@ -104,19 +86,48 @@ int reportCommand(int argc, char** argv) {
     sigaction(SIGQUIT, &oldQuit, nullptr);
     if (spawned != 0) {
         std::fprintf(stderr,
-                     "crowdsim report: cannot run %s: %s. The report needs Python 3 with matplotlib: on Debian install "
+                     "%s: cannot run %s: %s. The report needs Python 3 with matplotlib: on Debian install "
                      "the packages python3 and python3-matplotlib (tools/setup.sh does), or set CROWD_PYTHON to such "
                      "a Python\n",
-                     python.c_str(), std::strerror(spawned));
+                     who, python.c_str(), std::strerror(spawned));
         return 1;
     }
     if (WIFEXITED(status)) return WEXITSTATUS(status);
     if (WIFSIGNALED(status)) {
-        std::fprintf(stderr, "crowdsim report: %s %s was killed by signal %d (%s)\n", python.c_str(), script.c_str(),
+        std::fprintf(stderr, "%s: %s %s was killed by signal %d (%s)\n", who, python.c_str(), script.c_str(),
                      WTERMSIG(status), strsignal(WTERMSIG(status)));
         return 128 + WTERMSIG(status);
     }
     return 1;
+}
+
+int reportCommand(int argc, char** argv) {
+    Args a(argc, argv);
+    std::string runDir, out;
+    while (!a.done() && a.ok()) {
+        if (a.flag("--out")) {
+            out = a.value("--out");
+        } else if (a.peek() == "--help" || a.peek() == "-h") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else if (a.peek().size() > 1 && a.peek()[0] == '-') {
+            a.fail("unknown option '" + a.peek() + "'");
+        } else if (runDir.empty()) {
+            runDir = a.next();
+        } else {
+            a.fail("one RUN_DIR only, got '" + runDir + "' and '" + a.peek() + "'");
+        }
+    }
+    if (a.ok() && runDir.empty()) a.fail("needs RUN_DIR, the folder crowdsim run (or crowdsim sweep) wrote");
+    if (!a.ok()) {
+        std::fprintf(stderr, "crowdsim report: %s\n%s", a.error().c_str(), kUsage);
+        return 2;
+    }
+    // "--" ends the script's options, so a RUN_DIR is never taken for one.
+    std::vector<std::string> args;
+    if (!out.empty()) args.insert(args.end(), {"--out", out});
+    args.insert(args.end(), {"--", runDir});
+    return runReportTool(args, "crowdsim report");
 }
 
 } // namespace crowd::app

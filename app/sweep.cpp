@@ -2,8 +2,9 @@
 // its own run folder, run in parallel on the local cores (each a `crowdsim run` process),
 // then one table: sweep.csv (a row per run: its settings and the key figures of its
 // summary) and sweep_summary.csv (per setting, each figure's mean with a 95% interval
-// across seeds). --emit writes the same runs as a Slurm job array or a GNU parallel job list
-// for a cluster; --aggregate builds the tables from finished folders wherever they ran.
+// across seeds), and a page of them, sweep_report.html (the report tool's, with plots).
+// --emit writes the same runs as a Slurm job array or a GNU parallel job list for a cluster;
+// --aggregate builds the tables and the page from finished folders wherever they ran.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -25,6 +26,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/csv.h"
+#include "app/report_tool.h"
 
 extern char** environ;
 
@@ -112,7 +114,9 @@ double t95(int df) {
 }
 
 /// Builds sweep.csv and sweep_summary.csv from the manifest's folders; prints the summary.
-int aggregate(const fs::path& dir) {
+/// Returns 1 when a run is missing or the tables could not be made (*written says which).
+int aggregate(const fs::path& dir, bool* written) {
+    *written = false;
     std::ifstream in(dir / "sweep.json");
     const Json manifest = in ? Json::parse(in, nullptr, false) : Json();
     if (!in || manifest.is_discarded() || !manifest.contains("runs")) {
@@ -223,7 +227,22 @@ int aggregate(const fs::path& dir) {
         return 1;
     }
     std::printf("tables: %s/sweep.csv, %s/sweep_summary.csv\n", dir.c_str(), dir.c_str());
+    *written = true;
     return missing ? 1 : 0;
+}
+
+/// The tables, then their page (sweep_report.html, by the report tool). The exit status is
+/// the tables': the page is a view of them, and a machine without matplotlib (a cluster
+/// node, say) still has a complete sweep; the tool's message above says why it was skipped.
+int tablesAndReport(const fs::path& dir) {
+    bool written = false;
+    const int tables = aggregate(dir, &written);
+    if (!written) return tables;
+    const int report = runReportTool({"--", dir.string()}, "crowdsim sweep");
+    if (report != 0)
+        std::fprintf(stderr, "crowdsim sweep: report %s skipped (the reason is above); the tables are complete\n",
+                     (dir / "sweep_report.html").c_str());
+    return tables;
 }
 
 /// Runs the commands, `jobs` at a time, each with its output in its folder's run.log.
@@ -322,7 +341,7 @@ int sweepCommand(int argc, char** argv) {
                      args.error().c_str());
         return 2;
     }
-    if (!aggregateDir.empty()) return aggregate(aggregateDir);
+    if (!aggregateDir.empty()) return tablesAndReport(aggregateDir);
 
     // Every combination: the baseline and each ablation, × every setting, × every seed.
     const fs::path dir(outDir);
@@ -345,6 +364,9 @@ int sweepCommand(int argc, char** argv) {
     Json manifest;
     manifest["scenario"] = scenarioAbs;
     manifest["set_keys"] = setKeys;
+    // Once for the sweep page's settings table (each run's command has them too).
+    manifest["frames"] = frames;
+    manifest["brain"] = brain;
     manifest["runs"] = Json::array();
     std::vector<std::vector<std::string>> commands;
     std::vector<fs::path> logs;
@@ -393,7 +415,7 @@ int sweepCommand(int argc, char** argv) {
         return 0;
     }
     const int failed = runAll(commands, logs, jobs);
-    const int tables = aggregate(dir);
+    const int tables = tablesAndReport(dir);
     return failed ? 1 : tables;
 }
 

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/image.h"
+#include "tests/app/cli.h"
 #include "tests/llm/fake_server.h"
 #include "tests/shell.h"
 
@@ -111,12 +112,8 @@ void checkSelfContained(const std::string& page) {
         CHECK_MESSAGE(page.find(tag) == std::string::npos, "the page holds " << tag);
 }
 
-/// Headless chromium draws the page at 1280 x 4000; the screenshot is decoded and looked at
-/// in eight bands of 500 rows. Each must hold something that is not white (text, tables,
-/// figures): a page whose images fail to decode leaves its lower bands white. The lower
-/// half is the figures (the summary table fills the top), so each of its bands must also
-/// hold colour: plot lines, bars and maps, which text and tables do not have.
-void checkRenders(const fs::path& page, const fs::path& dir) {
+/// Headless chromium's screenshot of the page in a window of 1280 x `height`, decoded.
+crowd::render::Pixels screenshot(const fs::path& page, const fs::path& dir, int height) {
     REQUIRE_MESSAGE(shell("command -v chromium").code == 0,
                     "chromium is missing: install the Debian package chromium (tools/setup.sh does)");
     const fs::path png = dir / "screenshot.png";
@@ -125,7 +122,8 @@ void checkRenders(const fs::path& page, const fs::path& dir) {
         // once. The timeout only stops a hung browser; a loaded machine gets ten minutes.
         const ShellResult r = shell("HOME=" + shellWord(dir) + " timeout 600 chromium --headless --disable-gpu --no-sandbox "
                                     "--user-data-dir=" + shellWord(dir / "chromium-profile") + " --hide-scrollbars "
-                                    "--screenshot=" + shellWord(png) + " --window-size=1280,4000 " + shellWord(fileUrl(page)));
+                                    "--screenshot=" + shellWord(png) + " --window-size=1280," + std::to_string(height) +
+                                    " " + shellWord(fileUrl(page)));
         INFO(r.out);
         REQUIRE(r.code == 0);
     }
@@ -133,7 +131,17 @@ void checkRenders(const fs::path& page, const fs::path& dir) {
     std::string error;
     REQUIRE_MESSAGE(crowd::render::readPng(png.string(), img, &error), error);
     REQUIRE(img.width == 1280);
-    REQUIRE(img.height == 4000);
+    REQUIRE(img.height == height);
+    return img;
+}
+
+/// Headless chromium draws the page at 1280 x 4000; the screenshot is looked at in eight
+/// bands of 500 rows. Each must hold something that is not white (text, tables,
+/// figures): a page whose images fail to decode leaves its lower bands white. The lower
+/// half is the figures (the summary table fills the top), so each of its bands must also
+/// hold colour: plot lines, bars and maps, which text and tables do not have.
+void checkRenders(const fs::path& page, const fs::path& dir) {
+    const crowd::render::Pixels img = screenshot(page, dir, 4000);
     for (int band = 0; band < 8; ++band) {
         long ink = 0, coloured = 0, all = 0;
         for (int y = band * 500; y < band * 500 + 500; ++y)
@@ -148,6 +156,27 @@ void checkRenders(const fs::path& page, const fs::path& dir) {
         if (band >= 4)
             CHECK_MESSAGE(colourShare > 0.003, "band " << band << " of the screenshot has no figure (" << colourShare * 100 << "% coloured)");
     }
+}
+
+/// How many plots the browser drew in the screenshot: a matplotlib axes' frame has a top and
+/// a bottom edge, rows holding a dark grey run at least 250 px long (text, table borders and
+/// the page's coloured rules have none; an image that failed to decode draws no frame).
+size_t plotFrames(const crowd::render::Pixels& img) {
+    size_t edges = 0;
+    bool previous = false;
+    for (int y = 0; y < img.height; ++y) {
+        int run = 0, longest = 0;
+        for (int x = 0; x < img.width; ++x) {
+            const uint8_t* p = &img.data[(size_t(y) * img.width + x) * img.channels];
+            const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
+            run = hi < 128 && hi - lo < 30 ? run + 1 : 0;
+            longest = std::max(longest, run);
+        }
+        const bool edge = longest >= 250;
+        edges += edge && !previous; // a line drawn two rows thick is one edge
+        previous = edge;
+    }
+    return edges / 2;
 }
 
 /// The section of the page with this id (up to the next one).
@@ -252,6 +281,100 @@ TEST_CASE("an LLM run: requests, failures by kind, latency and tokens from llm.j
         CHECK_MESSAGE(llm.find("<td>" + kind + "</td><td>" + std::to_string(n.get<int>()) + "</td>") != std::string::npos, kind);
     CHECK(llm.find("prompt tokens</th><td>" + std::to_string(stats["prompt_tokens"].get<long long>()) + " ") != std::string::npos);
     CHECK(count(llm, "<img") == 1); // latency and tokens
+    fs::remove_all(dir);
+}
+
+TEST_CASE("sweep: its page holds the settings, failed runs, a plot and a table of means per figure; a browser draws it") {
+    const fs::path dir = tempDir("sweep");
+    const fs::path sweep = dir / "sweep";
+    // 3 seeds x 2 decision intervals x (baseline, no dialogs): 12 short runs of the club fair.
+    ShellResult r = shell(kExe + " sweep '" + CROWD_SOURCE_DIR + "/scenarios/club_fair.json' --seeds 1-3 --set "
+                          "parameters.decision_interval=50,100 --ablate dialogs --frames 300 --jobs 2 --out " + shellWord(sweep));
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const fs::path page = sweep / "sweep_report.html"; // written at the end of the sweep
+    CHECK(r.out.find("wrote " + fs::absolute(page).string()) != std::string::npos);
+    REQUIRE(fs::exists(page));
+    const std::string html = readAll(page);
+    for (const char* id : {"settings", "runs", "figures"}) CHECK_MESSAGE(!section(html, id).empty(), "no section " << id);
+    checkSelfContained(html);
+    const std::string settings = section(html, "settings");
+    for (const char* row : {"<th>seeds</th><td>1-3 (3 seeds)</td>", "<th>--set parameters.decision_interval</th><td>50, 100</td>",
+                            "<th>ablations</th><td>no dialogs (beside the baseline)</td>", "<th>frames</th><td>300</td>",
+                            "<th>brain</th><td>rule</td>", "<th>runs</th><td>12: 4 settings × 3 seeds</td>"})
+        CHECK_MESSAGE(settings.find(row) != std::string::npos, row);
+    CHECK(section(html, "runs").find("12 runs: 12 finished.") != std::string::npos);
+
+    // Every figure of sweep.csv that differs between the runs has its plot and its table;
+    // one that is the same in every run is named once with its value.
+    const auto table = crowd::test::parseCsv(readAll(sweep / "sweep.csv"));
+    REQUIRE(table.size() == 13);
+    const size_t status = crowd::test::column(table[0], "status");
+    std::vector<std::string> drawn;
+    for (size_t c = status + 1; c < table[0].size(); ++c) {
+        bool differs = false;
+        for (size_t i = 2; i < table.size(); ++i) differs |= table[i][c] != table[1][c];
+        if (differs) drawn.push_back(table[0][c]);
+        else CHECK(section(html, "figures").find(table[0][c] + " " + table[1][c]) != std::string::npos);
+    }
+    // The ablation and the decision interval change these (wall_seconds too, by chance).
+    for (const char* name : {"dialogs", "decisions", "mean_speed_mps"})
+        CHECK_MESSAGE(std::find(drawn.begin(), drawn.end(), name) != drawn.end(), name);
+    CHECK(count(html, "src=\"data:image/png;base64,") == drawn.size());
+    auto block = [&](const std::string& name) {
+        const size_t start = html.find("<div class=\"figure\" id=\"figure-" + name + "\">");
+        if (start == std::string::npos) return std::string();
+        const size_t end = std::min(html.find("<div class=\"figure\"", start + 1), html.find("</section>", start));
+        return html.substr(start, end - start);
+    };
+    for (const std::string& name : drawn) CHECK_MESSAGE(count(block(name), "<img") == 1, name);
+    // The table rows hold sweep_summary.csv's numbers as it writes them: runs, mean, interval.
+    const auto summary = crowd::test::parseCsv(readAll(sweep / "sweep_summary.csv"));
+    int rows = 0;
+    for (size_t i = 1; i < summary.size(); ++i) {
+        const auto& s = summary[i];
+        if (std::find(drawn.begin(), drawn.end(), s[1]) == drawn.end()) continue;
+        const size_t eq = s[0].find(" parameters.decision_interval=");
+        REQUIRE(eq != std::string::npos);
+        const std::string row = "<tr><td>" + s[0].substr(0, eq) + "</td><td>" + s[0].substr(s[0].find('=') + 1) +
+                                "</td><td class=\"num\">" + s[2] + "</td><td class=\"num mean\">" + s[3] + "</td><td>[" +
+                                s[4] + ", " + s[5] + "]</td>";
+        CHECK_MESSAGE(block(s[1]).find(row) != std::string::npos, row);
+        ++rows;
+    }
+    CHECK(rows == int(drawn.size()) * 4); // four settings each
+    // The browser draws every plot (the window is taller than the page).
+    CHECK(plotFrames(screenshot(page, dir, 6000)) == drawn.size());
+
+    // crowdsim report SWEEP_DIR makes the same page, here elsewhere.
+    r = report(shellWord(sweep) + " --out " + shellWord(dir / "again.html"));
+    CHECK(r.code == 0);
+    CHECK(readAll(dir / "again.html") == html);
+    // A run that failed: its folder without summary.json, its log's last line as the reason.
+    fs::remove(sweep / "run-0005" / "summary.json");
+    std::ofstream(sweep / "run-0005" / "run.log") << "crowdsim run: the disk is full (made up)\n";
+    r = shell(kExe + " sweep --aggregate " + shellWord(sweep));
+    CHECK(r.code == 1); // as the tables say: a run is missing
+    const std::string runs = section(readAll(page), "runs");
+    CHECK(runs.find("12 runs: 11 finished, 1 missing.") != std::string::npos);
+    CHECK(runs.find("<td>run-0005</td><td class=\"num\">2</td><td>baseline parameters.decision_interval=100</td><td>missing</td>"
+                    "<td>no summary.json; run.log ends: crowdsim run: the disk is full (made up)</td>") != std::string::npos);
+
+    // Folders that are not a finished sweep are refused by the file they lack.
+    fs::create_directories(dir / "bad");
+    fs::copy_file(sweep / "sweep.json", dir / "bad" / "sweep.json");
+    r = report(shellWord(dir / "bad"));
+    CHECK(r.code == 1);
+    CHECK(r.out.find((dir / "bad" / "sweep.csv").string() + ": not found (crowdsim sweep --aggregate") != std::string::npos);
+    std::ofstream(dir / "bad" / "sweep.csv") << "run,seed\nrun-0001,1\n";
+    std::ofstream(dir / "bad" / "sweep_summary.csv") << "setting,figure,runs,mean,ci95_low,ci95_high,min,max\n";
+    r = report(shellWord(dir / "bad"));
+    CHECK(r.code == 1);
+    CHECK(r.out.find((dir / "bad" / "sweep.csv").string() + ": no column 'ablate'") != std::string::npos);
+    std::ofstream(dir / "bad" / "sweep.json") << "{\"runs\": 3}\n";
+    r = report(shellWord(dir / "bad"));
+    CHECK(r.code == 1);
+    CHECK(r.out.find((dir / "bad" / "sweep.json").string() + ": not a sweep manifest") != std::string::npos);
     fs::remove_all(dir);
 }
 

@@ -87,7 +87,7 @@ TEST_CASE("the installed crowdsim runs, validates and finds its prompts from out
     for (const fs::path& f : {crowdsim, prefix / "bin" / "crowdsim-fake-llm", share / "prompts" / "dialog.v2.txt",
                               share / "prompts" / "movement.v2.txt", share / "prompts" / "repair.v2.txt", scene,
                               share / "scenarios" / "schema.json", share / "assets" / "club_fair.gltf",
-                              share / "tools" / "report" / "crowd_report.py"})
+                              share / "tools" / "report" / "crowd_report.py", share / "tools" / "report" / "sweep_report.py"})
         CHECK_MESSAGE(fs::exists(f), f.string());
 
     {

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""crowd_report: one self-contained HTML page about a crowdsim run folder.
+"""crowd_report: one self-contained HTML page about a crowdsim run folder or sweep folder.
 
-    python3 crowd_report.py RUN_DIR [--out FILE.html]      (or: crowdsim report RUN_DIR)
+    python3 crowd_report.py RUN_DIR|SWEEP_DIR [--out FILE.html]   (or: crowdsim report DIR)
 
 Reads what `crowdsim run` wrote (scenario.json, trajectories.csv, metrics.csv, events.jsonl,
 summary.json and, with --brain llm, llm.jsonl) and writes one HTML file (default
 RUN_DIR/report.html) whose figures are inline base64 PNGs: no other file, no network, so the
-page can be mailed or archived on its own. Exit status: 0 written, 1 a bad or unreadable run
-folder (the message names the file), 2 a usage error.
+page can be mailed or archived on its own. A folder holding sweep.json is a `crowdsim sweep`
+folder: its page (default SWEEP_DIR/sweep_report.html) is sweep_report.py's, beside this
+file. Exit status: 0 written, 1 a bad or unreadable folder (the message names the file),
+2 a usage error.
 """
 
 import argparse
@@ -83,10 +85,13 @@ def read_jsonl(path):
     return out
 
 
-def read_csv_columns(path, wanted):
-    """The columns named in `wanted` ({name: int or float}) of a CSV file with a header, as
-    typed arrays (8 bytes a value: a thousand agents' trajectories are millions of them).
-    Fields are read with the csv module, so quoted names (with commas or quotes) are fine."""
+def read_csv_columns(path, wanted, others=None):
+    """The columns named in `wanted` ({name: int, float, str or another conversion}) of a CSV
+    file with a header, numbers as typed arrays (8 bytes a value: a thousand agents'
+    trajectories are millions of them), text as lists. With `others` (a conversion), every
+    other column of the header too, after the wanted ones in the header's order (a sweep's
+    table has a column per figure its runs had). Fields are read with the csv module, so
+    quoted names (with commas or quotes) are fine."""
     try:
         with open(path, newline="", encoding="utf-8") as f:
             reader = csv.reader(f)
@@ -98,8 +103,11 @@ def read_csv_columns(path, wanted):
             missing = [name for name in wanted if name not in index]
             if missing:
                 raise ReportError(f"{path}: no column {', '.join(repr(m) for m in missing)} in the header")
+            if others is not None:
+                wanted = dict(wanted, **{name: others for name in header if name not in wanted})
             picks = [(name, index[name], conv) for name, conv in wanted.items()]
-            cols = {name: array.array("q" if conv is int else "d") for name, conv in wanted.items()}
+            cols = {name: [] if conv is str else array.array("q" if conv is int else "d")
+                    for name, conv in wanted.items()}
             for n, row in enumerate(reader, 2):
                 if not row:
                     continue
@@ -749,9 +757,12 @@ def build_page(run, np, plt):
 
 
 def main(argv):
-    parser = argparse.ArgumentParser(prog=PROG, description="Write one self-contained HTML report of a crowdsim run folder.")
-    parser.add_argument("run_dir", metavar="RUN_DIR", help="the folder crowdsim run wrote")
-    parser.add_argument("--out", metavar="FILE.html", help="where to write the page (default RUN_DIR/report.html)")
+    parser = argparse.ArgumentParser(prog=PROG, description="Write one self-contained HTML report of a crowdsim run "
+                                     "folder or sweep folder.")
+    parser.add_argument("run_dir", metavar="RUN_DIR|SWEEP_DIR",
+                        help="the folder crowdsim run wrote, or one crowdsim sweep wrote (it holds sweep.json)")
+    parser.add_argument("--out", metavar="FILE.html",
+                        help="where to write the page (default RUN_DIR/report.html, SWEEP_DIR/sweep_report.html)")
     args = parser.parse_args(argv)  # a usage error exits 2
     start = time.monotonic()  # the time printed at the end includes loading matplotlib
     try:
@@ -765,10 +776,14 @@ def main(argv):
              "python3-matplotlib (apt-get install python3-matplotlib; tools/setup.sh does)"
              + ("; it serves Debian's /usr/bin/python3, which crowdsim report runs: run this script with that"
                 if other else ""))
-    out = args.out or os.path.join(args.run_dir, "report.html")
+    sweep = os.path.isfile(os.path.join(args.run_dir, "sweep.json"))
+    out = args.out or os.path.join(args.run_dir, "sweep_report.html" if sweep else "report.html")
     try:
-        run = Run(args.run_dir, np)
-        page = build_page(run, np, plt)
+        if sweep:
+            import sweep_report  # beside this file (a script's folder is first on sys.path)
+            page = sweep_report.build_page(args.run_dir, plt)
+        else:
+            page = build_page(Run(args.run_dir, np), np, plt)
     except ReportError as e:
         fail(str(e))
     try:
@@ -781,4 +796,9 @@ def main(argv):
 
 
 if __name__ == "__main__":
+    # sweep_report imports this file as crowd_report: let that be this very module, not a
+    # second copy, so the ReportError it raises is the one main() catches.
+    sys.modules.setdefault("crowd_report", sys.modules[__name__])
+    # No __pycache__ folder beside the script, in the source tree or an installed share/.
+    sys.dont_write_bytecode = True
     sys.exit(main(sys.argv[1:]))
