@@ -1,6 +1,7 @@
 #include "app/csv.h"
 
 #include <charconv>
+#include <cmath>
 #include <istream>
 
 namespace crowd::app {
@@ -24,6 +25,27 @@ void appendFixed(std::string& out, double v, int decimals) {
     char buffer[400];
     const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed, decimals);
     out.append(buffer, r.ptr);
+}
+
+void appendFixed4(std::string& out, float f) {
+    const double scaled = double(f) * 10000.0; // exact: 24 + 14 bits fit in 53
+    if (!(std::fabs(scaled) < 9e18)) return appendFixed(out, double(f), 4); // inf, nan, huge
+    const long long r = (long long)std::nearbyint(scaled); // ties to even, as printf
+    // printf keeps the sign of a negative value that rounds to zero ("-0.0000").
+    if (std::signbit(f)) out += '-';
+    const unsigned long long a = r < 0 ? 0ull - (unsigned long long)r : (unsigned long long)r;
+    char digits[24];
+    const auto end = std::to_chars(digits, digits + sizeof digits, a).ptr;
+    const size_t n = size_t(end - digits);
+    if (n <= 4) {
+        out += "0.";
+        out.append(4 - n, '0');
+        out.append(digits, n);
+    } else {
+        out.append(digits, n - 4);
+        out += '.';
+        out.append(end - 4, 4);
+    }
 }
 
 void appendInt(std::string& out, long long v) {

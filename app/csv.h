@@ -18,6 +18,11 @@ void appendCsvField(std::string& out, std::string_view field);
 /// (correctly rounded, "-0.0000" for a small negative), but several times faster: the run
 /// folder's tables write a few hundred numbers a frame on the sim thread. [decimals: 0-17]
 void appendFixed(std::string& out, double v, int decimals);
+/// Appends a float with exactly 4 decimals, the same text as appendFixed(out, f, 4) (and
+/// printf's "%.4f"), in integer arithmetic: a float times 10^4 is exact in a double, so
+/// rounding it half to even is rounding the exact value as printf does. The trajectories'
+/// four numbers per agent and frame go through this. [|f| < 9e14]
+void appendFixed4(std::string& out, float f);
 /// Appends `v` in decimal, as printf's "%lld".
 void appendInt(std::string& out, long long v);
 

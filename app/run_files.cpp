@@ -314,7 +314,7 @@ void RunFiles::writeBatch(const Batch& b, std::string& text) {
             appendInt(text, row.agent);
             for (float v : {row.x, row.y, row.vx, row.vy}) {
                 text += ',';
-                appendFixed(text, v, 4);
+                appendFixed4(text, v);
             }
             text += ',';
             if (row.goal >= 0) appendCsvField(text, fr.scenario->locations[size_t(row.goal)].name);

@@ -3,13 +3,17 @@
 // writer share nothing unguarded (this file also runs under ThreadSanitizer).
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include "app/csv.h"
 #include "app/run_files.h"
 #include "sim/world/world.h"
 #include "tests/shell.h"
@@ -76,6 +80,34 @@ TEST_CASE("RunFiles: many batches reach the files whole and in order; flush show
     }
     CHECK(at == metrics.size());
     fs::remove_all(dir);
+}
+
+} // TEST_SUITE
+
+TEST_SUITE("app") {
+
+TEST_CASE("appendFixed4 and appendFixed write what printf's %.4f and %.3f write") {
+    std::vector<float> values = {0.0f, -0.0f, 0.03125f, -0.03125f, 0.00005f, -0.00004f, 1.5f, 2.00005f,
+                                 123.45675f, -987.65435f, 1e-9f, -1e-9f, 3.4e9f, 0.99995f, 9.99995f};
+    // Ties of the exact binary value (k / 2^n with few bits) and a seeded spread of magnitudes.
+    for (int k = -64; k <= 64; ++k) values.push_back(float(k) / 32.0f + float(k) / 1024.0f);
+    uint64_t s = 12345;
+    for (int i = 0; i < 20000; ++i) {
+        s = s * 6364136223846793005ull + 1442695040888963407ull;
+        const double u = double(s >> 11) / double(1ull << 53);
+        values.push_back(float((u - 0.5) * std::pow(10.0, double(int(s % 9)) - 3.0)));
+    }
+    char want[64];
+    for (float v : values) {
+        std::snprintf(want, sizeof want, "%.4f", double(v));
+        std::string got;
+        app::appendFixed4(got, v);
+        REQUIRE_MESSAGE(got == want, v);
+        got.clear();
+        app::appendFixed(got, double(v) / 7.0, 3);
+        std::snprintf(want, sizeof want, "%.3f", double(v) / 7.0);
+        REQUIRE_MESSAGE(got == want, v);
+    }
 }
 
 } // TEST_SUITE
