@@ -89,6 +89,13 @@ std::vector<int> walkingGroups(const sim::SimState& s) {
 
 } // namespace
 
+void orderTextsForDeclutter(RenderScene& scene, float x, float y) {
+    auto d2 = [&](const SceneText& t) { return (t.x - x) * (t.x - x) + (t.y - y) * (t.y - y); };
+    std::stable_sort(scene.texts.begin(), scene.texts.end(), [&](const SceneText& a, const SceneText& b) {
+        return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
+    });
+}
+
 Color roleColor(const std::string& role) {
     // Staff and visitors, however a scene words them, get the two reserved colours.
     if (role.find("staff") != std::string::npos) return {0.95f, 0.55f, 0.10f, 1};

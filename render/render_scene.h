@@ -158,6 +158,13 @@ struct SceneOptions {
 RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s,
                              const SceneOptions& options = {});
 
+/// Orders `scene.texts` for DrawOptions::declutterText, which draws texts in their order and
+/// leaves out any that would overlap one drawn already: speech bubbles first, then labels,
+/// each nearest the point (x, y) [m] first (the camera's target), so what the viewer looks
+/// at keeps its texts and a big crowd's texts cost what the screen holds. The desktop
+/// viewport and the video both use it.
+void orderTextsForDeclutter(RenderScene& scene, float x, float y);
+
 /// The colour of role `role`: orange for roles naming "staff", blue for "visitor", else a
 /// stable colour from the name's hash.
 Color roleColor(const std::string& role);

@@ -189,8 +189,13 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
     so.trails = m.options.trailLength > 1 ? &m.trails : nullptr;
     DrawOptions d;
     d.textScale = m.options.textScale;
+    // Labels as the desktop view shows them: none drawn over another, those nearest what
+    // the camera looks at kept first.
+    d.declutterText = true;
+    RenderScene scene = buildRenderScene(sc, s, so);
+    orderTextsForDeclutter(scene, m.camera.target[0], m.camera.target[1]);
     m.fb.bind();
-    m.renderer.draw(buildRenderScene(sc, s, so), m.camera, 0, 0, m.options.width, m.options.height, d);
+    m.renderer.draw(scene, m.camera, 0, 0, m.options.width, m.options.height, d);
     m.fb.readColor(0, 0, m.options.width, m.options.height, m.frame);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     return m.writer->write(m.frame, error);

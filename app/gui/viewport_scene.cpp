@@ -68,17 +68,6 @@ void addEditorMarks(const ui::EditorState& ed, render::RenderScene& scene) {
     }
 }
 
-// Speech bubbles first, then labels, each nearest the camera's target first. The renderer
-// draws them in this order and leaves out any that would overlap one already drawn
-// (DrawOptions::declutterText), so what is shown can be read, and a big crowd's texts cost
-// what the screen holds.
-void orderTexts(float tx, float ty, render::RenderScene& scene) {
-    auto d2 = [&](const render::SceneText& t) { return (t.x - tx) * (t.x - tx) + (t.y - ty) * (t.y - ty); };
-    std::sort(scene.texts.begin(), scene.texts.end(), [&](const render::SceneText& a, const render::SceneText& b) {
-        return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
-    });
-}
-
 } // namespace
 
 void showOverlays(const std::string& show, ui::UiState& ui) {
@@ -122,7 +111,7 @@ render::RenderScene ViewportScene::build(const Snapshot& snap, const ui::UiState
     render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
     if (ui.overlays.navmesh && snap.navPolygons) addNavmesh(snap, scene);
     addEditorMarks(ed, scene);
-    orderTexts(targetX, targetY, scene);
+    render::orderTextsForDeclutter(scene, targetX, targetY);
     return scene;
 }
 
