@@ -34,13 +34,14 @@ bool RenderFlags::parse(Args& args) {
     else if (args.flag("--save-views")) saveViews = vision = true;
     else if (args.flag("--view-size")) parseSize(args, "--view-size", viewWidth, viewHeight), viewSizeSet = true;
     else if (args.flag("--video-size")) parseSize(args, "--video-size", videoWidth, videoHeight);
+    else if (args.flag("--video-color")) videoColor = args.choice("--video-color", {"role", "state", "group"});
     else if (args.flag("--view-fov")) viewFov = float(args.integer("--view-fov", 1, 160));
     else return false;
     return true;
 }
 
 const char* RenderFlags::usage() {
-    return "       [--video] [--video-every N] [--video-size WxH]\n"
+    return "       [--video] [--video-every N] [--video-size WxH] [--video-color role|state|group]\n"
            "       [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n";
 }
 
@@ -68,6 +69,8 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         o.width = flags.videoWidth;
         o.height = flags.videoHeight;
         o.scene.goals = true;
+        o.scene.colorBy = flags.videoColor == "state" ? render::ColorBy::State
+                        : flags.videoColor == "group" ? render::ColorBy::Group : render::ColorBy::Role;
         // Locations are named already (the museum names them after the paintings).
         o.scene.objectLabels = false;
         o.scene.outerWallHeight = 1.0f;

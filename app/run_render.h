@@ -30,6 +30,7 @@ struct RenderFlags {
     bool viewSizeSet = false;  ///< --view-size was given.
     float viewFov = 0;         ///< --view-fov DEG; 0: the perception's field of view.
     int videoWidth = 1280, videoHeight = 720; ///< --video-size WxH [px]
+    std::string videoColor = "role"; ///< --video-color role|state|group: what agents are coloured by.
     /// Consumes one renderer flag (and its value) if the next token is one.
     bool parse(Args& args);
     bool any() const { return video || vision || saveViews; }

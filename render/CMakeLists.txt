@@ -43,6 +43,7 @@ add_library(crowd_render STATIC
   vision.cpp
   video.cpp
   snapshot_scene.cpp
+  hud.cpp
 )
 target_include_directories(crowd_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(crowd_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIR} ${STB_INCLUDE_DIR})

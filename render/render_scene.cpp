@@ -41,6 +41,17 @@ Color hsv(float h, float s, float v) {
     }
 }
 
+// The colours buildRenderScene() gives and colorLegend() explains.
+constexpr Color kStaff{0.95f, 0.55f, 0.10f, 1}, kVisitor{0.20f, 0.45f, 0.90f, 1};
+constexpr Color kTalking{0.95f, 0.80f, 0.15f, 1}, kArrived{0.25f, 0.70f, 0.30f, 1};
+constexpr Color kWalking = kVisitor, kStanding{0.55f, 0.55f, 0.58f, 1}, kAlone{0.6f, 0.6f, 0.62f, 1};
+constexpr Color kDialogRing{1.0f, 0.85f, 0.2f, 0.85f};
+constexpr Color kLocationOpen{0.3f, 0.3f, 0.35f, 0.5f}, kLocationClosed{0.8f, 0.2f, 0.2f, 0.6f};
+
+Color groupColor(int group) { return hsv(float(group) * 0.618034f, 0.7f, 0.9f); }
+
+bool sameColor(const Color& a, const Color& b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+
 Color withAlpha(Color c, float a) {
     c.a = a;
     return c;
@@ -98,8 +109,8 @@ void orderTextsForDeclutter(RenderScene& scene, float x, float y) {
 
 Color roleColor(const std::string& role) {
     // Staff and visitors, however a scene words them, get the two reserved colours.
-    if (role.find("staff") != std::string::npos) return {0.95f, 0.55f, 0.10f, 1};
-    if (role.find("visitor") != std::string::npos) return {0.20f, 0.45f, 0.90f, 1};
+    if (role.find("staff") != std::string::npos) return kStaff;
+    if (role.find("visitor") != std::string::npos) return kVisitor;
     return hsv(float(hashString(role) % 1000) / 1000.0f, 0.65f, 0.85f);
 }
 
@@ -284,16 +295,13 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
         case ColorBy::Role: a.color = roleColor(sc.agents[i].role); break;
         case ColorBy::State: {
             const float speed = std::sqrt(s.vel[i].x * s.vel[i].x + s.vel[i].y * s.vel[i].y);
-            if (talking(i)) a.color = {0.95f, 0.80f, 0.15f, 1};
-            else if (s.arrived[i]) a.color = {0.25f, 0.70f, 0.30f, 1};
-            else if (speed > sim::sight::kWalkingSpeed) a.color = {0.20f, 0.45f, 0.90f, 1};
-            else a.color = {0.55f, 0.55f, 0.58f, 1};
+            if (talking(i)) a.color = kTalking;
+            else if (s.arrived[i]) a.color = kArrived;
+            else if (speed > sim::sight::kWalkingSpeed) a.color = kWalking;
+            else a.color = kStanding;
             break;
         }
-        case ColorBy::Group:
-            a.color = groupOf[i] < 0 ? Color{0.6f, 0.6f, 0.62f, 1}
-                                     : hsv(float(groupOf[i]) * 0.618034f, 0.7f, 0.9f);
-            break;
+        case ColorBy::Group: a.color = groupOf[i] < 0 ? kAlone : groupColor(groupOf[i]); break;
         }
         rs.agents.push_back(a);
 
@@ -369,7 +377,7 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
         std::vector<sim::DialogGroup> groups;
         sim::findDialogGroups(sc, s, groups);
         const float r = sc.params.dialogRadius;
-        const Color c{1.0f, 0.85f, 0.2f, 0.85f};
+        const Color c = kDialogRing;
         for (const sim::DialogGroup& g : groups) {
             for (size_t a = 0; a < g.members.size(); ++a) {
                 const int i = g.members[a];
@@ -394,7 +402,7 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
             const sim::Location& L = sc.locations[k];
             const bool open = s.locationOpen.size() != sc.locations.size() || s.locationOpen[k];
             rs.lines.push_back(ring(L.position, L.radius, 0.04f,
-                                    open ? Color{0.3f, 0.3f, 0.35f, 0.5f} : Color{0.8f, 0.2f, 0.2f, 0.6f}));
+                                    open ? kLocationOpen : kLocationClosed));
             SceneText t;
             t.x = L.position.x;
             t.y = L.position.y;
@@ -404,6 +412,66 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
             rs.texts.push_back(std::move(t));
         }
     return rs;
+}
+
+std::vector<LegendEntry> colorLegend(const sim::Scenario& sc, const sim::SimState& s, const SceneOptions& o) {
+    std::vector<LegendEntry> out;
+    switch (o.colorBy) {
+    case ColorBy::Role: {
+        // A line per colour: the reserved staff and visitor colours each gather every role
+        // that names them (the club fair's ten "staff at the ... club" roles are one line).
+        struct Row {
+            Color color;
+            std::vector<std::string> roles;
+            int agents = 0;
+        };
+        std::vector<Row> rows;
+        for (const sim::AgentDef& a : sc.agents) {
+            const Color c = roleColor(a.role);
+            auto row = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return sameColor(r.color, c); });
+            if (row == rows.end()) row = rows.insert(rows.end(), Row{c, {}, 0});
+            if (std::find(row->roles.begin(), row->roles.end(), a.role) == row->roles.end()) row->roles.push_back(a.role);
+            ++row->agents;
+        }
+        constexpr size_t kMostRows = 8;
+        for (size_t k = 0; k < rows.size() && k < kMostRows; ++k) {
+            const Row& r = rows[k];
+            std::string label;
+            if (r.roles.size() == 1) label = r.roles[0];
+            else label = sameColor(r.color, kStaff) ? "staff" : sameColor(r.color, kVisitor) ? "visitor" : r.roles[0];
+            label.append(" (");
+            if (r.roles.size() > 1) label.append(std::to_string(r.roles.size())).append(" roles, ");
+            label.append(std::to_string(r.agents)).append(")");
+            out.push_back({r.color, std::move(label), false});
+        }
+        if (rows.size() > kMostRows) {
+            int agents = 0;
+            for (size_t k = kMostRows; k < rows.size(); ++k) agents += rows[k].agents;
+            std::string label = "+";
+            label.append(std::to_string(rows.size() - kMostRows)).append(" more role colours (").append(std::to_string(agents)).append(")");
+            out.push_back({{0.5f, 0.5f, 0.5f, 0}, std::move(label), false});
+        }
+        break;
+    }
+    case ColorBy::State:
+        out.push_back({kTalking, "talking", false});
+        out.push_back({kArrived, "arrived at its goal", false});
+        out.push_back({kWalking, "walking", false});
+        out.push_back({kStanding, "standing", false});
+        break;
+    case ColorBy::Group:
+        out.push_back({groupColor(1), "walking together (a colour a group)", false});
+        out.push_back({kAlone, "alone", false});
+        break;
+    }
+    if (o.dialogGroups) out.push_back({kDialogRing, "dialog group (in talking range)", true});
+    if (o.goals) out.push_back({{0.95f, 0.95f, 0.95f, 0.8f}, "goal (its walkers' colour)", true});
+    if (o.locations) {
+        out.push_back({kLocationOpen, "location", true});
+        if (std::find(s.locationOpen.begin(), s.locationOpen.end(), uint8_t(0)) != s.locationOpen.end())
+            out.push_back({kLocationClosed, "closed location", true});
+    }
+    return out;
 }
 
 } // namespace crowd::render

@@ -86,6 +86,27 @@ struct SceneText {
     bool bubble = false; ///< A speech bubble: a light box behind dark text, with a tail.
 };
 
+/// A filled rectangle in screen space over the picture: the panels behind the video's clock
+/// and legend, the legend's swatches.
+struct ScreenRect {
+    float x0 = 0, y0 = 0, x1 = 0, y1 = 0; ///< Corners [px from the frame's top-left, y down].
+    Color color;
+};
+
+/// One line of text in screen space over the picture, drawn after the screen rectangles and
+/// never decluttered: world texts that would overlap a screen rectangle are left out instead
+/// (DrawOptions::declutterText).
+struct ScreenText {
+    float x = 0, y = 0; ///< Top-left corner of the text [px from the frame's top-left, y down].
+    std::string text;   ///< Printable ASCII; anything else is drawn as '?'.
+    Color color{1, 1, 1, 1};
+    float scale = 2;    ///< Multiples of the 6x7 px stb_easy_font glyph. [Limit: >= 0.5]
+};
+
+/// Width [px] the renderer gives one line of `text` at glyph scale `scale` (the same
+/// characters and advances as SceneText and ScreenText), for laying out screen panels.
+float textWidth(const std::string& text, float scale);
+
 /// Where one environment-mesh primitive is drawn and what its pixels are in the ID
 /// attachment. Primitives of a node named like a scene object follow that object's state.
 struct EnvPlacement {
@@ -104,6 +125,8 @@ struct RenderScene {
     std::vector<SceneAgent> agents;
     std::vector<SceneLine> lines;        ///< Overlays: paths, goals, links, groups, trails.
     std::vector<SceneText> texts;        ///< Overlays: id labels, speech bubbles, names.
+    std::vector<ScreenRect> screenRects; ///< Heads-up panels (the video's clock and legend).
+    std::vector<ScreenText> screenTexts; ///< Their texts, drawn over everything.
 };
 
 /// What agents are coloured by.
@@ -164,6 +187,23 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s,
 /// at keeps its texts and a big crowd's texts cost what the screen holds. The desktop
 /// viewport and the video both use it.
 void orderTextsForDeclutter(RenderScene& scene, float x, float y);
+
+/// One entry of a colour legend: a swatch of `color` (a filled square for agent colours; a
+/// ring, with the alpha it is drawn with on the floor, for overlays drawn as rings) and
+/// what it means. Alpha 0: no swatch (a count of entries left out).
+struct LegendEntry {
+    Color color;
+    std::string label;
+    bool ring = false;
+};
+
+/// What the colours of buildRenderScene(sc, s, options) mean: an entry per agent colour of
+/// options.colorBy (per role colour: roles sharing one, as staff and visitor roles do, are
+/// one entry; at most 8, the rest counted), then the overlays it draws as coloured
+/// rings (dialog groups, goals, locations; closed locations while one is closed in `s`).
+/// Written beside the colouring so the two cannot disagree.
+std::vector<LegendEntry> colorLegend(const sim::Scenario& sc, const sim::SimState& s,
+                                     const SceneOptions& options);
 
 /// The colour of role `role`: orange for roles naming "staff", blue for "visitor", else a
 /// stable colour from the name's hash.

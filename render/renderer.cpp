@@ -57,6 +57,8 @@ struct Renderer::Impl {
     std::vector<EnvPlacement> envPlacements;
     OverlayLines overlay;
     std::vector<SceneText> texts;
+    std::vector<ScreenRect> screenRects;
+    std::vector<ScreenText> screenTexts;
     std::vector<Instance> scratch;
     std::vector<Instance> agentInst;           // what uploadAgents() put in agent.inst
     std::vector<Instance> nearInst, farInst;   // per draw: agents in view, by detail
@@ -265,6 +267,8 @@ void Renderer::upload(const RenderScene& scene) {
     // Lines are turned into ribbons per draw, with their points thinned out by screen size.
     r.overlay.upload(scene.lines);
     r.texts = scene.texts;
+    r.screenRects = scene.screenRects;
+    r.screenTexts = scene.screenTexts;
 }
 
 void Renderer::uploadAgents(const std::vector<SceneAgent>& agents) {
@@ -419,7 +423,9 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
         glDrawArrays(GL_TRIANGLES, 0, GLsizei(r.overlay.lineVerts.size()));
         glDepthMask(GL_TRUE);
     }
-    if (o.text && !r.texts.empty()) r.text.draw(r.texts, vp, w, h, o, r.flatViewProj);
+    if (o.text && (!r.texts.empty() || !r.screenTexts.empty() || !r.screenRects.empty()))
+        r.text.draw(r.texts, r.screenRects, r.screenTexts, vp, w, h, o,
+                    FlatPass{r.flatProgram, r.flatVao, r.flatVbo, r.flatViewProj});
     glDisable(GL_BLEND);
     glDisable(GL_SCISSOR_TEST);
     glBindVertexArray(0);

@@ -3,6 +3,7 @@
 #include <glad/gl.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -34,7 +35,88 @@ void screenRect(std::vector<FlatVertex>& out, float x0, float y0, float x1, floa
     for (int i : {0, 1, 2, 0, 2, 3}) out.push_back(q[i]);
 }
 
+/// One line of stb_easy_font's printable ASCII: a line break becomes a space, a UTF-8
+/// character (its lead byte and continuation bytes) one '?'.
+void printable(const std::string& in, std::string& out) {
+    out.clear();
+    for (const char ch : in) {
+        const unsigned char u = static_cast<unsigned char>(ch);
+        if (u >= 0x80 && u < 0xC0) continue; // continuation byte
+        out.push_back(u >= 0x80 ? '?' : u == '\n' || u == '\t' ? ' ' : u < 32 || u > 126 ? '?' : ch);
+    }
+}
+
+/// stb_easy_font's advance of each printable character [px at scale 1], from ' '.
+const float* advances() {
+    static const auto table = [] {
+        std::array<float, 95> a{};
+        for (int c = 32; c < 127; ++c) {
+            char one[2] = {char(c), 0};
+            a[size_t(c - 32)] = float(stb_easy_font_width(one));
+        }
+        return a;
+    }();
+    return table.data();
+}
+
+float lineWidth(const std::string& printableText, float scale) {
+    float width = 0;
+    for (const char ch : printableText) width += advances()[ch - 32];
+    return width * scale;
+}
+
 } // namespace
+
+float textWidth(const std::string& text, float scale) {
+    std::string line;
+    printable(text, line);
+    return lineWidth(line, std::max(0.5f, scale));
+}
+
+void TextLayer::glyphs(const std::string& printableText, float x0, float y0, float s, const Color& tc) {
+    constexpr float kAtlasW = float(kAtlasCols * kCellW), kAtlasH = float(kAtlasRows * kCellH);
+    float pen = x0;
+    for (const char ch : printableText) {
+        const int g = ch - 32;
+        if (ch != ' ') {
+            const float u0 = float((g % kAtlasCols) * kCellW) / kAtlasW, v0 = float((g / kAtlasCols) * kCellH) / kAtlasH;
+            const float u1 = u0 + float(kCellW) / kAtlasW, v1 = v0 + float(kCellH) / kAtlasH;
+            const float qx1 = pen + float(kCellW) * s, qy1 = y0 + float(kCellH) * s;
+            const TextVertex v[4] = {{{pen, y0, 0}, {tc.r, tc.g, tc.b, tc.a}, {u0, v0}},
+                                     {{qx1, y0, 0}, {tc.r, tc.g, tc.b, tc.a}, {u1, v0}},
+                                     {{qx1, qy1, 0}, {tc.r, tc.g, tc.b, tc.a}, {u1, v1}},
+                                     {{pen, qy1, 0}, {tc.r, tc.g, tc.b, tc.a}, {u0, v1}}};
+            for (int i : {0, 1, 2, 0, 2, 3}) verts.push_back(v[i]);
+        }
+        pen += glyphAdvance[g] * s;
+    }
+}
+
+void TextLayer::flush(std::vector<FlatVertex>& bg, int w, int h, const FlatPass& flat) {
+    const glm::mat4 ortho = glm::ortho(0.0f, float(w), float(h), 0.0f, -1.0f, 1.0f);
+    glUniformMatrix4fv(flat.viewProj, 1, GL_FALSE, glm::value_ptr(ortho));
+    if (!bg.empty()) {
+        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(bg.size() * sizeof(FlatVertex)), bg.data(), GL_STREAM_DRAW);
+        glDrawArrays(GL_TRIANGLES, 0, GLsizei(bg.size()));
+    }
+    if (!verts.empty()) {
+        glUseProgram(program);
+        glUniformMatrix4fv(viewProj, 1, GL_FALSE, glm::value_ptr(ortho));
+        glBindVertexArray(vao);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, glyphAtlas);
+        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(verts.size() * sizeof(TextVertex)), verts.data(), GL_STREAM_DRAW);
+        glDrawArrays(GL_TRIANGLES, 0, GLsizei(verts.size()));
+        glBindTexture(GL_TEXTURE_2D, 0);
+        // Back to the flat program, its VAO and buffer, for whatever is drawn next.
+        glUseProgram(flat.program);
+        glBindVertexArray(flat.vao);
+        glBindBuffer(GL_ARRAY_BUFFER, flat.vbo);
+    }
+    bg.clear();
+    verts.clear();
+}
 
 void TextLayer::build() {
     glGenVertexArrays(1, &vao);
@@ -54,7 +136,7 @@ void TextLayer::build() {
     std::vector<char> quads(1 << 14);
     for (int c = 32; c < 127; ++c) {
         char one[2] = {char(c), 0};
-        glyphAdvance[c - 32] = float(stb_easy_font_width(one));
+        glyphAdvance[c - 32] = advances()[c - 32];
         const int n = stb_easy_font_print(0, 0, one, nullptr, quads.data(), int(quads.size()));
         const float* q = reinterpret_cast<const float*>(quads.data());
         const int cx = ((c - 32) % kAtlasCols) * kCellW, cy = ((c - 32) / kAtlasCols) * kCellH;
@@ -87,19 +169,22 @@ void TextLayer::release() {
     program = vao = vbo = glyphAtlas = 0;
 }
 
-void TextLayer::draw(const std::vector<SceneText>& texts, const glm::mat4& vp, int w, int h,
-                     const DrawOptions& o, int flatViewProj) {
+void TextLayer::draw(const std::vector<SceneText>& texts, const std::vector<ScreenRect>& screenRects,
+                     const std::vector<ScreenText>& screenTexts, const glm::mat4& vp, int w, int h,
+                     const DrawOptions& o, const FlatPass& flat) {
     // Screen space, pixels with y down, on top of everything.
     std::vector<FlatVertex> bg;
-    std::vector<TextVertex>& fg = verts;
-    fg.clear();
+    verts.clear();
     const float s = std::max(0.5f, o.textScale);
-    constexpr float kAtlasW = float(kAtlasCols * kCellW), kAtlasH = float(kAtlasRows * kCellH);
     struct Box {
         float x0, y0, x1, y1;
     };
-    std::vector<Box> kept; // declutterText: the boxes drawn so far [px]
-    std::string text;      // per text, reused
+    // declutterText: the boxes drawn so far [px], starting with the screen panels so no
+    // world text hides under them.
+    std::vector<Box> kept;
+    if (o.declutterText)
+        for (const ScreenRect& r : screenRects) kept.push_back({r.x0, r.y0, r.x1, r.y1});
+    std::string text; // per text, reused
     for (const SceneText& t : texts) {
         const glm::vec4 c = vp * glm::vec4(t.x, t.y, t.z, 1);
         if (c.w <= 0.01f) continue;
@@ -108,17 +193,8 @@ void TextLayer::draw(const std::vector<SceneText>& texts, const glm::mat4& vp, i
         // Decluttered, only texts whose anchor is in view: one kept inside the frame from
         // outside it would take the place of one that belongs there.
         if (o.declutterText && (sx < 0 || sx > float(w) || sy < 0 || sy > float(h))) continue;
-        // One line of stb_easy_font's printable ASCII: a line break becomes a space, a
-        // UTF-8 character (its lead byte and continuation bytes) one '?'.
-        text.clear();
-        for (const char ch : t.text) {
-            const unsigned char u = static_cast<unsigned char>(ch);
-            if (u >= 0x80 && u < 0xC0) continue; // continuation byte
-            text.push_back(u >= 0x80 ? '?' : u == '\n' || u == '\t' ? ' ' : u < 32 || u > 126 ? '?' : ch);
-        }
-        float width = 0;
-        for (const char ch : text) width += glyphAdvance[ch - 32];
-        const float tw = width * s;
+        printable(t.text, text);
+        const float tw = lineWidth(text, s);
         const float th = 7.0f * s;
         const float pad = 2.0f * s;
         float x0 = sx - tw * 0.5f, y0 = sy - th - (t.bubble ? 4 * s : 0);
@@ -144,40 +220,17 @@ void TextLayer::draw(const std::vector<SceneText>& texts, const glm::mat4& vp, i
                        {0, 0, 0, 0.45f});
         }
         const Color tc = t.bubble ? t.color : Color{1, 1, 1, 1};
-        float pen = x0;
-        for (const char ch : text) {
-            const int g = ch - 32;
-            if (ch != ' ') {
-                const float u0 = float((g % kAtlasCols) * kCellW) / kAtlasW, v0 = float((g / kAtlasCols) * kCellH) / kAtlasH;
-                const float u1 = u0 + float(kCellW) / kAtlasW, v1 = v0 + float(kCellH) / kAtlasH;
-                const float qx1 = pen + float(kCellW) * s, qy1 = y0 + float(kCellH) * s;
-                const TextVertex v[4] = {{{pen, y0, 0}, {tc.r, tc.g, tc.b, 1}, {u0, v0}},
-                                         {{qx1, y0, 0}, {tc.r, tc.g, tc.b, 1}, {u1, v0}},
-                                         {{qx1, qy1, 0}, {tc.r, tc.g, tc.b, 1}, {u1, v1}},
-                                         {{pen, qy1, 0}, {tc.r, tc.g, tc.b, 1}, {u0, v1}}};
-                for (int i : {0, 1, 2, 0, 2, 3}) fg.push_back(v[i]);
-            }
-            pen += glyphAdvance[g] * s;
-        }
+        glyphs(text, x0, y0, s, {tc.r, tc.g, tc.b, 1});
     }
-    const glm::mat4 ortho = glm::ortho(0.0f, float(w), float(h), 0.0f, -1.0f, 1.0f);
-    glUniformMatrix4fv(flatViewProj, 1, GL_FALSE, glm::value_ptr(ortho));
     glDisable(GL_DEPTH_TEST);
-    if (!bg.empty()) {
-        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(bg.size() * sizeof(FlatVertex)), bg.data(), GL_STREAM_DRAW);
-        glDrawArrays(GL_TRIANGLES, 0, GLsizei(bg.size()));
+    flush(bg, w, h, flat);
+    // The heads-up panels over the world's texts, in a pass of their own.
+    for (const ScreenRect& r : screenRects) screenRect(bg, r.x0, r.y0, r.x1, r.y1, r.color);
+    for (const ScreenText& t : screenTexts) {
+        printable(t.text, text);
+        glyphs(text, t.x, t.y, std::max(0.5f, t.scale), t.color);
     }
-    if (!fg.empty()) {
-        glUseProgram(program);
-        glUniformMatrix4fv(viewProj, 1, GL_FALSE, glm::value_ptr(ortho));
-        glBindVertexArray(vao);
-        glBindBuffer(GL_ARRAY_BUFFER, vbo);
-        glActiveTexture(GL_TEXTURE0);
-        glBindTexture(GL_TEXTURE_2D, glyphAtlas);
-        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(fg.size() * sizeof(TextVertex)), fg.data(), GL_STREAM_DRAW);
-        glDrawArrays(GL_TRIANGLES, 0, GLsizei(fg.size()));
-        glBindTexture(GL_TEXTURE_2D, 0);
-    }
+    flush(bg, w, h, flat);
     glEnable(GL_DEPTH_TEST);
 }
 

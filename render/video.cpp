@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -153,6 +154,7 @@ struct VideoRecorder::Impl {
     Camera camera;
     VideoOptions options;
     Pixels frame;
+    HudLayout hud;
     bool ffmpeg = false;
     Impl() : trails(50) {}
 };
@@ -194,6 +196,16 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
     d.declutterText = true;
     RenderScene scene = buildRenderScene(sc, s, so);
     orderTextsForDeclutter(scene, m.camera.target[0], m.camera.target[1]);
+    if (m.options.hud) {
+        HudOptions h;
+        h.width = m.options.width;
+        h.height = m.options.height;
+        // The overlay keeps its size on the picture: scale 2 at 720 rows, whole glyph
+        // multiples so the pixel font stays crisp.
+        h.scale = std::max(1.0f, std::round(m.options.textScale * float(m.options.height) / 720.0f));
+        h.legend = m.options.legend;
+        m.hud = addVideoHud(scene, sc, s, so, h);
+    }
     m.fb.bind();
     m.renderer.draw(scene, m.camera, 0, 0, m.options.width, m.options.height, d);
     m.fb.readColor(0, 0, m.options.width, m.options.height, m.frame);
@@ -202,6 +214,7 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
 }
 
 const Pixels& VideoRecorder::lastFrame() const { return mImpl->frame; }
+const HudLayout& VideoRecorder::lastHud() const { return mImpl->hud; }
 const VideoWriter& VideoRecorder::writer() const { return *mImpl->writer; }
 bool VideoRecorder::finish(std::string* error) { return mImpl->writer->close(error); }
 

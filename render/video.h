@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "render/hud.h"
 #include "render/image.h"
 #include "render/render_scene.h"
 
@@ -52,6 +53,10 @@ struct VideoOptions {
     float textScale = 2.0f;
     SceneOptions scene;             ///< Overlays drawn (bubbles, labels, dialog groups, ...).
     int trailLength = 50;           ///< Trail points per agent (one per recorded frame).
+    /// The heads-up overlay (render/hud.h): time, frame and scene name, and the colour
+    /// legend of `scene`'s colouring and rings.
+    bool hud = true;
+    bool legend = true;             ///< The legend part of it.
 };
 
 /// Renders overview frames of a run into a VideoWriter through its own OSMesa context
@@ -67,6 +72,8 @@ public:
     bool addFrame(const sim::Scenario& sc, const sim::SimState& s, std::string* error);
     /// The last frame rendered (RGB, rows from the top).
     const Pixels& lastFrame() const;
+    /// Where the last frame's overlay panels are (all 0 without VideoOptions::hud).
+    const HudLayout& lastHud() const;
     bool finish(std::string* error);
     const VideoWriter& writer() const;
 

@@ -1,14 +1,61 @@
-// render: the overview video (render/video.cpp) and what it shares with the desktop view:
-// label ordering for decluttering.
+// render: the overview video (render/video.cpp, render/hud.cpp) and what it shares with the
+// desktop view: label ordering for decluttering.
 #include <doctest/doctest.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "tests/support.h"
+#include "render/hud.h"
 #include "render/render_scene.h"
+#include "render/video.h"
 
+namespace fs = std::filesystem;
 using namespace crowd;
 using namespace crowd::render;
+
+namespace {
+
+// A 10 x 6 m room, three roles (two of them the reserved staff and visitor colours) and a
+// location.
+const char* kHall = R"({
+  "version": 1, "name": "video hall",
+  "environment": {
+    "description": "A test hall.",
+    "bounds": {"min": [0, 0], "max": [10, 6]},
+    "locations": [{"name": "desk", "position": [8, 3], "radius": 0.8, "description": "A desk."}]
+  },
+  "agents": [
+    {"id": 0, "name": "A", "role": "visitor", "position": [2, 3]},
+    {"id": 1, "name": "B", "role": "staff at the desk", "position": [7, 3]},
+    {"id": 2, "name": "C", "role": "guide", "position": [5, 2]}
+  ]
+})";
+
+fs::path outDir() {
+    const fs::path d = fs::current_path() / "render-test-output";
+    fs::create_directories(d);
+    return d;
+}
+
+bool near(const uint8_t* p, const Color& c) {
+    auto ch = [](float v) { return int(std::lround(v * 255)); };
+    return std::abs(p[0] - ch(c.r)) <= 2 && std::abs(p[1] - ch(c.g)) <= 2 && std::abs(p[2] - ch(c.b)) <= 2;
+}
+
+/// Pixels of `px` (RGB) inside `r` for which `pred` holds.
+template <class Pred>
+int countIn(const Pixels& px, const ScreenRect& r, Pred pred) {
+    int n = 0;
+    for (int y = std::max(0, int(r.y0)); y < std::min(px.height, int(r.y1)); ++y)
+        for (int x = std::max(0, int(r.x0)); x < std::min(px.width, int(r.x1)); ++x)
+            n += pred(&px.data[(size_t(y) * px.width + x) * 3]);
+    return n;
+}
+
+} // namespace
 
 TEST_SUITE("render") {
 
@@ -27,6 +74,91 @@ TEST_CASE("texts ordered for decluttering: bubbles first, then labels nearest th
     std::vector<std::string> got;
     for (const SceneText& t : scene.texts) got.push_back(t.text);
     CHECK(got == std::vector<std::string>{"near bubble", "far bubble", "near", "mid", "far"});
+}
+
+TEST_CASE("the video's clock reads mm:ss.s of simulated time") {
+    CHECK(clockText(0) == "00:00.0");
+    CHECK(clockText(61.25) == "01:01.3");
+    CHECK(clockText(3599.96) == "60:00.0");
+}
+
+TEST_CASE("the colour legend names exactly the colours the scene gives") {
+    auto sc = test::inlineScene(kHall);
+    auto w = test::world(sc);
+    SceneOptions so;
+    so.goals = false;
+    const std::vector<LegendEntry> roles = colorLegend(*sc, w->state(), so);
+    // Each role colour an entry, then the rings: dialog groups and locations (none closed).
+    REQUIRE(roles.size() == 5);
+    CHECK(roles[0].label == "visitor (1)");
+    CHECK(roles[1].label == "staff at the desk (1)");
+    CHECK(roles[2].label == "guide (1)");
+    const RenderScene scene = buildRenderScene(*sc, w->state(), so);
+    for (int k = 0; k < 3; ++k) {
+        CHECK(!roles[k].ring);
+        CHECK(roles[k].color.r == scene.agents[k].color.r);
+        CHECK(roles[k].color.b == scene.agents[k].color.b);
+    }
+    CHECK(roles[3].ring);
+    CHECK(roles[4].label == "location");
+    // The club fair's ten staff roles share the staff colour: one entry.
+    auto fair = test::scene("club_fair.json");
+    const sim::SimState empty;
+    const std::vector<LegendEntry> fairRoles = colorLegend(*fair, empty, SceneOptions{});
+    CHECK(fairRoles[0].label == "staff (10 roles, 20)");
+    CHECK(fairRoles[1].label == "student visitor (30)");
+    so.colorBy = ColorBy::State;
+    so.dialogGroups = so.locations = false;
+    CHECK(colorLegend(*sc, w->state(), so).size() == 4);
+}
+
+TEST_CASE("a video frame shows the clock and frame, and the legend holds the legend's colours") {
+    auto sc = test::inlineScene(kHall);
+    auto w = test::world(sc);
+    for (int f = 0; f < 30; ++f) w->step();
+    std::string error;
+    auto frameOf = [&](bool hud, HudLayout* layout) {
+        VideoOptions o;
+        o.width = 640;
+        o.height = 360;
+        o.allowFfmpeg = false;
+        o.hud = hud;
+        const fs::path dir = outDir() / (hud ? "video-hud" : "video-no-hud");
+        fs::remove_all(dir);
+        auto rec = VideoRecorder::create(dir.string(), sc->bounds, 10, o, &error);
+        INFO(error);
+        REQUIRE(rec);
+        REQUIRE(rec->addFrame(*sc, w->state(), &error));
+        if (layout) *layout = rec->lastHud();
+        Pixels px = rec->lastFrame();
+        REQUIRE(rec->finish(&error));
+        return px;
+    };
+    HudLayout layout;
+    const Pixels with = frameOf(true, &layout), without = frameOf(false, nullptr);
+    REQUIRE(with.data.size() == without.data.size());
+    // The clock panel: white text over what was there.
+    REQUIRE(layout.clock.x1 > layout.clock.x0 + 50);
+    const Color white{1, 1, 1, 1};
+    CHECK(countIn(with, layout.clock, [&](const uint8_t* p) { return near(p, white); }) > 50);
+    int changed = 0;
+    for (int y = int(layout.clock.y0); y < int(layout.clock.y1); ++y)
+        for (int x = int(layout.clock.x0); x < int(layout.clock.x1); ++x) {
+            const size_t k = (size_t(y) * with.width + x) * 3;
+            changed += with.data[k] != without.data[k] || with.data[k + 1] != without.data[k + 1];
+        }
+    CHECK(changed > (layout.clock.x1 - layout.clock.x0) * (layout.clock.y1 - layout.clock.y0) / 2);
+    // The legend: every agent colour's swatch, a 7 x 7 px square at this size.
+    REQUIRE(layout.legend.y1 > layout.legend.y0);
+    CHECK(layout.legend.y1 <= 360);
+    VideoOptions defaults;
+    for (const LegendEntry& e : colorLegend(*sc, w->state(), defaults.scene)) {
+        if (e.ring) continue;
+        INFO(e.label);
+        const auto is = [&](const uint8_t* p) { return near(p, e.color); };
+        CHECK(countIn(with, layout.legend, is) >= 40);
+        CHECK(countIn(with, layout.legend, is) > countIn(without, layout.legend, is) + 30);
+    }
 }
 
 }
