@@ -166,8 +166,13 @@ int runCommand(int argc, char** argv) {
     auto scenario = std::make_shared<const Scenario>(std::move(load.scenario));
     const Scenario& sc = *scenario;
 
-    if (outDir.empty()) outDir = (fs::path("out") / fs::path(scenarioPath).stem()).string();
     std::string error;
+    // Before the run folder is made: a refused flag leaves no files behind.
+    if (!renderFlags.check(sc, &error)) {
+        std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
+        return 2;
+    }
+    if (outDir.empty()) outDir = (fs::path("out") / fs::path(scenarioPath).stem()).string();
     RunFiles::Options fileOptions;
     fileOptions.every = every;
     std::unique_ptr<RunFiles> files = RunFiles::open(outDir, sc, fileOptions, &error);

@@ -1,6 +1,7 @@
 #include "app/run_render.h"
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
@@ -34,6 +35,7 @@ bool RenderFlags::parse(Args& args) {
     else if (args.flag("--save-views")) saveViews = vision = true;
     else if (args.flag("--view-size")) parseSize(args, "--view-size", viewWidth, viewHeight), viewSizeSet = true;
     else if (args.flag("--video-size")) parseSize(args, "--video-size", videoWidth, videoHeight);
+    else if (args.flag("--video-follow")) videoFollow = args.integer("--video-follow", 0, INT32_MAX), video = true;
     else if (args.flag("--video-color")) videoColor = args.choice("--video-color", {"role", "state", "group"});
     else if (args.flag("--view-fov")) viewFov = float(args.integer("--view-fov", 1, 160));
     else return false;
@@ -42,7 +44,32 @@ bool RenderFlags::parse(Args& args) {
 
 const char* RenderFlags::usage() {
     return "       [--video] [--video-every N] [--video-size WxH] [--video-color role|state|group]\n"
+           "       [--video-follow ID]   (the camera follows agent ID)\n"
            "       [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n";
+}
+
+namespace {
+/// Index of the agent with scenario id `id`, or -1.
+int agentIndex(const sim::Scenario& sc, int64_t id) {
+    for (size_t i = 0; i < sc.agents.size(); ++i)
+        if (sc.agents[i].id == id) return int(i);
+    return -1;
+}
+} // namespace
+
+bool RenderFlags::check(const sim::Scenario& sc, std::string* error) const {
+    if (videoFollow < 0 || agentIndex(sc, videoFollow) >= 0) return true;
+    if (error) {
+        // Agents are ordered by id (Scenario::agents).
+        std::string e = "--video-follow: no agent with id ";
+        e.append(std::to_string(videoFollow)).append(" in '").append(sc.name).append("' (");
+        if (sc.agents.empty()) e.append("it has no agents)");
+        else
+            e.append("agent ids ").append(std::to_string(sc.agents.front().id)).append("..")
+                .append(std::to_string(sc.agents.back().id)).append(")");
+        *error = e;
+    }
+    return false;
 }
 
 RunRendering::~RunRendering() = default;
@@ -75,6 +102,7 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         o.scene.objectLabels = false;
         o.scene.outerWallHeight = 1.0f;
         o.scene.env = sc.envMesh;
+        o.followAgent = flags.videoFollow >= 0 ? agentIndex(sc, flags.videoFollow) : -1;
         const int fps = std::max<int>(1, int(sc.params.fps / flags.videoEvery));
         r->mVideo = render::VideoRecorder::create(dir, sc.bounds, fps, o, error);
         if (!r->mVideo) return nullptr;

@@ -31,9 +31,13 @@ struct RenderFlags {
     float viewFov = 0;         ///< --view-fov DEG; 0: the perception's field of view.
     int videoWidth = 1280, videoHeight = 720; ///< --video-size WxH [px]
     std::string videoColor = "role"; ///< --video-color role|state|group: what agents are coloured by.
+    int64_t videoFollow = -1;  ///< --video-follow ID: scenario id of the agent the camera follows (implies --video); -1: overview.
     /// Consumes one renderer flag (and its value) if the next token is one.
     bool parse(Args& args);
     bool any() const { return video || vision || saveViews; }
+    /// Checks the flags against the loaded scene (the followed agent exists); false with
+    /// `error` naming the flag. Called before the run folder is written.
+    bool check(const sim::Scenario& sc, std::string* error) const;
     static const char* usage();
 };
 

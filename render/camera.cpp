@@ -58,6 +58,23 @@ Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
     return c;
 }
 
+Camera followCamera(sim::Vec2 t, float distance, float elevationDeg) {
+    Camera c;
+    c.fovYDeg = 40;
+    const float e = std::clamp(elevationDeg, 10.0f, 89.0f) * kPi / 180.0f, d = std::max(distance, 1.0f);
+    // Aimed at the middle of a standing body, so the agent, not its feet, is centred.
+    constexpr float kBodyMiddle = 0.9f;
+    c.target[0] = t.x;
+    c.target[1] = t.y;
+    c.target[2] = kBodyMiddle;
+    c.eye[0] = t.x;
+    c.eye[1] = t.y - d * std::cos(e);
+    c.eye[2] = kBodyMiddle + d * std::sin(e);
+    c.nearZ = std::max(0.05f, d * 0.02f);
+    c.farZ = d * 4 + 50;
+    return c;
+}
+
 Camera eyeCamera(sim::Vec2 p, sim::Vec2 h, float eyeHeight, float hfovDeg, float aspect, float range) {
     Camera c;
     const float len = std::sqrt(h.x * h.x + h.y * h.y);

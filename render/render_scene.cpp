@@ -103,6 +103,7 @@ std::vector<int> walkingGroups(const sim::SimState& s) {
 void orderTextsForDeclutter(RenderScene& scene, float x, float y) {
     auto d2 = [&](const SceneText& t) { return (t.x - x) * (t.x - x) + (t.y - y) * (t.y - y); };
     std::stable_sort(scene.texts.begin(), scene.texts.end(), [&](const SceneText& a, const SceneText& b) {
+        if (a.emphasis != b.emphasis) return a.emphasis;
         return a.bubble != b.bubble ? a.bubble : d2(a) < d2(b);
     });
 }
@@ -351,6 +352,10 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
             t.y = s.pos[i].y;
             t.z = 1.95f;
             t.text = std::to_string(sc.agents[i].id);
+            if (i == o.emphasisAgent) {
+                t.emphasis = true;
+                t.text.append(" ").append(sc.agents[i].name);
+            }
             rs.texts.push_back(std::move(t));
         }
         if (o.speechBubbles && talking(i) && i < int(s.lastDialog.size())) {

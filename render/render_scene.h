@@ -84,6 +84,8 @@ struct SceneText {
     std::string text;
     Color color{1, 1, 1, 1};
     bool bubble = false; ///< A speech bubble: a light box behind dark text, with a tail.
+    /// Drawn larger, dark on a bright box, and first when decluttered (the followed agent).
+    bool emphasis = false;
 };
 
 /// A filled rectangle in screen space over the picture: the panels behind the video's clock
@@ -165,6 +167,9 @@ struct SceneOptions {
     bool speechBubbles = true;   ///< Each agent's latest line while its dialog is recent.
     bool idLabels = true;        ///< Each agent's scenario id above its head.
     bool objectLabels = false;   ///< Each scene object's name.
+    /// Agent index whose id label is emphasised (SceneText::emphasis) and names it as well;
+    /// -1: none.
+    int emphasisAgent = -1;
     /// Bubbles show for this many frames after the dialog; <= 0 means the scenario's
     /// decision interval (until the next tick).
     int bubbleFrames = 0;
@@ -182,7 +187,8 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s,
                              const SceneOptions& options = {});
 
 /// Orders `scene.texts` for DrawOptions::declutterText, which draws texts in their order and
-/// leaves out any that would overlap one drawn already: speech bubbles first, then labels,
+/// leaves out any that would overlap one drawn already: the emphasised text, then speech
+/// bubbles, then labels,
 /// each nearest the point (x, y) [m] first (the camera's target), so what the viewer looks
 /// at keeps its texts and a big crowd's texts cost what the screen holds. The desktop
 /// viewport and the video both use it.

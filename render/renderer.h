@@ -27,6 +27,11 @@ struct Camera {
 /// horizon [Limit: 10..89]. `aspect`: width / height of the viewport.
 Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60);
 
+/// A camera looking at an agent standing at `target` (the middle of its body) from the
+/// south, `distance` [m] away and `elevationDeg` above the horizon [Limit: 10..89]: the
+/// video's view of a followed agent.
+Camera followCamera(sim::Vec2 target, float distance, float elevationDeg = 55);
+
 /// Where world point (x, y, z) [m] appears in a w × h window, in pixels from the top-left
 /// (GLFW's and ImGui's convention); false when it is behind the camera.
 bool projectToWindow(const Camera& c, int w, int h, const float point[3], float* px, float* py);

@@ -194,9 +194,11 @@ void TextLayer::draw(const std::vector<SceneText>& texts, const std::vector<Scre
         // outside it would take the place of one that belongs there.
         if (o.declutterText && (sx < 0 || sx > float(w) || sy < 0 || sy > float(h))) continue;
         printable(t.text, text);
-        const float tw = lineWidth(text, s);
-        const float th = 7.0f * s;
-        const float pad = 2.0f * s;
+        // An emphasised label a glyph multiple larger: the pixel font stays crisp.
+        const float ts = t.emphasis ? s + 1 : s;
+        const float tw = lineWidth(text, ts);
+        const float th = 7.0f * ts;
+        const float pad = 2.0f * ts;
         float x0 = sx - tw * 0.5f, y0 = sy - th - (t.bubble ? 4 * s : 0);
         // Kept inside the frame so names near the edge stay readable.
         x0 = std::clamp(x0, pad, std::max(pad, float(w) - tw - pad));
@@ -215,12 +217,14 @@ void TextLayer::draw(const std::vector<SceneText>& texts, const std::vector<Scre
                                         {{sx + 3 * s, y0 + th + pad, 0}, {1, 1, 1, 0.92f}},
                                         {{sx, y0 + th + pad + 4 * s, 0}, {1, 1, 1, 0.92f}}};
             bg.insert(bg.end(), tail, tail + 3);
+        } else if (t.emphasis) {
+            screenRect(bg, x0 - pad, y0 - pad, x0 + tw + pad, y0 + th + pad, {1.0f, 0.85f, 0.2f, 0.95f});
         } else {
             screenRect(bg, x0 - pad * 0.5f, y0 - pad * 0.5f, x0 + tw + pad * 0.5f, y0 + th + pad * 0.5f,
                        {0, 0, 0, 0.45f});
         }
-        const Color tc = t.bubble ? t.color : Color{1, 1, 1, 1};
-        glyphs(text, x0, y0, s, {tc.r, tc.g, tc.b, 1});
+        const Color tc = t.bubble ? t.color : t.emphasis ? Color{0.05f, 0.05f, 0.08f, 1} : Color{1, 1, 1, 1};
+        glyphs(text, x0, y0, ts, {tc.r, tc.g, tc.b, 1});
     }
     glDisable(GL_DEPTH_TEST);
     flush(bg, w, h, flat);

@@ -155,6 +155,8 @@ struct VideoRecorder::Impl {
     VideoOptions options;
     Pixels frame;
     HudLayout hud;
+    sim::Vec2 follow;          // where the following camera looks [m], smoothed
+    int64_t followFrame = -1;  // the sim frame it was last moved at; -1: not yet placed
     bool ffmpeg = false;
     Impl() : trails(50) {}
 };
@@ -175,6 +177,8 @@ std::unique_ptr<VideoRecorder> VideoRecorder::create(const std::string& dir, con
     m.context = OsMesaContext::create(error);
     if (!m.context || !m.renderer.init(error) || !m.fb.create(m.options.width, m.options.height, error)) return nullptr;
     m.camera = overviewCamera(bounds, float(m.options.width) / float(m.options.height));
+    m.options.followDistance = std::clamp(options.followDistance, 2.0f, 200.0f);
+    m.options.followSmoothing = std::clamp(options.followSmoothing, 0.0f, 10.0f);
     m.writer = VideoWriter::open(dir, m.options.width, m.options.height, fps, options.allowFfmpeg, error);
     if (!m.writer) return nullptr;
     return r;
@@ -189,6 +193,24 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
     m.trails.record(s);
     SceneOptions so = m.options.scene;
     so.trails = m.options.trailLength > 1 ? &m.trails : nullptr;
+    const int follow = m.options.followAgent;
+    if (follow >= 0 && follow < int(s.size()) && follow < int(sc.agents.size())) {
+        // The camera glides after the agent: each frame it closes the fraction of the gap
+        // that an exponential approach with the smoothing time constant closes in the
+        // frames since the last one. Placed on it at once at the start; held where it was
+        // while the agent is not in the world.
+        const sim::Vec2 at = s.active[follow] ? s.pos[follow] : m.followFrame < 0 ? sc.agents[follow].position : m.follow;
+        if (m.followFrame < 0 || m.options.followSmoothing <= 0) {
+            m.follow = at;
+        } else {
+            const double dt = double(s.frame - m.followFrame) / std::max(1, sc.params.fps);
+            const float k = float(1 - std::exp(-std::max(0.0, dt) / m.options.followSmoothing));
+            m.follow = {m.follow.x + (at.x - m.follow.x) * k, m.follow.y + (at.y - m.follow.y) * k};
+        }
+        m.followFrame = s.frame;
+        m.camera = followCamera(m.follow, m.options.followDistance);
+        so.emphasisAgent = follow;
+    }
     DrawOptions d;
     d.textScale = m.options.textScale;
     // Labels as the desktop view shows them: none drawn over another, those nearest what
@@ -204,6 +226,7 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
         // multiples so the pixel font stays crisp.
         h.scale = std::max(1.0f, std::round(m.options.textScale * float(m.options.height) / 720.0f));
         h.legend = m.options.legend;
+        if (so.emphasisAgent >= 0) h.followId = sc.agents[so.emphasisAgent].id;
         m.hud = addVideoHud(scene, sc, s, so, h);
     }
     m.fb.bind();
@@ -215,6 +238,7 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
 
 const Pixels& VideoRecorder::lastFrame() const { return mImpl->frame; }
 const HudLayout& VideoRecorder::lastHud() const { return mImpl->hud; }
+const Camera& VideoRecorder::camera() const { return mImpl->camera; }
 const VideoWriter& VideoRecorder::writer() const { return *mImpl->writer; }
 bool VideoRecorder::finish(std::string* error) { return mImpl->writer->close(error); }
 

@@ -8,6 +8,7 @@
 #include "render/hud.h"
 #include "render/image.h"
 #include "render/render_scene.h"
+#include "render/renderer.h"
 
 namespace crowd::sim {
 struct SimState;
@@ -57,6 +58,13 @@ struct VideoOptions {
     /// legend of `scene`'s colouring and rings.
     bool hud = true;
     bool legend = true;             ///< The legend part of it.
+    /// Agent index the camera follows (a closer view centred on it, its label emphasised);
+    /// -1: the overview of the whole scene.
+    int followAgent = -1;
+    float followDistance = 14;      ///< From the camera to the followed agent [m]. [Limit: 2..200]
+    /// Time constant of the camera's glide after the followed agent [s of simulated time],
+    /// so steering's small swerves do not shake the picture; 0: locked on. [Limit: 0..10]
+    float followSmoothing = 0.4f;
 };
 
 /// Renders overview frames of a run into a VideoWriter through its own OSMesa context
@@ -72,6 +80,8 @@ public:
     bool addFrame(const sim::Scenario& sc, const sim::SimState& s, std::string* error);
     /// The last frame rendered (RGB, rows from the top).
     const Pixels& lastFrame() const;
+    /// The camera of the last frame (the overview, or the one following the agent).
+    const Camera& camera() const;
     /// Where the last frame's overlay panels are (all 0 without VideoOptions::hud).
     const HudLayout& lastHud() const;
     bool finish(std::string* error);

@@ -110,4 +110,14 @@ TEST_CASE("run rejects bad renderer flags with the flag's name") {
     CHECK(b.out.find("--video-every") != std::string::npos);
 }
 
+TEST_CASE("run --video-follow with an unknown id is refused, naming the flag and the ids, before any file") {
+    const fs::path d = freshDir("follow-unknown");
+    const Result r = run("", kMinimal + " --frames 10 --video-follow 7 --quiet --out " + d.string());
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(r.out.find("--video-follow: no agent with id 7") != std::string::npos);
+    CHECK(r.out.find("agent ids 0..1") != std::string::npos);
+    CHECK(!fs::exists(d));
+}
+
 }

@@ -2,6 +2,8 @@
 // desktop view: label ordering for decluttering.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -10,6 +12,7 @@
 #include "tests/support.h"
 #include "render/hud.h"
 #include "render/render_scene.h"
+#include "render/renderer.h"
 #include "render/video.h"
 
 namespace fs = std::filesystem;
@@ -19,7 +22,7 @@ using namespace crowd::render;
 namespace {
 
 // A 10 x 6 m room, three roles (two of them the reserved staff and visitor colours) and a
-// location.
+// location, the desk, that the visitor walks to.
 const char* kHall = R"({
   "version": 1, "name": "video hall",
   "environment": {
@@ -28,7 +31,7 @@ const char* kHall = R"({
     "locations": [{"name": "desk", "position": [8, 3], "radius": 0.8, "description": "A desk."}]
   },
   "agents": [
-    {"id": 0, "name": "A", "role": "visitor", "position": [2, 3]},
+    {"id": 0, "name": "A", "role": "visitor", "position": [2, 3], "goal": "desk"},
     {"id": 1, "name": "B", "role": "staff at the desk", "position": [7, 3]},
     {"id": 2, "name": "C", "role": "guide", "position": [5, 2]}
   ]
@@ -159,6 +162,57 @@ TEST_CASE("a video frame shows the clock and frame, and the legend holds the leg
         CHECK(countIn(with, layout.legend, is) >= 40);
         CHECK(countIn(with, layout.legend, is) > countIn(without, layout.legend, is) + 30);
     }
+}
+
+TEST_CASE("a followed agent stays near the middle of the frame, the camera gliding after it") {
+    auto sc = test::inlineScene(kHall);
+    auto w = test::world(sc);
+    VideoOptions o;
+    o.width = 320;
+    o.height = 180;
+    o.allowFfmpeg = false;
+    o.followAgent = 0;
+    o.followDistance = 8;
+    const fs::path dir = outDir() / "video-follow";
+    fs::remove_all(dir);
+    std::string error;
+    auto rec = VideoRecorder::create(dir.string(), sc->bounds, 10, o, &error);
+    INFO(error);
+    REQUIRE(rec);
+    const sim::Vec2 start = w->state().pos[0];
+    float prevX = 0, prevY = 0, worstX = 0, worstY = 0, worstStep = 0;
+    const int every = 5, frames = 60;
+    for (int k = 0; k < frames; ++k) {
+        for (int f = 0; f < every; ++f) w->step();
+        REQUIRE(rec->addFrame(*sc, w->state(), &error));
+        const sim::Vec2 p = w->state().pos[0];
+        const float body[3] = {p.x, p.y, 1.0f};
+        float px = 0, py = 0;
+        REQUIRE(projectToWindow(rec->camera(), o.width, o.height, body, &px, &py));
+        worstX = std::max(worstX, std::fabs(px / o.width - 0.5f));
+        worstY = std::max(worstY, std::fabs(py / o.height - 0.5f));
+        const float tx = rec->camera().target[0], ty = rec->camera().target[1];
+        if (k > 0) worstStep = std::max(worstStep, std::hypot(tx - prevX, ty - prevY));
+        prevX = tx, prevY = ty;
+    }
+    const sim::Vec2 end = w->state().pos[0];
+    INFO("off centre by at most " << worstX << " of the width, " << worstY << " of the height");
+    CHECK(std::hypot(end.x - start.x, end.y - start.y) > 3.0f); // it walked, the camera with it
+    CHECK(worstX < 0.1f);
+    CHECK(worstY < 0.1f);
+    // No jumps: between two video frames the camera moves no further than the agent can walk.
+    const float frameSeconds = float(every) / float(sc->params.fps);
+    CHECK(worstStep <= 2.5f * frameSeconds);
+    // The HUD names the followed agent; its label is the emphasised one.
+    RenderScene scene = buildRenderScene(*sc, w->state(), [] {
+        SceneOptions so;
+        so.emphasisAgent = 0;
+        return so;
+    }());
+    const auto label = std::find_if(scene.texts.begin(), scene.texts.end(), [](const SceneText& t) { return t.emphasis; });
+    REQUIRE(label != scene.texts.end());
+    CHECK(label->text == "0 A");
+    REQUIRE(rec->finish(&error));
 }
 
 }
