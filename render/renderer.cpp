@@ -388,12 +388,19 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
     if (r.env.source) {
         // Environment primitives are drawn one instance each, with the instance attributes
         // as constants: identity transform, material colour, the primitive's pick ID.
+        // Parts without a texture (the floor and walls: most of the picture) use the plain
+        // program: the same colour as the white texture's, without a texture fetch per
+        // fragment, which a software rasterizer pays for dearly.
         const sim::EnvMesh& env = *r.env.source;
-        use(Impl::kTextured);
+        int bound = -1;
         for (size_t k = 0; k < r.env.parts.size(); ++k) {
             EnvMeshGpu::Part& part = r.env.parts[k];
             const sim::EnvMaterial* mat =
                 part.material >= 0 && part.material < int(env.materials.size()) ? &env.materials[part.material] : nullptr;
+            const int tex = mat ? mat->texture : -1;
+            const bool textured = tex >= 0 && tex < int(r.env.textures.size());
+            const int mode = textured ? Impl::kTextured : Impl::kPlain;
+            if (mode != bound) use(mode), bound = mode;
             glBindVertexArray(part.mesh.vao);
             for (GLuint c = 0; c < 4; ++c) glDisableVertexAttribArray(3 + c);
             for (GLuint a = 7; a <= 9; ++a) glDisableVertexAttribArray(a);
@@ -402,8 +409,7 @@ void Renderer::drawUploaded(const Camera& camera, int x, int y, int w, int h, co
             const float* bc = mat ? mat->baseColor : nullptr;
             glVertexAttrib4f(7, bc ? bc[0] : 0.7f, bc ? bc[1] : 0.7f, bc ? bc[2] : 0.7f, 1);
             glVertexAttribI1ui(9, k < r.envPlacements.size() ? place.id : pick::kEnv + uint32_t(k));
-            const int tex = mat ? mat->texture : -1;
-            glBindTexture(GL_TEXTURE_2D, tex >= 0 && tex < int(r.env.textures.size()) ? r.env.textures[tex] : r.whiteTexture);
+            if (textured) glBindTexture(GL_TEXTURE_2D, r.env.textures[tex]);
             glDrawElements(GL_TRIANGLES, part.mesh.indices, GL_UNSIGNED_INT, nullptr);
         }
         glBindTexture(GL_TEXTURE_2D, 0);
