@@ -36,6 +36,9 @@ bool RenderFlags::parse(Args& args) {
     else if (args.flag("--view-size")) parseSize(args, "--view-size", viewWidth, viewHeight), viewSizeSet = true;
     else if (args.flag("--video-size")) parseSize(args, "--video-size", videoWidth, videoHeight);
     else if (args.flag("--video-follow")) videoFollow = args.integer("--video-follow", 0, INT32_MAX), video = true;
+    else if (args.flag("--video-preset"))
+        videoPreset = args.choice("--video-preset", {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium",
+                                                     "slow", "slower", "veryslow"});
     else if (args.flag("--video-color")) videoColor = args.choice("--video-color", {"role", "state", "group"});
     else if (args.flag("--view-fov")) viewFov = float(args.integer("--view-fov", 1, 160));
     else return false;
@@ -45,6 +48,7 @@ bool RenderFlags::parse(Args& args) {
 const char* RenderFlags::usage() {
     return "       [--video] [--video-every N] [--video-size WxH] [--video-color role|state|group]\n"
            "       [--video-follow ID]   (the camera follows agent ID)\n"
+           "       [--video-preset ultrafast|superfast|veryfast|...]   (libx264's speed; default veryfast)\n"
            "       [--vision] [--save-views] [--view-size WxH] [--view-fov DEG]\n";
 }
 
@@ -95,6 +99,7 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         render::VideoOptions o;
         o.width = flags.videoWidth;
         o.height = flags.videoHeight;
+        o.preset = flags.videoPreset;
         o.scene.goals = true;
         o.scene.colorBy = flags.videoColor == "state" ? render::ColorBy::State
                         : flags.videoColor == "group" ? render::ColorBy::Group : render::ColorBy::Role;

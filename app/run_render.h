@@ -31,6 +31,7 @@ struct RenderFlags {
     float viewFov = 0;         ///< --view-fov DEG; 0: the perception's field of view.
     int videoWidth = 1280, videoHeight = 720; ///< --video-size WxH [px]
     std::string videoColor = "role"; ///< --video-color role|state|group: what agents are coloured by.
+    std::string videoPreset = "veryfast"; ///< --video-preset: libx264's speed preset (ultrafast .. veryslow).
     int64_t videoFollow = -1;  ///< --video-follow ID: scenario id of the agent the camera follows (implies --video); -1: overview.
     /// Consumes one renderer flag (and its value) if the next token is one.
     bool parse(Args& args);

@@ -3,6 +3,10 @@
 #include <glad/gl.h>
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <csignal>
 #include <cerrno>
 #include <cmath>
@@ -38,8 +42,21 @@ std::string findOnPath(const std::string& program) {
     return {};
 }
 
+/// The frames between the caller and the writer thread.
+struct VideoWriter::Queue {
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::deque<std::vector<uint8_t>> waiting; // submitted, oldest first
+    std::vector<std::vector<uint8_t>> spare;  // written, to be reused
+    int inFlight = 0;                         // waiting + the one being written
+    long long submitted = 0, written = 0;
+    bool closing = false, failed = false;
+    std::string error;                        // the first write's failure
+    std::thread thread;
+};
+
 std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, int h, int fps, bool allowFfmpeg,
-                                               std::string* error) {
+                                               std::string* error, const std::string& preset) {
     std::unique_ptr<VideoWriter> v(new VideoWriter);
     v->mWidth = w;
     v->mHeight = h;
@@ -57,6 +74,9 @@ std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, in
             if (error) *error = std::string("cannot create a pipe to ffmpeg: ") + std::strerror(errno);
             return nullptr;
         }
+        // A bigger pipe than the 64 KiB default: fewer wake-ups per 3.7 MB frame (best
+        // effort; the system's limit may refuse it).
+        ::fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
         const std::string size = std::to_string(w) + "x" + std::to_string(h);
         const std::string rate = std::to_string(fps < 1 ? 1 : fps > 240 ? 240 : fps);
         const pid_t pid = ::fork();
@@ -73,10 +93,13 @@ std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, in
             ::dup2(fds[0], 0);
             ::close(fds[0]);
             ::close(fds[1]);
+            // RGBA as GL reads it back, rows from the bottom: ffmpeg's vflip turns the
+            // picture (by reading the rows backwards, no copy), so the renderer copies
+            // nothing to turn it.
             const char* argv[] = {ffmpeg.c_str(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt",
-                                  "rgb24", "-s", size.c_str(), "-r", rate.c_str(), "-i", "-", "-c:v",
-                                  "libx264", "-preset", "veryfast", "-crf", "23", "-pix_fmt", "yuv420p",
-                                  "-movflags", "+faststart", v->mOutput.c_str(), nullptr};
+                                  "rgba", "-s", size.c_str(), "-r", rate.c_str(), "-i", "-", "-vf", "vflip",
+                                  "-c:v", "libx264", "-preset", preset.c_str(), "-crf", "23", "-pix_fmt",
+                                  "yuv420p", "-movflags", "+faststart", v->mOutput.c_str(), nullptr};
             ::execv(ffmpeg.c_str(), const_cast<char* const*>(argv));
             ::_exit(127);
         }
@@ -86,14 +109,16 @@ std::unique_ptr<VideoWriter> VideoWriter::open(const std::string& dir, int w, in
         v->mPid = pid;
         v->mFfmpeg = true;
         v->mPipe = fds[1];
-        return v;
+    } else {
+        v->mOutput = (fs::path(dir) / "frames").string();
+        fs::create_directories(v->mOutput, ec);
+        if (ec) {
+            if (error) *error = "cannot create '" + v->mOutput + "': " + ec.message();
+            return nullptr;
+        }
     }
-    v->mOutput = (fs::path(dir) / "frames").string();
-    fs::create_directories(v->mOutput, ec);
-    if (ec) {
-        if (error) *error = "cannot create '" + v->mOutput + "': " + ec.message();
-        return nullptr;
-    }
+    v->mQueue = std::make_unique<Queue>();
+    v->mQueue->thread = std::thread([p = v.get()] { p->run(); });
     return v;
 }
 
@@ -102,15 +127,75 @@ VideoWriter::~VideoWriter() {
     if (!mClosed) close(&ignored);
 }
 
-bool VideoWriter::write(const Pixels& rgb, std::string* error) {
-    if (mClosed || rgb.width != mWidth || rgb.height != mHeight || rgb.channels != 3) {
-        if (error) *error = "video frame has the wrong size or format";
+long long VideoWriter::frames() const {
+    if (!mQueue) return 0;
+    std::lock_guard<std::mutex> lock(mQueue->mutex);
+    return mQueue->written;
+}
+
+std::vector<uint8_t> VideoWriter::buffer() {
+    Queue& q = *mQueue;
+    std::unique_lock<std::mutex> lock(q.mutex);
+    q.changed.wait(lock, [&] { return q.inFlight < kQueued || q.failed; });
+    std::vector<uint8_t> b;
+    if (!q.spare.empty()) {
+        b = std::move(q.spare.back());
+        q.spare.pop_back();
+    }
+    b.resize(size_t(mWidth) * size_t(mHeight) * 4);
+    return b;
+}
+
+bool VideoWriter::write(std::vector<uint8_t>&& rgba, std::string* error) {
+    if (mClosed || rgba.size() != size_t(mWidth) * size_t(mHeight) * 4) {
+        if (error) *error = "video frame has the wrong size or the video is closed";
         return false;
     }
+    Queue& q = *mQueue;
+    std::unique_lock<std::mutex> lock(q.mutex);
+    if (q.failed) {
+        if (error) *error = q.error;
+        return false;
+    }
+    // buffer() waited for room; a caller that filled its own vector waits here.
+    q.changed.wait(lock, [&] { return q.inFlight < kQueued || q.failed; });
+    q.waiting.push_back(std::move(rgba));
+    ++q.inFlight;
+    ++q.submitted;
+    q.changed.notify_all();
+    return true;
+}
+
+void VideoWriter::run() {
+    Queue& q = *mQueue;
+    for (;;) {
+        std::vector<uint8_t> frame;
+        long long index = 0;
+        {
+            std::unique_lock<std::mutex> lock(q.mutex);
+            q.changed.wait(lock, [&] { return !q.waiting.empty() || q.closing; });
+            if (q.waiting.empty()) return;
+            frame = std::move(q.waiting.front());
+            q.waiting.pop_front();
+            index = q.written;
+        }
+        std::string error;
+        const bool ok = writeOne(frame, index, &error);
+        std::lock_guard<std::mutex> lock(q.mutex);
+        --q.inFlight;
+        if (ok) ++q.written;
+        else if (!q.failed) q.failed = true, q.error = error;
+        if (q.failed) q.waiting.clear(), q.inFlight = 0; // nothing more goes out
+        q.spare.push_back(std::move(frame));
+        q.changed.notify_all();
+    }
+}
+
+bool VideoWriter::writeOne(const std::vector<uint8_t>& rgba, long long index, std::string* error) {
     if (mPid > 0) {
         size_t done = 0;
-        while (done < rgb.data.size()) {
-            const ssize_t n = ::write(mPipe, rgb.data.data() + done, rgb.data.size() - done);
+        while (done < rgba.size()) {
+            const ssize_t n = ::write(mPipe, rgba.data() + done, rgba.size() - done);
             if (n < 0 && errno == EINTR) continue;
             if (n <= 0) {
                 if (error) *error = "ffmpeg stopped taking frames (see its message above)";
@@ -118,31 +203,52 @@ bool VideoWriter::write(const Pixels& rgb, std::string* error) {
             }
             done += size_t(n);
         }
-        ++mFrames;
         return true;
     }
+    // A PNG is RGB with rows from the top.
+    Pixels rgb;
+    rgb.width = mWidth;
+    rgb.height = mHeight;
+    rgb.channels = 3;
+    rgb.data.resize(size_t(mWidth) * size_t(mHeight) * 3);
+    for (int y = 0; y < mHeight; ++y) {
+        const uint8_t* from = &rgba[size_t(mHeight - 1 - y) * size_t(mWidth) * 4];
+        uint8_t* to = &rgb.data[size_t(y) * size_t(mWidth) * 3];
+        for (int x = 0; x < mWidth; ++x) to[3 * x] = from[4 * x], to[3 * x + 1] = from[4 * x + 1], to[3 * x + 2] = from[4 * x + 2];
+    }
     char name[64];
-    std::snprintf(name, sizeof name, "frame_%06lld.png", mFrames);
-    if (!writePng((fs::path(mOutput) / name).string(), rgb, error, 1)) return false;
-    ++mFrames;
-    return true;
+    std::snprintf(name, sizeof name, "frame_%06lld.png", index);
+    return writePng((fs::path(mOutput) / name).string(), rgb, error, 1);
 }
 
 bool VideoWriter::close(std::string* error) {
     if (mClosed) return true;
     mClosed = true;
-    if (mPid <= 0) return true;
+    bool ok = true;
+    if (mQueue) {
+        {
+            std::lock_guard<std::mutex> lock(mQueue->mutex);
+            mQueue->closing = true;
+            mQueue->changed.notify_all();
+        }
+        mQueue->thread.join();
+        if (mQueue->failed) {
+            if (error) *error = mQueue->error;
+            ok = false;
+        }
+    }
+    if (mPid <= 0) return ok;
     ::close(mPipe);
     int status = 0;
     while (::waitpid(mPid, &status, 0) < 0 && errno == EINTR) {
     }
     mPid = -1;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (ok && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
         if (error) *error = "ffmpeg failed writing " + mOutput + " (exit status " +
                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
         return false;
     }
-    return true;
+    return ok;
 }
 
 struct VideoRecorder::Impl {
@@ -153,7 +259,6 @@ struct VideoRecorder::Impl {
     Trails trails;
     Camera camera;
     VideoOptions options;
-    Pixels frame;
     HudLayout hud;
     sim::Vec2 follow;          // where the following camera looks [m], smoothed
     int64_t followFrame = -1;  // the sim frame it was last moved at; -1: not yet placed
@@ -179,7 +284,7 @@ std::unique_ptr<VideoRecorder> VideoRecorder::create(const std::string& dir, con
     m.camera = overviewCamera(bounds, float(m.options.width) / float(m.options.height));
     m.options.followDistance = std::clamp(options.followDistance, 2.0f, 200.0f);
     m.options.followSmoothing = std::clamp(options.followSmoothing, 0.0f, 10.0f);
-    m.writer = VideoWriter::open(dir, m.options.width, m.options.height, fps, options.allowFfmpeg, error);
+    m.writer = VideoWriter::open(dir, m.options.width, m.options.height, fps, options.allowFfmpeg, error, options.preset);
     if (!m.writer) return nullptr;
     return r;
 }
@@ -231,12 +336,21 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
     }
     m.fb.bind();
     m.renderer.draw(scene, m.camera, 0, 0, m.options.width, m.options.height, d);
-    m.fb.readColor(0, 0, m.options.width, m.options.height, m.frame);
+    // Read back as the writer takes it (RGBA, rows from the bottom: no conversion, no
+    // flip) into a buffer it recycles; it writes the frame while the next one renders.
+    std::vector<uint8_t> frame = m.writer->buffer();
+    m.fb.readColorRaw(frame);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    return m.writer->write(m.frame, error);
+    return m.writer->write(std::move(frame), error);
 }
 
-const Pixels& VideoRecorder::lastFrame() const { return mImpl->frame; }
+Pixels VideoRecorder::lastFrame() const {
+    Pixels px;
+    if (!mImpl->context->makeCurrent()) return px;
+    mImpl->fb.readColor(0, 0, mImpl->options.width, mImpl->options.height, px);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return px;
+}
 const HudLayout& VideoRecorder::lastHud() const { return mImpl->hud; }
 const Camera& VideoRecorder::camera() const { return mImpl->camera; }
 const VideoWriter& VideoRecorder::writer() const { return *mImpl->writer; }

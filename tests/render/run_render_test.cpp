@@ -88,6 +88,25 @@ TEST_CASE("run --video with ffmpeg writes an MP4") {
     fs::remove_all(d);
 }
 
+TEST_CASE("run --video stops with ffmpeg's failure when ffmpeg dies") {
+    // An "ffmpeg" that takes no frame: the writer thread's failed write reaches the run.
+    const fs::path bin = freshDir("dying-ffmpeg-bin");
+    fs::create_directories(bin);
+    {
+        std::ofstream f(bin / "ffmpeg");
+        f << "#!/bin/sh\nexit 3\n";
+    }
+    fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+    const fs::path d = freshDir("dying-ffmpeg");
+    const Result r = run("PATH=" + bin.string() + ":$PATH",
+                         kMinimal + " --frames 300 --video --video-size 320x180 --quiet --out " + d.string());
+    INFO(r.out);
+    CHECK(r.code == 1);
+    CHECK(r.out.find("ffmpeg") != std::string::npos);
+    fs::remove_all(d);
+    fs::remove_all(bin);
+}
+
 TEST_CASE("run --save-views perceives through rendered views and keeps them") {
     const fs::path d = freshDir("views");
     const Result r = run("", kMinimal + " --frames 201 --save-views --view-size 96x64 --quiet --out " + d.string());

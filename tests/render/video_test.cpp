@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "tests/shell.h"
 #include "tests/support.h"
 #include "render/hud.h"
 #include "render/render_scene.h"
@@ -56,6 +58,19 @@ int countIn(const Pixels& px, const ScreenRect& r, Pred pred) {
         for (int x = std::max(0, int(r.x0)); x < std::min(px.width, int(r.x1)); ++x)
             n += pred(&px.data[(size_t(y) * px.width + x) * 3]);
     return n;
+}
+
+/// A PNG read back (readPng gives RGBA) as RGB, as frames are.
+Pixels readRgb(const fs::path& path) {
+    Pixels rgba, rgb;
+    std::string error;
+    INFO(error);
+    REQUIRE(readPng(path.string(), rgba, &error));
+    rgb.width = rgba.width;
+    rgb.height = rgba.height;
+    rgb.channels = 3;
+    for (size_t k = 0; k + 3 < rgba.data.size(); k += 4) rgb.data.insert(rgb.data.end(), &rgba.data[k], &rgba.data[k + 3]);
+    return rgb;
 }
 
 } // namespace
@@ -213,6 +228,72 @@ TEST_CASE("a followed agent stays near the middle of the frame, the camera glidi
     REQUIRE(label != scene.texts.end());
     CHECK(label->text == "0 A");
     REQUIRE(rec->finish(&error));
+}
+
+TEST_CASE("the MP4 holds every frame, upright and in its colours; PNG frames the same picture") {
+    auto sc = test::inlineScene(kHall);
+    auto w = test::world(sc);
+    std::string error;
+    // More frames than the writer queues, so the writer thread has to catch up.
+    const int frames = 3 * VideoWriter::kQueued + 2;
+    Pixels last;
+    for (bool allowFfmpeg : {false, true}) {
+        if (allowFfmpeg && findOnPath("ffmpeg").empty()) {
+            MESSAGE("skipped: ffmpeg not on PATH (tools/setup.sh installs it)");
+            continue;
+        }
+        VideoOptions o;
+        o.width = 320;
+        o.height = 180;
+        o.allowFfmpeg = allowFfmpeg;
+        o.trailLength = 1; // no trails: with the state held, every frame is the same picture
+        const fs::path dir = outDir() / (allowFfmpeg ? "video-frames-mp4" : "video-frames-png");
+        fs::remove_all(dir);
+        auto rec = VideoRecorder::create(dir.string(), sc->bounds, 10, o, &error);
+        INFO(error);
+        REQUIRE(rec);
+        REQUIRE(rec->writer().usingFfmpeg() == allowFfmpeg);
+        for (int k = 0; k < frames; ++k) REQUIRE(rec->addFrame(*sc, w->state(), &error));
+        last = rec->lastFrame();
+        REQUIRE(rec->finish(&error));
+        CHECK(rec->writer().frames() == frames);
+        Pixels first;
+        if (!allowFfmpeg) {
+            first = readRgb(dir / "frames" / "frame_000000.png");
+            char lastName[32];
+            std::snprintf(lastName, sizeof lastName, "frame_%06d.png", frames - 1);
+            CHECK(fs::exists(dir / "frames" / lastName));
+            CHECK(first.data == last.data); // the PNG is exactly the rendered frame, upright
+            continue;
+        }
+        const std::string mp4 = (dir / "video.mp4").string();
+        if (!findOnPath("ffprobe").empty()) {
+            const test::ShellResult probe = test::shell("ffprobe -v error -count_frames -select_streams v:0 "
+                                                        "-show_entries stream=nb_read_frames -of csv=p=0 '" + mp4 + "'");
+            INFO(probe.out);
+            CHECK(probe.code == 0);
+            CHECK(std::atoi(probe.out.c_str()) == frames);
+        }
+        const fs::path png = dir / "first.png";
+        const test::ShellResult decode =
+            test::shell("ffmpeg -v error -y -i '" + mp4 + "' -vframes 1 '" + png.string() + "'");
+        INFO(decode.out);
+        REQUIRE(decode.code == 0);
+        first = readRgb(png);
+        REQUIRE(first.width == last.width);
+        REQUIRE(first.height == last.height);
+        // Lossy, but the same picture: upright (the flipped one differs far more) and in
+        // its colours.
+        Pixels flipped = last;
+        const size_t row = size_t(last.width) * 3;
+        for (int y = 0; y < last.height; ++y)
+            std::copy_n(&last.data[size_t(last.height - 1 - y) * row], row, &flipped.data[size_t(y) * row]);
+        const double same = compareImages(first, last, 40).fractionOver;
+        const double upsideDown = compareImages(first, flipped, 40).fractionOver;
+        INFO("pixels off by more than 40: " << same << " against the frame, " << upsideDown << " against it flipped");
+        CHECK(same < 0.05);
+        CHECK(upsideDown > 4 * same);
+    }
 }
 
 }
