@@ -29,8 +29,9 @@ Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg 
 
 /// A camera looking at an agent standing at `target` (the middle of its body) from the
 /// south, `distance` [m] away and `elevationDeg` above the horizon [Limit: 10..89]: the
-/// video's view of a followed agent.
-Camera followCamera(sim::Vec2 target, float distance, float elevationDeg = 55);
+/// video's view of a followed agent (steeper than the overview's 60 degrees: at 55 the
+/// south wall of the club fair hid the lower half of an agent standing at it).
+Camera followCamera(sim::Vec2 target, float distance, float elevationDeg = 65);
 
 /// Where world point (x, y, z) [m] appears in a w × h window, in pixels from the top-left
 /// (GLFW's and ImGui's convention); false when it is behind the camera.
