@@ -296,4 +296,34 @@ TEST_CASE("the MP4 holds every frame, upright and in its colours; PNG frames the
     }
 }
 
+TEST_CASE("the video writer's thread writes every frame in order, its buffers recycled") {
+    const fs::path dir = outDir() / "video-writer-order";
+    fs::remove_all(dir);
+    std::string error;
+    auto v = VideoWriter::open(dir.string(), 16, 8, 10, false, &error);
+    INFO(error);
+    REQUIRE(v);
+    const int frames = 20;
+    for (int k = 0; k < frames; ++k) {
+        std::vector<uint8_t> b = v->buffer(); // waits while 3 are queued
+        REQUIRE(b.size() == size_t(16 * 8 * 4));
+        // Frame k: red k * 10 in the top row (the last, rows from the bottom), else black.
+        std::fill(b.begin(), b.end(), uint8_t(0));
+        for (int x = 0; x < 16; ++x) b[(7 * 16 + x) * 4] = uint8_t(k * 10);
+        REQUIRE(v->write(std::move(b), &error));
+    }
+    REQUIRE(v->close(&error));
+    CHECK(v->frames() == frames);
+    for (int k = 0; k < frames; ++k) {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%06d.png", k);
+        const Pixels px = readRgb(dir / "frames" / name);
+        INFO(name);
+        CHECK(int(px.data[0]) == k * 10);               // top left: this frame's red
+        CHECK(int(px.data[(7 * 16) * 3]) == 0);          // bottom row black
+    }
+    std::vector<uint8_t> wrong(10);
+    CHECK(!v->write(std::move(wrong), &error)); // closed
+}
+
 }
