@@ -20,7 +20,8 @@ glm::mat4 viewProj(const Camera& c, float aspect) {
     return glm::perspective(fov, aspect, c.nearZ, c.farZ) * view;
 }
 
-Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
+Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg, float fillHeight) {
+    const float fillY = std::clamp(fillHeight, 0.1f, 0.97f);
     Camera c;
     const float cx = (b.min.x + b.max.x) * 0.5f, cy = (b.min.y + b.max.y) * 0.5f;
     c.fovYDeg = 40;
@@ -44,7 +45,7 @@ Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
             for (float x : {b.min.x, b.max.x})
                 for (float y : {b.min.y, b.max.y}) {
                     const glm::vec4 q = vp * glm::vec4(x, y, z, 1);
-                    if (q.w <= 0 || std::fabs(q.x / q.w) > 0.97f || std::fabs(q.y / q.w) > 0.97f) return false;
+                    if (q.w <= 0 || std::fabs(q.x / q.w) > 0.97f || std::fabs(q.y / q.w) > fillY) return false;
                 }
         return true;
     };

@@ -24,8 +24,11 @@ struct Camera {
 };
 
 /// A camera that frames `bounds` from the south, looking down at `elevationDeg` above the
-/// horizon [Limit: 10..89]. `aspect`: width / height of the viewport.
-Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60);
+/// horizon [Limit: 10..89]. `aspect`: width / height of the viewport. The bounds fill the
+/// middle `fillHeight` of the picture's height [Limit: 0.1..0.97] (less leaves bands above
+/// and below them, for the video's overlay) and at most 0.97 of its width.
+Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60,
+                      float fillHeight = 0.97f);
 
 /// A camera looking at an agent standing at `target` (the middle of its body) from the
 /// south, `distance` [m] away and `elevationDeg` above the horizon [Limit: 10..89]: the

@@ -260,6 +260,8 @@ struct VideoRecorder::Impl {
     Camera camera;
     VideoOptions options;
     HudLayout hud;
+    sim::Rect bounds;          // the scene's, framed by the overview
+    bool framed = false;       // the overview fitted between the overlay's bands
     sim::Vec2 follow;          // where the following camera looks [m], smoothed
     int64_t followFrame = -1;  // the sim frame it was last moved at; -1: not yet placed
     bool ffmpeg = false;
@@ -281,6 +283,7 @@ std::unique_ptr<VideoRecorder> VideoRecorder::create(const std::string& dir, con
     m.trails = Trails(options.trailLength);
     m.context = OsMesaContext::create(error);
     if (!m.context || !m.renderer.init(error) || !m.fb.create(m.options.width, m.options.height, error)) return nullptr;
+    m.bounds = bounds;
     m.camera = overviewCamera(bounds, float(m.options.width) / float(m.options.height));
     m.options.followDistance = std::clamp(options.followDistance, 2.0f, 200.0f);
     m.options.followSmoothing = std::clamp(options.followSmoothing, 0.0f, 10.0f);
@@ -333,6 +336,16 @@ bool VideoRecorder::addFrame(const sim::Scenario& sc, const sim::SimState& s, st
         h.legend = m.options.legend;
         if (so.emphasisAgent >= 0) h.followId = sc.agents[so.emphasisAgent].id;
         m.hud = addVideoHud(scene, sc, s, so, h);
+        if (!m.framed && follow < 0) {
+            // Once, at the first frame: the overview shrinks to leave the bands of the
+            // clock and the legend to them, so these hide none of the scene (the museum's
+            // entrance staff stood under the legend). A legend that grows later (a location
+            // closing) may overlap the scene's edge a little; the picture does not jump.
+            const float H = float(m.options.height);
+            const float band = std::max(m.hud.clock.y1, m.hud.legend.y1 > 0 ? H - m.hud.legend.y0 : 0.0f);
+            m.camera = overviewCamera(m.bounds, float(m.options.width) / H, 60, 0.97f - 2 * band / H);
+        }
+        m.framed = true;
     }
     m.fb.bind();
     m.renderer.draw(scene, m.camera, 0, 0, m.options.width, m.options.height, d);

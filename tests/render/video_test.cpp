@@ -135,6 +135,7 @@ TEST_CASE("a video frame shows the clock and frame, and the legend holds the leg
     auto w = test::world(sc);
     for (int f = 0; f < 30; ++f) w->step();
     std::string error;
+    Camera camera;
     auto frameOf = [&](bool hud, HudLayout* layout) {
         VideoOptions o;
         o.width = 640;
@@ -147,7 +148,7 @@ TEST_CASE("a video frame shows the clock and frame, and the legend holds the leg
         INFO(error);
         REQUIRE(rec);
         REQUIRE(rec->addFrame(*sc, w->state(), &error));
-        if (layout) *layout = rec->lastHud();
+        if (layout) *layout = rec->lastHud(), camera = rec->camera();
         Pixels px = rec->lastFrame();
         REQUIRE(rec->finish(&error));
         return px;
@@ -166,6 +167,17 @@ TEST_CASE("a video frame shows the clock and frame, and the legend holds the leg
             changed += with.data[k] != without.data[k] || with.data[k + 1] != without.data[k + 1];
         }
     CHECK(changed > (layout.clock.x1 - layout.clock.x0) * (layout.clock.y1 - layout.clock.y0) / 2);
+    // The overview leaves the overlay's bands to it: the scene's corners, on the floor and
+    // 2 m up, project between the clock and the legend.
+    for (float z : {0.0f, 2.0f})
+        for (float x : {sc->bounds.min.x, sc->bounds.max.x})
+            for (float y : {sc->bounds.min.y, sc->bounds.max.y}) {
+                const float corner[3] = {x, y, z};
+                float px = 0, py = 0;
+                REQUIRE(projectToWindow(camera, with.width, with.height, corner, &px, &py));
+                CHECK(py > layout.clock.y1);
+                CHECK(py < layout.legend.y0);
+            }
     // The legend: every agent colour's swatch, a 7 x 7 px square at this size.
     REQUIRE(layout.legend.y1 > layout.legend.y0);
     CHECK(layout.legend.y1 <= 360);
