@@ -20,7 +20,8 @@ glm::mat4 viewProj(const Camera& c, float aspect) {
     return glm::perspective(fov, aspect, c.nearZ, c.farZ) * view;
 }
 
-Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
+Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg, float fillHeight) {
+    const float fillY = std::clamp(fillHeight, 0.1f, 0.97f);
     Camera c;
     const float cx = (b.min.x + b.max.x) * 0.5f, cy = (b.min.y + b.max.y) * 0.5f;
     c.fovYDeg = 40;
@@ -44,7 +45,7 @@ Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
             for (float x : {b.min.x, b.max.x})
                 for (float y : {b.min.y, b.max.y}) {
                     const glm::vec4 q = vp * glm::vec4(x, y, z, 1);
-                    if (q.w <= 0 || std::fabs(q.x / q.w) > 0.97f || std::fabs(q.y / q.w) > 0.97f) return false;
+                    if (q.w <= 0 || std::fabs(q.x / q.w) > 0.97f || std::fabs(q.y / q.w) > fillY) return false;
                 }
         return true;
     };
@@ -55,6 +56,23 @@ Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg) {
         (fits(mid) ? hi : lo) = mid;
     }
     place(hi);
+    return c;
+}
+
+Camera followCamera(sim::Vec2 t, float distance, float elevationDeg) {
+    Camera c;
+    c.fovYDeg = 40;
+    const float e = std::clamp(elevationDeg, 10.0f, 89.0f) * kPi / 180.0f, d = std::max(distance, 1.0f);
+    // Aimed at the middle of a standing body, so the agent, not its feet, is centred.
+    constexpr float kBodyMiddle = 0.9f;
+    c.target[0] = t.x;
+    c.target[1] = t.y;
+    c.target[2] = kBodyMiddle;
+    c.eye[0] = t.x;
+    c.eye[1] = t.y - d * std::cos(e);
+    c.eye[2] = kBodyMiddle + d * std::sin(e);
+    c.nearZ = std::max(0.05f, d * 0.02f);
+    c.farZ = d * 4 + 50;
     return c;
 }
 

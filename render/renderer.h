@@ -24,8 +24,17 @@ struct Camera {
 };
 
 /// A camera that frames `bounds` from the south, looking down at `elevationDeg` above the
-/// horizon [Limit: 10..89]. `aspect`: width / height of the viewport.
-Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60);
+/// horizon [Limit: 10..89]. `aspect`: width / height of the viewport. The bounds fill the
+/// middle `fillHeight` of the picture's height [Limit: 0.1..0.97] (less leaves bands above
+/// and below them, for the video's overlay) and at most 0.97 of its width.
+Camera overviewCamera(const sim::Rect& bounds, float aspect, float elevationDeg = 60,
+                      float fillHeight = 0.97f);
+
+/// A camera looking at an agent standing at `target` (the middle of its body) from the
+/// south, `distance` [m] away and `elevationDeg` above the horizon [Limit: 10..89]: the
+/// video's view of a followed agent (steeper than the overview's 60 degrees: at 55 the
+/// south wall of the club fair hid the lower half of an agent standing at it).
+Camera followCamera(sim::Vec2 target, float distance, float elevationDeg = 65);
 
 /// Where world point (x, y, z) [m] appears in a w × h window, in pixels from the top-left
 /// (GLFW's and ImGui's convention); false when it is behind the camera.

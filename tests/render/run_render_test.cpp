@@ -88,6 +88,25 @@ TEST_CASE("run --video with ffmpeg writes an MP4") {
     fs::remove_all(d);
 }
 
+TEST_CASE("run --video stops with ffmpeg's failure when ffmpeg dies") {
+    // An "ffmpeg" that takes no frame: the writer thread's failed write reaches the run.
+    const fs::path bin = freshDir("dying-ffmpeg-bin");
+    fs::create_directories(bin);
+    {
+        std::ofstream f(bin / "ffmpeg");
+        f << "#!/bin/sh\nexit 3\n";
+    }
+    fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+    const fs::path d = freshDir("dying-ffmpeg");
+    const Result r = run("PATH=" + bin.string() + ":$PATH",
+                         kMinimal + " --frames 300 --video --video-size 320x180 --quiet --out " + d.string());
+    INFO(r.out);
+    CHECK(r.code == 1);
+    CHECK(r.out.find("ffmpeg") != std::string::npos);
+    fs::remove_all(d);
+    fs::remove_all(bin);
+}
+
 TEST_CASE("run --save-views perceives through rendered views and keeps them") {
     const fs::path d = freshDir("views");
     const Result r = run("", kMinimal + " --frames 201 --save-views --view-size 96x64 --quiet --out " + d.string());
@@ -108,6 +127,16 @@ TEST_CASE("run rejects bad renderer flags with the flag's name") {
     const Result b = run("", kMinimal + " --video-every 0");
     CHECK(b.code == 2);
     CHECK(b.out.find("--video-every") != std::string::npos);
+}
+
+TEST_CASE("run --video-follow with an unknown id is refused, naming the flag and the ids, before any file") {
+    const fs::path d = freshDir("follow-unknown");
+    const Result r = run("", kMinimal + " --frames 10 --video-follow 7 --quiet --out " + d.string());
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(r.out.find("--video-follow: no agent with id 7") != std::string::npos);
+    CHECK(r.out.find("agent ids 0..1") != std::string::npos);
+    CHECK(!fs::exists(d));
 }
 
 }
