@@ -6,6 +6,8 @@
 #include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/app/cli.h"
 
 namespace fs = std::filesystem;
@@ -45,6 +47,20 @@ TEST_CASE("replay: a crowdsim run folder is simulated again identically; a chang
     CHECK(r.code == 2);
     CHECK(r.out.find("missing RUN_DIR") != std::string::npos);
     fs::remove_all(dir);
+}
+
+// bench record's figures are measured, not timed here: each is there, and the recorded run
+// replayed identically (it exits 1 otherwise).
+TEST_CASE("bench record: wall and sim-thread CPU time with and without the run folder, and its replay") {
+    const test::Result r = test::sh("bench record --frames 150 --rounds 1 --json");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const nlohmann::json j = nlohmann::json::parse(r.out.substr(r.out.find("{\n")));
+    for (const char* key : {"plain_s", "recorded_s", "replay_s", "sim_thread_cpu_plain_s", "sim_thread_cpu_recorded_s"}) {
+        INFO(key);
+        CHECK(j.at(key).get<double>() > 0);
+    }
+    CHECK(j["frames"] == 150);
 }
 
 } // TEST_SUITE
