@@ -300,13 +300,17 @@ void RunFiles::handOver() {
 
 void RunFiles::writeBatch(const Batch& b, std::string& text) {
     // The same text the rows had when the stepping thread wrote them with printf's "%.4f".
+    // Both tables start a frame's rows with "frame,time".
+    auto frameAndTime = [](std::string& out, const Batch::Frame& fr) {
+        appendInt(out, (long long)fr.frame);
+        out += ',';
+        appendFixed(out, fr.time, 3);
+    };
     text.clear();
     std::string frameTime;
     for (const Batch::Frame& fr : b.frames) {
         frameTime.clear();
-        appendInt(frameTime, (long long)fr.frame);
-        frameTime += ',';
-        appendFixed(frameTime, fr.time, 3);
+        frameAndTime(frameTime, fr);
         frameTime += ',';
         for (size_t r = fr.rowBegin; r < fr.rowEnd; ++r) {
             const Batch::Row& row = b.rows[r];
@@ -324,9 +328,7 @@ void RunFiles::writeBatch(const Batch& b, std::string& text) {
     if (!write(*mTrajectories, text)) return;
     text.clear();
     for (const Batch::Frame& fr : b.frames) {
-        appendInt(text, (long long)fr.frame);
-        text += ',';
-        appendFixed(text, fr.time, 3);
+        frameAndTime(text, fr);
         size_t v = fr.valueBegin;
         for (int k = 0; k < 4; ++k) { // active, arrived, mobile, moving
             text += ',';

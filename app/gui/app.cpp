@@ -280,17 +280,17 @@ void App::continueFromPlayback() {
     // The world keeps the record's mind when the app runs the same kind (the rule brain
     // goes on from its state, exactly); a recorded language model is replaced by the app's.
     const bool sameMind = run.brain == ro.brainName && (run.brain == "rule" || run.brain == "none");
-    mRunner.reset(); // the live run ends here and writes its summary
-    if (mRecord && !mRecord->error().empty()) mUi->message(2, "the previous run folder is incomplete: " + mRecord->error());
-    mRunner = SimRunner::adopt(std::move(world), ro, &error);
-    if (!mRunner) { // cannot happen with a world in hand; keep a live run anyway
+    std::unique_ptr<SimRunner> next = SimRunner::adopt(std::move(world), ro, &error);
+    if (!next) {
         mUi->message(2, "cannot continue: " + error);
         return;
     }
+    mRunner = std::move(next); // the live run ends here and writes its summary
+    if (mRecord && !mRecord->error().empty()) mUi->message(2, "the previous run folder is incomplete: " + mRecord->error());
     if (!sameMind) mRunner->setBrain(ro.brainName, ro.brain);
     mRecord = record;
     // The editor holds the continued run's scene from now on, as an untitled document.
-    ui::editorInit(*mEditor, mRunner->snapshot()->scenario ? *mRunner->snapshot()->scenario : *run.scenario, "");
+    ui::editorInit(*mEditor, *mRunner->snapshot()->scenario, "");
     mPlayback.reset();
     pb = ui::PlaybackUi{};
     mUi->selected = -1;
