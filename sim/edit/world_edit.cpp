@@ -182,6 +182,8 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
         if (wasGoal != d.goal) {
             g = d.goal;
             s.stuck[j] = 0;
+            s.queued[j] = 0;
+            s.heldFrames[j] = 0;
             s.stuckAnchor[j] = s.pos[j];
             s.stuckSince[j] = s.frame;
         }

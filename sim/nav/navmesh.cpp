@@ -18,6 +18,8 @@ namespace {
 constexpr float kCellHeight = 0.1f;      // [m]
 constexpr float kAgentHeight = 2.0f;     // [m]
 constexpr float kAgentClimb = 0.3f;      // [m]
+constexpr float kFineCell = 0.05f;       // voxel size of scenes up to 100 m [m]
+constexpr float kClearanceSlack = 0.1f;  // body radius minus erosion [m]
 constexpr float kSnapExtent = 2.0f;      // horizontal search box for nearest polygon [m]
 constexpr int kMaxPathPolys = 4096;
 constexpr int kMaxStraight = 512;
@@ -79,7 +81,13 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
     const float d = sc.bounds.max.y - sc.bounds.min.y;
     // Fine voxels for rooms, coarser for huge open scenes, so the grid stays below
     // ~2000 cells a side (Recast's memory and time grow with the cell count).
-    const float cs = std::max(0.1f, std::max(w, d) / 2000.0f);
+    const float cs = std::max(kFineCell, std::max(w, d) / 2000.0f);
+    // Erosion closes every gap narrower than about two erosion radii plus a cell, so eroding
+    // by the full body radius would take 0.5 m doors off the map for 0.25 m bodies. The mesh
+    // is eroded by less (kClearanceSlack less, at least a cell) and the rest of the body's
+    // clearance is the steering's: corners get the slack added to their margin, walls push,
+    // and the hard wall constraint keeps every body out of the geometry.
+    const float erosion = std::max(cs, agentRadius - kClearanceSlack);
 
     rcConfig cfg{};
     cfg.cs = cs;
@@ -87,7 +95,7 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
     cfg.walkableSlopeAngle = 45.0f;
     cfg.walkableHeight = (int)std::ceil(kAgentHeight / cfg.ch);
     cfg.walkableClimb = (int)std::floor(kAgentClimb / cfg.ch);
-    cfg.walkableRadius = (int)std::ceil(agentRadius / cfg.cs);
+    cfg.walkableRadius = (int)std::ceil(erosion / cfg.cs - 1e-3f);
     cfg.maxEdgeLen = (int)(12.0f / cfg.cs);
     cfg.maxSimplificationError = 1.1f;
     cfg.minRegionArea = 4;
@@ -233,7 +241,7 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
     params.detailTris = dmesh->tris;
     params.detailTriCount = dmesh->ntris;
     params.walkableHeight = kAgentHeight;
-    params.walkableRadius = agentRadius;
+    params.walkableRadius = erosion;
     params.walkableClimb = kAgentClimb;
     rcVcopy(params.bmin, pmesh->bmin);
     rcVcopy(params.bmax, pmesh->bmax);
@@ -262,6 +270,7 @@ std::unique_ptr<NavMesh> NavMesh::build(const Scenario& sc, float agentRadius,
     nm->mInfo.vertices = pmesh->nverts;
     nm->mInfo.cellSize = cfg.cs;
     nm->mInfo.agentRadius = agentRadius;
+    nm->mInfo.erosion = erosion;
     nm->mInfo.buildMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return nm;

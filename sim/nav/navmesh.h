@@ -20,7 +20,10 @@ struct NavMeshInfo {
     int polygons = 0;       ///< Polygons in the mesh.
     int vertices = 0;       ///< Vertices in the mesh.
     float cellSize = 0;     ///< Voxel size used [m].
-    float agentRadius = 0;  ///< Radius the walkable area was eroded by [m].
+    float agentRadius = 0;  ///< Largest body radius the mesh was built for [m].
+    float erosion = 0;      ///< Distance the walkable area was eroded off walls [m] (≤ agentRadius).
+    /// What the steering must keep beyond the mesh's edge for the largest body [m].
+    float clearanceSlack() const { return agentRadius > erosion ? agentRadius - erosion : 0.0f; }
 };
 
 /// Settings of a path query.
@@ -34,8 +37,10 @@ public:
     NavMesh(const NavMesh&) = delete;
     NavMesh& operator=(const NavMesh&) = delete;
 
-    /// Builds the navmesh of `scenario`, eroded by `agentRadius` [m] so an agent's
-    /// centre anywhere on it keeps its body clear of walls. Returns null and sets
+    /// Builds the navmesh of `scenario` for bodies up to `agentRadius` [m]. It is eroded by
+    /// 0.1 m less than that (info().erosion), so doors of two radii stay on the map; an
+    /// agent's centre on the mesh is at least the erosion clear of walls, and a path
+    /// query's corner margin should add info().clearanceSlack(). Returns null and sets
     /// `error` (naming the scenario and the cause) when the geometry gives no mesh.
     static std::unique_ptr<NavMesh> build(const Scenario& scenario, float agentRadius,
                                           std::string* error);

@@ -14,6 +14,16 @@ struct Threat {
     bool overlapping;
 };
 
+// j is one of i's cohesion neighbours or i one of j's (the lists are short; minds change
+// them only between frames, so reading another agent's list here is safe).
+bool partners(const SimState& s, int i, int j) {
+    for (int k : s.cohesion[size_t(i)])
+        if (k == j) return true;
+    for (int k : s.cohesion[size_t(j)])
+        if (k == i) return true;
+    return false;
+}
+
 } // namespace
 
 // ---------------------------------------------------------------- AgentGrid
@@ -46,6 +56,7 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
     const int m = mStart[cells];
     mAgent.resize(m);
     for (auto* v : {&mX, &mY, &mVx, &mVy, &mRadius}) v->resize(m);
+    mMobile.resize(m);
     // Stable fill (ascending agent index within a cell) keeps scans in a fixed order.
     mFill.assign(mStart.begin(), mStart.end() - 1);
     for (int i = 0; i < n; ++i) {
@@ -58,6 +69,7 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
         mVx[k] = s.vel[i].x;
         mVy[k] = s.vel[i].y;
         mRadius[k] = sc.agents[i].body.radius;
+        mMobile[k] = sc.agents[i].mobile ? 1 : 0;
     }
 }
 
@@ -158,7 +170,9 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         s.force[i] = {0, 0};
         s.overlap[i] = 0;
         s.overlapPairs[i] = 0;
+        s.push[i] = {0, 0};
         s.strayed[i] = 0;
+        s.waiting[i] = 0;
         if (!s.active[i]) continue;
         const AgentDef& def = sc.agents[i];
         const SteeringParams& d = s.steer[i];
@@ -167,6 +181,9 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
 
         // Path following with arrival (DESIGN §4: ê = (w − ℓ)/‖w − ℓ‖, relaxation form).
         Vec2 vPref = {0, 0};
+        Vec2 goalDir = {0, 0}; // unit direction to the current waypoint, if any
+        bool hasGoalDir = false;
+        float wantSpeed = 0;   // desired speed before the headway rule [m/s]
         const int g = s.goal[i];
         if (def.mobile && g >= 0) {
             const Location& L = sc.locations[g];
@@ -192,31 +209,50 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                 }
                 const Vec2 e = target - x;
                 const float dist = length(e);
+                if (dist > 1e-4f) {
+                    goalDir = e * (1.0f / dist);
+                    hasGoalDir = true;
+                }
                 float speed = std::min(def.body.preferredSpeed, d.maxSpeed);
                 if (final && !L.exit) speed *= std::min(1.0f, dist / std::max(1.0f, L.radius));
                 if (dist > 1e-4f) vPref = e * (speed / dist);
+                wantSpeed = speed;
             }
         }
-        const Vec2 fGoal = def.mobile ? (vPref - v) * (d.pathFollowing / kRelaxation) : Vec2{0, 0};
+        // PAM predicts with the unconstrained desired velocity; the headway rule below then
+        // caps the speed path following aims at.
+        const Vec2 fGoal0 = def.mobile ? (vPref - v) * (d.pathFollowing / kRelaxation) : Vec2{0, 0};
 
         // Neighbours: separation and overlap measurement at short range, PAM threats
         // up to kPamRange. PAM predicts with the desired velocity v + Δt f^γ (Karamouzas).
-        const Vec2 vDes = v + fGoal * dt;
+        const Vec2 vDes = v + fGoal0 * dt;
         const float sDes = length(vDes);
         const bool hasHeading = sDes > 1e-3f;
         const Vec2 heading = hasHeading ? vDes * (1.0f / sDes) : Vec2{0, 0};
         Threat threats[kPamMaxThreats];
         int nThreats = 0;
         Vec2 fSep = {0, 0};
+        Vec2 push = {0, 0}; // position correction out of overlapping bodies [m]
+        int pushes = 0;
         float maxOverlap = 0;
         int overlapPairs = 0;
         const float sepReach = ri + 0.5f + kSeparationRange; // 0.5: largest body radius
+        // Headway (time-gap rule): the free distance ahead sets the speed, so only bodies
+        // within reach of a gap of g0 + v T matter.
+        const bool headway = hasGoalDir && wantSpeed > 0;
+        const float headReach = ri + 0.5f + kHeadwayGap + wantSpeed * kHeadwayTime;
+        const float headReach2 = headReach * headReach;
+        Vec2 vTarget = vPref; // desired velocity after the headway rule [m/s]
+        bool pressed = false; // a body in front is (nearly) touching
+        const float scanReach2 = std::max(sepReach, headway ? headReach : 0.0f) *
+                                 std::max(sepReach, headway ? headReach : 0.0f);
         const float sepReach2 = sepReach * sepReach;
         const float fovCos2 = hasHeading ? kPamFovCos * kPamFovCos : 0.0f;
         const float horizon = def.mobile ? kPamHorizon : -1.0f; // static agents never evade
         const int* ag = grid.agent();
         const float *gx = grid.x(), *gy = grid.y(), *gvx = grid.vx(), *gvy = grid.vy(),
                     *gr = grid.radius();
+        const uint8_t* gm = grid.mobile();
         float tc[64], d2s[64]; // per slot: 1 if a threat; squared distance
         grid.forEachRun(x, kPamRange, [&](int b0, int e0) {
             for (int b = b0; b < e0; b += 64) {
@@ -253,12 +289,30 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                 }
                 // Sparse pass: the few slots that are threats or close enough to separate.
                 for (int k = 0; k < m; ++k) {
-                    if (tc[k] == 0.0f && d2s[k] >= sepReach2) continue;
+                    if (tc[k] == 0.0f && d2s[k] >= scanReach2) continue;
                     const int j = ag[b + k];
                     if (j == i) continue;
                     const Vec2 xj = {gx[b + k], gy[b + k]};
                     const float rj = gr[b + k], rr = ri + rj;
                     const float d2 = d2s[k];
+                    if (headway && d2 < headReach2 && d2 > 1e-12f) {
+                        // A body ahead caps the speed toward it at (gap − g0)/T: the target
+                        // velocity is projected onto that half-plane, so it slows behind
+                        // someone it follows and slides past someone to the side of its way.
+                        const float dist = std::sqrt(d2);
+                        const Vec2 u = (xj - x) * (1.0f / dist);
+                        const float toward = dot(vTarget, u);
+                        const float allowed =
+                            std::max(0.0f, (dist - rr - kHeadwayGap) / kHeadwayTime);
+                        // Cohesion partners (either way) walk as one group: one pulled in
+                        // front of the other must not stop it.
+                        const float ahead = dot(u, goalDir);
+                        if (ahead > kHeadwayCone && toward > allowed && !partners(s, i, j))
+                            vTarget = vTarget - u * (toward - allowed);
+                        // Pressed against a body in front or beside (up to about 105° off the
+                        // way): the way is occupied.
+                        if (ahead > -0.25f && dist - rr < kWaitingContact) pressed = true;
+                    }
                     if (d2 < sepReach2) {
                         const float dist = std::sqrt(d2);
                         const float gap = dist - rr;
@@ -266,12 +320,24 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                             maxOverlap = std::max(maxOverlap, -gap);
                             if (-gap > kOverlapReport) ++overlapPairs;
                         }
-                        if (gap < kSeparationRange) {
-                            // Coincident centres: split by index so the pair separates
-                            // deterministically.
-                            const Vec2 n = dist > 1e-6f ? (x - xj) * (1.0f / dist)
-                                                        : Vec2{i < j ? 1.0f : -1.0f, 0};
+                        // Coincident centres: split by index so the pair separates
+                        // deterministically.
+                        const Vec2 n = dist > 1e-6f ? (x - xj) * (1.0f / dist)
+                                                    : Vec2{i < j ? 1.0f : -1.0f, 0};
+                        // A walking agent keeps its distance from bodies ahead; the ones
+                        // behind keep theirs (separation from them would push it forward).
+                        if (gap < kSeparationRange && !(headway && dot(n, goalDir) > 0))
                             fSep += n * (std::exp((kSeparationRange - gap) / kSeparationScale) - 1.0f);
+                        // Overlap is resolved by position (half each; all of it against a
+                        // body that does not move), applied in integrate(). It is measured
+                        // where both bodies will be after this frame's step at their present
+                        // velocities, so the step does not open a new overlap.
+                        const Vec2 ahead = (x - xj) + (v - Vec2{gvx[b + k], gvy[b + k]}) * dt;
+                        const float da = length(ahead);
+                        if (da < rr + kPushSkin) {
+                            const Vec2 na = da > 1e-6f ? ahead * (1.0f / da) : n;
+                            push += na * ((rr + kPushSkin - da) * (gm[b + k] ? kPushShare : 1.0f));
+                            ++pushes;
                         }
                     }
                     if (tc[k] == 0.0f) continue;
@@ -299,6 +365,20 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                 }
             }
         });
+        // Density-aware speed (after Tordeux et al. 2016's collision-free speed model): the
+        // approach to each body ahead is capped at (s − g0)/T, s the gap between surfaces.
+        Vec2 fGoal = fGoal0;
+        if (headway) {
+            fGoal = (vTarget - v) * (d.pathFollowing / kRelaxation);
+            if (pressed || dot(vTarget, goalDir) < kWaitingShare * wantSpeed) s.waiting[i] = 1;
+        }
+        if (headway) { // separation steers a walking agent, it does not brake it
+            const float against = dot(fSep, goalDir);
+            if (against < 0) fSep = fSep - goalDir * against;
+        }
+        // Several overlaps at once are averaged (Jacobi with constraint averaging): summed,
+        // pushes from opposite sides overshoot and a squeezed body oscillates.
+        s.push[i] = def.mobile && pushes ? push * (1.0f / float(pushes)) : Vec2{0, 0};
         s.overlap[i] = maxOverlap;
         s.overlapPairs[i] = uint8_t(std::min(overlapPairs, 255));
 
@@ -322,6 +402,17 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                 n += Vec2{heading.y, -heading.x} * kPamKeepRight;
                 const float l = length(n);
                 if (l > 1e-6f) n = n * (1.0f / l);
+            }
+            // Crossing threats: give way to the one coming from the right (it is the
+            // chirality that breaks a mirror-symmetric encounter, which would otherwise
+            // creep face to face as both dodge alike).
+            else if (hasHeading) {
+                const Vec2 dj = th.xj - x;
+                if (dj.x * heading.y - dj.y * heading.x > 0) { // j on our right
+                    n = n - heading * kPamYield;
+                    const float l = length(n);
+                    if (l > 1e-6f) n = n * (1.0f / l);
+                }
             }
             const float D = sDes * th.t + std::max(nl - ri - th.rj, 0.0f);
             float mag = 0;
@@ -355,8 +446,23 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
             if (gap >= kWallRange || dl < 1e-6f) continue;
             fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
         }
+        // Walls steer, they do not brake: the part of their push against the way the agent
+        // wants to go is dropped. Otherwise a door jamb's push (up to W_o) beats the drive
+        // (about 2.7 m/s²) and an agent stops in front of an opening it fits through; the
+        // hard wall constraint in integrate() keeps bodies out of walls on its own.
+        if (hasGoalDir) {
+            const float against = dot(fWall, goalDir);
+            if (against < 0) fWall = fWall - goalDir * against;
+        }
 
         if (!def.mobile) continue;
+        // Avoidance steers a walking agent, it does not brake it: the headway rule already
+        // slowed it for every body ahead, and PAM's push back from bodies inside its
+        // personal space would otherwise stop a dense crowd and drive it backwards.
+        if (headway) {
+            const float against = dot(fPam, goalDir);
+            if (against < 0) fPam = fPam - goalDir * against;
+        }
         const Vec2 F = fGoal + fPam * d.avoidance + fCoh * d.cohesion + fAlign * d.alignment +
                        fSep * d.separation + fWall;
         s.force[i] = clampLength(F, d.maxForce);
@@ -415,8 +521,33 @@ void integrate(const Scenario& sc, const WallSet& walls, SimState& s, int begin,
             continue;
         }
         const Vec2 x0 = s.pos[i];
-        Vec2 v = clampLength(s.vel[i] + s.force[i] * dt, s.steer[i].maxSpeed);
-        Vec2 x = x0 + v * dt;
+        // Nobody walks faster than they want to: v_max and the preferred speed both cap it.
+        const float cap = std::min(s.steer[i].maxSpeed, def.body.preferredSpeed);
+        const Vec2 vOld = s.vel[i];
+        Vec2 v = clampLength(vOld + s.force[i] * dt, cap);
+        // Bodies turn at most kMaxTurnRate; a sharper turn is made by slowing down first
+        // (cos of the excess angle), so a reversal stops and then starts the other way.
+        const float sOld = length(vOld), sNew = length(v);
+        if (sOld > steer::kTurnSpeed && sNew > steer::kTurnSpeed) {
+            const float maxTurn = steer::kMaxTurnRate * dt;
+            const float c = std::clamp(dot(vOld, v) / (sOld * sNew), -1.0f, 1.0f);
+            const float turn = std::acos(c);
+            if (turn > maxTurn) {
+                const float side = vOld.x * v.y - vOld.y * v.x >= 0 ? 1.0f : -1.0f;
+                const float cs = std::cos(maxTurn), sn = std::sin(maxTurn) * side;
+                const Vec2 dir = {(vOld.x * cs - vOld.y * sn) / sOld, (vOld.x * sn + vOld.y * cs) / sOld};
+                v = dir * (sNew * std::max(0.0f, std::cos(turn - maxTurn)));
+            }
+        }
+        // Out of overlapping bodies (computeForces measured it), without speed into them.
+        const Vec2 push = s.push[i];
+        const float pl = length(push);
+        if (pl > 1e-7f) {
+            const Vec2 n = push * (1.0f / pl);
+            const float vn = dot(v, n);
+            if (vn < 0) v = v - n * vn;
+        }
+        Vec2 x = x0 + push + v * dt;
         // Hard constraint: a body never enters a wall or obstacle. Two passes settle corners.
         const float ri = def.body.radius;
         for (int pass = 0; pass < 2; ++pass) {

@@ -35,6 +35,16 @@ inline constexpr float kStrayDistance = 1.5f;   ///< Farther than this from the 
 inline constexpr float kOverlapReport = 0.05f;  ///< Overlaps deeper than this are counted [m].
 inline constexpr float kGridCell = 5.0f;        ///< Neighbour grid cell size [m].
 inline constexpr float kCrowdReach = 1.5f;      ///< Joining a crowd at a goal counts as arrival this far beyond its radius [m].
+inline constexpr float kHeadwayTime = 0.55f;   ///< T, time gap kept to the body ahead [s].
+inline constexpr float kHeadwayGap = 0.03f;    ///< g0, gap left when standing behind someone [m].
+inline constexpr float kHeadwayCone = 0.5f;    ///< Bodies within acos(this) of the walking direction count as ahead (60°).
+inline constexpr float kPushShare = 0.5f;      ///< Share of an overlap with a mobile body each resolves per frame.
+inline constexpr float kPushSkin = 0.02f;      ///< Bodies are pushed apart to this gap, a margin for squeezes from several sides [m].
+inline constexpr float kWaitingShare = 0.5f;   ///< Held below this share of the desired speed by the body ahead: waiting.
+inline constexpr float kPamYield = 1.0f;       ///< Braking bias against a crossing threat coming from the right.
+inline constexpr float kMaxTurnRate = 7.8539816f; ///< Fastest turn of the walking direction, 450° [rad/s].
+inline constexpr float kTurnSpeed = 0.05f;     ///< Below this speed [m/s] a body may face any way.
+inline constexpr float kWaitingContact = 0.1f;  ///< A body in front closer than this gap [m] also counts as the way being occupied.
 inline constexpr float kCrowdTouch = 0.3f;      ///< "Touching" one who stands there: surface gap below this [m].
 } // namespace steer
 
@@ -69,6 +79,7 @@ public:
     const float* vx() const { return mVx.data(); }
     const float* vy() const { return mVy.data(); }
     const float* radius() const { return mRadius.data(); }
+    const uint8_t* mobile() const { return mMobile.data(); }
 
 private:
     int cellX(float x) const;
@@ -78,6 +89,7 @@ private:
     int mNx = 1, mNy = 1;
     std::vector<int> mStart, mCellOf, mAgent, mFill;
     std::vector<float> mX, mY, mVx, mVy, mRadius;
+    std::vector<uint8_t> mMobile;
 };
 
 /// Static collision geometry: wall centre lines (with half thickness), obstacle and bounds

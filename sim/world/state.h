@@ -32,7 +32,9 @@ struct Counters {
     int64_t replans = 0;         ///< Paths planned (initial plans included).
     int64_t pathFailures = 0;    ///< Plans that found no path.
     int64_t strayReplans = 0;    ///< Replans because an agent left its corridor.
-    int64_t stuckEpisodes = 0;   ///< Times an agent made no progress for kStuckSeconds.
+    int64_t stuckEpisodes = 0;   ///< Times an agent made no progress for kStuckSeconds with nothing in its way.
+    int64_t waitingEpisodes = 0; ///< Times an agent made no progress for kStuckSeconds because bodies ahead held it (a queue).
+    int64_t unreachableGoals = 0; ///< Plans whose goal no path reaches (inside an obstacle, enclosed): its nearest reachable point is used.
     int64_t numericResets = 0;   ///< Agents reset after a non-finite position or velocity.
     int64_t overlapEvents = 0;   ///< Pair-frames with bodies overlapping deeper than 5 cm.
     float maxOverlap = 0;        ///< Deepest body overlap seen [m].
@@ -49,6 +51,7 @@ struct SimState {
     std::vector<Vec2> pos;             ///< Position [m].
     std::vector<Vec2> vel;             ///< Velocity [m/s].
     std::vector<Vec2> force;           ///< Last total steering force [m/s²].
+    std::vector<Vec2> push;            ///< Position correction out of overlapping bodies, applied by integrate [m].
     std::vector<SteeringParams> steer; ///< Current steering parameters d.
     std::vector<std::vector<int>> cohesion; ///< κⁿ, agent indices.
     std::vector<int> goal;             ///< Goal location index, -1 none.
@@ -57,10 +60,13 @@ struct SimState {
     std::vector<int64_t> arrivedFrame; ///< Frame it arrived at the goal (dwell starts).
     std::vector<uint8_t> needPath;     ///< A (re)plan is queued or wanted.
     std::vector<uint8_t> strayed;      ///< Left its corridor this frame.
+    std::vector<uint8_t> waiting;      ///< The body ahead holds it below half its desired speed this frame.
     std::vector<AgentPath> path;
     std::vector<Vec2> stuckAnchor;     ///< Position progress is measured from [m].
     std::vector<int64_t> stuckSince;   ///< Frame of the anchor.
-    std::vector<uint8_t> stuck;        ///< Currently counted as stuck.
+    std::vector<uint8_t> stuck;        ///< Currently counted as stuck (no progress, nothing ahead).
+    std::vector<uint8_t> queued;       ///< Currently counted as waiting (no progress, held by bodies ahead).
+    std::vector<int64_t> heldFrames;   ///< Frames since the anchor in which bodies ahead held it.
     std::vector<float> overlap;        ///< Deepest overlap with a higher-index agent this frame [m].
     std::vector<uint8_t> overlapPairs; ///< Pairs (with higher index) deeper than 5 cm this frame.
     std::vector<uint8_t> numericFault; ///< Set by integrate when it had to reset the agent.

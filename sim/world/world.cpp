@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 #include <vector>
@@ -26,6 +27,12 @@ struct ScopedTimer {
         t.total[system] += ms;
     }
 };
+
+// A plan that ends this close to its goal reaches it: inside its radius, or within the
+// navmesh's erosion and corner margins of a goal point that sits next to a wall.
+bool reaches(Vec2 end, const Location& goal) {
+    return length(end - goal.position) <= std::max(goal.radius, 0.5f);
+}
 
 } // namespace
 
@@ -86,6 +93,26 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     w->mSight.build(sc);
     permuteAgents(s, std::vector<int>(sc.agents.size(), -1));
     for (size_t i = 0; i < sc.agents.size(); ++i) w->initAgent(i);
+    // Goals no path reaches (inside an obstacle, enclosed), said at the start: one line per
+    // location, naming the first agent that wants it.
+    {
+        std::vector<uint8_t> checked(sc.locations.size(), 0);
+        std::vector<Vec2> path;
+        for (const AgentDef& a : sc.agents) {
+            if (!a.mobile || a.goal < 0 || checked[size_t(a.goal)]) continue;
+            checked[size_t(a.goal)] = 1;
+            const Location& L = sc.locations[size_t(a.goal)];
+            if (w->mNav->findPath(a.position, L.position, path) && reaches(path.back(), L)) continue;
+            char line[160];
+            const float off = path.empty() ? -1.0f : length(path.back() - L.position);
+            if (off < 0)
+                std::snprintf(line, sizeof line, "no path from agent %d's position", a.id);
+            else
+                std::snprintf(line, sizeof line, "its nearest reachable point is %.1f m away (agent %d)",
+                              double(off), a.id);
+            w->mStartWarnings.push_back("goal \"" + L.name + "\" cannot be reached: " + line);
+        }
+    }
     // Minds: facts as the scenario says.
     for (size_t f = 0; f < sc.facts.size(); ++f)
         for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
@@ -101,6 +128,7 @@ void World::initAgent(size_t i) {
     s.pos[i] = a.position;
     s.vel[i] = {0, 0};
     s.force[i] = {0, 0};
+    s.push[i] = {0, 0};
     s.steer[i] = clampSteering(a.steering);
     s.cohesion[i] = a.cohesionNeighbours;
     s.goal[i] = a.goal;
@@ -109,10 +137,13 @@ void World::initAgent(size_t i) {
     s.arrivedFrame[i] = -1;
     s.needPath[i] = 0;
     s.strayed[i] = 0;
+    s.waiting[i] = 0;
     s.path[i] = AgentPath{};
     s.stuckAnchor[i] = a.position;
     s.stuckSince[i] = s.frame;
     s.stuck[i] = 0;
+    s.queued[i] = 0;
+    s.heldFrames[i] = 0;
     s.overlap[i] = 0;
     s.overlapPairs[i] = 0;
     s.numericFault[i] = 0;
@@ -136,6 +167,7 @@ void permuteAgents(SimState& s, const std::vector<int>& src) {
     permuteSlots(s.pos, src);
     permuteSlots(s.vel, src);
     permuteSlots(s.force, src);
+    permuteSlots(s.push, src);
     permuteSlots(s.steer, src);
     permuteSlots(s.cohesion, src);
     permuteSlots(s.goal, src);
@@ -144,10 +176,13 @@ void permuteAgents(SimState& s, const std::vector<int>& src) {
     permuteSlots(s.arrivedFrame, src);
     permuteSlots(s.needPath, src);
     permuteSlots(s.strayed, src);
+    permuteSlots(s.waiting, src);
     permuteSlots(s.path, src);
     permuteSlots(s.stuckAnchor, src);
     permuteSlots(s.stuckSince, src);
     permuteSlots(s.stuck, src);
+    permuteSlots(s.queued, src);
+    permuteSlots(s.heldFrames, src);
     permuteSlots(s.overlap, src);
     permuteSlots(s.overlapPairs, src);
     permuteSlots(s.numericFault, src);
@@ -190,6 +225,8 @@ void World::setGoal(int agent, int location) {
     s.goal[agent] = location;
     s.arrived[agent] = 0;
     s.stuck[agent] = 0;
+    s.queued[agent] = 0;
+    s.heldFrames[agent] = 0;
     s.stuckAnchor[agent] = s.pos[agent];
     s.stuckSince[agent] = s.frame;
     s.path[agent] = AgentPath{};
@@ -239,6 +276,8 @@ void World::tactical() {
             ++s.counters.strayReplans;
         }
     }
+    // The mesh keeps centres only its erosion off walls: corners make up the rest.
+    const PathQuery pathQuery{PathQuery{}.cornerMargin + mNav->info().clearanceSlack()};
     int budget = sc.params.pathBudget;
     size_t head = 0;
     for (; head < s.pathQueue.size() && budget > 0; ++head) {
@@ -252,11 +291,13 @@ void World::tactical() {
         p.next = 0;
         p.goal = g;
         ++s.counters.replans;
-        if (!mNav->findPath(s.pos[i], sc.locations[g].position, p.points)) {
+        if (!mNav->findPath(s.pos[i], sc.locations[g].position, p.points, pathQuery)) {
             // No path: walk straight at the goal; the wall constraint keeps bodies out
             // of walls, and the stuck detector will report it.
             ++s.counters.pathFailures;
             p.points.assign(1, sc.locations[g].position);
+        } else if (!reaches(p.points.back(), sc.locations[g])) {
+            ++s.counters.unreachableGoals;
         }
     }
     s.pathQueue.erase(s.pathQueue.begin(), s.pathQueue.begin() + long(head));
@@ -280,14 +321,29 @@ void World::metrics() {
         }
         // Stuck: wants to move (mobile, has a goal, not there) but has not made
         // kStuckDistance of progress for kStuckSeconds.
+        // No progress while bodies ahead held it most of the time is waiting in a queue, not
+        // being stuck: told apart so a deadlock shows as stuck and a queue does not.
         const bool wantsToMove = sc.agents[i].mobile && g >= 0 && !s.arrived[i];
         const float dx = s.pos[i].x - s.stuckAnchor[i].x, dy = s.pos[i].y - s.stuckAnchor[i].y;
         if (!wantsToMove || dx * dx + dy * dy > kStuckDistance * kStuckDistance) {
             s.stuckAnchor[i] = s.pos[i];
             s.stuckSince[i] = s.frame;
             s.stuck[i] = 0;
-        } else if (!s.stuck[i] && s.frame - s.stuckSince[i] >= stuckFrames) {
+            s.queued[i] = 0;
+            s.heldFrames[i] = 0;
+            continue;
+        }
+        s.heldFrames[i] += s.waiting[i];
+        const int64_t since = s.frame - s.stuckSince[i];
+        if (since < stuckFrames) continue;
+        const bool held = 2 * s.heldFrames[i] >= since;
+        if (held && !s.queued[i]) {
+            s.queued[i] = 1;
+            s.stuck[i] = 0;
+            ++s.counters.waitingEpisodes;
+        } else if (!held && !s.stuck[i]) {
             s.stuck[i] = 1;
+            s.queued[i] = 0;
             ++s.counters.stuckEpisodes;
             if (!s.needPath[i]) { // a fresh plan may find a way around
                 s.needPath[i] = 1;
@@ -300,6 +356,12 @@ void World::metrics() {
 int World::stuckNow() const {
     int c = 0;
     for (uint8_t f : mState.stuck) c += f;
+    return c;
+}
+
+int World::waitingNow() const {
+    int c = 0;
+    for (uint8_t f : mState.queued) c += f;
     return c;
 }
 

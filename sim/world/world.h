@@ -133,6 +133,11 @@ public:
 
     /// Agents currently counted as stuck.
     int stuckNow() const;
+    /// Agents currently counted as waiting: no progress because bodies ahead hold them.
+    int waitingNow() const;
+    /// What the world found wrong with the scenario when it was created (goals no path
+    /// reaches), one sentence each; empty for a sound scene.
+    const std::vector<std::string>& startWarnings() const { return mStartWarnings; }
 
 private:
     World() = default;
@@ -156,6 +161,7 @@ private:
 
     std::shared_ptr<const Scenario> mScenario;
     std::unique_ptr<NavMesh> mNav;
+    std::vector<std::string> mStartWarnings;
     WallSet mWalls;
     AgentGrid mGrid;
     SimState mState;

@@ -603,7 +603,8 @@ TEST_CASE("the navmesh comes from the glTF floor, and its walls block paths") {
     CHECK(northmost > 7.2f);
     // The floor under the partition and under the table (0.7 m clearance) is not walkable.
     sim::Vec2 q;
-    CHECK((!nav->nearestPoint({10, 3}, &q) || std::fabs(q.x - 10) > 0.4f));
+    // Half the partition (0.2 m) plus the mesh's erosion (0.15 m for 0.25 m bodies).
+    CHECK((!nav->nearestPoint({10, 3}, &q) || std::fabs(q.x - 10) > 0.3f));
     CHECK((!nav->nearestPoint({5, 7}, &q) || std::hypot(q.x - 5, q.y - 7) > 0.9f));
     // Open floor is.
     REQUIRE(nav->nearestPoint({15, 5}, &q));

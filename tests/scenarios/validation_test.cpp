@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "tests/scenarios/measure.h"
 #include "tests/support.h"
 
 using namespace crowd;
@@ -88,37 +89,6 @@ TEST_CASE("Antipodal circle: all arrive, no deep overlap, none slower than 2x st
     test::checkNoWarnings(*w);
 }
 
-// Lane order parameter over lateral bins of 0.5 m in the middle of the corridor:
-// φ = Σ_b n_b ((E_b − W_b)/n_b)² / Σ_b n_b, 1 when every bin holds one direction only.
-// `chance` is φ's expected value if the same agents had their directions shuffled:
-// per bin (2p − 1)² + 4p(1 − p)/n_b, p the eastbound share; lanes mean φ well above it.
-static double laneOrder(const sim::World& w, int* counted, double* chance) {
-    const auto& s = w.state();
-    double e[8] = {}, wv[8] = {};
-    int total = 0, east = 0;
-    for (size_t i = 0; i < s.size(); ++i) {
-        if (!s.active[i] || s.pos[i].x < 15 || s.pos[i].x > 35) continue;
-        const int b = std::clamp(int(s.pos[i].y / 0.5f), 0, 7);
-        const bool isEast = w.scenario().agents[i].role == "eastbound";
-        (isEast ? e : wv)[b] += 1;
-        east += isEast;
-        ++total;
-    }
-    *counted = total;
-    *chance = 0;
-    if (!total) return 0;
-    const double p = double(east) / total;
-    double num = 0, rnd = 0;
-    for (int b = 0; b < 8; ++b) {
-        const double nb = e[b] + wv[b];
-        if (nb <= 0) continue;
-        num += nb * ((e[b] - wv[b]) / nb) * ((e[b] - wv[b]) / nb);
-        rnd += nb * ((2 * p - 1) * (2 * p - 1) + 4 * p * (1 - p) / nb);
-    }
-    *chance = rnd / total;
-    return num / total;
-}
-
 TEST_CASE("Bidirectional corridor: everyone through, lanes form, no deep overlap") {
     auto w = test::world(test::scene("tests/bidirectional_corridor.json"));
     const int n = int(w->scenario().agents.size());
@@ -129,7 +99,7 @@ TEST_CASE("Bidirectional corridor: everyone through, lanes form, no deep overlap
         w->step();
         int counted = 0;
         double chance = 0;
-        const double phi = laneOrder(*w, &counted, &chance);
+        const double phi = test::laneOrder(*w, 15, 35, &counted, &chance);
         if (counted >= 30) {
             orderSum += phi;
             chanceSum += chance;

@@ -176,7 +176,10 @@ TEST_CASE("movement answers set goal, steering, cohesion and state; bad values a
     // All three now walk to one 1 m spot with maximal cohesion toward Ben, so they end in a
     // tight knot around it rather than inside it: all of them get close.
     const SimState& e = r.w->state();
-    for (int a = 0; a < 3; ++a) CHECK(std::hypot(e.pos[a].x - 18.0f, e.pos[a].y - 5.0f) < 2.0f);
+    for (int a = 0; a < 3; ++a) {
+        INFO("agent " << a << " at " << e.pos[a].x << ", " << e.pos[a].y << " speed " << std::hypot(e.vel[a].x, e.vel[a].y) << " arrived " << int(e.arrived[a]) << " waiting " << int(e.waiting[a]));
+        CHECK(std::hypot(e.pos[a].x - 18.0f, e.pos[a].y - 5.0f) < 2.0f);
+    }
 }
 
 TEST_CASE("failed answers keep the previous parameters and are counted") {

@@ -37,7 +37,35 @@ TEST_CASE("builds from the scenario and reports its figures") {
     REQUIRE(nav);
     CHECK(nav->info().polygons > 0);
     CHECK(nav->info().buildMs > 0);
-    CHECK(nav->info().cellSize == doctest::Approx(0.1f));
+    CHECK(nav->info().cellSize == doctest::Approx(0.05f));
+    CHECK(nav->info().erosion == doctest::Approx(0.15f));
+    CHECK(nav->info().clearanceSlack() == doctest::Approx(0.1f));
+}
+
+TEST_CASE("doors two body radii wide stay on the route map") {
+    // A wall across a 10 m room with one door; the door's width varies. Bodies of radius r
+    // fit through a door of 2r, so it must be routable; a door narrower than the erosion
+    // allows is cut off and the path ends at the wall.
+    for (const float width : {0.5f, 0.6f, 0.8f, 1.0f}) {
+        for (const float radius : {0.15f, 0.2f, 0.25f}) {
+            if (width < 2 * radius) continue;
+            // Walls are capsules (their ends reach half the thickness beyond the points), so
+            // the clear width is the gap between the points less the thickness.
+            const float lo = 5.0f - width / 2 - 0.1f, hi = 5.0f + width / 2 + 0.1f;
+            auto sc = test::inlineScene(R"({"version": 1, "name": "door",
+              "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+                "walls": [{"points": [[5, 0], [5, )" + std::to_string(lo) + R"(]], "thickness": 0.2},
+                          {"points": [[5, )" + std::to_string(hi) + R"(], [5, 10]], "thickness": 0.2}]}})");
+            std::string err;
+            auto nav = sim::NavMesh::build(*sc, radius, &err);
+            REQUIRE(nav);
+            std::vector<Vec2> path;
+            INFO("door " << width << " m, body radius " << radius << " m");
+            REQUIRE(nav->findPath({2, 2}, {8, 8}, path));
+            CHECK(path.back().x == doctest::Approx(8.0f).epsilon(0.01));
+            CHECK(path.back().y == doctest::Approx(8.0f).epsilon(0.01));
+        }
+    }
 }
 
 TEST_CASE("paths go around obstacles, keep a body's clearance and stay off the corners") {

@@ -144,7 +144,10 @@ TEST_CASE("PAM ignores neighbours behind the 200 degree field of view") {
     r.s.pos[1] = {7.0f, 15.0f};   // ahead, coming toward us
     r.s.vel[1] = {-1.3f, 0};
     r.forces();
-    CHECK(r.s.force[0].x < -0.1f); // evades: pushed back along n
+    // Evades sideways (keep right); avoidance never brakes a walking agent, the headway
+    // rule does that for bodies within its reach, and this one is 2 m off.
+    CHECK(r.s.force[0].y < -0.1f);
+    CHECK(r.s.force[0].x > -1e-4f);
 }
 
 TEST_CASE("walls: the force pushes away and the hard constraint keeps bodies out") {

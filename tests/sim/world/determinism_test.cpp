@@ -10,7 +10,7 @@
 using namespace crowd;
 
 namespace {
-constexpr uint64_t kGoldenBidirectional300 = 0x1334ed4f47b4ea0full;
+constexpr uint64_t kGoldenBidirectional300 = 0x33d136e86005cc64ull;
 
 uint64_t run(int threads, int frames) {
     auto w = test::world(test::scene("tests/bidirectional_corridor.json"), threads);
