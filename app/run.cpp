@@ -192,6 +192,8 @@ int runCommand(int argc, char** argv) {
         std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
         return 1;
     }
+    for (const std::string& w : world->startWarnings())
+        std::fprintf(stderr, "crowdsim run: %s: warning: %s\n", scenarioPath.c_str(), w.c_str());
     if (brainName == "rule") world->setBrain(std::make_unique<RuleBrain>(sc.params.seed, ruleWords));
     llm::LlmBrain* llmBrain = nullptr;
     llm::ReplayBrain* replayBrain = nullptr;

@@ -211,7 +211,7 @@ std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenar
 
     for (const Fact& f : sc.facts) files->mFactKeys.push_back(f.key);
     for (const Location& l : sc.locations) files->mLocationNames.push_back(l.name);
-    std::string header = "frame,time,active,arrived,mobile,moving,mean_speed,stuck,overlaps_over_5cm,dialogs,"
+    std::string header = "frame,time,active,arrived,mobile,moving,mean_speed,stuck,waiting,overlaps_over_5cm,dialogs,"
                          "walking_groups,largest_walking_group";
     std::string column;
     for (const std::string& key : files->mFactKeys) {
@@ -274,7 +274,8 @@ bool RunFiles::writeFrame(const World& world) {
     fr.valueBegin = b.values.size();
     const MetricSample m = sampleMetrics(world);
     for (long long v : {(long long)active, (long long)arrived, (long long)mobile, (long long)moving,
-                        (long long)world.stuckNow(), (long long)s.counters.overlapEvents,
+                        (long long)world.stuckNow(), (long long)world.waitingNow(),
+                        (long long)s.counters.overlapEvents,
                         (long long)s.counters.dialogs, (long long)m.walkingGroups, (long long)m.largestGroup})
         b.values.push_back(v);
     for (int f : mFactColumn) b.values.push_back(f >= 0 ? m.factKnowers[size_t(f)] : Batch::kEmpty);

@@ -25,6 +25,9 @@ void addWorldFigures(Json& summary, const World& world) {
     summary["max_overlap_m"] = s.counters.maxOverlap;
     summary["stuck_agents"] = world.stuckNow();
     summary["stuck_episodes"] = s.counters.stuckEpisodes;
+    summary["waiting_agents"] = world.waitingNow();
+    summary["waiting_episodes"] = s.counters.waitingEpisodes;
+    summary["unreachable_goals"] = s.counters.unreachableGoals;
     summary["arrived_agents"] = arrived;
     summary["active_agents"] = active;
     summary["exited_agents"] = s.counters.exited;
