@@ -77,6 +77,7 @@ struct RunFiles::Batch {
         bool rows;                  ///< Whether the frame has trajectory rows.
         size_t rowBegin, rowEnd;    ///< Its rows in `rows`.
         size_t valueBegin, valueEnd; ///< Its metrics integers in `values`.
+        size_t realBegin, realEnd;   ///< Its measurement areas' figures in `reals`.
         std::shared_ptr<const Scenario> scenario; ///< For the goals' names.
     };
     /// metrics.csv's integer columns after mean_speed; kEmpty for a fact or place now gone.
@@ -84,6 +85,7 @@ struct RunFiles::Batch {
     std::vector<Frame> frames;
     std::vector<Row> rows;
     std::vector<long long> values;
+    std::vector<double> reals; ///< Per area density and speed; NaN for an area now gone.
     std::vector<WorldEvent> events;
     bool flush = false; ///< Whether the writer hands everything to the system after it.
     bool empty() const { return frames.empty() && events.empty() && !flush; }
@@ -222,6 +224,20 @@ std::unique_ptr<RunFiles> RunFiles::open(const std::string& folder, const Scenar
         column.assign("at_").append(name);
         appendCsvField(header += ',', column);
     }
+    for (const MeasurementLine& l : sc.measurementLines) {
+        files->mLineNames.push_back(l.name);
+        for (const char* dir : {":+", ":-"}) {
+            column.assign("line:").append(l.name).append(dir);
+            appendCsvField(header += ',', column);
+        }
+    }
+    for (const MeasurementArea& a : sc.measurementAreas) {
+        files->mAreaNames.push_back(a.name);
+        for (const char* what : {":density", ":speed"}) {
+            column.assign("area:").append(a.name).append(what);
+            appendCsvField(header += ',', column);
+        }
+    }
     header += '\n';
     if (!files->write(*files->mTrajectories, "frame,time,agent,x,y,vx,vy,goal\n") ||
         !files->write(*files->mMetrics, header)) {
@@ -247,6 +263,15 @@ bool RunFiles::writeFrame(const World& world) {
         for (const std::string& key : mFactKeys) mFactColumn.push_back(sc.findFact(key));
         mLocationColumn.clear();
         for (const std::string& name : mLocationNames) mLocationColumn.push_back(sc.findLocation(name));
+        auto indexOf = [](const auto& list, const std::string& name) {
+            for (size_t k = 0; k < list.size(); ++k)
+                if (list[k].name == name) return int(k);
+            return -1;
+        };
+        mLineColumn.clear();
+        for (const std::string& name : mLineNames) mLineColumn.push_back(indexOf(sc.measurementLines, name));
+        mAreaColumn.clear();
+        for (const std::string& name : mAreaNames) mAreaColumn.push_back(indexOf(sc.measurementAreas, name));
     }
     Batch& b = *mBatch;
     Batch::Frame fr;
@@ -279,7 +304,20 @@ bool RunFiles::writeFrame(const World& world) {
         b.values.push_back(v);
     for (int f : mFactColumn) b.values.push_back(f >= 0 ? m.factKnowers[size_t(f)] : Batch::kEmpty);
     for (int l : mLocationColumn) b.values.push_back(l >= 0 ? m.atLocation[size_t(l)] : Batch::kEmpty);
+    const Measurements& ms = s.measurements;
+    for (int l : mLineColumn) {
+        const bool has = l >= 0 && size_t(l) < ms.forward.size();
+        b.values.push_back(has ? ms.forward[size_t(l)] : Batch::kEmpty);
+        b.values.push_back(has ? ms.backward[size_t(l)] : Batch::kEmpty);
+    }
     fr.valueEnd = b.values.size();
+    fr.realBegin = b.reals.size();
+    for (int a : mAreaColumn) {
+        const bool has = a >= 0 && size_t(a) < ms.density.size();
+        b.reals.push_back(has ? double(ms.density[size_t(a)]) : std::nan(""));
+        b.reals.push_back(has ? double(ms.speed[size_t(a)]) : std::nan(""));
+    }
+    fr.realEnd = b.reals.size();
     b.frames.push_back(std::move(fr));
     mSpeedSum += frameSpeed;
     mSpeedCount += mobile;
@@ -339,6 +377,10 @@ void RunFiles::writeBatch(const Batch& b, std::string& text) {
         for (; v < fr.valueEnd; ++v) {
             text += ',';
             if (b.values[v] != Batch::kEmpty) appendInt(text, b.values[v]);
+        }
+        for (size_t r = fr.realBegin; r < fr.realEnd; ++r) {
+            text += ',';
+            if (!std::isnan(b.reals[r])) appendFixed(text, b.reals[r], 4);
         }
         text += '\n';
     }

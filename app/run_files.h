@@ -38,7 +38,9 @@ public:
     /// Creates `folder` (and its parents), writes scenario.json (the scenario as run; its
     /// glTF path, relative to Scenario::sourcePath's folder, made relative to `folder`, so
     /// the copy loads again) and opens the other files with their header rows. The
-    /// metrics columns are the facts and locations of `sc`; a later frame of a world whose
+    /// metrics columns are the facts and locations of `sc`, then two per measurement line
+    /// (`line:<name>:+`, `line:<name>:-`: crossings this frame) and two per measurement area
+    /// (`area:<name>:density` [1/m²], `area:<name>:speed` [m/s]); a later frame of a world whose
     /// scenario was edited fills them by fact key and location name (empty when gone).
     /// Null with `error` naming the folder or file on failure.
     static std::unique_ptr<RunFiles> open(const std::string& folder, const sim::Scenario& sc,
@@ -94,6 +96,10 @@ private:
     /// The scenario the column maps below were made for, held so its address stays unique.
     std::shared_ptr<const sim::Scenario> mMappedFor;
     std::vector<int> mFactColumn, mLocationColumn; ///< Column -> its index there, -1 gone.
+    /// Measurement lines and areas of metrics.csv's last columns, and their indices in the
+    /// frame's scenario (-1 gone).
+    std::vector<std::string> mLineNames, mAreaNames;
+    std::vector<int> mLineColumn, mAreaColumn;
     double mSpeedSum = 0;  ///< Speeds summed over agent-frames of active mobile agents [m/s].
     int64_t mSpeedCount = 0;
 };

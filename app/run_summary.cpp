@@ -55,6 +55,29 @@ void addWorldFigures(Json& summary, const World& world) {
         provenance[sc.facts[f].key] = {{"known_at_start", roots}, {"told", told}};
     }
     summary["fact_provenance"] = provenance;
+    // Measurement lines and areas, when the scene has any: crossings over the run per
+    // direction; each area's mean and highest density per frame and mean speed inside.
+    const Measurements& ms = s.measurements;
+    if (!sc.measurementLines.empty()) {
+        Json lines = Json::object();
+        for (size_t l = 0; l < sc.measurementLines.size(); ++l) {
+            const bool has = l < ms.forwardTotal.size();
+            lines[sc.measurementLines[l].name] = {{"+", has ? ms.forwardTotal[l] : 0},
+                                                  {"-", has ? ms.backwardTotal[l] : 0}};
+        }
+        summary["measurement_lines"] = lines;
+    }
+    if (!sc.measurementAreas.empty()) {
+        Json areas = Json::object();
+        for (size_t a = 0; a < sc.measurementAreas.size(); ++a) {
+            const bool has = a < ms.densitySum.size() && ms.frames > 0;
+            areas[sc.measurementAreas[a].name] = {
+                {"mean_density_per_m2", has ? ms.densitySum[a] / double(ms.frames) : 0.0},
+                {"max_density_per_m2", has ? ms.densityMax[a] : 0.0f},
+                {"mean_speed_mps", has && ms.agentFrames[a] ? ms.speedSum[a] / double(ms.agentFrames[a]) : 0.0}};
+        }
+        summary["measurement_areas"] = areas;
+    }
     summary["navmesh_build_ms"] = world.navMesh().info().buildMs;
     summary["navmesh_polygons"] = world.navMesh().info().polygons;
     char hash[32];

@@ -204,7 +204,8 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     Scenario s;
     rd.object(root, "",
               {"$schema", "version", "name", "description", "environment", "parameters",
-               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "events"});
+               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "events",
+               "measurement_lines", "measurement_areas"});
     if (const Json* sc = Reader::find(root, "$schema"))
         rd.string(*sc, "/$schema");
     if (const Json* v = rd.require(root, "", "version")) {
@@ -257,6 +258,9 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         for (size_t i = 0; i < list->size(); ++i)
             readEvent(rd, (*list)[i], at("/events", i), s, env, events[i]);
     }
+
+    readMeasurements(rd, Reader::find(root, "measurement_lines"),
+                     Reader::find(root, "measurement_areas"), s, env);
 
     // Total first: checking collisions enumerates every id.
     int64_t total = static_cast<int64_t>(agents.size());

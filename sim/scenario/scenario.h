@@ -78,6 +78,20 @@ struct SceneObject {
     float tilt = 0;
 };
 
+/// A counting line of a pedestrian study: agents whose centre crosses the segment are counted
+/// per frame and direction (metrics.csv's `line:<name>:+` and `line:<name>:-`).
+struct MeasurementLine {
+    std::string name; ///< Unique among lines; names its metrics columns. [Limit: non-empty]
+    Vec2 from, to;    ///< Ends [m]; + counts crossings from the left of from→to to its right. [Limit: inside bounds, distinct]
+};
+
+/// A measurement area of a pedestrian study: density and mean speed of the active agents
+/// inside it, per frame (metrics.csv's `area:<name>:density` and `area:<name>:speed`).
+struct MeasurementArea {
+    std::string name; ///< Unique among areas; names its metrics columns. [Limit: non-empty]
+    Rect rect;        ///< The area, edges included [m]. [Limit: inside bounds]
+};
+
 /// A piece of information agents may know and pass on in dialog (the paper's free T-shirts).
 struct Fact {
     std::string key;          ///< Unique id, [a-z0-9_]+, e.g. "free_tshirts".
@@ -191,6 +205,8 @@ struct Scenario {
     SteeringParams steeringDefaults;
     BodyParams bodyDefaults;
     std::vector<AgentDef> agents; ///< Spawn groups already expanded, ordered by id.
+    std::vector<MeasurementLine> measurementLines; ///< In file order.
+    std::vector<MeasurementArea> measurementAreas; ///< In file order.
 
     /// Index of the location with this name, or -1.
     int findLocation(const std::string& name) const;

@@ -235,6 +235,10 @@ void readFact(Reader& rd, const Json& v, const std::string& p, UniqueNames& keys
               std::vector<std::string>& keyNames, Fact& fact, PendingFact& out);
 void readEvent(Reader& rd, const Json& v, const std::string& p, const Scenario& s,
                const EnvironmentInfo& env, PendingEvent& out);
+/// The top-level measurement_lines (`lines`) and measurement_areas (`areas`), either null,
+/// into s.measurementLines and s.measurementAreas.
+void readMeasurements(Reader& rd, const Json* lines, const Json* areas, Scenario& s,
+                      const EnvironmentInfo& env);
 
 // ---------------------------------------------------------------------------------------
 // The agent list (scenario_spawn.cpp).

@@ -565,4 +565,62 @@ void readEvent(Reader& rd, const Json& v, const std::string& p, const Scenario& 
     }
 }
 
+void readMeasurements(Reader& rd, const Json* lines, const Json* areas, Scenario& s,
+                      const EnvironmentInfo& env) {
+    auto checkInside = [&](Vec2 point, const std::string& pointer) {
+        if (env.boundsOk && !inside(s.bounds, point))
+            rd.error(pointer, "point " + formatVec2(point) + " is outside bounds " + formatRect(s.bounds));
+    };
+    auto readName = [&](const Json& v, const std::string& p, UniqueNames& names, std::string& out) {
+        if (const Json* n = rd.require(v, p, "name"))
+            if (auto name = rd.string(*n, at(p, "name"), true)) {
+                names.add(rd, *name, at(p, "name"));
+                out = *name;
+            }
+    };
+    if (lines && rd.array(*lines, "/measurement_lines")) {
+        UniqueNames names("measurement line");
+        for (size_t i = 0; i < lines->size(); ++i) {
+            const Json& v = (*lines)[i];
+            const std::string p = at("/measurement_lines", i);
+            if (!rd.object(v, p, {"name", "from", "to"}))
+                continue;
+            MeasurementLine line;
+            readName(v, p, names, line.name);
+            std::optional<Vec2> from, to;
+            if (const Json* f = rd.require(v, p, "from"))
+                if ((from = rd.vec2(*f, at(p, "from"))))
+                    checkInside(*from, at(p, "from"));
+            if (const Json* t = rd.require(v, p, "to"))
+                if ((to = rd.vec2(*t, at(p, "to"))))
+                    checkInside(*to, at(p, "to"));
+            if (from && to && from->x == to->x && from->y == to->y)
+                rd.error(at(p, "to"), "the line's ends are the same point " + formatVec2(*to) +
+                                          "; give \"to\" another point than \"from\"");
+            line.from = from.value_or(Vec2{});
+            line.to = to.value_or(Vec2{});
+            s.measurementLines.push_back(std::move(line));
+        }
+    }
+    if (areas && rd.array(*areas, "/measurement_areas")) {
+        UniqueNames names("measurement area");
+        for (size_t i = 0; i < areas->size(); ++i) {
+            const Json& v = (*areas)[i];
+            const std::string p = at("/measurement_areas", i);
+            if (!rd.object(v, p, {"name", "rect"}))
+                continue;
+            MeasurementArea area;
+            readName(v, p, names, area.name);
+            if (const Json* r = rd.require(v, p, "rect"))
+                if (auto rect = rd.rect(*r, at(p, "rect"))) {
+                    if (env.boundsOk && !inside(s.bounds, *rect))
+                        rd.error(at(p, "rect"), "rect " + formatRect(*rect) + " is not inside bounds " +
+                                                    formatRect(s.bounds));
+                    area.rect = *rect;
+                }
+            s.measurementAreas.push_back(std::move(area));
+        }
+    }
+}
+
 } // namespace crowd::sim::detail

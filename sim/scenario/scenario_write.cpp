@@ -247,6 +247,19 @@ std::string scenarioToJson(const Scenario& s) {
     root["facts"] = std::move(facts);
     root["agents"] = std::move(agents);
     root["events"] = std::move(events);
+    // Measurement lines and areas only when there are any: files without keep their text.
+    if (!s.measurementLines.empty()) {
+        Json lines = Json::array();
+        for (const MeasurementLine& l : s.measurementLines)
+            lines.push_back(Json{{"name", l.name}, {"from", vec2Json(l.from)}, {"to", vec2Json(l.to)}});
+        root["measurement_lines"] = std::move(lines);
+    }
+    if (!s.measurementAreas.empty()) {
+        Json areas = Json::array();
+        for (const MeasurementArea& a : s.measurementAreas)
+            areas.push_back(Json{{"name", a.name}, {"rect", rectJson(a.rect)}});
+        root["measurement_areas"] = std::move(areas);
+    }
     std::string out;
     writePretty(root, out, 0);
     return out + "\n";

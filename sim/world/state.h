@@ -43,6 +43,24 @@ struct Counters {
     int64_t viewFailures = 0;    ///< Ticks whose rendered views failed (geometric perception used).
 };
 
+/// The measurement lines' and areas' figures (Scenario::measurementLines, measurementAreas),
+/// indexed like them; computed after integration every frame (World, world/measure.cpp).
+struct Measurements {
+    std::vector<int> forward;  ///< Per line: agents that crossed it this frame from the left
+                               ///< of its from→to direction to the right (+).
+    std::vector<int> backward; ///< Per line: the same from right to left (−).
+    std::vector<int64_t> forwardTotal, backwardTotal; ///< Per line: the same over the run.
+    std::vector<int> inside;   ///< Per area: active agents in it this frame.
+    std::vector<float> density; ///< Per area: inside / its area [1/m²].
+    std::vector<float> speed;  ///< Per area: mean speed of the agents in it [m/s]; 0 when none.
+    // Per area over the frames measured (frame 0 included): for the run's summary.
+    int64_t frames = 0;                ///< Frames measured.
+    std::vector<double> densitySum;    ///< Sum of density over them [1/m²].
+    std::vector<float> densityMax;     ///< Highest density [1/m²].
+    std::vector<double> speedSum;      ///< Sum of the speeds of the agents inside [m/s].
+    std::vector<int64_t> agentFrames;  ///< Agent-frames inside.
+};
+
 /// Per-agent arrays (structure of arrays), indexed like Scenario::agents.
 struct SimState {
     int64_t frame = 0;
@@ -91,6 +109,7 @@ struct SimState {
 
     Rng rng;
     Counters counters;
+    Measurements measurements;
 
     size_t size() const { return pos.size(); }
 };

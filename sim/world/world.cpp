@@ -89,6 +89,7 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     // Minds: facts as the scenario says.
     for (size_t f = 0; f < sc.facts.size(); ++f)
         for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
+    w->measure(); // frame 0's densities (no crossings yet)
     return w;
 }
 
@@ -344,12 +345,14 @@ World::StepResult World::tryStep() {
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Integrate};
+        measureBefore();
         parallelFor([&](int b, int e) { integrate(sc, mWalls, mState, b, e); });
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Metrics};
         ++mState.frame;
         metrics();
+        measure();
     }
     return StepResult::Done;
 }

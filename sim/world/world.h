@@ -142,6 +142,9 @@ private:
     void fireEvent(const ScheduledEvent& e, bool injected);
     void noteChange(const ScheduledEvent& e); ///< An object-state event of this frame.
     void initAgent(size_t i);
+    // Measurement lines and areas (world/measure.cpp).
+    void measureBefore(); ///< Keeps the positions before integration, for line crossings.
+    void measure();       ///< This frame's crossings, densities and speeds.
     void decisionTick();
     bool applyAnswers(bool lockstep);
     void applyDialog(const std::vector<int>& members, const DialogResult& r);
@@ -187,6 +190,8 @@ private:
     std::map<uint64_t, Brain::Answer> mReady;   ///< Answers polled and not yet applied, by request.
     bool mAwaiting = false;                     ///< Lockstep: this frame's tick waits for answers.
     std::vector<WorldEvent> mLog;
+    std::vector<Vec2> mMeasureFrom;       ///< Positions before this frame's integration.
+    std::vector<uint8_t> mMeasureActive;  ///< Who was active then.
 };
 
 

@@ -193,6 +193,48 @@ TEST_CASE("RunFiles: an edited scenario fills the columns by fact key and locati
     fs::remove_all(dir);
 }
 
+TEST_CASE("metrics.csv: measurement lines and areas as columns named after them, totals in summary.json") {
+    const fs::path dir = tempDir("measure");
+    nlohmann::json scene = twoPlaces();
+    scene["measurement_lines"] = {{{"name", "door, east"}, {"from", {10, 0}}, {"to", {10, 12}}}};
+    scene["measurement_areas"] = {{{"name", "hall"}, {"rect", {{"min", {1, 1}}, {"max", {3, 5}}}}}};
+    const fs::path run = test::runScene(dir, scene.dump(), 800);
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    REQUIRE(metrics.size() == 1 + 801);
+    const auto& h = metrics[0];
+    // The last four columns, after the locations'.
+    REQUIRE(h.size() >= 4);
+    CHECK(h[h.size() - 5] == "at_north hall");
+    CHECK(h[h.size() - 4] == "line:door, east:+");
+    CHECK(h[h.size() - 3] == "line:door, east:-");
+    CHECK(h[h.size() - 2] == "area:hall:density");
+    CHECK(h[h.size() - 1] == "area:hall:speed");
+    const size_t plus = column(h, "line:door, east:+"), minus = column(h, "line:door, east:-"),
+                 density = column(h, "area:hall:density"), speed = column(h, "area:hall:speed");
+    // Frame 0: the walker at [2, 3] stands in the 2 m x 4 m hall.
+    CHECK(metrics[1][plus] == "0");
+    CHECK(metrics[1][density] == "0.1250");
+    CHECK(metrics[1][speed] == "0.0000");
+    int crossings = 0;
+    for (size_t r = 1; r < metrics.size(); ++r) {
+        CHECK(metrics[r].size() == h.size());
+        crossings += std::stoi(metrics[r][plus]);
+        CHECK(metrics[r][minus] == "0");
+    }
+    CHECK(crossings == 2); // both walkers go east through x = 10
+    const nlohmann::json summary = nlohmann::json::parse(readAll(run / "summary.json"));
+    CHECK(summary["measurement_lines"]["door, east"]["+"] == 2);
+    CHECK(summary["measurement_lines"]["door, east"]["-"] == 0);
+    CHECK(summary["measurement_areas"]["hall"]["max_density_per_m2"].get<double>() == doctest::Approx(0.125));
+    CHECK(summary["measurement_areas"]["hall"]["mean_speed_mps"].get<double>() > 0.1);
+    // The copy of the scenario keeps them.
+    const sim::ScenarioLoad copy = sim::loadScenarioFile((run / "scenario.json").string());
+    REQUIRE(copy.ok);
+    CHECK(copy.scenario.measurementLines.size() == 1);
+    CHECK(copy.scenario.measurementAreas.size() == 1);
+    fs::remove_all(dir);
+}
+
 TEST_CASE("RunFiles: a folder that cannot be made is named") {
     auto world = test::world(test::inlineScene(twoPlaces().dump()));
     std::string error;

@@ -493,7 +493,7 @@ TEST_SUITE("scenario") {
             r,
             R"(x.json: /a~1b~0c: unknown key; allowed keys are "$schema", "version", "name", )"
             R"("description", "environment", "parameters", "steering_defaults", "body_defaults", )"
-            R"("facts", "agents", "spawn_groups", "events")");
+            R"("facts", "agents", "spawn_groups", "events", "measurement_lines", "measurement_areas")");
     }
 
     TEST_CASE("wrong types say what was expected and what was found") {
