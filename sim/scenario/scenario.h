@@ -155,6 +155,9 @@ struct AgentDef {
     std::vector<int> cohesionNeighbours; ///< Initial κⁿ, as agent indices.
     BodyParams body;
     std::string preferences;     ///< Free text, e.g. art taste.
+    /// Premovement: the frame from which it walks toward its goal; before it, it stands
+    /// (no goal drive). From the file's premovement time [s], rounded to a frame. [Limit: >= 0]
+    int64_t startFrame = 0;
 };
 
 /// Scenario-wide simulation parameters.

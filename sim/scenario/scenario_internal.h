@@ -6,6 +6,7 @@
 // <nlohmann/json.hpp> themselves.
 #pragma once
 
+#include "sim/core/hash.h"
 #include "sim/scenario/scenario.h"
 
 #include <nlohmann/json_fwd.hpp>
@@ -172,6 +173,24 @@ template <class T> struct Ref {
     std::string pointer;
 };
 
+/// A normal distribution clipped to [min, max] (speed [m/s], premovement [s]); sd 0 is the
+/// mean itself.
+struct Distribution {
+    double mean = 0, sd = 0, min = 0, max = 0;
+};
+
+/// Draws from `d`: normal by Box-Muller from the stream's uniforms, drawn again while
+/// outside [min, max] (at most 100 times, then clamped). Platform-independent draws.
+double drawClipped(SplitMix64& rng, const Distribution& d);
+
+/// A premovement time: fixed, or drawn per agent.
+struct Premovement {
+    bool given = false;
+    bool drawn = false; ///< From `dist`; else `seconds`.
+    double seconds = 0;
+    Distribution dist;
+};
+
 struct PendingAgent {
     AgentDef def;
     std::string pointer;
@@ -181,6 +200,7 @@ struct PendingAgent {
     std::vector<Ref<int>> cohesion;
     std::optional<Ref<std::string>> goal;
     std::vector<Ref<std::string>> knows; ///< Fact ids.
+    Premovement premovement;
 };
 
 struct PendingGroup {
@@ -199,6 +219,8 @@ struct PendingGroup {
     std::vector<Ref<std::string>> knows; ///< Fact ids.
     SteeringParams steering;
     BodyParams body;
+    std::optional<Distribution> speed; ///< Drawn into each agent's body.preferredSpeed.
+    Premovement premovement;
 };
 
 struct PendingFact {

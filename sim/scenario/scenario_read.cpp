@@ -271,6 +271,66 @@ std::optional<int> readMbtiName(Reader& rd, const Json& v, const std::string& p)
     return std::nullopt;
 }
 
+constexpr Limit kSpeed{0, 3};              ///< Preferred walking speed [m/s], as body.preferred_speed.
+constexpr Limit kPremovementTime{0, 86400}; ///< Premovement time [s].
+
+/// {"mean", "sd", "min", "max"} within `limit` (min and max default to its ends, sd to 0),
+/// with min <= mean <= max.
+std::optional<Distribution> readDistribution(Reader& rd, const Json& v, const std::string& p, Limit limit) {
+    if (!rd.object(v, p, {"mean", "sd", "min", "max"}))
+        return std::nullopt;
+    const size_t before = rd.errorCount();
+    Distribution d;
+    d.min = limit.lo;
+    d.max = limit.hi;
+    if (const Json* m = rd.require(v, p, "mean"))
+        if (auto x = rd.number(*m, at(p, "mean"), limit))
+            d.mean = *x;
+    if (const Json* sd = Reader::find(v, "sd"))
+        if (auto x = rd.number(*sd, at(p, "sd"), Limit{0, limit.hi}))
+            d.sd = *x;
+    if (const Json* lo = Reader::find(v, "min"))
+        if (auto x = rd.number(*lo, at(p, "min"), limit))
+            d.min = *x;
+    if (const Json* hi = Reader::find(v, "max"))
+        if (auto x = rd.number(*hi, at(p, "max"), limit))
+            d.max = *x;
+    if (rd.errorCount() != before)
+        return std::nullopt;
+    if (!(d.min <= d.mean && d.mean <= d.max)) {
+        std::string msg = "expected min <= mean <= max, got min ";
+        msg.append(describe(Json(d.min))).append(", mean ").append(describe(Json(d.mean)));
+        msg.append(", max ").append(describe(Json(d.max))).append("; move the mean inside the range or widen it");
+        rd.error(p, std::move(msg));
+        return std::nullopt;
+    }
+    return d;
+}
+
+/// "premovement": a time [s], or a distribution of times drawn per agent.
+Premovement readPremovement(Reader& rd, const Json& obj, const std::string& p) {
+    Premovement out;
+    const Json* v = Reader::find(obj, "premovement");
+    if (!v)
+        return out;
+    const std::string pp = at(p, "premovement");
+    if (v->is_object()) {
+        if (auto d = readDistribution(rd, *v, pp, kPremovementTime)) {
+            out.given = out.drawn = true;
+            out.dist = *d;
+        }
+    } else if (v->is_number()) {
+        if (auto x = rd.number(*v, pp, kPremovementTime)) {
+            out.given = true;
+            out.seconds = *x;
+        }
+    } else {
+        rd.error(pp, "expected a time in seconds (0..86400) or a distribution {\"mean\", \"sd\", "
+                     "\"min\", \"max\"}, got " + describe(*v));
+    }
+    return out;
+}
+
 } // namespace
 
 void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& s,
@@ -281,7 +341,7 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.def.body = s.bodyDefaults;
     if (!rd.object(a, p,
                    {"id", "name", "role", "mobile", "staff", "mbti", "preferences", "friends", "knows",
-                    "goal", "position", "steering", "cohesion_neighbours", "body"}))
+                    "goal", "position", "steering", "cohesion_neighbours", "body", "premovement"}))
         return;
     if (const Json* id = rd.require(a, p, "id"))
         if (auto v = rd.integer(*id, at(p, "id"), 0, kIntMax)) {
@@ -320,6 +380,7 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.cohesion = readIdList(rd, a, p, "cohesion_neighbours");
     if (const Json* b = Reader::find(a, "body"))
         readBody(rd, *b, at(p, "body"), out.def.body);
+    out.premovement = readPremovement(rd, a, p);
 }
 
 void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
@@ -330,7 +391,7 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
     out.mbtiWeights.fill(1.0);
     if (!rd.object(g, p,
                    {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area", "mbti", "goals",
-                    "preferences", "knows", "steering", "body"}))
+                    "preferences", "knows", "steering", "body", "speed", "premovement"}))
         return;
     std::optional<int64_t> count, first;
     if (const Json* c = rd.require(g, p, "count"))
@@ -390,6 +451,15 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
         readSteering(rd, *st, at(p, "steering"), out.steering);
     if (const Json* b = Reader::find(g, "body"))
         readBody(rd, *b, at(p, "body"), out.body);
+    if (const Json* sp = Reader::find(g, "speed")) {
+        const Json* b = Reader::find(g, "body");
+        if (b && b->is_object() && Reader::find(*b, "preferred_speed"))
+            rd.error(at(p, "speed"), "the group gives both speed and body.preferred_speed; keep one "
+                                     "(speed draws each agent's preferred speed)");
+        else
+            out.speed = readDistribution(rd, *sp, at(p, "speed"), kSpeed);
+    }
+    out.premovement = readPremovement(rd, g, p);
 }
 
 void readFact(Reader& rd, const Json& v, const std::string& p, UniqueNames& keys,

@@ -17,6 +17,8 @@ namespace {
 // Stream tags keep the draws of different purposes independent.
 constexpr uint64_t kStreamSpawnGroup = 0x53504157'4e475250ull; // "SPAWNGRP"
 constexpr uint64_t kStreamAgentMbti = 0x4147454e'544d4254ull;  // "AGENTMBT"
+constexpr uint64_t kStreamSpeed = 0x53504545'44445354ull;      // "SPEEDDST"
+constexpr uint64_t kStreamPremovement = 0x5052454d'4f564520ull; // "PREMOVE "
 
 uint64_t streamSeed(uint64_t seed, uint64_t stream, uint64_t index) {
     return mix64(mix64(seed ^ stream) + index);
@@ -200,7 +202,32 @@ class Blockers {
     std::vector<std::vector<size_t>> mCells; ///< Row-major; empty when nothing is near.
 };
 
+/// The frame an agent with premovement `pm` starts walking; its own stream (from its id).
+int64_t startFrame(const Scenario& s, const Premovement& pm, int id) {
+    if (!pm.given)
+        return 0;
+    double seconds = pm.seconds;
+    if (pm.drawn) {
+        SplitMix64 rng(streamSeed(s.params.seed, kStreamPremovement, static_cast<uint64_t>(id)));
+        seconds = drawClipped(rng, pm.dist);
+    }
+    return std::llround(seconds * double(s.params.fps));
+}
+
 } // namespace
+
+double drawClipped(SplitMix64& rng, const Distribution& d) {
+    if (!(d.sd > 0))
+        return std::clamp(d.mean, d.min, d.max);
+    double x = d.mean;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const double u1 = 1.0 - rng.unit(), u2 = rng.unit(); // u1 in (0, 1]
+        x = d.mean + d.sd * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+        if (x >= d.min && x <= d.max)
+            return x;
+    }
+    return std::clamp(x, d.min, d.max);
+}
 
 void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& facts,
                  const std::vector<PendingAgent>& agents, const std::vector<int>& goals,
@@ -227,6 +254,7 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
             b.def.mbti = static_cast<int>(rng.below(16));
         }
         b.def.goal = goals[i];
+        b.def.startFrame = startFrame(s, agents[i].premovement, b.def.id);
         for (int f : agentKnows[i])
             knowerIds[static_cast<size_t>(f)].push_back(b.def.id);
         for (const Ref<int>& r : agents[i].friends)
@@ -282,6 +310,13 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
                     grp.preferences[rng.below(static_cast<uint32_t>(grp.preferences.size()))];
             b.def.steering = grp.steering;
             b.def.body = grp.body;
+            // Speed and premovement from streams of their own, by id: the draws above stay
+            // as they were without them.
+            if (grp.speed) {
+                SplitMix64 speedRng(streamSeed(s.params.seed, kStreamSpeed, static_cast<uint64_t>(b.def.id)));
+                b.def.body.preferredSpeed = static_cast<float>(drawClipped(speedRng, *grp.speed));
+            }
+            b.def.startFrame = startFrame(s, grp.premovement, b.def.id);
             built.push_back(std::move(b));
         }
         for (int f : groupKnows[g])

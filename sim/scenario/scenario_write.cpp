@@ -182,6 +182,8 @@ std::string scenarioToJson(const Scenario& s) {
         j["steering"] = steeringJson(a.steering);
         j["cohesion_neighbours"] = agentIds(a.cohesionNeighbours);
         j["body"] = bodyJson(a.body);
+        if (a.startFrame > 0) // seconds that round to the same frame when read
+            j["premovement"] = double(a.startFrame) / double(s.params.fps);
         agents.push_back(std::move(j));
     }
 

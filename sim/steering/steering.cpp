@@ -168,7 +168,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         // Path following with arrival (DESIGN §4: ê = (w − ℓ)/‖w − ℓ‖, relaxation form).
         Vec2 vPref = {0, 0};
         const int g = s.goal[i];
-        if (def.mobile && g >= 0) {
+        if (def.mobile && g >= 0 && s.frame >= def.startFrame) { // premovement: stands until then
             const Location& L = sc.locations[g];
             // Arrival itself is decided by updateArrivals() before this system runs.
             if (!s.arrived[i]) {

@@ -351,6 +351,7 @@ World::StepResult World::tryStep() {
     {
         ScopedTimer t{mTimes, SystemTimes::Metrics};
         ++mState.frame;
+        holdPremovement();
         metrics();
         measure();
     }

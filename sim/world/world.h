@@ -142,6 +142,9 @@ private:
     void fireEvent(const ScheduledEvent& e, bool injected);
     void noteChange(const ScheduledEvent& e); ///< An object-state event of this frame.
     void initAgent(size_t i);
+    /// Premovement (world/premovement.cpp): agents before their start frame stand by
+    /// choice, so their progress is not measured (they are never counted as stuck).
+    void holdPremovement();
     // Measurement lines and areas (world/measure.cpp).
     void measureBefore(); ///< Keeps the positions before integration, for line crossings.
     void measure();       ///< This frame's crossings, densities and speeds.

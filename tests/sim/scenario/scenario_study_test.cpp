@@ -1,10 +1,12 @@
 // Scenario loading of what pedestrian studies add to a scene: measurement lines and areas
-// (and, below, their errors with the exact texts and the load -> write -> load round trip).
+// and speed distributions and premovement times: values, errors with their exact texts, and
+// the load -> write -> load round trip.
 #include "sim/scenario/scenario.h"
 
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 using namespace crowd::sim;
@@ -103,6 +105,116 @@ TEST_CASE("round trip keeps measurement lines and areas") {
     REQUIRE(b.scenario.measurementAreas.size() == 1);
     CHECK(b.scenario.measurementAreas[0].rect.min.x == 0.3f);
     CHECK(b.scenario.measurementAreas[0].rect.max.y == 7.7f);
+    CHECK(scenarioToJson(b.scenario) == json);
+}
+
+namespace {
+
+/// A group of `count` agents in a 100 m x 100 m hall with these extra group members.
+std::string hall(int count, const std::string& groupExtra, const std::string& extra = "") {
+    std::string s = R"({"version": 1, "name": "hall", "environment": {"bounds": {"min": [0, 0], "max": [100, 100]},
+        "locations": [{"name": "a", "position": [5, 5]}, {"name": "b", "position": [95, 95]}]},
+      "spawn_groups": [{"count": )";
+    s.append(std::to_string(count)).append(R"(, "first_id": 10, "area": {"min": [1, 1], "max": [99, 99]}, "goals": ["a", "b"])");
+    if (!groupExtra.empty()) s.append(", ").append(groupExtra);
+    s.append("}]");
+    if (!extra.empty()) s.append(", ").append(extra);
+    return s.append("}");
+}
+
+} // namespace
+
+TEST_CASE("speed distributions: drawn speeds stay within min..max with the mean near the mean") {
+    const ScenarioLoad r = load(hall(2000, R"("speed": {"mean": 1.34, "sd": 0.26, "min": 0.8, "max": 1.8})"));
+    REQUIRE_MESSAGE(r.ok, allErrors(r));
+    double sum = 0, sq = 0;
+    for (const AgentDef& a : r.scenario.agents) {
+        CHECK(a.body.preferredSpeed >= 0.8f);
+        CHECK(a.body.preferredSpeed <= 1.8f);
+        sum += a.body.preferredSpeed;
+        sq += double(a.body.preferredSpeed) * a.body.preferredSpeed;
+    }
+    const double n = double(r.scenario.agents.size()), mean = sum / n, sd = std::sqrt(sq / n - mean * mean);
+    CHECK(mean == doctest::Approx(1.34).epsilon(0.015));
+    CHECK(sd > 0.2);  // truncation at about 2 sd narrows it a little
+    CHECK(sd < 0.26);
+    // The same every load; the group's positions, goals and types as without a speed.
+    const ScenarioLoad again = load(hall(2000, R"("speed": {"mean": 1.34, "sd": 0.26, "min": 0.8, "max": 1.8})"));
+    const ScenarioLoad plain = load(hall(2000, ""));
+    REQUIRE(plain.ok);
+    for (size_t i = 0; i < r.scenario.agents.size(); ++i) {
+        const AgentDef &a = r.scenario.agents[i], &b = again.scenario.agents[i], &c = plain.scenario.agents[i];
+        CHECK(a.body.preferredSpeed == b.body.preferredSpeed);
+        CHECK(a.position.x == c.position.x);
+        CHECK(a.position.y == c.position.y);
+        CHECK(a.goal == c.goal);
+        CHECK(a.mbti == c.mbti);
+        CHECK(c.body.preferredSpeed == 1.3f);
+    }
+    // sd 0: everyone the mean.
+    const ScenarioLoad fixed = load(hall(5, R"("speed": {"mean": 0.9})"));
+    REQUIRE(fixed.ok);
+    for (const AgentDef& a : fixed.scenario.agents) CHECK(a.body.preferredSpeed == 0.9f);
+}
+
+TEST_CASE("premovement: a time or a distribution, rounded to frames") {
+    ScenarioLoad r = load(hall(500, R"("premovement": {"mean": 10, "sd": 3, "min": 2, "max": 20})",
+                               R"("agents": [{"id": 1, "position": [50, 50], "premovement": 2.56},
+                                             {"id": 2, "position": [60, 50]}])"));
+    REQUIRE_MESSAGE(r.ok, allErrors(r));
+    const Scenario& s = r.scenario;
+    CHECK(s.agents[0].startFrame == 128); // 2.56 s at 50 frames/s
+    CHECK(s.agents[1].startFrame == 0);
+    double sum = 0;
+    int64_t lo = 1 << 30, hi = 0;
+    for (size_t i = 2; i < s.agents.size(); ++i) {
+        lo = std::min(lo, s.agents[i].startFrame);
+        hi = std::max(hi, s.agents[i].startFrame);
+        sum += double(s.agents[i].startFrame);
+    }
+    CHECK(lo >= 100);
+    CHECK(hi <= 1000);
+    CHECK(hi - lo > 300);
+    CHECK(sum / 500.0 == doctest::Approx(500.0).epsilon(0.03));
+    // A fixed time for the whole group; at another frame rate, other frames.
+    r = load(hall(3, R"("premovement": 1.5)", R"("parameters": {"fps": 20})"));
+    REQUIRE(r.ok);
+    for (const AgentDef& a : r.scenario.agents) CHECK(a.startFrame == 30);
+}
+
+TEST_CASE("speed and premovement: errors name the field and the fix") {
+    ScenarioLoad r = load(hall(3, R"("speed": {"mean": 1.2, "min": 1.5, "max": 2}, "premovement": "soon")",
+                               R"("agents": [{"id": 1, "position": [50, 50], "premovement": -1},
+                                             {"id": 2, "position": [51, 50], "premovement": {"sd": 1, "max": 90000, "mode": 2}}])"));
+    CHECK_FALSE(r.ok);
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/speed: expected min <= mean <= max, got min 1.5, mean 1.2, max 2; move the mean inside the range or widen it");
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/premovement: expected a time in seconds (0..86400) or a distribution {\"mean\", \"sd\", \"min\", \"max\"}, got \"soon\"");
+    CHECK_ERROR(r, "x.json: /agents/0/premovement: expected a number in 0..86400, got -1");
+    CHECK_ERROR(r, "x.json: /agents/1/premovement: missing required key \"mean\"");
+    CHECK_ERROR(r, "x.json: /agents/1/premovement/max: expected a number in 0..86400, got 90000");
+    CHECK_ERROR(r, "x.json: /agents/1/premovement/mode: unknown key; allowed keys are \"mean\", \"sd\", \"min\", \"max\"");
+    r = load(hall(3, R"("speed": {"mean": 4, "sd": -1}, "premovement": {"mean": 5, "sd": 1, "min": 6})"));
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/speed/mean: expected a number in 0..3, got 4");
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/speed/sd: expected a number in 0..3, got -1");
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/premovement: expected min <= mean <= max, got min 6, mean 5, max 86400; move the mean inside the range or widen it");
+    r = load(hall(3, R"("speed": {"mean": 1.2}, "body": {"preferred_speed": 1.1})"));
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/speed: the group gives both speed and body.preferred_speed; keep one (speed draws each agent's preferred speed)");
+    r = load(hall(3, R"("speed": 1.2)"));
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/speed: expected an object, got 1.2");
+}
+
+TEST_CASE("round trip keeps drawn speeds and premovement frames") {
+    const ScenarioLoad a = load(hall(50, R"("speed": {"mean": 1.3, "sd": 0.3, "min": 0.5, "max": 2}, "premovement": {"mean": 7.77, "sd": 2.5})",
+                                     R"("parameters": {"fps": 30})"));
+    REQUIRE_MESSAGE(a.ok, allErrors(a));
+    const std::string json = scenarioToJson(a.scenario);
+    const ScenarioLoad b = load(json);
+    REQUIRE_MESSAGE(b.ok, allErrors(b) << json);
+    REQUIRE(b.scenario.agents.size() == a.scenario.agents.size());
+    for (size_t i = 0; i < a.scenario.agents.size(); ++i) {
+        CHECK(b.scenario.agents[i].startFrame == a.scenario.agents[i].startFrame);
+        CHECK(b.scenario.agents[i].body.preferredSpeed == a.scenario.agents[i].body.preferredSpeed);
+    }
     CHECK(scenarioToJson(b.scenario) == json);
 }
 
