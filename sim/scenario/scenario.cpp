@@ -163,6 +163,18 @@ int resolveLocation(Reader& rd, const Ref<std::string>& ref, const Scenario& s,
     return resolveName(rd, ref, s.findLocation(ref.value), env.locationNames, "location");
 }
 
+/// A goal: a location index, or kNearestExitGoal for "nearest exit" (which needs an exit).
+int resolveGoal(Reader& rd, const Ref<std::string>& ref, const Scenario& s, const EnvironmentInfo& env) {
+    if (ref.value != kNearestExit)
+        return resolveLocation(rd, ref, s, env);
+    if (std::none_of(s.locations.begin(), s.locations.end(), [](const Location& l) { return l.exit; })) {
+        rd.error(ref.pointer, "\"nearest exit\" needs an exit, and no location is one; mark the exits "
+                              "with \"exit\": true");
+        return -1;
+    }
+    return kNearestExitGoal;
+}
+
 /// Fact indices for a "knows" list: each must exist and appear once.
 std::vector<int> resolveFacts(Reader& rd, const std::vector<Ref<std::string>>& refs,
                               const Scenario& s, const std::vector<std::string>& factKeys) {
@@ -259,6 +271,11 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
             readEvent(rd, (*list)[i], at("/events", i), s, env, events[i]);
     }
 
+    for (size_t l = 0; l < s.locations.size(); ++l)
+        if (s.locations[l].name == kNearestExit)
+            rd.error(at(at(at("/environment", "locations"), l), "name"),
+                     "\"nearest exit\" is reserved for exit choice (\"goal\": \"nearest exit\"); "
+                     "give the location another name");
     readMeasurements(rd, Reader::find(root, "measurement_lines"),
                      Reader::find(root, "measurement_areas"), s, env);
 
@@ -292,13 +309,13 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         checkIdRefs(rd, agents[i].cohesion, ids, &agents[i],
                     "an agent cannot be its own cohesion neighbour");
         if (agents[i].goal)
-            goals[i] = resolveLocation(rd, *agents[i].goal, s, env);
+            goals[i] = resolveGoal(rd, *agents[i].goal, s, env);
         agentKnows[i] = resolveFacts(rd, agents[i].knows, s, factKeys);
     }
     std::vector<std::vector<int>> groupGoals(groups.size()), groupKnows(groups.size());
     for (size_t g = 0; g < groups.size(); ++g) {
         for (const Ref<std::string>& ref : groups[g].goals)
-            groupGoals[g].push_back(resolveLocation(rd, ref, s, env));
+            groupGoals[g].push_back(resolveGoal(rd, ref, s, env));
         groupKnows[g] = resolveFacts(rd, groups[g].knows, s, factKeys);
     }
     for (size_t f = 0; f < facts.size(); ++f) {

@@ -158,7 +158,13 @@ struct AgentDef {
     /// Premovement: the frame from which it walks toward its goal; before it, it stands
     /// (no goal drive). From the file's premovement time [s], rounded to a frame. [Limit: >= 0]
     int64_t startFrame = 0;
+    /// "goal": "nearest exit": the world picks its goal when it starts (or enters), the open
+    /// exit with the shortest path on the navmesh; `goal` is then -1.
+    bool nearestExit = false;
 };
+
+/// The goal name that asks for the nearest exit (reserved: no location may be named so).
+inline constexpr std::string_view kNearestExit = "nearest exit";
 
 /// Scenario-wide simulation parameters.
 struct Parameters {

@@ -173,6 +173,9 @@ template <class T> struct Ref {
     std::string pointer;
 };
 
+/// A goal index meaning "the nearest exit", until buildAgents sets AgentDef::nearestExit.
+inline constexpr int kNearestExitGoal = -2;
+
 /// A normal distribution clipped to [min, max] (speed [m/s], premovement [s]); sd 0 is the
 /// mean itself.
 struct Distribution {

@@ -254,6 +254,8 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
             b.def.mbti = static_cast<int>(rng.below(16));
         }
         b.def.goal = goals[i];
+        if (b.def.goal == kNearestExitGoal)
+            b.def.goal = -1, b.def.nearestExit = true;
         b.def.startFrame = startFrame(s, agents[i].premovement, b.def.id);
         for (int f : agentKnows[i])
             knowerIds[static_cast<size_t>(f)].push_back(b.def.id);
@@ -305,6 +307,8 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
             b.def.mbti = drawMbti(rng, grp.mbtiWeights);
             if (!groupGoals[g].empty())
                 b.def.goal = groupGoals[g][rng.below(static_cast<uint32_t>(groupGoals[g].size()))];
+            if (b.def.goal == kNearestExitGoal)
+                b.def.goal = -1, b.def.nearestExit = true;
             if (!grp.preferences.empty())
                 b.def.preferences =
                     grp.preferences[rng.below(static_cast<uint32_t>(grp.preferences.size()))];

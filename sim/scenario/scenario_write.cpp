@@ -176,8 +176,9 @@ std::string scenarioToJson(const Scenario& s) {
         j["mbti"] = kMbtiTypes[static_cast<size_t>(a.mbti)];
         j["preferences"] = a.preferences;
         j["friends"] = agentIds(a.friends);
-        j["goal"] =
-            a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name) : Json(nullptr);
+        j["goal"] = a.nearestExit ? Json(kNearestExit)
+                    : a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name)
+                                  : Json(nullptr);
         j["position"] = vec2Json(a.position);
         j["steering"] = steeringJson(a.steering);
         j["cohesion_neighbours"] = agentIds(a.cohesionNeighbours);

@@ -104,7 +104,7 @@ void World::initAgent(size_t i) {
     s.force[i] = {0, 0};
     s.steer[i] = clampSteering(a.steering);
     s.cohesion[i] = a.cohesionNeighbours;
-    s.goal[i] = a.goal;
+    s.goal[i] = a.nearestExit ? nearestExit(a.position) : a.goal;
     s.active[i] = 1;
     s.arrived[i] = 0;
     s.arrivedFrame[i] = -1;
@@ -127,7 +127,7 @@ void World::initAgent(size_t i) {
     s.lastSummary[i].clear();
     s.lastVision[i].clear();
     s.lastReasoning[i].clear();
-    if (a.mobile && a.goal >= 0) {
+    if (a.mobile && s.goal[i] >= 0) {
         s.needPath[i] = 1;
         s.pathQueue.push_back(int(i));
     }

@@ -133,6 +133,10 @@ public:
 
     /// Agents currently counted as stuck.
     int stuckNow() const;
+    /// Exit choice (world/exit_choice.cpp): the open exit with the shortest navmesh path
+    /// from `from` (ties: the lower index); straight-line distance when no exit can be
+    /// reached; -1 when the scene has no exit.
+    int nearestExit(Vec2 from) const;
 
 private:
     World() = default;

@@ -218,4 +218,32 @@ TEST_CASE("round trip keeps drawn speeds and premovement frames") {
     CHECK(scenarioToJson(b.scenario) == json);
 }
 
+TEST_CASE("nearest exit: a goal for agents and spawn groups that needs an exit") {
+    ScenarioLoad r = load(room(R"("spawn_groups": [{"count": 4, "first_id": 10, "area": {"min": [2, 2], "max": [8, 8]},
+                                                    "goals": ["nearest exit"]}])"));
+    REQUIRE_MESSAGE(r.ok, allErrors(r));
+    for (size_t i = 1; i < r.scenario.agents.size(); ++i) {
+        CHECK(r.scenario.agents[i].nearestExit);
+        CHECK(r.scenario.agents[i].goal == -1);
+    }
+    CHECK_FALSE(r.scenario.agents[0].nearestExit);
+    // Round trip.
+    const std::string json = scenarioToJson(r.scenario);
+    CHECK(json.find(R"("goal": "nearest exit")") != std::string::npos);
+    const ScenarioLoad b = load(json);
+    REQUIRE(b.ok);
+    CHECK(b.scenario.agents[2].nearestExit);
+    CHECK(scenarioToJson(b.scenario) == json);
+    // Errors: no exit; a location of that name; a typo is an unknown location.
+    r = load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+                "locations": [{"name": "nearest exit", "position": [1, 1]}]},
+                "agents": [{"id": 1, "position": [5, 5], "goal": "nearest exit"}, {"id": 2, "position": [6, 5], "goal": "nearest exti"}]})");
+    CHECK_ERROR(r, "x.json: /agents/0/goal: \"nearest exit\" needs an exit, and no location is one; mark the exits with \"exit\": true");
+    CHECK_ERROR(r, "x.json: /environment/locations/0/name: \"nearest exit\" is reserved for exit choice (\"goal\": \"nearest exit\"); give the location another name");
+    CHECK_ERROR(r, "x.json: /agents/1/goal: location \"nearest exti\" does not exist; did you mean \"nearest exit\"?");
+    // A fact's location is a place, not a choice.
+    r = load(room(R"("facts": [{"id": "f", "text": "x", "location": "nearest exit"}])"));
+    CHECK_ERROR(r, "x.json: /facts/0/location: location \"nearest exit\" does not exist");
+}
+
 } // TEST_SUITE

@@ -97,7 +97,7 @@ bool same(const AgentDef& a, const AgentDef& b) {
            a.mbti == b.mbti && a.friends == b.friends && a.goal == b.goal &&
            same(a.position, b.position) && same(a.steering, b.steering) &&
            a.cohesionNeighbours == b.cohesionNeighbours && same(a.body, b.body) &&
-           a.preferences == b.preferences && a.startFrame == b.startFrame;
+           a.preferences == b.preferences && a.startFrame == b.startFrame && a.nearestExit == b.nearestExit;
 }
 bool same(const SceneObject& a, const SceneObject& b) {
     return a.name == b.name && a.kind == b.kind && a.state == b.state &&
