@@ -55,6 +55,14 @@ void addWorldFigures(Json& summary, const World& world) {
         provenance[sc.facts[f].key] = {{"known_at_start", roots}, {"told", told}};
     }
     summary["fact_provenance"] = provenance;
+    // Agents entering over time (sources), when the scene has any.
+    if (std::any_of(sc.agents.begin(), sc.agents.end(), [](const AgentDef& a) { return a.enterFrame >= 0; })) {
+        int waiting = 0;
+        for (uint8_t w : s.waitingEntry) waiting += w;
+        summary["entered_agents"] = s.counters.entered;
+        summary["waiting_to_enter"] = waiting;
+        summary["entry_delay_frames"] = s.counters.entryDelays;
+    }
     // Measurement lines and areas, when the scene has any: crossings over the run per
     // direction; each area's mean and highest density per frame and mean speed inside.
     const Measurements& ms = s.measurements;

@@ -216,7 +216,7 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     Scenario s;
     rd.object(root, "",
               {"$schema", "version", "name", "description", "environment", "parameters",
-               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "events",
+               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "sources", "events",
                "measurement_lines", "measurement_areas"});
     if (const Json* sc = Reader::find(root, "$schema"))
         rd.string(*sc, "/$schema");
@@ -264,6 +264,13 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         for (size_t i = 0; i < list->size(); ++i)
             readSpawnGroup(rd, (*list)[i], at("/spawn_groups", i), s, env, groups[i]);
     }
+    // Sources are groups that enter over time; after the spawn groups, so those keep their streams.
+    if (const Json* list = Reader::find(root, "sources"); list && rd.array(*list, "/sources")) {
+        const size_t first = groups.size();
+        groups.resize(first + list->size());
+        for (size_t i = 0; i < list->size(); ++i)
+            readSpawnGroup(rd, (*list)[i], at("/sources", i), s, env, groups[first + i], true);
+    }
     std::vector<PendingEvent> events;
     if (const Json* list = Reader::find(root, "events"); list && rd.array(*list, "/events")) {
         events.resize(list->size());
@@ -297,7 +304,7 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     for (const PendingGroup& g : groups)
         if (g.idsOk)
             sources.push_back({g.pointer + "/first_id",
-                               "spawn group " + g.pointer + " (ids " + std::to_string(g.firstId) +
+                               (g.source ? "source " : "spawn group ") + g.pointer + " (ids " + std::to_string(g.firstId) +
                                    ".." + std::to_string(g.firstId + g.count - 1) + ")",
                                true, g.firstId, g.count});
     const std::vector<int> ids = checkIds(rd, sources);

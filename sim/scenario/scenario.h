@@ -161,6 +161,11 @@ struct AgentDef {
     /// "goal": "nearest exit": the world picks its goal when it starts (or enters), the open
     /// exit with the shortest path on the navmesh; `goal` is then -1.
     bool nearestExit = false;
+    /// Frame it enters the scene, or -1: there from the start. Until it enters it is not in
+    /// the world (inactive, in no neighbour grid, trajectory or count); then it stands at
+    /// `position`, or, while another body covers that spot, enters at the first frame it is
+    /// free. Sources expand into such agents. [Limit: >= -1]
+    int64_t enterFrame = -1;
 };
 
 /// The goal name that asks for the nearest exit (reserved: no location may be named so).

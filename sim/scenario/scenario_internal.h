@@ -224,6 +224,10 @@ struct PendingGroup {
     BodyParams body;
     std::optional<Distribution> speed; ///< Drawn into each agent's body.preferredSpeed.
     Premovement premovement;
+    // Sources ("sources"): agents entering over time instead of at the start.
+    bool source = false;
+    int64_t sourceStart = 0;     ///< Frame the first one enters.
+    double sourceInterval = 1;   ///< Frames between entries (fps / rate, or period * fps).
 };
 
 struct PendingFact {
@@ -253,8 +257,10 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
                      EnvironmentInfo& info);
 void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& s,
                const EnvironmentInfo& env, PendingAgent& out);
+/// A spawn group, or with `source` an entry of "sources" (the same keys and rate, period,
+/// start_frame, end_frame).
 void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
-                    const EnvironmentInfo& env, PendingGroup& out);
+                    const EnvironmentInfo& env, PendingGroup& out, bool source = false);
 /// `keys` and `keyNames` collect the fact ids, to report duplicates and resolve "knows".
 void readFact(Reader& rd, const Json& v, const std::string& p, UniqueNames& keys,
               std::vector<std::string>& keyNames, Fact& fact, PendingFact& out);

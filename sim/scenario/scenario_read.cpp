@@ -341,7 +341,8 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.def.body = s.bodyDefaults;
     if (!rd.object(a, p,
                    {"id", "name", "role", "mobile", "staff", "mbti", "preferences", "friends", "knows",
-                    "goal", "position", "steering", "cohesion_neighbours", "body", "premovement"}))
+                    "goal", "position", "steering", "cohesion_neighbours", "body", "premovement",
+                    "enter_frame"}))
         return;
     if (const Json* id = rd.require(a, p, "id"))
         if (auto v = rd.integer(*id, at(p, "id"), 0, kIntMax)) {
@@ -381,20 +382,92 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     if (const Json* b = Reader::find(a, "body"))
         readBody(rd, *b, at(p, "body"), out.def.body);
     out.premovement = readPremovement(rd, a, p);
+    if (const Json* e = Reader::find(a, "enter_frame"))
+        if (auto v = rd.integer(*e, at(p, "enter_frame"), 0, std::numeric_limits<int64_t>::max() / 4))
+            out.def.enterFrame = *v;
 }
 
+namespace {
+
+/// A source's timing: start_frame, end_frame, rate or period (into `out`), and its count,
+/// given or (without one) as many as enter by end_frame. Nothing when something is wrong.
+std::optional<int64_t> readSourceTiming(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
+                                        PendingGroup& out) {
+    const size_t before = rd.errorCount();
+    constexpr int64_t kFrameMax = std::numeric_limits<int64_t>::max() / 4;
+    if (const Json* f = Reader::find(g, "start_frame"))
+        if (auto v = rd.integer(*f, at(p, "start_frame"), 0, kFrameMax))
+            out.sourceStart = *v;
+    std::optional<int64_t> end;
+    if (const Json* f = Reader::find(g, "end_frame"))
+        end = rd.integer(*f, at(p, "end_frame"), 0, kFrameMax);
+    const Json* rate = Reader::find(g, "rate");
+    const Json* period = Reader::find(g, "period");
+    if (rate && period) {
+        rd.error(at(p, "period"), "a source gives either rate (agents per second) or period (seconds "
+                                  "between agents), not both; remove one");
+    } else if (!rate && !period) {
+        rd.error(p, "missing rate (agents per second) or period (seconds between agents); give one");
+    } else if (rate) {
+        if (auto v = rd.number(*rate, at(p, "rate"), Limit{0, 1000, true}))
+            out.sourceInterval = double(s.params.fps) / *v;
+    } else if (auto v = rd.number(*period, at(p, "period"), Limit{0, 86400, true})) {
+        out.sourceInterval = *v * double(s.params.fps);
+    }
+    std::optional<int64_t> count;
+    if (const Json* c = Reader::find(g, "count"))
+        count = rd.integer(*c, at(p, "count"), 1, 100000);
+    else if (!end)
+        rd.error(p, "missing required key \"count\" (or give end_frame: as many agents as enter by then)");
+    if (rd.errorCount() != before)
+        return std::nullopt;
+    if (end && *end < out.sourceStart) {
+        rd.error(at(p, "end_frame"), "end_frame " + std::to_string(*end) + " is before start_frame " +
+                                         std::to_string(out.sourceStart));
+        return std::nullopt;
+    }
+    auto entryFrame = [&](int64_t k) { return out.sourceStart + std::llround(double(k) * out.sourceInterval); };
+    if (count && end && entryFrame(*count - 1) > *end) {
+        rd.error(at(p, "count"), std::to_string(*count) + " agents at this rate enter until frame " +
+                                     std::to_string(entryFrame(*count - 1)) + ", after end_frame " +
+                                     std::to_string(*end) + "; lower count, enter them faster, or leave "
+                                                            "count out to enter as many as fit");
+        return std::nullopt;
+    }
+    if (!count) {
+        int64_t k = 0;
+        while (k <= 100000 && entryFrame(k) <= *end)
+            ++k;
+        if (k > 100000) {
+            rd.error(at(p, "end_frame"), "more than 100000 agents would enter by end_frame " +
+                                             std::to_string(*end) + "; give a count or an earlier end_frame");
+            return std::nullopt;
+        }
+        count = k;
+    }
+    return count;
+}
+
+} // namespace
+
 void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
-                    const EnvironmentInfo& env, PendingGroup& out) {
+                    const EnvironmentInfo& env, PendingGroup& out, bool source) {
     out.pointer = p;
     out.steering = s.steeringDefaults;
     out.body = s.bodyDefaults;
     out.mbtiWeights.fill(1.0);
-    if (!rd.object(g, p,
-                   {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area", "mbti", "goals",
-                    "preferences", "knows", "steering", "body", "speed", "premovement"}))
+    out.source = source;
+    std::vector<std::string_view> keys = {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area",
+                                          "mbti", "goals", "preferences", "knows", "steering", "body", "speed",
+                                          "premovement"};
+    if (source)
+        keys.insert(keys.end(), {"rate", "period", "start_frame", "end_frame"});
+    if (!rd.object(g, p, keys))
         return;
     std::optional<int64_t> count, first;
-    if (const Json* c = rd.require(g, p, "count"))
+    if (source)
+        count = readSourceTiming(rd, g, p, s, out);
+    else if (const Json* c = rd.require(g, p, "count"))
         count = rd.integer(*c, at(p, "count"), 1, 100000);
     if (const Json* f = rd.require(g, p, "first_id"))
         first = rd.integer(*f, at(p, "first_id"), 0, kIntMax);

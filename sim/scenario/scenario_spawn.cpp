@@ -19,6 +19,7 @@ constexpr uint64_t kStreamSpawnGroup = 0x53504157'4e475250ull; // "SPAWNGRP"
 constexpr uint64_t kStreamAgentMbti = 0x4147454e'544d4254ull;  // "AGENTMBT"
 constexpr uint64_t kStreamSpeed = 0x53504545'44445354ull;      // "SPEEDDST"
 constexpr uint64_t kStreamPremovement = 0x5052454d'4f564520ull; // "PREMOVE "
+constexpr uint64_t kStreamSource = 0x534f5552'43455320ull;      // "SOURCES "
 
 uint64_t streamSeed(uint64_t seed, uint64_t stream, uint64_t index) {
     return mix64(mix64(seed ^ stream) + index);
@@ -256,7 +257,8 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
         b.def.goal = goals[i];
         if (b.def.goal == kNearestExitGoal)
             b.def.goal = -1, b.def.nearestExit = true;
-        b.def.startFrame = startFrame(s, agents[i].premovement, b.def.id);
+        // Premovement counts from the agent's entry (frame 0 for those there from the start).
+        b.def.startFrame = std::max<int64_t>(b.def.enterFrame, 0) + startFrame(s, agents[i].premovement, b.def.id);
         for (int f : agentKnows[i])
             knowerIds[static_cast<size_t>(f)].push_back(b.def.id);
         for (const Ref<int>& r : agents[i].friends)
@@ -277,9 +279,13 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
         for (const Built& b : built)
             placed->add(b.def.position, b.def.body.radius);
     }
+    uint64_t sourceIndex = 0;
     for (size_t g = 0; g < groups.size(); ++g) {
         const PendingGroup& grp = groups[g];
-        SplitMix64 rng(streamSeed(s.params.seed, kStreamSpawnGroup, g));
+        // A source's agents enter later, each where it was drawn once that spot is free
+        // (the world checks): they keep off walls and obstacles only, from a stream of their own.
+        SplitMix64 rng(grp.source ? streamSeed(s.params.seed, kStreamSource, sourceIndex++)
+                                  : streamSeed(s.params.seed, kStreamSpawnGroup, g));
         const Rect& r = grp.area;
         const float radius = grp.body.radius;
         const Blockers blockers(s, r, radius);
@@ -300,10 +306,13 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
                 b.def.position.y =
                     std::clamp(static_cast<float>(r.min.y + uy * (double(r.max.y) - r.min.y)),
                                r.min.y, r.max.y);
-                if (placed->clear(b.def.position, radius) && blockers.clear(b.def.position))
+                if ((grp.source || placed->clear(b.def.position, radius)) && blockers.clear(b.def.position))
                     break; // else the last draw stands: the area is too full
             }
-            placed->add(b.def.position, radius);
+            if (grp.source)
+                b.def.enterFrame = grp.sourceStart + std::llround(double(k) * grp.sourceInterval);
+            else
+                placed->add(b.def.position, radius);
             b.def.mbti = drawMbti(rng, grp.mbtiWeights);
             if (!groupGoals[g].empty())
                 b.def.goal = groupGoals[g][rng.below(static_cast<uint32_t>(groupGoals[g].size()))];
@@ -320,7 +329,7 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
                 SplitMix64 speedRng(streamSeed(s.params.seed, kStreamSpeed, static_cast<uint64_t>(b.def.id)));
                 b.def.body.preferredSpeed = static_cast<float>(drawClipped(speedRng, *grp.speed));
             }
-            b.def.startFrame = startFrame(s, grp.premovement, b.def.id);
+            b.def.startFrame = std::max<int64_t>(b.def.enterFrame, 0) + startFrame(s, grp.premovement, b.def.id);
             built.push_back(std::move(b));
         }
         for (int f : groupKnows[g])

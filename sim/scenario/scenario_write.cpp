@@ -183,8 +183,12 @@ std::string scenarioToJson(const Scenario& s) {
         j["steering"] = steeringJson(a.steering);
         j["cohesion_neighbours"] = agentIds(a.cohesionNeighbours);
         j["body"] = bodyJson(a.body);
-        if (a.startFrame > 0) // seconds that round to the same frame when read
-            j["premovement"] = double(a.startFrame) / double(s.params.fps);
+        // Premovement counts from entry: seconds that round to the same frame when read.
+        const int64_t entry = std::max<int64_t>(a.enterFrame, 0);
+        if (a.startFrame > entry)
+            j["premovement"] = double(a.startFrame - entry) / double(s.params.fps);
+        if (a.enterFrame >= 0)
+            j["enter_frame"] = a.enterFrame;
         agents.push_back(std::move(j));
     }
 

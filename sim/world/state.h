@@ -41,6 +41,8 @@ struct Counters {
     int64_t decisions = 0;       ///< Movement decisions applied.
     int64_t mindFailures = 0;    ///< Brain answers that failed; previous parameters kept.
     int64_t viewFailures = 0;    ///< Ticks whose rendered views failed (geometric perception used).
+    int64_t entered = 0;         ///< Agents that entered after the start (AgentDef::enterFrame).
+    int64_t entryDelays = 0;     ///< Agent-frames an entry waited because its spot was covered.
 };
 
 /// The measurement lines' and areas' figures (Scenario::measurementLines, measurementAreas),
@@ -70,7 +72,8 @@ struct SimState {
     std::vector<SteeringParams> steer; ///< Current steering parameters d.
     std::vector<std::vector<int>> cohesion; ///< κⁿ, agent indices.
     std::vector<int> goal;             ///< Goal location index, -1 none.
-    std::vector<uint8_t> active;       ///< 0 once an agent has exited.
+    std::vector<uint8_t> active;       ///< 0 once an agent has exited, or before it entered.
+    std::vector<uint8_t> waitingEntry; ///< 1 until an agent with an enter frame has entered.
     std::vector<uint8_t> arrived;      ///< Standing at its goal.
     std::vector<int64_t> arrivedFrame; ///< Frame it arrived at the goal (dwell starts).
     std::vector<uint8_t> needPath;     ///< A (re)plan is queued or wanted.

@@ -51,6 +51,8 @@ uint64_t stateHash(const SimState& s) {
         mix(&s.path[i].next, sizeof(int));
         const uint8_t flags[3] = {s.active[i], s.arrived[i], s.stuck[i]};
         mix(flags, sizeof flags);
+        // Only agents waiting to enter add a byte, so hashes of scenes without them stay.
+        if (i < s.waitingEntry.size() && s.waitingEntry[i]) mix(&s.waitingEntry[i], 1);
         mix(&s.steer[i], sizeof(SteeringParams));
         // What minds decided: knowledge, state text, cohesion neighbours, memory size.
         if (i < s.knows.size()) {
@@ -89,6 +91,7 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     // Minds: facts as the scenario says.
     for (size_t f = 0; f < sc.facts.size(); ++f)
         for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
+    w->enterAgents(); // those whose enter frame is 0
     w->measure(); // frame 0's densities (no crossings yet)
     return w;
 }
@@ -106,6 +109,7 @@ void World::initAgent(size_t i) {
     s.cohesion[i] = a.cohesionNeighbours;
     s.goal[i] = a.nearestExit ? nearestExit(a.position) : a.goal;
     s.active[i] = 1;
+    s.waitingEntry[i] = 0;
     s.arrived[i] = 0;
     s.arrivedFrame[i] = -1;
     s.needPath[i] = 0;
@@ -127,6 +131,11 @@ void World::initAgent(size_t i) {
     s.lastSummary[i].clear();
     s.lastVision[i].clear();
     s.lastReasoning[i].clear();
+    if (a.enterFrame >= 0) { // not in the world until it enters (world/entry.cpp)
+        s.active[i] = 0;
+        s.waitingEntry[i] = 1;
+        return;
+    }
     if (a.mobile && s.goal[i] >= 0) {
         s.needPath[i] = 1;
         s.pathQueue.push_back(int(i));
@@ -141,6 +150,7 @@ void permuteAgents(SimState& s, const std::vector<int>& src) {
     permuteSlots(s.cohesion, src);
     permuteSlots(s.goal, src);
     permuteSlots(s.active, src);
+    permuteSlots(s.waitingEntry, src);
     permuteSlots(s.arrived, src);
     permuteSlots(s.arrivedFrame, src);
     permuteSlots(s.needPath, src);
@@ -351,6 +361,7 @@ World::StepResult World::tryStep() {
     {
         ScopedTimer t{mTimes, SystemTimes::Metrics};
         ++mState.frame;
+        enterAgents();
         holdPremovement();
         metrics();
         measure();

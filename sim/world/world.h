@@ -146,6 +146,9 @@ private:
     void fireEvent(const ScheduledEvent& e, bool injected);
     void noteChange(const ScheduledEvent& e); ///< An object-state event of this frame.
     void initAgent(size_t i);
+    /// Sources (world/entry.cpp): agents whose enter frame has come enter at their spot when
+    /// no active body covers it, else they try again next frame (counted).
+    void enterAgents();
     /// Premovement (world/premovement.cpp): agents before their start frame stand by
     /// choice, so their progress is not measured (they are never counted as stuck).
     void holdPremovement();

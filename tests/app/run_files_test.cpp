@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 
@@ -232,6 +233,41 @@ TEST_CASE("metrics.csv: measurement lines and areas as columns named after them,
     REQUIRE(copy.ok);
     CHECK(copy.scenario.measurementLines.size() == 1);
     CHECK(copy.scenario.measurementAreas.size() == 1);
+    fs::remove_all(dir);
+}
+
+TEST_CASE("a source's agents are in trajectories.csv and counted as active only from the frame they enter") {
+    const fs::path dir = tempDir("source");
+    const nlohmann::json scene = {
+        {"version", 1},
+        {"name", "arrivals"},
+        {"environment", {{"bounds", {{"min", {0, 0}}, {"max", {30, 10}}}},
+                         {"locations", {{{"name", "exit"}, {"position", {29, 5}}, {"exit", true}}}}}},
+        {"sources", {{{"first_id", 1}, {"count", 4}, {"area", {{"min", {1, 1}}, {"max", {3, 9}}}}, {"period", 1},
+                      {"start_frame", 10}, {"goals", {"exit"}}}}}};
+    const fs::path run = test::runScene(dir, scene.dump(), 300);
+    const auto traj = parseCsv(readAll(run / "trajectories.csv"));
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    const size_t active = column(metrics[0], "active");
+    std::map<std::string, int> firstRow;
+    for (size_t r = 1; r < traj.size(); ++r)
+        if (!firstRow.count(traj[r][2])) firstRow[traj[r][2]] = std::stoi(traj[r][0]);
+    REQUIRE(firstRow.size() == 4);
+    const nlohmann::json summary = nlohmann::json::parse(readAll(run / "summary.json"));
+    CHECK(summary["entered_agents"] == 4);
+    CHECK(summary["waiting_to_enter"] == 0);
+    const int delays = summary["entry_delay_frames"].get<int>();
+    int late = 0;
+    for (int k = 0; k < 4; ++k) late += firstRow[std::to_string(k + 1)] - (10 + 50 * k);
+    CHECK(late == delays); // on time, or late by the frames counted
+    CHECK(firstRow["1"] >= 10);
+    CHECK(metrics[1 + 0][active] == "0");
+    CHECK(metrics[1 + 9][active] == "0");
+    CHECK(metrics[1 + firstRow["1"]][active] == "1");
+    // The copy lists them as agents with their enter frames.
+    const sim::ScenarioLoad copy = sim::loadScenarioFile((run / "scenario.json").string());
+    REQUIRE(copy.ok);
+    CHECK(copy.scenario.agents[3].enterFrame == 160);
     fs::remove_all(dir);
 }
 

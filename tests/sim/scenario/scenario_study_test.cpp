@@ -246,4 +246,72 @@ TEST_CASE("nearest exit: a goal for agents and spawn groups that needs an exit")
     CHECK_ERROR(r, "x.json: /facts/0/location: location \"nearest exit\" does not exist");
 }
 
+TEST_CASE("sources: entry frames from rate or period, count or end_frame; drawn spots; round trip") {
+    ScenarioLoad r = load(room(R"("sources": [{"first_id": 10, "count": 4, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 3,
+                                               "start_frame": 7, "goals": ["stand"], "premovement": 1},
+                                              {"first_id": 20, "area": {"min": [6, 6], "max": [8, 8]}, "period": 0.5,
+                                               "end_frame": 100, "goals": ["nearest exit"]}])"));
+    REQUIRE_MESSAGE(r.ok, allErrors(r));
+    const Scenario& s = r.scenario;
+    REQUIRE(s.agents.size() == 1 + 4 + 5); // 0, 25, 50, 75, 100
+    CHECK(s.agents[0].enterFrame == -1);
+    const int64_t first[4] = {7, 24, 40, 57}; // 7 + round(k * 50 / 3)
+    for (int k = 0; k < 4; ++k) {
+        const AgentDef& a = s.agents[size_t(1 + k)];
+        CHECK(a.id == 10 + k);
+        CHECK(a.enterFrame == first[k]);
+        CHECK(a.startFrame == first[k] + 50); // premovement from entry
+        CHECK(a.goal == 1);
+        CHECK(a.position.x >= 2.0f);
+        CHECK(a.position.x <= 4.0f);
+        CHECK(a.name == "Agent " + std::to_string(a.id));
+    }
+    for (int k = 0; k < 5; ++k) {
+        CHECK(s.agents[size_t(5 + k)].enterFrame == 25 * k);
+        CHECK(s.agents[size_t(5 + k)].nearestExit);
+    }
+    // The same every load.
+    const ScenarioLoad again = load(room(R"("sources": [{"first_id": 10, "count": 4, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 3,
+                                               "start_frame": 7, "goals": ["stand"], "premovement": 1},
+                                              {"first_id": 20, "area": {"min": [6, 6], "max": [8, 8]}, "period": 0.5,
+                                               "end_frame": 100, "goals": ["nearest exit"]}])"));
+    for (size_t i = 0; i < s.agents.size(); ++i) CHECK(again.scenario.agents[i].position.x == s.agents[i].position.x);
+    // Written as agents with their enter frames; read back the same.
+    const std::string json = scenarioToJson(s);
+    CHECK(json.find("\"enter_frame\": 57") != std::string::npos);
+    const ScenarioLoad b = load(json);
+    REQUIRE_MESSAGE(b.ok, allErrors(b) << json);
+    for (size_t i = 0; i < s.agents.size(); ++i) {
+        CHECK(b.scenario.agents[i].enterFrame == s.agents[i].enterFrame);
+        CHECK(b.scenario.agents[i].startFrame == s.agents[i].startFrame);
+    }
+    CHECK(scenarioToJson(b.scenario) == json);
+}
+
+TEST_CASE("sources: errors name the field and the fix") {
+    ScenarioLoad r = load(R"({"version": 1, "name": "t", "environment": {"bounds": {"min": [0, 0], "max": [10, 10]}},
+                                "sources": [{"first_id": 10, "count": 4, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 3, "period": 1},
+                                              {"first_id": 20, "count": 4, "area": {"min": [2, 2], "max": [4, 4]}},
+                                              {"first_id": 30, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1},
+                                              {"first_id": 40, "count": 10, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1, "end_frame": 300},
+                                              {"first_id": 50, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 0, "start_frame": 9, "end_frame": 8},
+                                              {"first_id": 1, "count": 2, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1, "colour": 1}],
+                                "agents": [{"id": 1, "position": [5, 5]}, {"id": 2, "position": [6, 5], "enter_frame": -3}]})");
+    CHECK_FALSE(r.ok);
+    CHECK_ERROR(r, "x.json: /sources/0/period: a source gives either rate (agents per second) or period (seconds between agents), not both; remove one");
+    CHECK_ERROR(r, "x.json: /sources/1: missing rate (agents per second) or period (seconds between agents); give one");
+    CHECK_ERROR(r, "x.json: /sources/2: missing required key \"count\" (or give end_frame: as many agents as enter by then)");
+    CHECK_ERROR(r, "x.json: /sources/3/count: 10 agents at this rate enter until frame 450, after end_frame 300; lower count, enter them faster, or leave count out to enter as many as fit");
+    CHECK_ERROR(r, "x.json: /sources/4/rate: expected a number > 0 and <= 1000, got 0");
+    CHECK_ERROR(r, "x.json: /sources/5/colour: unknown key; allowed keys are \"count\", \"first_id\", \"name_prefix\", \"role\", \"mobile\", \"staff\", \"area\", \"mbti\", \"goals\", \"preferences\", \"knows\", \"steering\", \"body\", \"speed\", \"premovement\", \"rate\", \"period\", \"start_frame\", \"end_frame\"");
+    CHECK_ERROR(r, "x.json: /sources/5/first_id: ids 1..2 include id 1, already used by /agents/0");
+    CHECK_ERROR(r, "x.json: /agents/1/enter_frame: expected an integer in 0..2305843009213693951, got -3");
+    r = load(room(R"("sources": [{"first_id": 50, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1, "start_frame": 9, "end_frame": 8}])"));
+    CHECK_ERROR(r, "x.json: /sources/0/end_frame: end_frame 8 is before start_frame 9");
+    // A source's rate keys are not a spawn group's.
+    r = load(room(R"("spawn_groups": [{"first_id": 50, "count": 2, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1}])"));
+    CHECK_FALSE(r.ok);
+    CHECK(r.errors.size() == 1);
+}
+
 } // TEST_SUITE

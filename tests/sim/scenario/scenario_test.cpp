@@ -97,7 +97,8 @@ bool same(const AgentDef& a, const AgentDef& b) {
            a.mbti == b.mbti && a.friends == b.friends && a.goal == b.goal &&
            same(a.position, b.position) && same(a.steering, b.steering) &&
            a.cohesionNeighbours == b.cohesionNeighbours && same(a.body, b.body) &&
-           a.preferences == b.preferences && a.startFrame == b.startFrame && a.nearestExit == b.nearestExit;
+           a.preferences == b.preferences && a.startFrame == b.startFrame && a.nearestExit == b.nearestExit &&
+           a.enterFrame == b.enterFrame;
 }
 bool same(const SceneObject& a, const SceneObject& b) {
     return a.name == b.name && a.kind == b.kind && a.state == b.state &&
@@ -493,7 +494,7 @@ TEST_SUITE("scenario") {
             r,
             R"(x.json: /a~1b~0c: unknown key; allowed keys are "$schema", "version", "name", )"
             R"("description", "environment", "parameters", "steering_defaults", "body_defaults", )"
-            R"("facts", "agents", "spawn_groups", "events", "measurement_lines", "measurement_areas")");
+            R"("facts", "agents", "spawn_groups", "sources", "events", "measurement_lines", "measurement_areas")");
     }
 
     TEST_CASE("wrong types say what was expected and what was found") {
