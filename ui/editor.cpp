@@ -600,6 +600,52 @@ void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, b
             ImGui::PopID();
         }
     }
+
+    // What a pedestrian study measures: counting lines and density/speed areas.
+    const Vec2 middle{(sc.bounds.min.x + sc.bounds.max.x) / 2, (sc.bounds.min.y + sc.bounds.max.y) / 2};
+    if (ImGui::CollapsingHeader("Measurement lines")) {
+        ImGui::TextDisabled("crossings per frame: + from the left of from->to to its right, - back");
+        if (ImGui::SmallButton("add line"))
+            apply(ed, "add measurement line", [middle](Scenario& s) { sim::edit::addMeasurementLine(s, middle); });
+        ed.items.note("environment/add line");
+        for (int l = 0; l < int(sc.measurementLines.size()); ++l) {
+            const sim::MeasurementLine& ml = sc.measurementLines[l];
+            const std::string p = at("/measurement_lines", l);
+            ImGui::PushID(p.c_str());
+            textField(ed, "name", p + "/name", ml.name, [l](Scenario& s, const std::string& v) { s.measurementLines[l].name = v; });
+            vec2Field(ed, "from", p + "/from", ml.from, [l](Scenario& s, Vec2 v) { s.measurementLines[l].from = v; });
+            vec2Field(ed, "to", p + "/to", ml.to, [l](Scenario& s, Vec2 v) { s.measurementLines[l].to = v; });
+            const bool remove = ImGui::SmallButton("remove line");
+            ImGui::Separator();
+            ImGui::PopID();
+            if (remove) {
+                apply(ed, "remove measurement line " + ml.name, [l](Scenario& s) { s.measurementLines.erase(s.measurementLines.begin() + l); });
+                break;
+            }
+        }
+    }
+    if (ImGui::CollapsingHeader("Measurement areas")) {
+        ImGui::TextDisabled("density [1/m2] and mean speed [m/s] of the agents inside, per frame");
+        if (ImGui::SmallButton("add area"))
+            apply(ed, "add measurement area", [middle](Scenario& s) { sim::edit::addMeasurementArea(s, middle); });
+        ed.items.note("environment/add area");
+        for (int k = 0; k < int(sc.measurementAreas.size()); ++k) {
+            const sim::MeasurementArea& ma = sc.measurementAreas[k];
+            const std::string p = at("/measurement_areas", k);
+            ImGui::PushID(p.c_str());
+            textField(ed, "name", p + "/name", ma.name, [k](Scenario& s, const std::string& v) { s.measurementAreas[k].name = v; });
+            vec2Field(ed, "min", p + "/rect/min", ma.rect.min, [k](Scenario& s, Vec2 v) { s.measurementAreas[k].rect.min = v; });
+            vec2Field(ed, "max", p + "/rect/max", ma.rect.max, [k](Scenario& s, Vec2 v) { s.measurementAreas[k].rect.max = v; });
+            fieldErrors(ed, p + "/rect");
+            const bool remove = ImGui::SmallButton("remove area");
+            ImGui::Separator();
+            ImGui::PopID();
+            if (remove) {
+                apply(ed, "remove measurement area " + ma.name, [k](Scenario& s) { s.measurementAreas.erase(s.measurementAreas.begin() + k); });
+                break;
+            }
+        }
+    }
     ImGui::End();
 }
 
@@ -657,6 +703,22 @@ void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* 
             ImGui::DragFloat(sim::kMbtiTypes[t], &g.mbtiWeights[t], 0.05f, 0, 10, "%.1f");
             if (t % 4 != 3) ImGui::SameLine();
         }
+        ImGui::Checkbox("goal: nearest exit", &g.nearestExit);
+        ImGui::Checkbox("speeds from a distribution", &g.drawSpeed);
+        if (g.drawSpeed) {
+            ImGui::DragFloat("speed mean [m/s]", &g.speedMean, 0.01f, 0, 3, "%.2f");
+            ImGui::DragFloat("speed sd [m/s]", &g.speedSd, 0.01f, 0, 3, "%.2f");
+            ImGui::DragFloat("speed min [m/s]", &g.speedMin, 0.01f, 0, 3, "%.2f");
+            ImGui::DragFloat("speed max [m/s]", &g.speedMax, 0.01f, 0, 3, "%.2f");
+        }
+        ImGui::DragFloat("premovement mean [s]", &g.premovementMean, 0.1f, 0, 3600, "%.1f");
+        ImGui::DragFloat("premovement sd [s]", &g.premovementSd, 0.1f, 0, 3600, "%.1f");
+        ImGui::Checkbox("enter over time (a source)", &g.source);
+        if (g.source) {
+            ImGui::DragFloat("rate [agents/s]", &g.rate, 0.05f, 0.01f, 1000, "%.2f");
+            ImGui::InputScalar("first enters at frame", ImGuiDataType_S64, &g.startFrame);
+            g.startFrame = std::max<int64_t>(g.startFrame, 0);
+        }
         int seed = int(g.seed);
         if (ImGui::InputInt("seed", &seed)) g.seed = uint64_t(std::max(seed, 0));
         if (ImGui::Button("Generate")) {
@@ -711,7 +773,44 @@ void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* 
         ed.items.note("people/mbti");
         textField(ed, "preferences", p + "/preferences", a.preferences,
                   [i](Scenario& s, const std::string& v) { s.agents[i].preferences = v; });
-        locationCombo(ed, "initial goal", p + "/goal", a.goal, [i](Scenario& s, int l) { s.agents[i].goal = l; });
+        bool nearest = a.nearestExit;
+        if (ImGui::Checkbox("goal: nearest exit (by path, chosen when it starts)", &nearest))
+            apply(ed, "goal of " + agentLabel(sc, i), [i, nearest](Scenario& s) {
+                s.agents[i].nearestExit = nearest;
+                s.agents[i].goal = -1;
+            });
+        ed.items.note(p + "/goal/nearest exit");
+        if (a.nearestExit) fieldErrors(ed, p + "/goal");
+        if (!a.nearestExit)
+            locationCombo(ed, "initial goal", p + "/goal", a.goal, [i](Scenario& s, int l) { s.agents[i].goal = l; });
+        // Premovement counts from its entry; both are frames in the scenario, seconds here.
+        const double fps = double(sc.params.fps);
+        const int64_t entry = std::max<int64_t>(a.enterFrame, 0);
+        floatField(ed, "premovement [s]", p + "/premovement", float(double(a.startFrame - entry) / fps), 0.1f, 0, 86400,
+                   [i, fps](Scenario& s, float v) {
+                       s.agents[i].startFrame = std::max<int64_t>(s.agents[i].enterFrame, 0) + std::llround(double(std::max(v, 0.0f)) * fps);
+                   }, "%.2f");
+        bool later = a.enterFrame >= 0;
+        if (ImGui::Checkbox("enters later (as from a source)", &later))
+            apply(ed, "entry of " + agentLabel(sc, i), [i, later](Scenario& s) {
+                sim::AgentDef& d = s.agents[i];
+                const int64_t wait = d.startFrame - std::max<int64_t>(d.enterFrame, 0);
+                d.enterFrame = later ? 0 : -1;
+                d.startFrame = std::max<int64_t>(d.enterFrame, 0) + wait;
+            });
+        ed.items.note(p + "/enter_frame");
+        if (later) {
+            int64_t frame = a.enterFrame;
+            if (ImGui::InputScalar("enters at frame", ImGuiDataType_S64, &frame) && frame >= 0)
+                apply(ed, "entry of " + agentLabel(sc, i), [i, frame](Scenario& s) {
+                    sim::AgentDef& d = s.agents[i];
+                    const int64_t wait = d.startFrame - std::max<int64_t>(d.enterFrame, 0);
+                    d.enterFrame = frame;
+                    d.startFrame = frame + wait;
+                }, keyOf(p + "/enter_frame"));
+            closeGesture(ed);
+            fieldErrors(ed, p + "/enter_frame");
+        }
         vec2Field(ed, "spawn position", p + "/position", a.position, [i](Scenario& s, Vec2 v) { s.agents[i].position = v; });
         if (!sc.facts.empty()) {
             ImGui::TextUnformatted("knows at the start:");

@@ -354,6 +354,61 @@ Vec2 nearestFreeSpot(const Scenario& sc, Vec2 p, float radius, float within) {
     return p;
 }
 
+namespace {
+
+/// Normal by Box-Muller, drawn again outside [lo, hi] (at most 100 times, then clamped).
+double clippedNormal(Rng& rng, double mean, double sd, double lo, double hi) {
+    if (!(sd > 0)) return std::clamp(mean, lo, hi);
+    double x = mean;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
+        x = mean + sd * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+        if (x >= lo && x <= hi) return x;
+    }
+    return std::clamp(x, lo, hi);
+}
+
+/// The speed, premovement and entry of the n-th generated agent.
+void drawStudyOptions(const Scenario& sc, const GenerateSpec& spec, Rng& rng, int n, AgentDef& a) {
+    const double fps = double(sc.params.fps);
+    if (spec.source) a.enterFrame = std::max<int64_t>(spec.startFrame, 0) + std::llround(double(n) * fps / std::max(spec.rate, 1e-3f));
+    if (spec.drawSpeed) {
+        const double lo = std::clamp(double(spec.speedMin), 0.0, 3.0), hi = std::clamp(double(spec.speedMax), lo, 3.0);
+        a.body.preferredSpeed = float(clippedNormal(rng, spec.speedMean, spec.speedSd, lo, hi));
+    }
+    if (spec.premovementMean > 0 || spec.premovementSd > 0) {
+        const double sd = std::max(double(spec.premovementSd), 0.0), mean = std::max(double(spec.premovementMean), 0.0);
+        const double seconds = clippedNormal(rng, mean, sd, std::max(0.0, mean - 3 * sd), mean + 3 * sd);
+        a.startFrame = std::max<int64_t>(a.enterFrame, 0) + std::llround(seconds * fps);
+    }
+}
+
+} // namespace
+
+int addMeasurementLine(Scenario& sc, Vec2 at) {
+    std::string name;
+    for (int k = 1;; ++k) {
+        name = "line " + std::to_string(k);
+        if (std::none_of(sc.measurementLines.begin(), sc.measurementLines.end(),
+                         [&](const MeasurementLine& l) { return l.name == name; }))
+            break;
+    }
+    sc.measurementLines.push_back({name, {at.x - 1, at.y}, {at.x + 1, at.y}});
+    return int(sc.measurementLines.size()) - 1;
+}
+
+int addMeasurementArea(Scenario& sc, Vec2 at) {
+    std::string name;
+    for (int k = 1;; ++k) {
+        name = "area " + std::to_string(k);
+        if (std::none_of(sc.measurementAreas.begin(), sc.measurementAreas.end(),
+                         [&](const MeasurementArea& a) { return a.name == name; }))
+            break;
+    }
+    sc.measurementAreas.push_back({name, {{at.x - 1, at.y - 1}, {at.x + 1, at.y + 1}}});
+    return int(sc.measurementAreas.size()) - 1;
+}
+
 std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::string* message) {
     std::vector<int> added;
     const int count = std::clamp(spec.count, 0, 100000);
@@ -380,11 +435,13 @@ std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::str
                 if (!nav->nearestPoint(p, &q) || std::hypot(q.x - p.x, q.y - p.y) > 0.01f) continue;
             }
             bool clear = true;
-            for (const AgentDef& a : sc.agents)
+            for (const AgentDef& a : sc.agents) {
+                if (spec.source) break; // a source's agents enter later, when their spot is free
                 if (std::hypot(a.position.x - p.x, a.position.y - p.y) < radius + a.body.radius + 0.05f) {
                     clear = false;
                     break;
                 }
+            }
             if (!clear) continue;
             const int i = addAgent(sc, p);
             AgentDef& a = sc.agents[i];
@@ -404,6 +461,8 @@ std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::str
             } else {
                 a.mbti = int(rng.next() % 16);
             }
+            if (spec.nearestExit) a.goal = -1, a.nearestExit = true;
+            drawStudyOptions(sc, spec, rng, n, a);
             added.push_back(i);
             placed = true;
         }

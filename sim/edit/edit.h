@@ -123,9 +123,19 @@ struct GenerateSpec {
     bool mobile = true;
     int goal = -1;             ///< Initial goal, location index, or -1.
     uint64_t seed = 1;         ///< Positions and types are drawn from it (same seed, same crowd).
+    bool nearestExit = false;  ///< Goal "nearest exit" instead of `goal`.
+    // Pedestrian-study options, drawn after the above (without them the same crowd as before).
+    bool drawSpeed = false;    ///< Preferred speeds from a normal distribution clipped to min..max.
+    float speedMean = 1.34f, speedSd = 0.26f, speedMin = 0.5f, speedMax = 2.2f; ///< [m/s] [Limit: 0..3]
+    float premovementMean = 0, premovementSd = 0; ///< Premovement [s], clipped to mean ± 3 sd, >= 0.
+    /// A source: the agents enter over time, one every fps / rate frames from startFrame, each
+    /// at its spot (not checked against other agents: they will have moved).
+    bool source = false;
+    float rate = 1.0f;         ///< Agents per second. [Limit: > 0]
+    int64_t startFrame = 0;    ///< The first one enters then. [Limit: >= 0]
 };
 /// Adds up to spec.count agents at free walkable spots (on the floor, out of obstacles and
-/// walls, not overlapping anyone); returns their indices. Fewer than asked means the area
+/// walls, not overlapping anyone, unless they are a source's); returns their indices. Fewer than asked means the area
 /// is full; `message` then says how many were placed.
 std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::string* message);
 /// Whether a body of `radius` at `p` stands on free floor: inside the bounds and the floor,
@@ -146,6 +156,10 @@ int addObject(Scenario& sc, Vec2 position);
 void removeObject(Scenario& sc, int index, int* removedEvents = nullptr);
 /// Adds a 1 m × 1 m obstacle at `center` named "obstacle N"; returns its index.
 int addObstacle(Scenario& sc, Vec2 center);
+/// Adds a measurement line across `at` (1 m each way, west to east) named "line N"; returns its index.
+int addMeasurementLine(Scenario& sc, Vec2 at);
+/// Adds a 2 m x 2 m measurement area centred on `at` named "area N"; returns its index.
+int addMeasurementArea(Scenario& sc, Vec2 at);
 /// Adds a fact with a fresh key "fact_N"; returns its index.
 int addFact(Scenario& sc);
 /// Removes a fact (who knows it is part of it).

@@ -185,6 +185,14 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
             s.stuckAnchor[j] = s.pos[j];
             s.stuckSince[j] = s.frame;
         }
+        // "nearest exit" switched on or off: choose now from where it stands, or take the goal.
+        const bool exitChoice = was.nearestExit != d.nearestExit;
+        if (exitChoice) {
+            g = d.nearestExit ? nearestExit(s.pos[j]) : d.goal;
+            s.stuck[j] = 0;
+            s.stuckAnchor[j] = s.pos[j];
+            s.stuckSince[j] = s.frame;
+        }
         if (!sameSteering(was.steering, d.steering)) s.steer[j] = clampSteering(d.steering);
         std::vector<int> wasCohesion = was.cohesionNeighbours;
         mapAgents(wasCohesion);
@@ -195,7 +203,7 @@ bool World::setScenario(std::shared_ptr<const Scenario> nextPtr, std::string* er
             for (const HistoryEvent& e : s.history[j].ordered()) h.push(e);
             s.history[j] = std::move(h);
         }
-        if (rep.rebaked || !same(was.position, d.position) || wasGoal != d.goal || was.mobile != d.mobile ||
+        if (rep.rebaked || !same(was.position, d.position) || wasGoal != d.goal || exitChoice || was.mobile != d.mobile ||
             (g >= 0 && movedLocation[g]))
             replan(int(j));
         // Knowledge: fact indices follow the keys.

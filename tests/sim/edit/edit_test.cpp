@@ -589,4 +589,68 @@ TEST_CASE("the runner applies edits and injections as commands while it plays") 
     CHECK(snap->status.lastEditReport.rebaked);
 }
 
+TEST_CASE("generation as a source: entry frames at the rate, drawn speeds and premovement; the document stays valid") {
+    ScenarioDocument d = openDoc("club_fair.json");
+    const int n = int(d.current().agents.size());
+    edit::GenerateSpec spec;
+    spec.count = 30;
+    spec.area = {{2, 2}, {28, 18}};
+    spec.source = true;
+    spec.rate = 2; // 25 frames apart at 50 frames/s
+    spec.startFrame = 100;
+    spec.drawSpeed = true;
+    spec.speedMean = 1.2f, spec.speedSd = 0.3f, spec.speedMin = 0.8f, spec.speedMax = 1.6f;
+    spec.premovementMean = 3, spec.premovementSd = 1;
+    spec.nearestExit = false;
+    std::string message;
+    std::vector<int> added;
+    REQUIRE(d.apply("generate", [&](Scenario& s) { added = edit::generateAgents(s, spec, &message); }));
+    requireValid(d);
+    REQUIRE(added.size() == 30);
+    const Scenario& s = d.current();
+    for (int k = 0; k < 30; ++k) {
+        const AgentDef& a = s.agents[n + k];
+        CHECK(a.enterFrame == 100 + 25 * k);
+        CHECK(a.body.preferredSpeed >= 0.8f);
+        CHECK(a.body.preferredSpeed <= 1.6f);
+        CHECK(a.startFrame >= a.enterFrame);
+        CHECK(a.startFrame <= a.enterFrame + 6 * 50);
+    }
+    // Lines and areas added in the editor are valid and get fresh names.
+    REQUIRE(d.apply("lines", [](Scenario& x) {
+        edit::addMeasurementLine(x, {10, 10});
+        edit::addMeasurementLine(x, {12, 10});
+        edit::addMeasurementArea(x, {10, 10});
+    }));
+    requireValid(d);
+    CHECK(d.current().measurementLines[1].name == "line 2");
+    CHECK(d.current().measurementAreas[0].name == "area 1");
+    // The world runs it; nobody of the source is there before frame 100.
+    auto w = test::world(d.valid());
+    for (int f = 0; f < 150; ++f) w->step();
+    CHECK(w->state().counters.entered >= 1);
+    CHECK(w->state().counters.entered <= 3);
+}
+
+TEST_CASE("an edit that switches an agent to the nearest exit chooses it at once") {
+    auto sc = test::inlineScene(R"({
+      "version": 1, "name": "exits",
+      "environment": {"bounds": {"min": [0, 0], "max": [20, 10]},
+                      "locations": [{"name": "stand", "position": [10, 9]}, {"name": "west", "position": [1, 5], "exit": true},
+                                    {"name": "east", "position": [19, 5], "exit": true}]},
+      "agents": [{"id": 1, "position": [15, 5], "goal": "stand"}]
+    })");
+    auto w = test::world(sc);
+    for (int f = 0; f < 10; ++f) w->step();
+    CHECK(w->state().goal[0] == 0);
+    Scenario next = *sc;
+    next.agents[0].nearestExit = true;
+    next.agents[0].goal = -1;
+    std::string error;
+    REQUIRE(w->setScenario(std::make_shared<const Scenario>(next), &error));
+    CHECK(w->state().goal[0] == 2); // east, nearer from [15, 5]
+    for (int f = 0; f < 10 * 50; ++f) w->step();
+    CHECK(w->state().counters.exited == 1);
+}
+
 } // TEST_SUITE
