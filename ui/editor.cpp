@@ -603,7 +603,9 @@ void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, b
 
     // What a pedestrian study measures: counting lines and density/speed areas.
     const Vec2 middle{(sc.bounds.min.x + sc.bounds.max.x) / 2, (sc.bounds.min.y + sc.bounds.max.y) / 2};
-    if (ImGui::CollapsingHeader("Measurement lines")) {
+    const bool linesOpen = ImGui::CollapsingHeader("Measurement lines");
+    ed.items.note("environment/measurement lines");
+    if (linesOpen) {
         ImGui::TextDisabled("crossings per frame: + from the left of from->to to its right, - back");
         if (ImGui::SmallButton("add line"))
             apply(ed, "add measurement line", [middle](Scenario& s) { sim::edit::addMeasurementLine(s, middle); });
@@ -624,7 +626,9 @@ void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, b
             }
         }
     }
-    if (ImGui::CollapsingHeader("Measurement areas")) {
+    const bool areasOpen = ImGui::CollapsingHeader("Measurement areas");
+    ed.items.note("environment/measurement areas");
+    if (areasOpen) {
         ImGui::TextDisabled("density [1/m2] and mean speed [m/s] of the agents inside, per frame");
         if (ImGui::SmallButton("add area"))
             apply(ed, "add measurement area", [middle](Scenario& s) { sim::edit::addMeasurementArea(s, middle); });
