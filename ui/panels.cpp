@@ -561,6 +561,30 @@ void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
     if (ImGui::CollapsingHeader("occupancy of locations", ImGuiTreeNodeFlags_DefaultOpen))
         for (size_t l = 0; l < sc.locations.size(); ++l)
             plot("at " + sc.locations[l].name, [l](const sim::MetricSample& m) { return m.atLocation[l]; }, 0, n / 2);
+    // Measurement lines (crossings so far) and areas (density and speed at each sample).
+    if ((!sc.measurementLines.empty() || !sc.measurementAreas.empty()) &&
+        ImGui::CollapsingHeader("measurement lines and areas", ImGuiTreeNodeFlags_DefaultOpen)) {
+        auto at = [](const auto& list, size_t k) { return k < list.size() ? double(list[k]) : 0.0; };
+        auto plotValue = [&](const std::string& label, auto get, float hi, const char* format) {
+            float top = hi;
+            for (size_t k = 0; k < ms.size(); ++k) top = std::max(top, v[k] = float(get(ms[k])));
+            char overlay[160];
+            std::snprintf(overlay, sizeof overlay, format, label.c_str(), double(v.back()));
+            ImGui::PlotLines(("##" + label).c_str(), v.data(), int(v.size()), 0, overlay, 0, top, ImVec2(0, 60));
+        };
+        for (size_t l = 0; l < sc.measurementLines.size(); ++l) {
+            const std::string& name = sc.measurementLines[l].name;
+            plotValue("line " + name + " +", [&](const sim::MetricSample& m) { return at(m.lineForward, l); }, 1, "%s: %.0f");
+            plotValue("line " + name + " -", [&](const sim::MetricSample& m) { return at(m.lineBackward, l); }, 1, "%s: %.0f");
+        }
+        for (size_t a = 0; a < sc.measurementAreas.size(); ++a) {
+            const std::string& name = sc.measurementAreas[a].name;
+            plotValue("area " + name + " density", [&](const sim::MetricSample& m) { return at(m.areaDensity, a); }, 1,
+                      "%s: %.2f /m2");
+            plotValue("area " + name + " speed", [&](const sim::MetricSample& m) { return at(m.areaSpeed, a); }, 2,
+                      "%s: %.2f m/s");
+        }
+    }
     ImGui::End();
 }
 

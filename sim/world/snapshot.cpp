@@ -58,6 +58,10 @@ MetricSample sampleMetrics(const World& w) {
             m.atLocation[l] += s.active[i] && sc.agents[i].mobile && dx * dx + dy * dy <= loc.radius * loc.radius;
         }
     }
+    m.lineForward = s.measurements.forwardTotal;
+    m.lineBackward = s.measurements.backwardTotal;
+    m.areaDensity = s.measurements.density;
+    m.areaSpeed = s.measurements.speed;
     std::vector<DialogGroup> groups;
     findDialogGroups(sc, s, groups);
     m.dialogGroups = int(groups.size());

@@ -44,6 +44,10 @@ struct MetricSample {
     int dialogGroups = 0;             ///< Dialog groups standing together now.
     std::vector<int> factKnowers;     ///< Per fact: agents who know it.
     std::vector<int> atLocation;      ///< Per location: agents within its radius.
+    /// Per measurement line: crossings so far, + and − (SimState::measurements).
+    std::vector<int64_t> lineForward, lineBackward;
+    /// Per measurement area at this frame: density [1/m²] and mean speed [m/s].
+    std::vector<float> areaDensity, areaSpeed;
 };
 
 /// How the runner is driving the world.

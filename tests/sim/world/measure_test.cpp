@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sim/world/snapshot.h"
 #include "tests/support.h"
 
 using namespace crowd;
@@ -66,6 +67,10 @@ TEST_CASE("measurement lines count each crossing once, per direction, in the fra
     CHECK(m.backwardTotal[2] == 0);
     CHECK(m.forwardTotal[3] == 0);
     CHECK(m.backwardTotal[3] == 0);
+    // The UI's metric samples carry the totals.
+    const sim::MetricSample sample = sim::sampleMetrics(*w);
+    CHECK(sample.lineForward == m.forwardTotal);
+    CHECK(sample.lineBackward == m.backwardTotal);
     // The totals are the sums of the per-frame figures.
     for (int l = 0; l < 4; ++l) {
         CHECK(perFrame[l][0] == m.forwardTotal[size_t(l)]);
@@ -97,6 +102,7 @@ TEST_CASE("measurement areas: density and mean speed of the agents inside, edges
         w->step();
     }
     CHECK(m.frames == 12); // frame 0 and 11 steps' frames
+    CHECK(sim::sampleMetrics(*w).areaDensity == m.density);
     CHECK(m.densityMax[0] == 1.0f);
 }
 
