@@ -47,6 +47,7 @@ constexpr Color kTalking{0.95f, 0.80f, 0.15f, 1}, kArrived{0.25f, 0.70f, 0.30f, 
 constexpr Color kWalking = kVisitor, kStanding{0.55f, 0.55f, 0.58f, 1}, kAlone{0.6f, 0.6f, 0.62f, 1};
 constexpr Color kDialogRing{1.0f, 0.85f, 0.2f, 0.85f};
 constexpr Color kLocationOpen{0.3f, 0.3f, 0.35f, 0.5f}, kLocationClosed{0.8f, 0.2f, 0.2f, 0.6f};
+constexpr Color kMeasurement{0.05f, 0.55f, 0.55f, 0.8f}; ///< Measurement lines and areas.
 
 Color groupColor(int group) { return hsv(float(group) * 0.618034f, 0.7f, 0.9f); }
 
@@ -416,6 +417,43 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
             t.color = {0.15f, 0.15f, 0.2f, 1};
             rs.texts.push_back(std::move(t));
         }
+    // Measurement lines (with a tick toward their + side, the right of from -> to) and areas.
+    if (o.locations) {
+        auto label = [&](Vec2 at, const std::string& text) {
+            SceneText t;
+            t.x = at.x;
+            t.y = at.y;
+            t.z = 0.1f;
+            t.text = text;
+            t.color = {0.05f, 0.35f, 0.35f, 1};
+            rs.texts.push_back(std::move(t));
+        };
+        for (const sim::MeasurementLine& ml : sc.measurementLines) {
+            SceneLine l;
+            l.points = {ml.from, ml.to};
+            l.width = 0.06f;
+            l.color = kMeasurement;
+            l.z = 0.03f;
+            rs.lines.push_back(l);
+            const Vec2 mid{(ml.from.x + ml.to.x) / 2, (ml.from.y + ml.to.y) / 2};
+            const float dx = ml.to.x - ml.from.x, dy = ml.to.y - ml.from.y, len = std::hypot(dx, dy);
+            if (len > 1e-6f) {
+                l.points = {mid, {mid.x + 0.4f * dy / len, mid.y - 0.4f * dx / len}};
+                rs.lines.push_back(l);
+            }
+            label(mid, ml.name + " +");
+        }
+        for (const sim::MeasurementArea& ma : sc.measurementAreas) {
+            SceneLine l;
+            l.points = {ma.rect.min, {ma.rect.max.x, ma.rect.min.y}, ma.rect.max, {ma.rect.min.x, ma.rect.max.y}};
+            l.closed = true;
+            l.width = 0.05f;
+            l.color = kMeasurement;
+            l.z = 0.03f;
+            rs.lines.push_back(std::move(l));
+            label({(ma.rect.min.x + ma.rect.max.x) / 2, (ma.rect.min.y + ma.rect.max.y) / 2}, ma.name);
+        }
+    }
     return rs;
 }
 

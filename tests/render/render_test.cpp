@@ -142,6 +142,33 @@ TEST_CASE("the generated loader runs a 3.3 core context through OSMesa") {
     CHECK(c.version().find("Core") != std::string::npos);
 }
 
+TEST_CASE("the render scene shows measurement lines with their + side and areas; agents yet to enter are not drawn") {
+    auto sc = test::inlineScene(R"({
+      "version": 1, "name": "study",
+      "environment": {"bounds": {"min": [0, 0], "max": [20, 10]}},
+      "agents": [{"id": 1, "position": [2, 5]}, {"id": 2, "position": [3, 5], "enter_frame": 100}],
+      "measurement_lines": [{"name": "door", "from": [10, 0], "to": [10, 10]}],
+      "measurement_areas": [{"name": "measure", "rect": {"min": [12, 3], "max": [14, 7]}}]
+    })");
+    auto w = test::world(sc);
+    SceneOptions o;
+    const RenderScene rs = buildRenderScene(*sc, w->state(), o);
+    CHECK(rs.agents.size() == 1);
+    bool line = false, tick = false, area = false;
+    for (const SceneLine& l : rs.lines) {
+        if (l.points.size() == 2 && l.points[0].x == 10 && l.points[0].y == 0 && l.points[1].y == 10) line = true;
+        // From the middle toward the right of south -> north: east.
+        if (l.points.size() == 2 && l.points[0].x == 10 && l.points[0].y == 5 && l.points[1].x > 10) tick = true;
+        if (l.closed && l.points.size() == 4 && l.points[0].x == 12 && l.points[2].y == 7) area = true;
+    }
+    CHECK(line);
+    CHECK(tick);
+    CHECK(area);
+    int labels = 0;
+    for (const auto& t : rs.texts) labels += t.text == "door +" || t.text == "measure";
+    CHECK(labels == 2);
+}
+
 TEST_CASE("the render scene holds the museum's geometry, agents and overlays") {
     auto sc = test::scene("museum.json");
     auto w = test::world(sc);
