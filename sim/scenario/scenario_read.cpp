@@ -458,7 +458,7 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
     out.mbtiWeights.fill(1.0);
     out.source = source;
     std::vector<std::string_view> keys = {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area",
-                                          "mbti", "goals", "preferences", "knows", "steering", "body", "speed",
+                                          "mbti", "goal", "goals", "preferences", "knows", "steering", "body", "speed",
                                           "premovement"};
     if (source)
         keys.insert(keys.end(), {"rate", "period", "start_frame", "end_frame"});
@@ -517,6 +517,13 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
         }
     }
     out.goals = readNameList(rd, g, p, "goals", "an array of location names");
+    // "goal": one goal for every agent, the same as a one-name "goals" (e.g. "nearest exit").
+    if (const Json* one = Reader::find(g, "goal")) {
+        if (Reader::find(g, "goals"))
+            rd.error(at(p, "goal"), "give either goal (one for all) or goals (each agent draws one), not both");
+        else if (auto name = rd.string(*one, at(p, "goal")))
+            out.goals.push_back({*name, at(p, "goal")});
+    }
     for (Ref<std::string>& pref : readNameList(rd, g, p, "preferences", "an array of strings"))
         out.preferences.push_back(std::move(pref.value));
     out.knows = readNameList(rd, g, p, "knows", "an array of fact ids");

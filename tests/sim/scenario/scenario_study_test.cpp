@@ -303,7 +303,7 @@ TEST_CASE("sources: errors name the field and the fix") {
     CHECK_ERROR(r, "x.json: /sources/2: missing required key \"count\" (or give end_frame: as many agents as enter by then)");
     CHECK_ERROR(r, "x.json: /sources/3/count: 10 agents at this rate enter until frame 450, after end_frame 300; lower count, enter them faster, or leave count out to enter as many as fit");
     CHECK_ERROR(r, "x.json: /sources/4/rate: expected a number > 0 and <= 1000, got 0");
-    CHECK_ERROR(r, "x.json: /sources/5/colour: unknown key; allowed keys are \"count\", \"first_id\", \"name_prefix\", \"role\", \"mobile\", \"staff\", \"area\", \"mbti\", \"goals\", \"preferences\", \"knows\", \"steering\", \"body\", \"speed\", \"premovement\", \"rate\", \"period\", \"start_frame\", \"end_frame\"");
+    CHECK_ERROR(r, "x.json: /sources/5/colour: unknown key; allowed keys are \"count\", \"first_id\", \"name_prefix\", \"role\", \"mobile\", \"staff\", \"area\", \"mbti\", \"goal\", \"goals\", \"preferences\", \"knows\", \"steering\", \"body\", \"speed\", \"premovement\", \"rate\", \"period\", \"start_frame\", \"end_frame\"");
     CHECK_ERROR(r, "x.json: /sources/5/first_id: ids 1..2 include id 1, already used by /agents/0");
     CHECK_ERROR(r, "x.json: /agents/1/enter_frame: expected an integer in 0..2305843009213693951, got -3");
     r = load(room(R"("sources": [{"first_id": 50, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1, "start_frame": 9, "end_frame": 8}])"));
@@ -312,6 +312,18 @@ TEST_CASE("sources: errors name the field and the fix") {
     r = load(room(R"("spawn_groups": [{"first_id": 50, "count": 2, "area": {"min": [2, 2], "max": [4, 4]}, "rate": 1}])"));
     CHECK_FALSE(r.ok);
     CHECK(r.errors.size() == 1);
+}
+
+TEST_CASE("a spawn group's or source's goal: one for all, not together with goals") {
+    ScenarioLoad r = load(room(R"("spawn_groups": [{"count": 3, "first_id": 10, "area": {"min": [2, 2], "max": [8, 8]}, "goal": "nearest exit"}],
+                                  "sources": [{"count": 2, "first_id": 20, "area": {"min": [2, 2], "max": [8, 8]}, "rate": 1, "goal": "stand"}])"));
+    REQUIRE_MESSAGE(r.ok, allErrors(r));
+    for (int k = 1; k <= 3; ++k) CHECK(r.scenario.agents[size_t(k)].nearestExit);
+    for (int k = 4; k <= 5; ++k) CHECK(r.scenario.agents[size_t(k)].goal == 1);
+    r = load(room(R"("spawn_groups": [{"count": 3, "first_id": 10, "area": {"min": [2, 2], "max": [8, 8]}, "goal": "stand", "goals": ["door"]},
+                                      {"count": 3, "first_id": 20, "area": {"min": [2, 2], "max": [8, 8]}, "goal": "stnad"}])"));
+    CHECK_ERROR(r, "x.json: /spawn_groups/0/goal: give either goal (one for all) or goals (each agent draws one), not both");
+    CHECK_ERROR(r, "x.json: /spawn_groups/1/goal: location \"stnad\" does not exist; did you mean \"stand\"?");
 }
 
 } // TEST_SUITE
