@@ -163,6 +163,18 @@ int resolveLocation(Reader& rd, const Ref<std::string>& ref, const Scenario& s,
     return resolveName(rd, ref, s.findLocation(ref.value), env.locationNames, "location");
 }
 
+/// A goal: a location index, or kNearestExitGoal for "nearest exit" (which needs an exit).
+int resolveGoal(Reader& rd, const Ref<std::string>& ref, const Scenario& s, const EnvironmentInfo& env) {
+    if (ref.value != kNearestExit)
+        return resolveLocation(rd, ref, s, env);
+    if (std::none_of(s.locations.begin(), s.locations.end(), [](const Location& l) { return l.exit; })) {
+        rd.error(ref.pointer, "\"nearest exit\" needs an exit, and no location is one; mark the exits "
+                              "with \"exit\": true");
+        return -1;
+    }
+    return kNearestExitGoal;
+}
+
 /// Fact indices for a "knows" list: each must exist and appear once.
 std::vector<int> resolveFacts(Reader& rd, const std::vector<Ref<std::string>>& refs,
                               const Scenario& s, const std::vector<std::string>& factKeys) {
@@ -204,7 +216,8 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     Scenario s;
     rd.object(root, "",
               {"$schema", "version", "name", "description", "environment", "parameters",
-               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "events"});
+               "steering_defaults", "body_defaults", "facts", "agents", "spawn_groups", "sources", "events",
+               "measurement_lines", "measurement_areas"});
     if (const Json* sc = Reader::find(root, "$schema"))
         rd.string(*sc, "/$schema");
     if (const Json* v = rd.require(root, "", "version")) {
@@ -251,12 +264,27 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         for (size_t i = 0; i < list->size(); ++i)
             readSpawnGroup(rd, (*list)[i], at("/spawn_groups", i), s, env, groups[i]);
     }
+    // Sources are groups that enter over time; after the spawn groups, so those keep their streams.
+    if (const Json* list = Reader::find(root, "sources"); list && rd.array(*list, "/sources")) {
+        const size_t first = groups.size();
+        groups.resize(first + list->size());
+        for (size_t i = 0; i < list->size(); ++i)
+            readSpawnGroup(rd, (*list)[i], at("/sources", i), s, env, groups[first + i], true);
+    }
     std::vector<PendingEvent> events;
     if (const Json* list = Reader::find(root, "events"); list && rd.array(*list, "/events")) {
         events.resize(list->size());
         for (size_t i = 0; i < list->size(); ++i)
             readEvent(rd, (*list)[i], at("/events", i), s, env, events[i]);
     }
+
+    for (size_t l = 0; l < s.locations.size(); ++l)
+        if (s.locations[l].name == kNearestExit)
+            rd.error(at(at(at("/environment", "locations"), l), "name"),
+                     "\"nearest exit\" is reserved for exit choice (\"goal\": \"nearest exit\"); "
+                     "give the location another name");
+    readMeasurements(rd, Reader::find(root, "measurement_lines"),
+                     Reader::find(root, "measurement_areas"), s, env);
 
     // Total first: checking collisions enumerates every id.
     int64_t total = static_cast<int64_t>(agents.size());
@@ -276,7 +304,7 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
     for (const PendingGroup& g : groups)
         if (g.idsOk)
             sources.push_back({g.pointer + "/first_id",
-                               "spawn group " + g.pointer + " (ids " + std::to_string(g.firstId) +
+                               (g.source ? "source " : "spawn group ") + g.pointer + " (ids " + std::to_string(g.firstId) +
                                    ".." + std::to_string(g.firstId + g.count - 1) + ")",
                                true, g.firstId, g.count});
     const std::vector<int> ids = checkIds(rd, sources);
@@ -288,13 +316,13 @@ ScenarioLoad loadScenarioText(const std::string& text, const std::string& fileNa
         checkIdRefs(rd, agents[i].cohesion, ids, &agents[i],
                     "an agent cannot be its own cohesion neighbour");
         if (agents[i].goal)
-            goals[i] = resolveLocation(rd, *agents[i].goal, s, env);
+            goals[i] = resolveGoal(rd, *agents[i].goal, s, env);
         agentKnows[i] = resolveFacts(rd, agents[i].knows, s, factKeys);
     }
     std::vector<std::vector<int>> groupGoals(groups.size()), groupKnows(groups.size());
     for (size_t g = 0; g < groups.size(); ++g) {
         for (const Ref<std::string>& ref : groups[g].goals)
-            groupGoals[g].push_back(resolveLocation(rd, ref, s, env));
+            groupGoals[g].push_back(resolveGoal(rd, ref, s, env));
         groupKnows[g] = resolveFacts(rd, groups[g].knows, s, factKeys);
     }
     for (size_t f = 0; f < facts.size(); ++f) {

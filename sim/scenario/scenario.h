@@ -78,6 +78,20 @@ struct SceneObject {
     float tilt = 0;
 };
 
+/// A counting line of a pedestrian study: agents whose centre crosses the segment are counted
+/// per frame and direction (metrics.csv's `line:<name>:+` and `line:<name>:-`).
+struct MeasurementLine {
+    std::string name; ///< Unique among lines; names its metrics columns. [Limit: non-empty]
+    Vec2 from, to;    ///< Ends [m]; + counts crossings from the left of from→to to its right. [Limit: inside bounds, distinct]
+};
+
+/// A measurement area of a pedestrian study: density and mean speed of the active agents
+/// inside it, per frame (metrics.csv's `area:<name>:density` and `area:<name>:speed`).
+struct MeasurementArea {
+    std::string name; ///< Unique among areas; names its metrics columns. [Limit: non-empty]
+    Rect rect;        ///< The area, edges included [m]. [Limit: inside bounds]
+};
+
 /// A piece of information agents may know and pass on in dialog (the paper's free T-shirts).
 struct Fact {
     std::string key;          ///< Unique id, [a-z0-9_]+, e.g. "free_tshirts".
@@ -141,7 +155,21 @@ struct AgentDef {
     std::vector<int> cohesionNeighbours; ///< Initial κⁿ, as agent indices.
     BodyParams body;
     std::string preferences;     ///< Free text, e.g. art taste.
+    /// Premovement: the frame from which it walks toward its goal; before it, it stands
+    /// (no goal drive). From the file's premovement time [s], rounded to a frame. [Limit: >= 0]
+    int64_t startFrame = 0;
+    /// "goal": "nearest exit": the world picks its goal when it starts (or enters), the open
+    /// exit with the shortest path on the navmesh; `goal` is then -1.
+    bool nearestExit = false;
+    /// Frame it enters the scene, or -1: there from the start. Until it enters it is not in
+    /// the world (inactive, in no neighbour grid, trajectory or count); then it stands at
+    /// `position`, or, while another body covers that spot, enters at the first frame it is
+    /// free. Sources expand into such agents. [Limit: >= -1]
+    int64_t enterFrame = -1;
 };
+
+/// The goal name that asks for the nearest exit (reserved: no location may be named so).
+inline constexpr std::string_view kNearestExit = "nearest exit";
 
 /// Scenario-wide simulation parameters.
 struct Parameters {
@@ -191,6 +219,8 @@ struct Scenario {
     SteeringParams steeringDefaults;
     BodyParams bodyDefaults;
     std::vector<AgentDef> agents; ///< Spawn groups already expanded, ordered by id.
+    std::vector<MeasurementLine> measurementLines; ///< In file order.
+    std::vector<MeasurementArea> measurementAreas; ///< In file order.
 
     /// Index of the location with this name, or -1.
     int findLocation(const std::string& name) const;

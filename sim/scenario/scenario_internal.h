@@ -6,6 +6,7 @@
 // <nlohmann/json.hpp> themselves.
 #pragma once
 
+#include "sim/core/hash.h"
 #include "sim/scenario/scenario.h"
 
 #include <nlohmann/json_fwd.hpp>
@@ -172,6 +173,27 @@ template <class T> struct Ref {
     std::string pointer;
 };
 
+/// A goal index meaning "the nearest exit", until buildAgents sets AgentDef::nearestExit.
+inline constexpr int kNearestExitGoal = -2;
+
+/// A normal distribution clipped to [min, max] (speed [m/s], premovement [s]); sd 0 is the
+/// mean itself.
+struct Distribution {
+    double mean = 0, sd = 0, min = 0, max = 0;
+};
+
+/// Draws from `d`: normal by Box-Muller from the stream's uniforms, drawn again while
+/// outside [min, max] (at most 100 times, then clamped). Platform-independent draws.
+double drawClipped(SplitMix64& rng, const Distribution& d);
+
+/// A premovement time: fixed, or drawn per agent.
+struct Premovement {
+    bool given = false;
+    bool drawn = false; ///< From `dist`; else `seconds`.
+    double seconds = 0;
+    Distribution dist;
+};
+
 struct PendingAgent {
     AgentDef def;
     std::string pointer;
@@ -181,6 +203,7 @@ struct PendingAgent {
     std::vector<Ref<int>> cohesion;
     std::optional<Ref<std::string>> goal;
     std::vector<Ref<std::string>> knows; ///< Fact ids.
+    Premovement premovement;
 };
 
 struct PendingGroup {
@@ -199,6 +222,12 @@ struct PendingGroup {
     std::vector<Ref<std::string>> knows; ///< Fact ids.
     SteeringParams steering;
     BodyParams body;
+    std::optional<Distribution> speed; ///< Drawn into each agent's body.preferredSpeed.
+    Premovement premovement;
+    // Sources ("sources"): agents entering over time instead of at the start.
+    bool source = false;
+    int64_t sourceStart = 0;     ///< Frame the first one enters.
+    double sourceInterval = 1;   ///< Frames between entries (fps / rate, or period * fps).
 };
 
 struct PendingFact {
@@ -228,13 +257,19 @@ void readEnvironment(Reader& rd, const Json& v, const std::string& p, Scenario& 
                      EnvironmentInfo& info);
 void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& s,
                const EnvironmentInfo& env, PendingAgent& out);
+/// A spawn group, or with `source` an entry of "sources" (the same keys and rate, period,
+/// start_frame, end_frame).
 void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
-                    const EnvironmentInfo& env, PendingGroup& out);
+                    const EnvironmentInfo& env, PendingGroup& out, bool source = false);
 /// `keys` and `keyNames` collect the fact ids, to report duplicates and resolve "knows".
 void readFact(Reader& rd, const Json& v, const std::string& p, UniqueNames& keys,
               std::vector<std::string>& keyNames, Fact& fact, PendingFact& out);
 void readEvent(Reader& rd, const Json& v, const std::string& p, const Scenario& s,
                const EnvironmentInfo& env, PendingEvent& out);
+/// The top-level measurement_lines (`lines`) and measurement_areas (`areas`), either null,
+/// into s.measurementLines and s.measurementAreas.
+void readMeasurements(Reader& rd, const Json* lines, const Json* areas, Scenario& s,
+                      const EnvironmentInfo& env);
 
 // ---------------------------------------------------------------------------------------
 // The agent list (scenario_spawn.cpp).

@@ -271,6 +271,66 @@ std::optional<int> readMbtiName(Reader& rd, const Json& v, const std::string& p)
     return std::nullopt;
 }
 
+constexpr Limit kSpeed{0, 3};              ///< Preferred walking speed [m/s], as body.preferred_speed.
+constexpr Limit kPremovementTime{0, 86400}; ///< Premovement time [s].
+
+/// {"mean", "sd", "min", "max"} within `limit` (min and max default to its ends, sd to 0),
+/// with min <= mean <= max.
+std::optional<Distribution> readDistribution(Reader& rd, const Json& v, const std::string& p, Limit limit) {
+    if (!rd.object(v, p, {"mean", "sd", "min", "max"}))
+        return std::nullopt;
+    const size_t before = rd.errorCount();
+    Distribution d;
+    d.min = limit.lo;
+    d.max = limit.hi;
+    if (const Json* m = rd.require(v, p, "mean"))
+        if (auto x = rd.number(*m, at(p, "mean"), limit))
+            d.mean = *x;
+    if (const Json* sd = Reader::find(v, "sd"))
+        if (auto x = rd.number(*sd, at(p, "sd"), Limit{0, limit.hi}))
+            d.sd = *x;
+    if (const Json* lo = Reader::find(v, "min"))
+        if (auto x = rd.number(*lo, at(p, "min"), limit))
+            d.min = *x;
+    if (const Json* hi = Reader::find(v, "max"))
+        if (auto x = rd.number(*hi, at(p, "max"), limit))
+            d.max = *x;
+    if (rd.errorCount() != before)
+        return std::nullopt;
+    if (!(d.min <= d.mean && d.mean <= d.max)) {
+        std::string msg = "expected min <= mean <= max, got min ";
+        msg.append(describe(Json(d.min))).append(", mean ").append(describe(Json(d.mean)));
+        msg.append(", max ").append(describe(Json(d.max))).append("; move the mean inside the range or widen it");
+        rd.error(p, std::move(msg));
+        return std::nullopt;
+    }
+    return d;
+}
+
+/// "premovement": a time [s], or a distribution of times drawn per agent.
+Premovement readPremovement(Reader& rd, const Json& obj, const std::string& p) {
+    Premovement out;
+    const Json* v = Reader::find(obj, "premovement");
+    if (!v)
+        return out;
+    const std::string pp = at(p, "premovement");
+    if (v->is_object()) {
+        if (auto d = readDistribution(rd, *v, pp, kPremovementTime)) {
+            out.given = out.drawn = true;
+            out.dist = *d;
+        }
+    } else if (v->is_number()) {
+        if (auto x = rd.number(*v, pp, kPremovementTime)) {
+            out.given = true;
+            out.seconds = *x;
+        }
+    } else {
+        rd.error(pp, "expected a time in seconds (0..86400) or a distribution {\"mean\", \"sd\", "
+                     "\"min\", \"max\"}, got " + describe(*v));
+    }
+    return out;
+}
+
 } // namespace
 
 void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& s,
@@ -281,7 +341,8 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.def.body = s.bodyDefaults;
     if (!rd.object(a, p,
                    {"id", "name", "role", "mobile", "staff", "mbti", "preferences", "friends", "knows",
-                    "goal", "position", "steering", "cohesion_neighbours", "body"}))
+                    "goal", "position", "steering", "cohesion_neighbours", "body", "premovement",
+                    "enter_frame"}))
         return;
     if (const Json* id = rd.require(a, p, "id"))
         if (auto v = rd.integer(*id, at(p, "id"), 0, kIntMax)) {
@@ -320,20 +381,93 @@ void readAgent(Reader& rd, const Json& a, const std::string& p, const Scenario& 
     out.cohesion = readIdList(rd, a, p, "cohesion_neighbours");
     if (const Json* b = Reader::find(a, "body"))
         readBody(rd, *b, at(p, "body"), out.def.body);
+    out.premovement = readPremovement(rd, a, p);
+    if (const Json* e = Reader::find(a, "enter_frame"))
+        if (auto v = rd.integer(*e, at(p, "enter_frame"), 0, std::numeric_limits<int64_t>::max() / 4))
+            out.def.enterFrame = *v;
 }
 
+namespace {
+
+/// A source's timing: start_frame, end_frame, rate or period (into `out`), and its count,
+/// given or (without one) as many as enter by end_frame. Nothing when something is wrong.
+std::optional<int64_t> readSourceTiming(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
+                                        PendingGroup& out) {
+    const size_t before = rd.errorCount();
+    constexpr int64_t kFrameMax = std::numeric_limits<int64_t>::max() / 4;
+    if (const Json* f = Reader::find(g, "start_frame"))
+        if (auto v = rd.integer(*f, at(p, "start_frame"), 0, kFrameMax))
+            out.sourceStart = *v;
+    std::optional<int64_t> end;
+    if (const Json* f = Reader::find(g, "end_frame"))
+        end = rd.integer(*f, at(p, "end_frame"), 0, kFrameMax);
+    const Json* rate = Reader::find(g, "rate");
+    const Json* period = Reader::find(g, "period");
+    if (rate && period) {
+        rd.error(at(p, "period"), "a source gives either rate (agents per second) or period (seconds "
+                                  "between agents), not both; remove one");
+    } else if (!rate && !period) {
+        rd.error(p, "missing rate (agents per second) or period (seconds between agents); give one");
+    } else if (rate) {
+        if (auto v = rd.number(*rate, at(p, "rate"), Limit{0, 1000, true}))
+            out.sourceInterval = double(s.params.fps) / *v;
+    } else if (auto v = rd.number(*period, at(p, "period"), Limit{0, 86400, true})) {
+        out.sourceInterval = *v * double(s.params.fps);
+    }
+    std::optional<int64_t> count;
+    if (const Json* c = Reader::find(g, "count"))
+        count = rd.integer(*c, at(p, "count"), 1, 100000);
+    else if (!end)
+        rd.error(p, "missing required key \"count\" (or give end_frame: as many agents as enter by then)");
+    if (rd.errorCount() != before)
+        return std::nullopt;
+    if (end && *end < out.sourceStart) {
+        rd.error(at(p, "end_frame"), "end_frame " + std::to_string(*end) + " is before start_frame " +
+                                         std::to_string(out.sourceStart));
+        return std::nullopt;
+    }
+    auto entryFrame = [&](int64_t k) { return out.sourceStart + std::llround(double(k) * out.sourceInterval); };
+    if (count && end && entryFrame(*count - 1) > *end) {
+        rd.error(at(p, "count"), std::to_string(*count) + " agents at this rate enter until frame " +
+                                     std::to_string(entryFrame(*count - 1)) + ", after end_frame " +
+                                     std::to_string(*end) + "; lower count, enter them faster, or leave "
+                                                            "count out to enter as many as fit");
+        return std::nullopt;
+    }
+    if (!count) {
+        int64_t k = 0;
+        while (k <= 100000 && entryFrame(k) <= *end)
+            ++k;
+        if (k > 100000) {
+            rd.error(at(p, "end_frame"), "more than 100000 agents would enter by end_frame " +
+                                             std::to_string(*end) + "; give a count or an earlier end_frame");
+            return std::nullopt;
+        }
+        count = k;
+    }
+    return count;
+}
+
+} // namespace
+
 void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scenario& s,
-                    const EnvironmentInfo& env, PendingGroup& out) {
+                    const EnvironmentInfo& env, PendingGroup& out, bool source) {
     out.pointer = p;
     out.steering = s.steeringDefaults;
     out.body = s.bodyDefaults;
     out.mbtiWeights.fill(1.0);
-    if (!rd.object(g, p,
-                   {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area", "mbti", "goals",
-                    "preferences", "knows", "steering", "body"}))
+    out.source = source;
+    std::vector<std::string_view> keys = {"count", "first_id", "name_prefix", "role", "mobile", "staff", "area",
+                                          "mbti", "goal", "goals", "preferences", "knows", "steering", "body", "speed",
+                                          "premovement"};
+    if (source)
+        keys.insert(keys.end(), {"rate", "period", "start_frame", "end_frame"});
+    if (!rd.object(g, p, keys))
         return;
     std::optional<int64_t> count, first;
-    if (const Json* c = rd.require(g, p, "count"))
+    if (source)
+        count = readSourceTiming(rd, g, p, s, out);
+    else if (const Json* c = rd.require(g, p, "count"))
         count = rd.integer(*c, at(p, "count"), 1, 100000);
     if (const Json* f = rd.require(g, p, "first_id"))
         first = rd.integer(*f, at(p, "first_id"), 0, kIntMax);
@@ -383,6 +517,13 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
         }
     }
     out.goals = readNameList(rd, g, p, "goals", "an array of location names");
+    // "goal": one goal for every agent, the same as a one-name "goals" (e.g. "nearest exit").
+    if (const Json* one = Reader::find(g, "goal")) {
+        if (Reader::find(g, "goals"))
+            rd.error(at(p, "goal"), "give either goal (one for all) or goals (each agent draws one), not both");
+        else if (auto name = rd.string(*one, at(p, "goal")))
+            out.goals.push_back({*name, at(p, "goal")});
+    }
     for (Ref<std::string>& pref : readNameList(rd, g, p, "preferences", "an array of strings"))
         out.preferences.push_back(std::move(pref.value));
     out.knows = readNameList(rd, g, p, "knows", "an array of fact ids");
@@ -390,6 +531,15 @@ void readSpawnGroup(Reader& rd, const Json& g, const std::string& p, const Scena
         readSteering(rd, *st, at(p, "steering"), out.steering);
     if (const Json* b = Reader::find(g, "body"))
         readBody(rd, *b, at(p, "body"), out.body);
+    if (const Json* sp = Reader::find(g, "speed")) {
+        const Json* b = Reader::find(g, "body");
+        if (b && b->is_object() && Reader::find(*b, "preferred_speed"))
+            rd.error(at(p, "speed"), "the group gives both speed and body.preferred_speed; keep one "
+                                     "(speed draws each agent's preferred speed)");
+        else
+            out.speed = readDistribution(rd, *sp, at(p, "speed"), kSpeed);
+    }
+    out.premovement = readPremovement(rd, g, p);
 }
 
 void readFact(Reader& rd, const Json& v, const std::string& p, UniqueNames& keys,
@@ -562,6 +712,64 @@ void readEvent(Reader& rd, const Json& v, const std::string& p, const Scenario& 
             if (auto open = rd.boolean(*o, at(p, "open")))
                 e.open = *open;
         break;
+    }
+}
+
+void readMeasurements(Reader& rd, const Json* lines, const Json* areas, Scenario& s,
+                      const EnvironmentInfo& env) {
+    auto checkInside = [&](Vec2 point, const std::string& pointer) {
+        if (env.boundsOk && !inside(s.bounds, point))
+            rd.error(pointer, "point " + formatVec2(point) + " is outside bounds " + formatRect(s.bounds));
+    };
+    auto readName = [&](const Json& v, const std::string& p, UniqueNames& names, std::string& out) {
+        if (const Json* n = rd.require(v, p, "name"))
+            if (auto name = rd.string(*n, at(p, "name"), true)) {
+                names.add(rd, *name, at(p, "name"));
+                out = *name;
+            }
+    };
+    if (lines && rd.array(*lines, "/measurement_lines")) {
+        UniqueNames names("measurement line");
+        for (size_t i = 0; i < lines->size(); ++i) {
+            const Json& v = (*lines)[i];
+            const std::string p = at("/measurement_lines", i);
+            if (!rd.object(v, p, {"name", "from", "to"}))
+                continue;
+            MeasurementLine line;
+            readName(v, p, names, line.name);
+            std::optional<Vec2> from, to;
+            if (const Json* f = rd.require(v, p, "from"))
+                if ((from = rd.vec2(*f, at(p, "from"))))
+                    checkInside(*from, at(p, "from"));
+            if (const Json* t = rd.require(v, p, "to"))
+                if ((to = rd.vec2(*t, at(p, "to"))))
+                    checkInside(*to, at(p, "to"));
+            if (from && to && from->x == to->x && from->y == to->y)
+                rd.error(at(p, "to"), "the line's ends are the same point " + formatVec2(*to) +
+                                          "; give \"to\" another point than \"from\"");
+            line.from = from.value_or(Vec2{});
+            line.to = to.value_or(Vec2{});
+            s.measurementLines.push_back(std::move(line));
+        }
+    }
+    if (areas && rd.array(*areas, "/measurement_areas")) {
+        UniqueNames names("measurement area");
+        for (size_t i = 0; i < areas->size(); ++i) {
+            const Json& v = (*areas)[i];
+            const std::string p = at("/measurement_areas", i);
+            if (!rd.object(v, p, {"name", "rect"}))
+                continue;
+            MeasurementArea area;
+            readName(v, p, names, area.name);
+            if (const Json* r = rd.require(v, p, "rect"))
+                if (auto rect = rd.rect(*r, at(p, "rect"))) {
+                    if (env.boundsOk && !inside(s.bounds, *rect))
+                        rd.error(at(p, "rect"), "rect " + formatRect(*rect) + " is not inside bounds " +
+                                                    formatRect(s.bounds));
+                    area.rect = *rect;
+                }
+            s.measurementAreas.push_back(std::move(area));
+        }
     }
 }
 

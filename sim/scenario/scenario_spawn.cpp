@@ -17,6 +17,9 @@ namespace {
 // Stream tags keep the draws of different purposes independent.
 constexpr uint64_t kStreamSpawnGroup = 0x53504157'4e475250ull; // "SPAWNGRP"
 constexpr uint64_t kStreamAgentMbti = 0x4147454e'544d4254ull;  // "AGENTMBT"
+constexpr uint64_t kStreamSpeed = 0x53504545'44445354ull;      // "SPEEDDST"
+constexpr uint64_t kStreamPremovement = 0x5052454d'4f564520ull; // "PREMOVE "
+constexpr uint64_t kStreamSource = 0x534f5552'43455320ull;      // "SOURCES "
 
 uint64_t streamSeed(uint64_t seed, uint64_t stream, uint64_t index) {
     return mix64(mix64(seed ^ stream) + index);
@@ -200,7 +203,32 @@ class Blockers {
     std::vector<std::vector<size_t>> mCells; ///< Row-major; empty when nothing is near.
 };
 
+/// The frame an agent with premovement `pm` starts walking; its own stream (from its id).
+int64_t startFrame(const Scenario& s, const Premovement& pm, int id) {
+    if (!pm.given)
+        return 0;
+    double seconds = pm.seconds;
+    if (pm.drawn) {
+        SplitMix64 rng(streamSeed(s.params.seed, kStreamPremovement, static_cast<uint64_t>(id)));
+        seconds = drawClipped(rng, pm.dist);
+    }
+    return std::llround(seconds * double(s.params.fps));
+}
+
 } // namespace
+
+double drawClipped(SplitMix64& rng, const Distribution& d) {
+    if (!(d.sd > 0))
+        return std::clamp(d.mean, d.min, d.max);
+    double x = d.mean;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const double u1 = 1.0 - rng.unit(), u2 = rng.unit(); // u1 in (0, 1]
+        x = d.mean + d.sd * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+        if (x >= d.min && x <= d.max)
+            return x;
+    }
+    return std::clamp(x, d.min, d.max);
+}
 
 void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& facts,
                  const std::vector<PendingAgent>& agents, const std::vector<int>& goals,
@@ -227,6 +255,10 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
             b.def.mbti = static_cast<int>(rng.below(16));
         }
         b.def.goal = goals[i];
+        if (b.def.goal == kNearestExitGoal)
+            b.def.goal = -1, b.def.nearestExit = true;
+        // Premovement counts from the agent's entry (frame 0 for those there from the start).
+        b.def.startFrame = std::max<int64_t>(b.def.enterFrame, 0) + startFrame(s, agents[i].premovement, b.def.id);
         for (int f : agentKnows[i])
             knowerIds[static_cast<size_t>(f)].push_back(b.def.id);
         for (const Ref<int>& r : agents[i].friends)
@@ -247,9 +279,13 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
         for (const Built& b : built)
             placed->add(b.def.position, b.def.body.radius);
     }
+    uint64_t sourceIndex = 0;
     for (size_t g = 0; g < groups.size(); ++g) {
         const PendingGroup& grp = groups[g];
-        SplitMix64 rng(streamSeed(s.params.seed, kStreamSpawnGroup, g));
+        // A source's agents enter later, each where it was drawn once that spot is free
+        // (the world checks): they keep off walls and obstacles only, from a stream of their own.
+        SplitMix64 rng(grp.source ? streamSeed(s.params.seed, kStreamSource, sourceIndex++)
+                                  : streamSeed(s.params.seed, kStreamSpawnGroup, g));
         const Rect& r = grp.area;
         const float radius = grp.body.radius;
         const Blockers blockers(s, r, radius);
@@ -270,18 +306,30 @@ void buildAgents(Scenario& s, int64_t total, const std::vector<PendingFact>& fac
                 b.def.position.y =
                     std::clamp(static_cast<float>(r.min.y + uy * (double(r.max.y) - r.min.y)),
                                r.min.y, r.max.y);
-                if (placed->clear(b.def.position, radius) && blockers.clear(b.def.position))
+                if ((grp.source || placed->clear(b.def.position, radius)) && blockers.clear(b.def.position))
                     break; // else the last draw stands: the area is too full
             }
-            placed->add(b.def.position, radius);
+            if (grp.source)
+                b.def.enterFrame = grp.sourceStart + std::llround(double(k) * grp.sourceInterval);
+            else
+                placed->add(b.def.position, radius);
             b.def.mbti = drawMbti(rng, grp.mbtiWeights);
             if (!groupGoals[g].empty())
                 b.def.goal = groupGoals[g][rng.below(static_cast<uint32_t>(groupGoals[g].size()))];
+            if (b.def.goal == kNearestExitGoal)
+                b.def.goal = -1, b.def.nearestExit = true;
             if (!grp.preferences.empty())
                 b.def.preferences =
                     grp.preferences[rng.below(static_cast<uint32_t>(grp.preferences.size()))];
             b.def.steering = grp.steering;
             b.def.body = grp.body;
+            // Speed and premovement from streams of their own, by id: the draws above stay
+            // as they were without them.
+            if (grp.speed) {
+                SplitMix64 speedRng(streamSeed(s.params.seed, kStreamSpeed, static_cast<uint64_t>(b.def.id)));
+                b.def.body.preferredSpeed = static_cast<float>(drawClipped(speedRng, *grp.speed));
+            }
+            b.def.startFrame = std::max<int64_t>(b.def.enterFrame, 0) + startFrame(s, grp.premovement, b.def.id);
             built.push_back(std::move(b));
         }
         for (int f : groupKnows[g])

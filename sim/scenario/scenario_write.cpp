@@ -176,12 +176,19 @@ std::string scenarioToJson(const Scenario& s) {
         j["mbti"] = kMbtiTypes[static_cast<size_t>(a.mbti)];
         j["preferences"] = a.preferences;
         j["friends"] = agentIds(a.friends);
-        j["goal"] =
-            a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name) : Json(nullptr);
+        j["goal"] = a.nearestExit ? Json(kNearestExit)
+                    : a.goal >= 0 ? Json(s.locations[static_cast<size_t>(a.goal)].name)
+                                  : Json(nullptr);
         j["position"] = vec2Json(a.position);
         j["steering"] = steeringJson(a.steering);
         j["cohesion_neighbours"] = agentIds(a.cohesionNeighbours);
         j["body"] = bodyJson(a.body);
+        // Premovement counts from entry: seconds that round to the same frame when read.
+        const int64_t entry = std::max<int64_t>(a.enterFrame, 0);
+        if (a.startFrame > entry)
+            j["premovement"] = double(a.startFrame - entry) / double(s.params.fps);
+        if (a.enterFrame >= 0)
+            j["enter_frame"] = a.enterFrame;
         agents.push_back(std::move(j));
     }
 
@@ -247,6 +254,19 @@ std::string scenarioToJson(const Scenario& s) {
     root["facts"] = std::move(facts);
     root["agents"] = std::move(agents);
     root["events"] = std::move(events);
+    // Measurement lines and areas only when there are any: files without keep their text.
+    if (!s.measurementLines.empty()) {
+        Json lines = Json::array();
+        for (const MeasurementLine& l : s.measurementLines)
+            lines.push_back(Json{{"name", l.name}, {"from", vec2Json(l.from)}, {"to", vec2Json(l.to)}});
+        root["measurement_lines"] = std::move(lines);
+    }
+    if (!s.measurementAreas.empty()) {
+        Json areas = Json::array();
+        for (const MeasurementArea& a : s.measurementAreas)
+            areas.push_back(Json{{"name", a.name}, {"rect", rectJson(a.rect)}});
+        root["measurement_areas"] = std::move(areas);
+    }
     std::string out;
     writePretty(root, out, 0);
     return out + "\n";

@@ -185,7 +185,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         bool hasGoalDir = false;
         float wantSpeed = 0;   // desired speed before the headway rule [m/s]
         const int g = s.goal[i];
-        if (def.mobile && g >= 0) {
+        if (def.mobile && g >= 0 && s.frame >= def.startFrame) { // premovement: stands until then
             const Location& L = sc.locations[g];
             // Arrival itself is decided by updateArrivals() before this system runs.
             if (!s.arrived[i]) {

@@ -43,6 +43,26 @@ struct Counters {
     int64_t decisions = 0;       ///< Movement decisions applied.
     int64_t mindFailures = 0;    ///< Brain answers that failed; previous parameters kept.
     int64_t viewFailures = 0;    ///< Ticks whose rendered views failed (geometric perception used).
+    int64_t entered = 0;         ///< Agents that entered after the start (AgentDef::enterFrame).
+    int64_t entryDelays = 0;     ///< Agent-frames an entry waited because its spot was covered.
+};
+
+/// The measurement lines' and areas' figures (Scenario::measurementLines, measurementAreas),
+/// indexed like them; computed after integration every frame (World, world/measure.cpp).
+struct Measurements {
+    std::vector<int> forward;  ///< Per line: agents that crossed it this frame from the left
+                               ///< of its from→to direction to the right (+).
+    std::vector<int> backward; ///< Per line: the same from right to left (−).
+    std::vector<int64_t> forwardTotal, backwardTotal; ///< Per line: the same over the run.
+    std::vector<int> inside;   ///< Per area: active agents in it this frame.
+    std::vector<float> density; ///< Per area: inside / its area [1/m²].
+    std::vector<float> speed;  ///< Per area: mean speed of the agents in it [m/s]; 0 when none.
+    // Per area over the frames measured (frame 0 included): for the run's summary.
+    int64_t frames = 0;                ///< Frames measured.
+    std::vector<double> densitySum;    ///< Sum of density over them [1/m²].
+    std::vector<float> densityMax;     ///< Highest density [1/m²].
+    std::vector<double> speedSum;      ///< Sum of the speeds of the agents inside [m/s].
+    std::vector<int64_t> agentFrames;  ///< Agent-frames inside.
 };
 
 /// Per-agent arrays (structure of arrays), indexed like Scenario::agents.
@@ -55,7 +75,8 @@ struct SimState {
     std::vector<SteeringParams> steer; ///< Current steering parameters d.
     std::vector<std::vector<int>> cohesion; ///< κⁿ, agent indices.
     std::vector<int> goal;             ///< Goal location index, -1 none.
-    std::vector<uint8_t> active;       ///< 0 once an agent has exited.
+    std::vector<uint8_t> active;       ///< 0 once an agent has exited, or before it entered.
+    std::vector<uint8_t> waitingEntry; ///< 1 until an agent with an enter frame has entered.
     std::vector<uint8_t> arrived;      ///< Standing at its goal.
     std::vector<int64_t> arrivedFrame; ///< Frame it arrived at the goal (dwell starts).
     std::vector<uint8_t> needPath;     ///< A (re)plan is queued or wanted.
@@ -97,6 +118,7 @@ struct SimState {
 
     Rng rng;
     Counters counters;
+    Measurements measurements;
 
     size_t size() const { return pos.size(); }
 };

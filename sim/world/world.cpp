@@ -58,6 +58,8 @@ uint64_t stateHash(const SimState& s) {
         mix(&s.path[i].next, sizeof(int));
         const uint8_t flags[3] = {s.active[i], s.arrived[i], s.stuck[i]};
         mix(flags, sizeof flags);
+        // Only agents waiting to enter add a byte, so hashes of scenes without them stay.
+        if (i < s.waitingEntry.size() && s.waitingEntry[i]) mix(&s.waitingEntry[i], 1);
         mix(&s.steer[i], sizeof(SteeringParams));
         // What minds decided: knowledge, state text, cohesion neighbours, memory size.
         if (i < s.knows.size()) {
@@ -116,6 +118,8 @@ std::unique_ptr<World> World::create(std::shared_ptr<const Scenario> scenario, s
     // Minds: facts as the scenario says.
     for (size_t f = 0; f < sc.facts.size(); ++f)
         for (int a : sc.facts[f].knowers) s.knows[a].push_back(int(f));
+    w->enterAgents(); // those whose enter frame is 0
+    w->measure(); // frame 0's densities (no crossings yet)
     return w;
 }
 
@@ -131,8 +135,9 @@ void World::initAgent(size_t i) {
     s.push[i] = {0, 0};
     s.steer[i] = clampSteering(a.steering);
     s.cohesion[i] = a.cohesionNeighbours;
-    s.goal[i] = a.goal;
+    s.goal[i] = a.nearestExit ? nearestExit(a.position) : a.goal;
     s.active[i] = 1;
+    s.waitingEntry[i] = 0;
     s.arrived[i] = 0;
     s.arrivedFrame[i] = -1;
     s.needPath[i] = 0;
@@ -157,7 +162,12 @@ void World::initAgent(size_t i) {
     s.lastSummary[i].clear();
     s.lastVision[i].clear();
     s.lastReasoning[i].clear();
-    if (a.mobile && a.goal >= 0) {
+    if (a.enterFrame >= 0) { // not in the world until it enters (world/entry.cpp)
+        s.active[i] = 0;
+        s.waitingEntry[i] = 1;
+        return;
+    }
+    if (a.mobile && s.goal[i] >= 0) {
         s.needPath[i] = 1;
         s.pathQueue.push_back(int(i));
     }
@@ -172,6 +182,7 @@ void permuteAgents(SimState& s, const std::vector<int>& src) {
     permuteSlots(s.cohesion, src);
     permuteSlots(s.goal, src);
     permuteSlots(s.active, src);
+    permuteSlots(s.waitingEntry, src);
     permuteSlots(s.arrived, src);
     permuteSlots(s.arrivedFrame, src);
     permuteSlots(s.needPath, src);
@@ -406,12 +417,16 @@ World::StepResult World::tryStep() {
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Integrate};
+        measureBefore();
         parallelFor([&](int b, int e) { integrate(sc, mWalls, mState, b, e); });
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Metrics};
         ++mState.frame;
+        enterAgents();
+        holdPremovement();
         metrics();
+        measure();
     }
     return StepResult::Done;
 }

@@ -138,6 +138,10 @@ public:
     /// What the world found wrong with the scenario when it was created (goals no path
     /// reaches), one sentence each; empty for a sound scene.
     const std::vector<std::string>& startWarnings() const { return mStartWarnings; }
+    /// Exit choice (world/exit_choice.cpp): the open exit with the shortest navmesh path
+    /// from `from` (ties: the lower index); straight-line distance when no exit can be
+    /// reached; -1 when the scene has no exit.
+    int nearestExit(Vec2 from) const;
 
 private:
     World() = default;
@@ -147,6 +151,15 @@ private:
     void fireEvent(const ScheduledEvent& e, bool injected);
     void noteChange(const ScheduledEvent& e); ///< An object-state event of this frame.
     void initAgent(size_t i);
+    /// Sources (world/entry.cpp): agents whose enter frame has come enter at their spot when
+    /// no active body covers it, else they try again next frame (counted).
+    void enterAgents();
+    /// Premovement (world/premovement.cpp): agents before their start frame stand by
+    /// choice, so their progress is not measured (they are never counted as stuck).
+    void holdPremovement();
+    // Measurement lines and areas (world/measure.cpp).
+    void measureBefore(); ///< Keeps the positions before integration, for line crossings.
+    void measure();       ///< This frame's crossings, densities and speeds.
     void decisionTick();
     bool applyAnswers(bool lockstep);
     void applyDialog(const std::vector<int>& members, const DialogResult& r);
@@ -193,6 +206,8 @@ private:
     std::map<uint64_t, Brain::Answer> mReady;   ///< Answers polled and not yet applied, by request.
     bool mAwaiting = false;                     ///< Lockstep: this frame's tick waits for answers.
     std::vector<WorldEvent> mLog;
+    std::vector<Vec2> mMeasureFrom;       ///< Positions before this frame's integration.
+    std::vector<uint8_t> mMeasureActive;  ///< Who was active then.
 };
 
 

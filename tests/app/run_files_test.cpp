@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 
@@ -190,6 +191,83 @@ TEST_CASE("RunFiles: an edited scenario fills the columns by fact key and locati
     CHECK(parseCsv(readAll(dir / "trajectories.csv")).size() == 1 + 2 * 2);
     // The copy of the scenario loads again.
     CHECK(sim::loadScenarioFile((dir / "scenario.json").string()).ok);
+    fs::remove_all(dir);
+}
+
+TEST_CASE("metrics.csv: measurement lines and areas as columns named after them, totals in summary.json") {
+    const fs::path dir = tempDir("measure");
+    nlohmann::json scene = twoPlaces();
+    scene["measurement_lines"] = {{{"name", "door, east"}, {"from", {10, 0}}, {"to", {10, 12}}}};
+    scene["measurement_areas"] = {{{"name", "hall"}, {"rect", {{"min", {1, 1}}, {"max", {3, 5}}}}}};
+    const fs::path run = test::runScene(dir, scene.dump(), 800);
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    REQUIRE(metrics.size() == 1 + 801);
+    const auto& h = metrics[0];
+    // The last four columns, after the locations'.
+    REQUIRE(h.size() >= 4);
+    CHECK(h[h.size() - 5] == "at_north hall");
+    CHECK(h[h.size() - 4] == "line:door, east:+");
+    CHECK(h[h.size() - 3] == "line:door, east:-");
+    CHECK(h[h.size() - 2] == "area:hall:density");
+    CHECK(h[h.size() - 1] == "area:hall:speed");
+    const size_t plus = column(h, "line:door, east:+"), minus = column(h, "line:door, east:-"),
+                 density = column(h, "area:hall:density"), speed = column(h, "area:hall:speed");
+    // Frame 0: the walker at [2, 3] stands in the 2 m x 4 m hall.
+    CHECK(metrics[1][plus] == "0");
+    CHECK(metrics[1][density] == "0.1250");
+    CHECK(metrics[1][speed] == "0.0000");
+    int crossings = 0;
+    for (size_t r = 1; r < metrics.size(); ++r) {
+        CHECK(metrics[r].size() == h.size());
+        crossings += std::stoi(metrics[r][plus]);
+        CHECK(metrics[r][minus] == "0");
+    }
+    CHECK(crossings == 2); // both walkers go east through x = 10
+    const nlohmann::json summary = nlohmann::json::parse(readAll(run / "summary.json"));
+    CHECK(summary["measurement_lines"]["door, east"]["+"] == 2);
+    CHECK(summary["measurement_lines"]["door, east"]["-"] == 0);
+    CHECK(summary["measurement_areas"]["hall"]["max_density_per_m2"].get<double>() == doctest::Approx(0.125));
+    CHECK(summary["measurement_areas"]["hall"]["mean_speed_mps"].get<double>() > 0.1);
+    // The copy of the scenario keeps them.
+    const sim::ScenarioLoad copy = sim::loadScenarioFile((run / "scenario.json").string());
+    REQUIRE(copy.ok);
+    CHECK(copy.scenario.measurementLines.size() == 1);
+    CHECK(copy.scenario.measurementAreas.size() == 1);
+    fs::remove_all(dir);
+}
+
+TEST_CASE("a source's agents are in trajectories.csv and counted as active only from the frame they enter") {
+    const fs::path dir = tempDir("source");
+    const nlohmann::json scene = {
+        {"version", 1},
+        {"name", "arrivals"},
+        {"environment", {{"bounds", {{"min", {0, 0}}, {"max", {30, 10}}}},
+                         {"locations", {{{"name", "exit"}, {"position", {29, 5}}, {"exit", true}}}}}},
+        {"sources", {{{"first_id", 1}, {"count", 4}, {"area", {{"min", {1, 1}}, {"max", {3, 9}}}}, {"period", 1},
+                      {"start_frame", 10}, {"goals", {"exit"}}}}}};
+    const fs::path run = test::runScene(dir, scene.dump(), 300);
+    const auto traj = parseCsv(readAll(run / "trajectories.csv"));
+    const auto metrics = parseCsv(readAll(run / "metrics.csv"));
+    const size_t active = column(metrics[0], "active");
+    std::map<std::string, int> firstRow;
+    for (size_t r = 1; r < traj.size(); ++r)
+        if (!firstRow.count(traj[r][2])) firstRow[traj[r][2]] = std::stoi(traj[r][0]);
+    REQUIRE(firstRow.size() == 4);
+    const nlohmann::json summary = nlohmann::json::parse(readAll(run / "summary.json"));
+    CHECK(summary["entered_agents"] == 4);
+    CHECK(summary["waiting_to_enter"] == 0);
+    const int delays = summary["entry_delay_frames"].get<int>();
+    int late = 0;
+    for (int k = 0; k < 4; ++k) late += firstRow[std::to_string(k + 1)] - (10 + 50 * k);
+    CHECK(late == delays); // on time, or late by the frames counted
+    CHECK(firstRow["1"] >= 10);
+    CHECK(metrics[1 + 0][active] == "0");
+    CHECK(metrics[1 + 9][active] == "0");
+    CHECK(metrics[1 + firstRow["1"]][active] == "1");
+    // The copy lists them as agents with their enter frames.
+    const sim::ScenarioLoad copy = sim::loadScenarioFile((run / "scenario.json").string());
+    REQUIRE(copy.ok);
+    CHECK(copy.scenario.agents[3].enterFrame == 160);
     fs::remove_all(dir);
 }
 
