@@ -340,4 +340,41 @@ TEST_CASE("A goal inside an obstacle is said at the start, counted, and its seek
     CHECK(test::world(test::scene("tests/bottleneck.json"))->startWarnings().empty());
 }
 
+TEST_CASE("RiMEA 11: each agent leaves through the exit nearest along its path") {
+    auto w = test::world(test::scene("tests/rimea_11_exit_choice.json"));
+    const auto& sc = w->scenario();
+    const int n = int(sc.agents.size());
+    REQUIRE(n == 40);
+    const int west = sc.findLocation("west door"), east = sc.findLocation("east door");
+    REQUIRE(west >= 0);
+    REQUIRE(east >= 0);
+    // Which door each one leaves by: its goal when it becomes inactive.
+    std::vector<int> leftBy(n, -1);
+    std::vector<int> lastGoal(n, -1);
+    for (int f = 0; f < 120 * 50 && w->state().counters.exited < n; ++f) {
+        w->step();
+        const auto& s = w->state();
+        for (int i = 0; i < n; ++i) {
+            if (s.active[i]) lastGoal[i] = s.goal[i];
+            else if (leftBy[i] < 0) leftBy[i] = lastGoal[i];
+        }
+    }
+    int westOk = 0, eastOk = 0, lineNearerEast = 0;
+    for (int i = 0; i < n; ++i) {
+        const auto& a = sc.agents[i];
+        const bool westSide = a.position.x < 20;
+        const Vec2 e = sc.locations[size_t(east)].position, wd = sc.locations[size_t(west)].position;
+        lineNearerEast += westSide && sim::length(e - a.position) < sim::length(wd - a.position);
+        INFO("agent " << a.id << " at " << a.position.x << ", " << a.position.y << " left by " << leftBy[i]);
+        CHECK(leftBy[i] == (westSide ? west : east));
+        westOk += westSide && leftBy[i] == west;
+        eastOk += !westSide && leftBy[i] == east;
+    }
+    MESSAGE("RiMEA 11: " << westOk << " of 20 west of the partition left by the west door (" << lineNearerEast
+                         << " of them nearer the east door in a straight line); " << eastOk
+                         << " of 20 east of it by the east door");
+    CHECK(lineNearerEast == 20); // the scene tests path length, not straight-line distance
+    CHECK(w->state().counters.exited == n);
+}
+
 } // TEST_SUITE
