@@ -24,6 +24,13 @@ bool partners(const SimState& s, int i, int j) {
     return false;
 }
 
+// f without its component against the unit direction `dir` (what avoidance forces keep for
+// a walking agent: they steer it, the headway rule brakes it).
+Vec2 withoutBackward(Vec2 f, Vec2 dir) {
+    const float against = dot(f, dir);
+    return against < 0 ? f - dir * against : f;
+}
+
 } // namespace
 
 // ---------------------------------------------------------------- AgentGrid
@@ -244,8 +251,8 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         const float headReach2 = headReach * headReach;
         Vec2 vTarget = vPref; // desired velocity after the headway rule [m/s]
         bool pressed = false; // a body in front is (nearly) touching
-        const float scanReach2 = std::max(sepReach, headway ? headReach : 0.0f) *
-                                 std::max(sepReach, headway ? headReach : 0.0f);
+        const float scanReach = std::max(sepReach, headway ? headReach : 0.0f);
+        const float scanReach2 = scanReach * scanReach;
         const float sepReach2 = sepReach * sepReach;
         const float fovCos2 = hasHeading ? kPamFovCos * kPamFovCos : 0.0f;
         const float horizon = def.mobile ? kPamHorizon : -1.0f; // static agents never evade
@@ -373,8 +380,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
             if (pressed || dot(vTarget, goalDir) < kWaitingShare * wantSpeed) s.waiting[i] = 1;
         }
         if (headway) { // separation steers a walking agent, it does not brake it
-            const float against = dot(fSep, goalDir);
-            if (against < 0) fSep = fSep - goalDir * against;
+            fSep = withoutBackward(fSep, goalDir);
         }
         // Several overlaps at once are averaged (Jacobi with constraint averaging): summed,
         // pushes from opposite sides overshoot and a squeezed body oscillates.
@@ -451,8 +457,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         // (about 2.7 m/s²) and an agent stops in front of an opening it fits through; the
         // hard wall constraint in integrate() keeps bodies out of walls on its own.
         if (hasGoalDir) {
-            const float against = dot(fWall, goalDir);
-            if (against < 0) fWall = fWall - goalDir * against;
+            fWall = withoutBackward(fWall, goalDir);
         }
 
         if (!def.mobile) continue;
@@ -460,8 +465,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         // slowed it for every body ahead, and PAM's push back from bodies inside its
         // personal space would otherwise stop a dense crowd and drive it backwards.
         if (headway) {
-            const float against = dot(fPam, goalDir);
-            if (against < 0) fPam = fPam - goalDir * against;
+            fPam = withoutBackward(fPam, goalDir);
         }
         const Vec2 F = fGoal + fPam * d.avoidance + fCoh * d.cohesion + fAlign * d.alignment +
                        fSep * d.separation + fWall;
