@@ -1,5 +1,11 @@
 #include "gltf/gltf_env.h"
 
+// POSIX before tinygltf: it includes its JSON under `visibility push(hidden)`, and a
+// libc function first declared there would link as a hidden, undefined symbol.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 // tinygltf is included here only. Debian's build takes nlohmann json and stb from the
 // system; images are decoded by our own callback (limits first), so tinygltf's stb
 // paths are switched off.
@@ -12,10 +18,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <system_error>
 
@@ -104,28 +110,41 @@ std::string expandFilePath(const std::string& path, void*) {
     return path; // never the shell expansion tinygltf does by default
 }
 
-/// Reads a whole file of at most `limit` bytes.
+/// Reads a whole file of at most `limit` bytes. The checks are made on the opened file,
+/// not on its name: a name vetted as a regular file could be swapped for a FIFO or a
+/// device before the open (which would then block, or read forever).
 bool readFile(const std::string& path, size_t limit, std::vector<unsigned char>& out,
               std::string& why) {
-    std::error_code ec;
-    const auto size = fs::file_size(path, ec);
-    if (ec) {
-        why = "cannot read its size: " + ec.message();
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        why = std::string("cannot open it for reading: ") + std::strerror(errno);
         return false;
     }
-    if (size > limit) {
-        why = std::to_string(size) + " bytes, more than the limit of " + std::to_string(limit);
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        why = "not a regular file";
         return false;
     }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        why = "cannot open it for reading";
+    if (st.st_size < 0 || uint64_t(st.st_size) > limit) {
+        why = std::to_string(st.st_size) + " bytes, more than the limit of " + std::to_string(limit);
         return false;
     }
-    out.resize(static_cast<size_t>(size));
-    if (size > 0 && !in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(size))) {
-        why = "read error";
-        return false;
+    out.resize(static_cast<size_t>(st.st_size));
+    size_t got = 0;
+    while (got < out.size()) {
+        const ssize_t n = ::read(fd, out.data() + got, out.size() - got);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            // A file that shrank while read is as bad as one cut short.
+            why = n < 0 ? std::string("read error: ") + std::strerror(errno) : "it shrank while being read";
+            return false;
+        }
+        got += size_t(n);
     }
     return true;
 }
@@ -244,6 +263,10 @@ class Loader {
         for (int r : roots)
             if (std::string e = node(r, yUpToZUp, 0, {}); !e.empty())
                 return e;
+        // An environment without a triangle would load as an empty world, and the error
+        // would surface later as "no walkable area", far from its cause.
+        if (mOut.primitives.empty())
+            return "its scene draws no triangles (no node of it has a mesh)";
         return {};
     }
 
@@ -672,6 +695,19 @@ GltfLoad loadGltfEnv(const std::string& path, const std::string& displayName,
     const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
     if (bytes.size() > 0xffffffffu)
         return fail("too large");
+    if (glb && bytes.size() >= 12) {
+        // tinygltf takes any version and a header length up to the file's size; a file
+        // whose header disagrees with it was cut or altered, and version 1 is a
+        // different format.
+        uint32_t version, length;
+        std::memcpy(&version, bytes.data() + 4, 4);
+        std::memcpy(&length, bytes.data() + 8, 4);
+        if (version != 2)
+            return fail("not a valid .glb: version " + std::to_string(version) + ", only 2 is supported");
+        if (length != bytes.size())
+            return fail("not a valid .glb: its header says " + std::to_string(length) + " bytes, the file has " +
+                        std::to_string(bytes.size()) + " (cut short or altered)");
+    }
     try {
         if (glb)
             ok = gltf.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),

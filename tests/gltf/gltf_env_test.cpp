@@ -8,8 +8,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <string>
 #include <vector>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "gltf/gltf_env.h"
 
@@ -609,6 +614,283 @@ TEST_CASE("the navmesh comes from the glTF floor, and its walls block paths") {
     // Open floor is.
     REQUIRE(nav->nearestPoint({15, 5}, &q));
     CHECK(std::hypot(q.x - 15, q.y - 5) < 0.01f);
+}
+
+} // TEST_SUITE
+
+// ---------------------------------------------------------------------------------------
+// Hostile input, case by case: every way a URI can be spelled to leave the folder, special
+// files where a buffer is expected, lengths that are huge or negative, files cut short.
+
+namespace {
+
+/// The folder layout the hostile cases share: env/ holds the glTF file; secret.bin, a
+/// valid buffer, sits outside it, so a load that succeeds through an escape is caught by
+/// its result, not only by its message.
+struct Escape {
+    TempDir dir{"escape"};
+    json g;
+    std::string path;
+    Escape() {
+        fs::create_directories(dir.path / "env" / "sub");
+        const auto bin = quadBuffer(g);
+        writeBytes(dir.file("secret.bin"), bin);
+        writeBytes(dir.file("env/model.bin"), bin);
+        path = dir.file("env/model.gltf");
+    }
+    /// Loads the model with buffer 0's URI set to `uri`.
+    gltf::GltfLoad load(const std::string& uri) {
+        json h = g;
+        h["buffers"][0]["uri"] = uri;
+        writeText(path, h.dump());
+        return gltf::loadGltfEnv(path, "env.gltf");
+    }
+};
+
+void expectRefused(const gltf::GltfLoad& r, const std::string& uri) {
+    INFO("uri: " << uri);
+    INFO("error: " << r.error);
+    CHECK_FALSE(r.ok);
+    CHECK(r.error.rfind("env.gltf: ", 0) == 0);
+    CHECK(r.mesh.primitives.empty());
+}
+
+} // namespace
+
+TEST_SUITE("gltf") {
+
+TEST_CASE("no spelling of a URI reaches a file outside the glTF file's folder") {
+    Escape e;
+    {
+        const gltf::GltfLoad ok = e.load("model.bin");
+        INFO(ok.error);
+        REQUIRE(ok.ok); // the same layout with a plain URI loads
+    }
+    const char* escapes[] = {
+        "../secret.bin", "./../secret.bin", "sub/../../secret.bin", "sub//../../secret.bin",
+        "sub/./../.././secret.bin", "%2e%2e/secret.bin", "%2E%2E/secret.bin", ".%2e/secret.bin",
+        "%2e./secret.bin", "%2e%2e%2fsecret.bin", "%2E%2E%2Fsecret.bin", "sub%2f..%2f..%2fsecret.bin",
+        "%2e%2e%5csecret.bin", "..%5csecret.bin", "..\\secret.bin", "%252e%252e/secret.bin",
+        "%c0%ae%c0%ae/secret.bin", "%e0%80%ae%e0%80%ae/secret.bin", "..%00/secret.bin",
+        "model.bin%00../../secret.bin", "%2fsecret.bin", "/secret.bin", "//secret.bin",
+        "\\\\server\\share\\secret.bin", "C:/secret.bin", "c:secret.bin", "file:../secret.bin",
+        "file:///secret.bin", "http://localhost/secret.bin", "HTTP://localhost/secret.bin",
+        "ftp://x/secret.bin", "~/secret.bin", "$HOME/secret.bin", "${HOME}/secret.bin",
+        "`cat secret.bin`", "../env/../secret.bin", "sub/../../env/../secret.bin",
+        "../secret.bin?x=1", "../secret.bin#frag", "..", ".", "sub", "sub/", "",
+    };
+    int refused = 0;
+    for (const char* uri : escapes) {
+        const gltf::GltfLoad r = e.load(uri);
+        expectRefused(r, uri);
+        refused += !r.ok;
+    }
+    MESSAGE(refused << " of " << std::size(escapes) << " URIs refused");
+    // An absolute path that happens to point inside the folder is refused too: a scene
+    // must not depend on where it was unpacked.
+    expectRefused(e.load(e.dir.file("env/model.bin")), "absolute inside");
+}
+
+TEST_CASE("links and special files are refused without blocking or reading them") {
+    Escape e;
+    const fs::path env = e.dir.path / "env";
+    // A link to a folder outside, and a chain of links that ends outside.
+    fs::create_directory_symlink(e.dir.path, env / "up");
+    expectRefused(e.load("up/secret.bin"), "folder link");
+    fs::create_symlink(e.dir.path / "secret.bin", env / "hop2.bin");
+    fs::create_symlink(env / "hop2.bin", env / "hop1.bin");
+    expectRefused(e.load("hop1.bin"), "link chain");
+    // A link with a relative target that climbs out.
+    fs::create_symlink("../secret.bin", env / "rel.bin");
+    expectRefused(e.load("rel.bin"), "relative link");
+    // Links to devices and process files.
+    fs::create_symlink("/dev/zero", env / "zero.bin");
+    expectRefused(e.load("zero.bin"), "/dev/zero");
+    fs::create_symlink("/proc/self/mem", env / "mem.bin");
+    expectRefused(e.load("mem.bin"), "/proc/self/mem");
+    // A dangling link and a loop of links.
+    fs::create_symlink(env / "nowhere.bin", env / "dangling.bin");
+    expectRefused(e.load("dangling.bin"), "dangling");
+    fs::create_symlink(env / "loopb.bin", env / "loopa.bin");
+    fs::create_symlink(env / "loopa.bin", env / "loopb.bin");
+    expectRefused(e.load("loopa.bin"), "loop");
+    // A FIFO: opening it for reading would wait for a writer forever.
+    REQUIRE(mkfifo((env / "pipe.bin").c_str(), 0600) == 0);
+    expectRefused(e.load("pipe.bin"), "fifo");
+    // A folder where a file is expected.
+    expectRefused(e.load("sub"), "folder");
+    // The glTF file itself as a FIFO, a folder, a link to /dev/zero.
+    REQUIRE(mkfifo((env / "pipe.gltf").c_str(), 0600) == 0);
+    CHECK_FALSE(gltf::loadGltfEnv((env / "pipe.gltf").string()).ok);
+    CHECK_FALSE(gltf::loadGltfEnv((env / "sub").string()).ok);
+    fs::create_symlink("/dev/zero", env / "zero.gltf");
+    CHECK_FALSE(gltf::loadGltfEnv((env / "zero.gltf").string()).ok);
+    // A link that stays inside the folder is fine: people keep shared textures that way.
+    fs::create_symlink(env / "model.bin", env / "sub" / "same.bin");
+    const gltf::GltfLoad ok = e.load("sub/same.bin");
+    INFO(ok.error);
+    CHECK(ok.ok);
+    // An unreadable file (root reads everything, so only checked as another user).
+    if (geteuid() != 0) {
+        writeBytes(e.dir.file("env/locked.bin"), std::vector<unsigned char>(140, 0));
+        fs::permissions(env / "locked.bin", fs::perms::none);
+        expectRefused(e.load("locked.bin"), "unreadable");
+    }
+}
+
+TEST_CASE("huge, negative and inconsistent lengths are errors, never reads out of bounds") {
+    TempDir dir("lengths");
+    using Edit = std::function<void(json&)>;
+    const std::pair<const char*, Edit> cases[] = {
+        {"buffer byteLength -1", [](json& g) { g["buffers"][0]["byteLength"] = -1; }},
+        {"buffer byteLength 0", [](json& g) { g["buffers"][0]["byteLength"] = 0; }},
+        {"buffer byteLength 2^64-1", [](json& g) { g["buffers"][0]["byteLength"] = UINT64_MAX; }},
+        {"buffer byteLength 1e300", [](json& g) { g["buffers"][0]["byteLength"] = 1e300; }},
+        {"view byteLength -48", [](json& g) { g["bufferViews"][0]["byteLength"] = -48; }},
+        {"view byteOffset -4", [](json& g) { g["bufferViews"][0]["byteOffset"] = -4; }},
+        {"view byteOffset 2^63", [](json& g) { g["bufferViews"][0]["byteOffset"] = uint64_t(1) << 63; }},
+        {"view byteOffset+length wraps", [](json& g) { g["bufferViews"][3]["byteOffset"] = UINT64_MAX - 4; }},
+        {"view byteStride -12", [](json& g) { g["bufferViews"][0]["byteStride"] = -12; }},
+        {"view byteStride 2^31", [](json& g) { g["bufferViews"][0]["byteStride"] = uint64_t(1) << 31; }},
+        {"view buffer -1", [](json& g) { g["bufferViews"][0]["buffer"] = -1; }},
+        {"accessor count -1", [](json& g) { g["accessors"][0]["count"] = -1; }},
+        {"accessor count 2^62", [](json& g) { g["accessors"][3]["count"] = uint64_t(1) << 62; }},
+        {"accessor byteOffset -12", [](json& g) { g["accessors"][0]["byteOffset"] = -12; }},
+        {"accessor byteOffset 2^40", [](json& g) { g["accessors"][0]["byteOffset"] = uint64_t(1) << 40; }},
+        {"accessor bufferView -1", [](json& g) { g["accessors"][0]["bufferView"] = -1; }},
+        {"indices accessor -1", [](json& g) { g["meshes"][0]["primitives"][0]["indices"] = -1; }},
+        {"POSITION accessor 2^31", [](json& g) { g["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = uint64_t(1) << 31; }},
+        {"node mesh -1", [](json& g) { g["nodes"][0]["mesh"] = -1; }},
+        {"scene node -7", [](json& g) { g["scenes"][0]["nodes"] = {-7}; }},
+        {"scene -1", [](json& g) { g["scene"] = -1; }},
+        {"scene 9", [](json& g) { g["scene"] = 9; }},
+        {"sparse accessor", [](json& g) { g["accessors"][0]["sparse"] = {{"count", 1u << 30}, {"indices", {{"bufferView", 3}, {"componentType", 5123}}}, {"values", {{"bufferView", 0}}}}; }},
+        {"matrix of NaN", [](json& g) { g["nodes"][0]["matrix"] = json::array({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}); g["nodes"][0]["matrix"][12] = nullptr; }},
+        {"translation 1e39", [](json& g) { g["nodes"][0]["translation"] = {1e39, 0, 0}; }},
+    };
+    // tinygltf reads a negative value of an optional unsigned field as absent: these
+    // load as if the field were missing, which gives the quad as written.
+    const std::set<std::string> readAsAbsent = {"view byteOffset -4", "view byteStride -12",
+                                                "accessor byteOffset -12", "scene -1"};
+    int refused = 0;
+    for (const auto& [what, edit] : cases) {
+        const gltf::GltfLoad r = gltf::loadGltfEnv(writeQuad(dir, edit), "env.gltf");
+        CHECK(r.ok == (readAsAbsent.count(what) == 1));
+        INFO(what);
+        INFO(r.error);
+        if (r.ok) {
+            // Loaded: then every index is within the vertices and every position finite.
+            for (const sim::EnvPrimitive& p : r.mesh.primitives) {
+                for (uint32_t ix : p.indices)
+                    REQUIRE(ix < p.positions.size() / 3);
+                for (float f : p.positions)
+                    REQUIRE(std::isfinite(f));
+            }
+        } else {
+            ++refused;
+            CHECK(r.error.rfind("env.gltf: ", 0) == 0);
+            CHECK(r.mesh.primitives.empty());
+        }
+    }
+    MESSAGE(refused << " of " << std::size(cases) << " refused, the rest read as written");
+}
+
+TEST_CASE("a .glb whose header or chunk lengths lie is refused") {
+    TempDir dir("glblen");
+    json g;
+    const std::vector<unsigned char> good = glb(g, quadBuffer(g));
+    const std::string path = dir.file("m.glb");
+    auto setU32 = [](std::vector<unsigned char>& b, size_t at, uint32_t v) { std::memcpy(&b[at], &v, 4); };
+    uint32_t jsonLen;
+    std::memcpy(&jsonLen, &good[12], 4);
+    const size_t binAt = 20 + jsonLen;
+    const std::pair<const char*, std::function<void(std::vector<unsigned char>&)>> cases[] = {
+        {"total length 0xffffffff", [&](auto& b) { setU32(b, 8, 0xffffffffu); }},
+        {"total length 0", [&](auto& b) { setU32(b, 8, 0); }},
+        {"total length 11", [&](auto& b) { setU32(b, 8, 11); }},
+        {"total length one short", [&](auto& b) { setU32(b, 8, uint32_t(b.size() - 1)); }},
+        {"total length one long", [&](auto& b) { setU32(b, 8, uint32_t(b.size() + 1)); }},
+        {"version 1", [&](auto& b) { setU32(b, 4, 1); }},
+        {"version 0xffffffff", [&](auto& b) { setU32(b, 4, 0xffffffffu); }},
+        {"JSON chunk length 0xffffffff", [&](auto& b) { setU32(b, 12, 0xffffffffu); }},
+        {"JSON chunk length 0x80000000", [&](auto& b) { setU32(b, 12, 0x80000000u); }},
+        {"JSON chunk length 0", [&](auto& b) { setU32(b, 12, 0); }},
+        {"JSON chunk length +4", [&](auto& b) { setU32(b, 12, jsonLen + 4); }},
+        {"JSON chunk type BIN", [&](auto& b) { setU32(b, 16, 0x004E4942); }},
+        {"BIN chunk length 0xffffffff", [&](auto& b) { setU32(b, binAt, 0xffffffffu); }},
+        {"BIN chunk length 0xfffffff0", [&](auto& b) { setU32(b, binAt, 0xfffffff0u); }},
+        {"BIN chunk length 0", [&](auto& b) { setU32(b, binAt, 0); }},
+        {"BIN chunk length -8", [&](auto& b) { setU32(b, binAt, uint32_t(-8)); }},
+        {"BIN chunk type unknown", [&](auto& b) { setU32(b, binAt + 4, 0x12345678); }},
+        {"header only", [&](auto& b) { b.resize(12); }},
+        {"header cut", [&](auto& b) { b.resize(7); }},
+        {"magic only", [&](auto& b) { b.resize(4); }},
+        {"BIN chunk header cut", [&](auto& b) { b.resize(binAt + 5); }},
+    };
+    for (const auto& [what, edit] : cases) {
+        std::vector<unsigned char> bad = good;
+        edit(bad);
+        writeBytes(path, bad);
+        const gltf::GltfLoad r = gltf::loadGltfEnv(path, "m.glb");
+        INFO(what);
+        INFO(r.error);
+        CHECK_FALSE(r.ok);
+        CHECK(r.error.rfind("m.glb: not a valid .glb: ", 0) == 0);
+        CHECK(r.mesh.primitives.empty());
+    }
+}
+
+TEST_CASE("files cut at any byte are errors: the .gltf, its .bin, its image") {
+    TempDir dir("cut");
+    const std::string path = writeQuad(dir, [](json& g) {
+        g["images"] = json::array({json{{"uri", "t.png"}}});
+        g["textures"] = json::array({json{{"source", 0}}});
+        g["materials"] = json::array({json{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+        g["meshes"][0]["primitives"][0]["material"] = 0;
+    });
+    const std::vector<unsigned char> image = png(4, 4, std::vector<unsigned char>(64, 90));
+    writeBytes(dir.file("t.png"), image);
+    std::string text;
+    {
+        std::ifstream in(path, std::ios::binary);
+        text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    {
+        const gltf::GltfLoad ok = gltf::loadGltfEnv(path, "env.gltf");
+        INFO(ok.error);
+        REQUIRE(ok.ok);
+    }
+    int cut = 0;
+    for (size_t n = 0; n < text.size(); n += 7, ++cut) {
+        writeText(path, text.substr(0, n));
+        const gltf::GltfLoad r = gltf::loadGltfEnv(path, "env.gltf");
+        INFO(n);
+        CHECK_FALSE(r.ok); // a JSON object cut anywhere is not an object
+        CHECK(r.error.rfind("env.gltf: ", 0) == 0);
+    }
+    writeText(path, text);
+    std::vector<unsigned char> bin;
+    {
+        std::ifstream in(dir.file("model.bin"), std::ios::binary);
+        bin.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    for (size_t n = 0; n < bin.size(); n += 5) {
+        writeBytes(dir.file("model.bin"), std::vector<unsigned char>(bin.begin(), bin.begin() + long(n)));
+        const gltf::GltfLoad r = gltf::loadGltfEnv(path, "env.gltf");
+        INFO(n);
+        CHECK_FALSE(r.ok); // shorter than its byteLength
+    }
+    writeBytes(dir.file("model.bin"), bin);
+    // The last 12 bytes are the IEND chunk: a PNG cut there has all its pixels.
+    for (size_t n = 0; n + 12 < image.size(); n += 3) {
+        writeBytes(dir.file("t.png"), std::vector<unsigned char>(image.begin(), image.begin() + long(n)));
+        const gltf::GltfLoad r = gltf::loadGltfEnv(path, "env.gltf");
+        INFO(n);
+        CHECK_FALSE(r.ok);
+        CHECK(r.error.find("image 0") != std::string::npos);
+    }
+    MESSAGE(cut << " cuts of the .gltf, " << (bin.size() + 4) / 5 << " of the .bin, " << (image.size() - 12 + 2) / 3
+                << " of the image: all refused");
 }
 
 } // TEST_SUITE
