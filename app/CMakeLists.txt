@@ -32,7 +32,6 @@ add_executable(crowdsim
   gui/panels_host.cpp
   gui/viewport.cpp
   gui/viewport_scene.cpp
-  view_worker.cpp
   vision_worker.cpp
   run_render.cpp
   bench_vision.cpp

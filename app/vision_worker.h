@@ -5,7 +5,7 @@
 // and renders it with render::VisionRenderer, while the sim thread waits (the ViewSource
 // contract: views are finished when render() returns, so results never depend on timing).
 //
-// The GL rule of app/view_worker.h holds: the thread takes the shared GL lock around its
+// The GL rule of render/view_worker.h holds: the thread takes the shared GL lock around its
 // GL calls, so it never draws while the UI thread does. No deadlock: the UI thread never
 // waits for the sim thread.
 #pragma once

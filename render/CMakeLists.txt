@@ -41,6 +41,7 @@ add_library(crowd_render STATIC
   shaders.cpp
   text.cpp
   vision.cpp
+  view_worker.cpp
   video.cpp
   snapshot_scene.cpp
   hud.cpp

@@ -63,4 +63,8 @@ bool OsMesaContext::makeCurrent() {
     return OSMesaMakeCurrent(mImpl->ctx, mImpl->buffer.data(), GL_UNSIGNED_BYTE, 4, 4) == GL_TRUE;
 }
 
+bool OsMesaContext::release() {
+    return OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0) == GL_TRUE;
+}
+
 } // namespace crowd::render

@@ -25,6 +25,9 @@ public:
 
     /// Makes this context current on the calling thread. False if OSMesa refuses.
     bool makeCurrent();
+    /// Leaves the calling thread with no current context, so that another thread may make
+    /// this one current. False if OSMesa refuses.
+    static bool release();
     /// GL_VERSION and GL_RENDERER of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
     const std::string& version() const { return mVersion; }
     const std::string& renderer() const { return mRenderer; }

@@ -26,7 +26,7 @@ crowd_warnings(crowd_tests)
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios edit navmesh steering world world_threads determinism validation app export perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui llm_protocol llm_untrusted llm_transport llm_replay llm_threads llm_engine install report ui_fuzz)
+set(CROWD_SUITES scenario scenarios edit navmesh steering world world_threads determinism validation app export perception grouping mind minds_system rule_brain paper_scenes runner render render_threads gltf assets gui llm_protocol llm_untrusted llm_transport llm_replay llm_threads llm_engine install report ui_fuzz)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -35,15 +35,20 @@ endforeach()
 # The threaded suites again, in their own small binary, for the ThreadSanitizer build (the
 # tsan preset): the sim thread, command posters and snapshot readers at once.
 if(CROWD_TSAN)
-  set(CROWD_TSAN_SUITES runner edit llm_threads app world_threads)
+  set(CROWD_TSAN_SUITES runner edit llm_threads app world_threads render_threads)
   add_executable(crowd_tsan_tests main.cpp sim/world/runner_test.cpp sim/world/worker_pool_test.cpp sim/world/rerun_test.cpp sim/edit/edit_test.cpp llm/threads_test.cpp
-                 llm/fake_server.cpp app/run_files_writer_test.cpp)
+                 llm/fake_server.cpp app/run_files_writer_test.cpp render/view_worker_test.cpp)
   target_include_directories(crowd_tsan_tests SYSTEM PRIVATE ${DOCTEST_INCLUDE_DIR})
   target_include_directories(crowd_tsan_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(crowd_tsan_tests PRIVATE CROWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(crowd_tsan_tests PRIVATE crowd_run_files crowd_sim crowd_llm PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+  target_link_libraries(crowd_tsan_tests PRIVATE crowd_run_files crowd_sim crowd_render crowd_llm PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
   crowd_warnings(crowd_tsan_tests)
   foreach(suite ${CROWD_TSAN_SUITES})
     add_test(NAME tsan_${suite} COMMAND crowd_tsan_tests --test-suite=${suite} --no-intro=true)
   endforeach()
+  # llvmpipe's rasterizer threads synchronise through futexes that ThreadSanitizer cannot
+  # see (Debian's Mesa is not instrumented), so it reports races inside libOSMesa between
+  # them. With LP_NUM_THREADS=0 llvmpipe draws on the calling thread, and what is tested
+  # is our threads: the view worker, the UI thread and the PNG encoder.
+  set_tests_properties(tsan_render_threads PROPERTIES ENVIRONMENT LP_NUM_THREADS=0)
 endif()

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "app/view_worker.h"
+#include "render/view_worker.h"
 #include "render/image.h"
 #include "sim/world/snapshot.h"
 #include "ui/panels.h"
@@ -17,7 +17,15 @@ InspectorImages::InspectorImages(GLFWwindow* window, std::mutex& glLock, ui::UiS
     glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
     mContext = glfwCreateWindow(16, 16, "crowdsim views", nullptr, nullptr);
     glfwMakeContextCurrent(window);
-    if (mContext) mViews = std::make_unique<ViewWorker>(mContext, 320, 240, glLock);
+    if (mContext) {
+        GLFWwindow* context = mContext;
+        mViews = std::make_unique<render::ViewWorker>(
+            [context](bool bind) {
+                glfwMakeContextCurrent(bind ? context : nullptr);
+                return glfwGetCurrentContext() == (bind ? context : nullptr);
+            },
+            render::ViewSize{320, 240}, glLock);
+    }
     else ui.message(1, "no second GL context: first-person views are off");
 }
 

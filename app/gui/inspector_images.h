@@ -1,5 +1,5 @@
 // The images the agent inspector shows: the selected agent's first-person view, rendered on
-// a view thread in a hidden window's GL context (app/view_worker.h) and uploaded here into
+// a view thread in a hidden window's GL context (render/view_worker.h) and uploaded here into
 // a texture, and the image that went out with an LLM exchange, read back from the mind's
 // record. Thread rule: main thread, with the window's context current and the GL lock held.
 #pragma once
@@ -16,10 +16,11 @@ struct Snapshot;
 namespace crowd::ui {
 struct UiState;
 }
+namespace crowd::render {
+class ViewWorker;
+}
 
 namespace crowd::app {
-
-class ViewWorker;
 
 class InspectorImages {
 public:
@@ -42,7 +43,7 @@ private:
     void loadSentImage(ui::UiState& ui);
 
     GLFWwindow* mContext = nullptr;
-    std::unique_ptr<ViewWorker> mViews;
+    std::unique_ptr<render::ViewWorker> mViews;
     unsigned mViewTex = 0;
     int mViewTexW = 0, mViewTexH = 0; // its allocated size [px]
     unsigned mSentTex = 0;            // the image of the LLM exchange the inspector shows
