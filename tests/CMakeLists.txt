@@ -31,6 +31,8 @@ foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
+add_test(NAME suites_complete COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:crowd_tests> "-DSUITES=${CROWD_SUITES}"
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_suites.cmake)
 
 # The threaded suites again, in their own small binary, for the ThreadSanitizer build (the
 # tsan preset): the sim thread, command posters and snapshot readers at once.

@@ -385,8 +385,6 @@ quit
     fs::remove_all(dir);
 }
 
-} // TEST_SUITE
-
 // A recorded run played back in the app without simulating: the timeline jumps to the
 // painting's fall and steps on, the scene shows what the record says, the live run behind
 // it stays where it was.
@@ -458,3 +456,5 @@ quit
     CHECK(r.out.find("replay: trajectories identical") != std::string::npos);
     fs::remove_all(dir);
 }
+
+} // TEST_SUITE
