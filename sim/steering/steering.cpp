@@ -287,9 +287,46 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         float maxOverlap = 0;
         int overlapPairs = 0;
         const float sepReach = ri + 0.5f + kSeparationRange; // 0.5: largest body radius
+        const bool headway = hasGoalDir && wantSpeed > 0;
+        // Walls and obstacles: push away from the nearest point of each segment near us.
+        // The same pass finds the nearest wall point on each side of the way (not behind
+        // the agent): their distance is the width of the opening it walks through.
+        Vec2 fWall = {0, 0};
+        Vec2 sideQ[2] = {{0, 0}, {0, 0}}; // nearest wall point left, right of the way
+        float sideGap[2] = {kNarrowReach, kNarrowReach}, sideHalf[2] = {0, 0};
+        {
+            int nSeg = 0;
+            const int* segs = walls.near(x, &nSeg);
+            for (int k = 0; k < nSeg; ++k) {
+                const WallSet::Segment& sg = walls.segments()[segs[k]];
+                const Vec2 q = closestPointOnSegment(x, sg.a, sg.b);
+                const Vec2 dv = x - q;
+                const float dl = length(dv);
+                if (dl < 1e-6f) continue;
+                const float gap = dl - sg.halfThickness - ri;
+                if (gap < kWallRange) fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
+                const float centreGap = dl - sg.halfThickness;
+                if (headway && centreGap < kNarrowReach && dot(dv, goalDir) < 0.2f * dl) {
+                    const int side = goalDir.x * dv.y - goalDir.y * dv.x > 0 ? 1 : 0; // wall on our right: 1
+                    if (centreGap < sideGap[side]) sideGap[side] = centreGap, sideQ[side] = q, sideHalf[side] = sg.halfThickness;
+                }
+            }
+        }
+        // Walls steer, they do not brake: the part of their push against the way the agent
+        // wants to go is dropped. Otherwise a door jamb's push (up to W_o) beats the drive
+        // (about 2.7 m/s²) and an agent stops in front of an opening it fits through; the
+        // hard wall constraint in integrate() keeps bodies out of walls on its own.
+        if (hasGoalDir) {
+            fWall = withoutBackward(fWall, goalDir);
+        }
+        // In a narrow passage people close up: the time gap they accept shrinks (and the
+        // door's flow exceeds what the open corridor's fundamental diagram would give, as
+        // bottleneck experiments measure). Elsewhere T fits Weidmann's diagram.
+        const bool narrow = sideGap[0] < kNarrowReach && sideGap[1] < kNarrowReach &&
+                            length(sideQ[0] - sideQ[1]) - sideHalf[0] - sideHalf[1] < kNarrowWidth;
+        const float headT = narrow ? kNarrowHeadwayTime : kHeadwayTime;
         // Headway (time-gap rule): the free distance ahead sets the speed, so only bodies
         // within reach of a gap of g0 + v T matter.
-        const bool headway = hasGoalDir && wantSpeed > 0;
         const float headReach = ri + 0.5f + kHeadwayGap + wantSpeed * kHeadwayTime;
         const float headReach2 = headReach * headReach;
         Vec2 vTarget = vPref; // desired velocity after the headway rule [m/s]
@@ -358,8 +395,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                         const float dist = std::sqrt(d2);
                         const Vec2 u = (xj - x) * (1.0f / dist);
                         const float toward = dot(vTarget, u);
-                        const float allowed =
-                            std::max(0.0f, (dist - rr - kHeadwayGap) / kHeadwayTime);
+                        const float allowed = std::max(0.0f, (dist - rr - kHeadwayGap) / headT);
                         // Cohesion partners (either way) walk as one group: one pulled in
                         // front of the other must not stop it.
                         const float ahead = dot(u, goalDir);
@@ -487,27 +523,6 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
             ++nCoh;
         }
         const Vec2 fAlign = nCoh ? (meanVel * (1.0f / float(nCoh)) - v) * (1.0f / kRelaxation) : Vec2{0, 0};
-
-        // Walls and obstacles: push away from the nearest point of each segment near us.
-        Vec2 fWall = {0, 0};
-        int nSeg = 0;
-        const int* segs = walls.near(x, &nSeg);
-        for (int k = 0; k < nSeg; ++k) {
-            const WallSet::Segment& sg = walls.segments()[segs[k]];
-            const Vec2 q = closestPointOnSegment(x, sg.a, sg.b);
-            const Vec2 dv = x - q;
-            const float dl = length(dv);
-            const float gap = dl - sg.halfThickness - ri;
-            if (gap >= kWallRange || dl < 1e-6f) continue;
-            fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
-        }
-        // Walls steer, they do not brake: the part of their push against the way the agent
-        // wants to go is dropped. Otherwise a door jamb's push (up to W_o) beats the drive
-        // (about 2.7 m/s²) and an agent stops in front of an opening it fits through; the
-        // hard wall constraint in integrate() keeps bodies out of walls on its own.
-        if (hasGoalDir) {
-            fWall = withoutBackward(fWall, goalDir);
-        }
 
         // Before its start an agent stands where it is (RiMEA 5): no force at all, only the
         // overlap push in integrate() moves it out of a body that walks into it.

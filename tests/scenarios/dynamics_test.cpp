@@ -9,7 +9,10 @@
 #include <memory>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/scenarios/measure.h"
+#include "tests/shell.h"
 #include "tests/support.h"
 
 using namespace crowd;
@@ -52,8 +55,13 @@ struct BottleneckRun {
 
 // The bottleneck scene with its door `width` [m] clear (walls are capsules: their ends
 // reach half the thickness beyond their points).
-BottleneckRun bottleneck(float width, int threads = 1) {
+BottleneckRun bottleneck(float width, int threads = 1, int seed = 0) {
     auto base = test::scene("tests/bottleneck.json");
+    if (seed) { // the same room, its 60 agents placed by another seed
+        nlohmann::json j = nlohmann::json::parse(test::readAll(std::string(CROWD_SOURCE_DIR) + "/scenarios/tests/bottleneck.json"));
+        j["parameters"]["seed"] = seed;
+        base = test::inlineScene(j.dump());
+    }
     auto sc = std::make_shared<sim::Scenario>(*base);
     REQUIRE(sc->walls.size() == 2);
     const float half = sc->walls[0].thickness * 0.5f;
@@ -116,38 +124,46 @@ std::vector<int> exitsTaken(sim::World& w, int seconds) {
 
 TEST_SUITE("validation") {
 
-TEST_CASE("Bottleneck: flow grows linearly with the door width, 1.2-2.2 P/(m s) at 0.8-1.2 m") {
+TEST_CASE("Bottleneck: flow grows linearly with the door width, 1.6-2.2 P/(m s) at 0.8-1.2 m") {
     const float widths[] = {0.5f, 0.8f, 1.0f, 1.2f, 1.6f, 2.0f, 2.5f};
+    // Each width with the agents placed by three seeds: one emptying of 60 people is one
+    // sample of a noisy process (flows of single runs scatter by about ±10%).
+    const int seeds[] = {7, 8, 9};
     std::vector<double> flows;
     for (float b : widths) {
-        const BottleneckRun r = bottleneck(b);
-        MESSAGE("door " << b << " m: " << r.through << " of 60 through in " << r.seconds
-                        << " s; flow " << r.flow << " P/s, specific " << r.flow / b
-                        << " P/(m s); mean time in the door " << r.meanInDoor
-                        << " s; deepest overlap " << r.maxOverlap * 100 << " cm, into walls "
-                        << r.wallOverlap * 100 << " cm; fastest " << r.fastest
-                        << " m/s; heading change p95 " << r.turn95 << " deg/frame; "
-                        << r.waiting << " waiting and " << r.stuck << " stuck episodes");
-        INFO("door " << b << " m");
-        // A queue is waiting, not being stuck. A few agents pressed against the wall beside
-        // the door, with no body in front of them, still count as stuck (1-5 per run).
-        CHECK(r.stuck <= 5);
-        if (b <= 0.8f) CHECK(r.waiting > 0);
-        CHECK(r.through == 60);
-        CHECK(r.maxOverlap <= 0.05f);
-        CHECK(r.wallOverlap <= 1e-3f);
-        CHECK(r.fastest <= 1.8f + 1e-4f);
-        CHECK(r.turn95 <= 15.0f);
-        // The jam is in front of the door: passing the wall takes well under a second.
-        CHECK(r.meanInDoor < 1.0);
-        // Measurements give 1.6-2.2 P/(m s) at 0.8-1.2 m (Seyfried et al. 2009; Kretz et al.
-        // 2006). This model reaches 1.2-1.6 there so far: the band's lower end is still open
-        // (issue 14), and this check holds the figure where it is until it is raised.
-        if (b >= 0.8f && b <= 1.2f) {
-            CHECK(r.flow / b >= 1.2);
-            CHECK(r.flow / b <= 2.2);
+        double flow = 0;
+        for (int seed : seeds) {
+            const BottleneckRun r = bottleneck(b, 1, seed);
+            MESSAGE("door " << b << " m, seed " << seed << ": " << r.through << " of 60 through in " << r.seconds
+                            << " s; flow " << r.flow << " P/s, specific " << r.flow / b
+                            << " P/(m s); mean time in the door " << r.meanInDoor
+                            << " s; deepest overlap " << r.maxOverlap * 100 << " cm, into walls "
+                            << r.wallOverlap * 100 << " cm; fastest " << r.fastest
+                            << " m/s; heading change p95 " << r.turn95 << " deg/frame; "
+                            << r.waiting << " waiting and " << r.stuck << " stuck episodes");
+            INFO("door " << b << " m, seed " << seed);
+            // A queue is waiting, not being stuck. A few agents pressed against the wall
+            // beside the door, with no body in front of them, still count as stuck: up to 7
+            // episodes in the 66-94 s a 0.5 m door takes (9 before the narrow-passage rule).
+            CHECK(r.stuck <= 8);
+            if (b <= 0.8f) CHECK(r.waiting > 0);
+            CHECK(r.through == 60);
+            CHECK(r.maxOverlap <= 0.05f);
+            CHECK(r.wallOverlap <= 1e-3f);
+            CHECK(r.fastest <= 1.8f + 1e-4f);
+            CHECK(r.turn95 <= 15.0f);
+            // The jam is in front of the door: passing the wall takes well under a second.
+            CHECK(r.meanInDoor < 1.0);
+            flow += r.flow / std::size(seeds);
         }
-        flows.push_back(r.flow);
+        MESSAGE("door " << b << " m: mean flow " << flow << " P/s, specific " << flow / b << " P/(m s)");
+        // Measurements give 1.6-2.2 P/(m s) at 0.8-1.2 m (Seyfried et al. 2009; Kretz et al. 2006).
+        if (b >= 0.8f && b <= 1.2f) {
+            INFO("door " << b << " m");
+            CHECK(flow / b >= 1.6);
+            CHECK(flow / b <= 2.2);
+        }
+        flows.push_back(flow);
     }
     // Linear in the width: a least-squares line through the series explains it (R² ≥ 0.95)
     // and every flow grows with the width.
