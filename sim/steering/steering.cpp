@@ -294,24 +294,16 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         Vec2 fWall = {0, 0};
         Vec2 sideQ[2] = {{0, 0}, {0, 0}}; // nearest wall point left, right of the way
         float sideGap[2] = {kNarrowReach, kNarrowReach}, sideHalf[2] = {0, 0};
-        {
-            int nSeg = 0;
-            const int* segs = walls.near(x, &nSeg);
-            for (int k = 0; k < nSeg; ++k) {
-                const WallSet::Segment& sg = walls.segments()[segs[k]];
-                const Vec2 q = closestPointOnSegment(x, sg.a, sg.b);
-                const Vec2 dv = x - q;
-                const float dl = length(dv);
-                if (dl < 1e-6f) continue;
-                const float gap = dl - sg.halfThickness - ri;
-                if (gap < kWallRange) fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
-                const float centreGap = dl - sg.halfThickness;
-                if (headway && centreGap < kNarrowReach && dot(dv, goalDir) < 0.2f * dl) {
-                    const int side = goalDir.x * dv.y - goalDir.y * dv.x > 0 ? 1 : 0; // wall on our right: 1
-                    if (centreGap < sideGap[side]) sideGap[side] = centreGap, sideQ[side] = q, sideHalf[side] = sg.halfThickness;
-                }
+        walls.forEachNear(x, [&](const WallSet::Segment& sg, Vec2 q, Vec2 dv, float dl) {
+            if (dl < 1e-6f) return;
+            const float gap = dl - sg.halfThickness - ri;
+            if (gap < kWallRange) fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
+            const float centreGap = dl - sg.halfThickness;
+            if (headway && centreGap < kNarrowReach && dot(dv, goalDir) < 0.2f * dl) {
+                const int side = goalDir.x * dv.y - goalDir.y * dv.x > 0 ? 1 : 0; // wall on our right: 1
+                if (centreGap < sideGap[side]) sideGap[side] = centreGap, sideQ[side] = q, sideHalf[side] = sg.halfThickness;
             }
-        }
+        });
         // Walls steer, they do not brake: the part of their push against the way the agent
         // wants to go is dropped. Otherwise a door jamb's push (up to W_o) beats the drive
         // (about 2.7 m/s²) and an agent stops in front of an opening it fits through; the

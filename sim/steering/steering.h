@@ -120,6 +120,18 @@ public:
     void build(const Scenario& sc);
     /// Segments that may lie within 1 m of a point in p's cell.
     const int* near(Vec2 p, int* count) const;
+    /// Calls f(segment, q, d, |d|) for each segment near p (as near()), q its point nearest
+    /// to p and d = p − q.
+    template <class F> void forEachNear(Vec2 p, F&& f) const {
+        int n = 0;
+        const int* items = near(p, &n);
+        for (int k = 0; k < n; ++k) {
+            const Segment& sg = mSegments[size_t(items[k])];
+            const Vec2 q = closestPointOnSegment(p, sg.a, sg.b);
+            const Vec2 d = p - q;
+            f(sg, q, d, length(d));
+        }
+    }
     const std::vector<Segment>& segments() const { return mSegments; }
 
 private:
