@@ -1,5 +1,6 @@
 // crowdsim: command-line entry point. The subcommands live in run.cpp, replay.cpp, export.cpp,
 // report.cpp and bench*.cpp; each has its own --help (app/cli_help.h).
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -39,6 +40,9 @@ void usage(FILE* out) {
 } // namespace
 
 int main(int argc, char** argv) {
+    // A file grown past `ulimit -f` then fails its write with EFBIG, which the writers
+    // report by file name; by default SIGXFSZ would kill the process without a word.
+    std::signal(SIGXFSZ, SIG_IGN);
     if (argc < 2) return crowd::app::guiCommand(0, argv + 1);
     const std::string cmd = argv[1];
     // A scenario file (or a gui option) as the first argument opens the app on it.

@@ -469,6 +469,10 @@ int runCommand(int argc, char** argv) {
     if (!closed) std::fprintf(stderr, "crowdsim run: %s\n", files->error().c_str());
     if (!renderOk) std::fprintf(stderr, "crowdsim run: %s\n", error.c_str());
     if (!closed || !renderOk) {
+        // Empty files (a stream the full disk never let a byte into) go: what stays is what
+        // was written, with no summary.json to claim it complete.
+        for (const auto& e : fs::directory_iterator(dir, ec))
+            if (e.is_regular_file(ec) && e.file_size(ec) == 0) fs::remove(e.path(), ec);
         std::fprintf(stderr, "crowdsim run: no summary.json: %s is incomplete\n", outDir.c_str());
         return 1;
     }

@@ -148,10 +148,11 @@ TEST_CASE("metrics.csv: moving counts mobile agents faster than 0.1 m/s, mobile 
 
 TEST_CASE("a failed write names the file, exits 1 and leaves no summary.json") {
     const fs::path dir = tempDir("full");
-    // Files may grow to 8 KB (ulimit -f counts 512-byte blocks) and SIGXFSZ is ignored, so a
-    // write past it fails with EFBIG, as on a full or quota-bound disk: trajectories.csv,
-    // the file that grows fastest, fails first.
-    const test::ShellResult full = test::shell("ulimit -f 16; trap '' XFSZ; exec " + std::string(CROWDSIM_EXE) + " run " +
+    // Files may grow to 8 KB (ulimit -f counts 512-byte blocks). crowdsim ignores SIGXFSZ
+    // itself (by default it would die of it without a word), so a write past the limit
+    // fails with EFBIG, as on a full or quota-bound disk: trajectories.csv, the file that
+    // grows fastest, fails first.
+    const test::ShellResult full = test::shell("ulimit -f 16; exec " + std::string(CROWDSIM_EXE) + " run " +
                                    test::scenario("tests/arrival.json") + " --frames 4000 --quiet --out " + dir.string());
     INFO(full.out);
     CHECK(full.code == 1);
@@ -159,6 +160,8 @@ TEST_CASE("a failed write names the file, exits 1 and leaves no summary.json") {
     CHECK(full.out.find("no summary.json") != std::string::npos);
     CHECK(!fs::exists(dir / "summary.json"));
     CHECK(!fs::exists(dir / "summary.json.tmp"));
+    // What stays is what was written: no empty file (events.jsonl never got a byte in).
+    for (const auto& e : fs::directory_iterator(dir)) CHECK_MESSAGE(fs::file_size(e.path()) > 0, e.path().string());
     fs::remove_all(dir);
 }
 
