@@ -552,7 +552,7 @@ void updateArrivals(const Scenario& sc, SimState& s) {
         // Exits are walked through (arrive anywhere inside); other goals are stood at, so
         // arrival is deeper inside (the approach slows down), or at the edge of the crowd
         // already standing there: touching one of them within kCrowdReach of the radius.
-        bool arrive = toGoal < (L.exit ? L.radius : std::max(0.1f, 0.5f * L.radius));
+        bool arrive = toGoal < arrivalRadius(L);
         if (!arrive && !L.exit && toGoal < L.radius + kCrowdReach) {
             const float ri = sc.agents[i].body.radius;
             for (int j : standing[g]) {

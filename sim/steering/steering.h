@@ -142,6 +142,11 @@ private:
     std::vector<int> mStart, mItems;
 };
 
+/// How near its centre a walker arrives at `L` [m]: anywhere inside an exit (it walks
+/// through), within half the radius (at least 0.1 m) of a place to stand. Joining those
+/// already standing there also counts (updateArrivals), but someone has to arrive first.
+inline float arrivalRadius(const Location& L) { return L.exit ? L.radius : std::max(0.1f, 0.5f * L.radius); }
+
 /// Sets or clears each mobile agent's arrival flag (sequential: it reads other agents'
 /// flags). Arrival: inside half the goal's radius (all of it for exits), or within
 /// kCrowdReach beyond the radius touching an agent who already stands at the same goal

@@ -32,8 +32,10 @@ struct ScopedTimer {
 
 // A plan that ends this close to its goal reaches it: inside its radius, or within the
 // navmesh's erosion and corner margins of a goal point that sits next to a wall.
+// The path's end must lie where a walker arrives (a goal whose centre is under an
+// obstacle, with the nearest walkable point beyond half its radius, is never reached).
 bool reaches(Vec2 end, const Location& goal) {
-    return length(end - goal.position) <= std::max(goal.radius, 0.5f);
+    return length(end - goal.position) < arrivalRadius(goal);
 }
 
 } // namespace

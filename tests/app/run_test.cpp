@@ -126,6 +126,17 @@ TEST_CASE("validate starts the world as run does: no walkable area, agents off i
     const Result wr = sh("run " + (dir / "warned.json").string() + " --frames 5 --quiet --out " + (dir / "run2").string());
     CHECK(wr.code == 0);
     CHECK(wr.out.find("crowdsim run: " + (dir / "warned.json").string() + ": /agents/1: warning: agent 2") != std::string::npos);
+    // A goal whose centre is under an obstacle: the nearest walkable point (0.95 m away)
+    // is inside its radius of 1 m but not within the half radius where one arrives.
+    std::ofstream(dir / "under.json") << R"({"version": 1, "name": "under",
+      "environment": {"bounds": {"min": [0, 0], "max": [10, 10]},
+        "obstacles": [{"name": "plinth", "center": [7, 5], "size": [1.5, 1.5]}],
+        "locations": [{"name": "statue", "position": [7, 5], "radius": 1}]},
+      "agents": [{"id": 1, "position": [2, 5], "goal": "statue"}]})";
+    const Result u = sh("validate " + (dir / "under.json").string());
+    INFO(u.out);
+    CHECK(u.code == 0);
+    CHECK(u.out.find("under.json: /environment/locations/0: warning: goal \"statue\" cannot be reached") != std::string::npos);
     fs::remove_all(dir);
 }
 
