@@ -149,7 +149,8 @@ const CommandHelp& runHelp() {
            {"--quiet", "no progress bar"}}},
          {"rendering", RenderFlags::help()},
          {"LLM brain (--brain llm; $OPENAI_BASE_URL, $OPENAI_API_KEY, $CROWD_LLM_MODEL)", llmHelp()}},
-        "Exit status: 0 done, 1 a failure while running (named), 2 a bad command line or scenario."};
+        "Exit status: 0 done, 1 a bad scenario or a failure while running (named), 2 a bad command line or\n"
+        "output folder, 128+N ended by signal N (SIGINT, SIGTERM, SIGHUP: with a summary marked interrupted)."};
     return help;
 }
 
@@ -177,6 +178,9 @@ int validateCommand(int argc, char** argv) {
     std::string error;
     const auto world = World::create(sc, &error, {});
     if (!world) {
+        // World::create names the file already ("FILE: navmesh: ...").
+        const std::string prefix = std::string(argv[0]) + ": ";
+        if (error.rfind(prefix, 0) == 0) error.erase(0, prefix.size());
         std::fprintf(stderr, "%s: /environment: %s\n1 error\n", argv[0], error.c_str());
         return 1;
     }

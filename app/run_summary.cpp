@@ -168,8 +168,23 @@ bool prepareOutputFolder(const std::string& folder, bool force, std::string* err
     const fs::path dir(folder);
     std::error_code ec;
     if (force && fs::exists(dir, ec) && holdsRun(dir)) {
-        fs::remove_all(dir, ec);
-        if (ec) return *error = "cannot remove the previous run in " + folder + ": " + ec.message(), false;
+        // summary.json first: a folder left half-cleared by a file that cannot be removed
+        // must not claim a finished run. Then the rest, deepest first, so the message
+        // names the file that stayed.
+        auto cannot = [&](const fs::path& p) {
+            return *error = "cannot remove the previous run in " + folder + ": " + p.string() + ": " + ec.message(), false;
+        };
+        if (fs::remove(dir / "summary.json", ec), ec) return cannot(dir / "summary.json");
+        std::vector<fs::path> entries;
+        for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+             it.increment(ec))
+            entries.push_back(it->path());
+        if (ec) return cannot(dir);
+        std::sort(entries.begin(), entries.end(), [](const fs::path& a, const fs::path& b) {
+            return std::distance(a.begin(), a.end()) > std::distance(b.begin(), b.end());
+        });
+        for (const fs::path& p : entries)
+            if (fs::remove(p, ec), ec) return cannot(p);
     }
     fs::create_directories(dir, ec);
     if (ec) return *error = "cannot create output folder '" + folder + "': " + ec.message(), false;

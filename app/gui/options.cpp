@@ -38,7 +38,7 @@ const CommandHelp& guiHelp() {
            {"--show OVERLAYS", "the overlays shown at start, comma-separated, or none"},
            {"--render-scale PERCENT", "fix the 3D view's resolution (25..100) instead of adapting it"},
            {"--rule-phrases FILE", "the rule brain's words (default prompts/rule_phrases.json)"},
-           {"--out RUN_DIR", "the live run's folder (default out/<scene>-<date>-<time>)"},
+           {"--out RUN_DIR", "the live run's folder (default out/gui-<scene>-<date>-<time>, new at each start)"},
            {"--play RUN_DIR", "play back a finished run folder"},
            {"--quit-after SECONDS", "end the session after this long and print its frame times"},
            {"--smoke PNG", "run to --frames N as fast as possible, save the window as PNG and exit"},

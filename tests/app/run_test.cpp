@@ -98,7 +98,8 @@ TEST_CASE("validate starts the world as run does: no walkable area, agents off i
     const Result v = sh("validate " + (dir / "covered.json").string());
     INFO(v.out);
     CHECK(v.code == 1);
-    CHECK(v.out.find("covered.json: /environment: ") != std::string::npos);
+    // The file is named once, then the pointer.
+    CHECK(v.out.find("covered.json: /environment: navmesh: ") != std::string::npos);
     CHECK(v.out.find("no walkable area") != std::string::npos);
     const Result r = sh("run " + (dir / "covered.json").string() + " --frames 5 --quiet --out " + (dir / "run1").string());
     CHECK(r.code == 1);
