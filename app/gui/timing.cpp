@@ -32,7 +32,7 @@ void FrameClock::beginFrame(double& fps) {
     const double ms = std::chrono::duration<double, std::milli>(now - mLast).count();
     mLast = now;
     if (mUiFrame > 0) mFrameMs.push_back(ms);
-    fps = fps == 0 ? 1000.0 / std::max(ms, 0.1) : fps * 0.95 + 0.05 * 1000.0 / std::max(ms, 0.1);
+    fps = recentFps(mRecent, now);
 }
 
 double FrameClock::secondsRunning() const { return std::chrono::duration<double>(mLast - mStart).count(); }

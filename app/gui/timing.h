@@ -6,11 +6,26 @@
 
 #include <array>
 #include <chrono>
+#include <deque>
 #include <ctime>
 #include <cstddef>
 #include <vector>
 
 namespace crowd::app {
+
+/// Frames per second over the last `window` seconds [Limit: > 0]: `recent` holds the frame
+/// starts seen so far and is trimmed here; `now` is this frame's start. 0 until two frames
+/// were seen. (A smoothed 1/frame time started from the first frame's, a fraction of a
+/// millisecond, showed "2936 FPS" and took seconds to forget it.)
+inline double recentFps(std::deque<std::chrono::steady_clock::time_point>& recent,
+                        std::chrono::steady_clock::time_point now, double window = 1.0) {
+    recent.push_back(now);
+    const auto span = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(window));
+    while (recent.size() > 2 && now - recent[1] >= span) recent.pop_front();
+    if (recent.size() < 2) return 0.0;
+    const double seconds = std::chrono::duration<double>(recent.back() - recent.front()).count();
+    return seconds > 0 ? double(recent.size() - 1) / seconds : 0.0;
+}
 
 class FrameClock {
 public:
@@ -43,6 +58,7 @@ public:
 
 private:
     Clock::time_point mStart, mLast, mTick;
+    std::deque<Clock::time_point> mRecent; // frame starts of the last second (recentFps)
     int mUiFrame = 0;
     std::vector<double> mFrameMs;
     double mStageMs[kStages] = {};
