@@ -21,7 +21,6 @@ using widgets::PendingEdit;
 
 constexpr ImU32 kMutual = IM_COL32(90, 200, 110, 255);  // both count each other as friends
 constexpr ImU32 kOneWay = IM_COL32(240, 170, 50, 255);  // from -> to only
-constexpr ImU32 kDimEdge = IM_COL32(150, 150, 160, 70); // edges away from the selected agent
 
 std::vector<int> filteredAgents(const sim::Scenario& sc, const char* filter) {
     std::vector<int> out;
@@ -238,7 +237,7 @@ void graphView(EditorState& ed, UiState& ui, const sim::Scenario& sc, const std:
     if (n > kMaxLayoutAgents) ImGui::TextDisabled("%d agents: too many to lay out; shown on a circle", n);
     std::vector<uint8_t> shown(size_t(n), 0);
     for (int i : vis) shown[size_t(i)] = 1;
-    ImGui::TextDisabled("dot colour: role   amber arrow: one-way   green, two heads: mutual   click a dot: select");
+    ImGui::TextDisabled("dot colour: role   amber arrow: one-way   green, two heads: mutual   faint: not the selected agent's   click a dot: select");
     const ImVec2 avail = ImGui::GetContentRegionAvail();
     const ImVec2 size(std::max(avail.x, 200.0f), std::max(avail.y, 200.0f));
     const ImVec2 p0 = ImGui::GetCursorScreenPos(), p1(p0.x + size.x, p0.y + size.y);
@@ -276,7 +275,10 @@ void graphView(EditorState& ed, UiState& ui, const sim::Scenario& sc, const std:
                 if (mutual && f < i) continue; // drawn once, from the lower index
                 const bool mine = sel >= 0 && (i == sel || f == sel);
                 if (mine != (pass == 1)) continue;
-                const ImU32 col = sel >= 0 && !mine ? kDimEdge : mutual ? kMutual : kOneWay;
+                // Edges away from the selected agent keep their colour, faint, so the legend
+                // holds for every edge (they were grey, and the one-way ones no longer amber).
+                const ImU32 full = mutual ? kMutual : kOneWay;
+                const ImU32 col = sel >= 0 && !mine ? (full & ~IM_COL32_A_MASK) | IM_COL32(0, 0, 0, 70) : full;
                 arrow(dl, at(i), at(f), r + 1, col, mine ? 2.5f : 1.2f, mutual);
             }
     const bool labels = vis.size() <= 60;
