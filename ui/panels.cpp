@@ -348,12 +348,18 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
                     snap.arrived[i] ? " (arrived)" : "", snap.path[i].size());
     }
     if (ImGui::CollapsingHeader("State", ImGuiTreeNodeFlags_DefaultOpen)) {
-        static std::string edit;
+        // The box shows the mind's state; while the user types in it, it keeps what they
+        // type, and once they leave it, a state the mind wrote since replaces the draft
+        // (it kept stale typed text before, as if that were the state).
+        static std::string edit, seeded;
         static int editing = -1;
-        if (editing != i) edit = m.state, editing = i;
+        static bool typing = false;
+        if (editing != i || (m.state != seeded && !typing)) edit = seeded = m.state, editing = i;
         // A played-back run is a record: nothing in it can be changed.
         ImGui::BeginDisabled(ui.playback.active);
         ImGui::InputTextMultiline("##state", &edit, ImVec2(-1, 40));
+        typing = ImGui::IsItemActive();
+        items.note("agent/state");
         // Say what the text does: the rule brain writes it but decides from typed data only.
         if (snap.status.brain == "rule")
             ImGui::TextDisabled("the rule brain keeps this text but does not read it; language-model minds do");
