@@ -39,7 +39,7 @@ bool RenderFlags::parse(Args& args) {
     else if (args.flag("--video-preset"))
         videoPreset = args.choice("--video-preset", {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium",
                                                      "slow", "slower", "veryslow"});
-    else if (args.flag("--video-color")) videoColor = args.choice("--video-color", {"role", "state", "group"});
+    else if (args.flag("--video-color")) videoColor = args.choice("--video-color", {"role", "state", "group", "mbti"});
     else if (args.flag("--view-fov")) viewFov = float(args.integer("--view-fov", 1, 160));
     else return false;
     return true;
@@ -50,7 +50,7 @@ std::vector<OptionHelp> RenderFlags::help() {
         {"--video", "write video.mp4 of the run through ffmpeg (frames/frame_*.png without ffmpeg)"},
         {"--video-every N", "one video frame every N simulation frames"},
         {"--video-size WxH", "video frame size (default 1280x720)"},
-        {"--video-color role|state|group", "what the agents' colours show"},
+        {"--video-color role|state|group|mbti", "what the agents' colours show (mbti: a hue per temperament)"},
         {"--video-follow ID", "the camera follows agent ID (implies --video)"},
         {"--video-preset P", "libx264's speed: ultrafast .. veryslow (default veryfast)"},
         {"--vision", "render every agent's first-person view at each decision tick"},
@@ -110,7 +110,8 @@ std::unique_ptr<RunRendering> RunRendering::create(const RenderFlags& flags, con
         o.preset = flags.videoPreset;
         o.scene.goals = true;
         o.scene.colorBy = flags.videoColor == "state" ? render::ColorBy::State
-                        : flags.videoColor == "group" ? render::ColorBy::Group : render::ColorBy::Role;
+                        : flags.videoColor == "group" ? render::ColorBy::Group
+                        : flags.videoColor == "mbti"  ? render::ColorBy::Mbti : render::ColorBy::Role;
         // Locations are named already (the museum names them after the paintings).
         o.scene.objectLabels = false;
         o.scene.outerWallHeight = 1.0f;

@@ -45,6 +45,8 @@ const char* colorByName(ColorBy c) {
     case ColorBy::Role: return "role";
     case ColorBy::State: return "state";
     case ColorBy::Group: return "walking group";
+    case ColorBy::Mbti: return "MBTI type";
+    case ColorBy::Knows: return "knows a fact";
     }
     return "";
 }

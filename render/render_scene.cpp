@@ -51,6 +51,23 @@ constexpr Color kMeasurement{0.05f, 0.55f, 0.55f, 0.8f}; ///< Measurement lines 
 
 Color groupColor(int group) { return hsv(float(group) * 0.618034f, 0.7f, 0.9f); }
 
+constexpr Color kKnows{0.15f, 0.80f, 0.35f, 1}, kKnowsNot{0.55f, 0.55f, 0.58f, 1};
+
+// The four temperaments (Keirsey's grouping of the MBTI types) each a hue: analysts NT
+// purple, diplomats NF green, sentinels SJ blue, explorers SP yellow; within one, the four
+// types differ in shade (introverts darker, and J types more saturated than P types).
+Color mbtiColor(int type) {
+    const char* t = sim::kMbtiTypes[size_t(type) % 16];
+    const bool n = t[1] == 'N', intro = t[0] == 'I', judging = t[3] == 'J';
+    const float hue = n ? (t[2] == 'T' ? 0.78f : 0.36f) : (judging ? 0.60f : 0.13f);
+    return hsv(hue, judging ? 0.80f : 0.55f, intro ? 0.70f : 0.95f);
+}
+
+bool knowsFact(const sim::SimState& s, int i, int fact) {
+    if (fact < 0 || size_t(i) >= s.knows.size()) return false;
+    return std::binary_search(s.knows[size_t(i)].begin(), s.knows[size_t(i)].end(), fact);
+}
+
 bool sameColor(const Color& a, const Color& b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
 
 Color withAlpha(Color c, float a) {
@@ -304,6 +321,15 @@ RenderScene buildRenderScene(const sim::Scenario& sc, const sim::SimState& s, co
             break;
         }
         case ColorBy::Group: a.color = groupOf[i] < 0 ? kAlone : groupColor(groupOf[i]); break;
+        case ColorBy::Mbti: a.color = mbtiColor(sc.agents[i].mbti); break;
+        case ColorBy::Knows: a.color = knowsFact(s, i, o.knowsFact) ? kKnows : kKnowsNot; break;
+        }
+        if (i == o.selectedAgent) {
+            // Lightened toward white, and ringed: white outside dark, visible on any floor.
+            a.color = {a.color.r + (1 - a.color.r) * 0.45f, a.color.g + (1 - a.color.g) * 0.45f,
+                       a.color.b + (1 - a.color.b) * 0.45f, a.color.a};
+            rs.lines.push_back(ring(a.position, a.radius + 0.12f, 0.07f, {0.05f, 0.05f, 0.08f, 0.9f}, 0.035f));
+            rs.lines.push_back(ring(a.position, a.radius + 0.2f, 0.08f, {1, 1, 1, 1}, 0.04f));
         }
         rs.agents.push_back(a);
 
@@ -506,7 +532,27 @@ std::vector<LegendEntry> colorLegend(const sim::Scenario& sc, const sim::SimStat
         out.push_back({groupColor(1), "walking together (a colour a group)", false});
         out.push_back({kAlone, "alone", false});
         break;
+    case ColorBy::Mbti: {
+        // The types present, in kMbtiTypes order, with their counts.
+        int count[16] = {};
+        for (const sim::AgentDef& a : sc.agents) ++count[size_t(a.mbti) % 16];
+        for (int t = 0; t < 16; ++t)
+            if (count[t])
+                out.push_back({mbtiColor(t), std::string(sim::kMbtiTypes[size_t(t)]) + " (" + std::to_string(count[t]) + ")", false});
+        break;
     }
+    case ColorBy::Knows: {
+        int yes = 0, no = 0;
+        for (size_t i = 0; i < s.active.size(); ++i)
+            if (s.active[i]) (knowsFact(s, int(i), o.knowsFact) ? yes : no)++;
+        const bool valid = o.knowsFact >= 0 && o.knowsFact < int(sc.facts.size());
+        const std::string fact = valid ? "\"" + sc.facts[size_t(o.knowsFact)].key + "\"" : "(no fact chosen)";
+        out.push_back({kKnows, "knows " + fact + " (" + std::to_string(yes) + ")", false});
+        out.push_back({kKnowsNot, "does not (" + std::to_string(no) + ")", false});
+        break;
+    }
+    }
+    if (o.selectedAgent >= 0) out.push_back({{1, 1, 1, 1}, "selected agent", true});
     if (o.dialogGroups) out.push_back({kDialogRing, "dialog group (in talking range)", true});
     if (o.goals) out.push_back({{0.95f, 0.95f, 0.95f, 0.8f}, "goal (its walkers' colour)", true});
     if (o.locations) {

@@ -136,6 +136,8 @@ enum class ColorBy : uint8_t {
     Role,  ///< Staff, visitors and other roles each their own colour.
     State, ///< Walking, standing, arrived at the goal, talking.
     Group, ///< Walking groups (cohesion links both ways) share a colour; loners grey.
+    Mbti,  ///< Personality: a hue per temperament (NT, NF, SJ, SP), a shade per type.
+    Knows, ///< Who knows fact SceneOptions::knowsFact (green) and who does not (grey).
 };
 
 /// Past positions of every agent for trail overlays: the caller records a state every few
@@ -170,6 +172,11 @@ struct SceneOptions {
     /// Agent index whose id label is emphasised (SceneText::emphasis) and names it as well;
     /// -1: none.
     int emphasisAgent = -1;
+    /// Agent index drawn highlighted: a white ring on a dark one at its feet and its body
+    /// lightened, so it stands out in a crowd of its colour; -1: none.
+    int selectedAgent = -1;
+    /// Fact index ColorBy::Knows shows (-1 or out of range: nobody knows it).
+    int knowsFact = -1;
     /// Bubbles show for this many frames after the dialog; <= 0 means the scenario's
     /// decision interval (until the next tick).
     int bubbleFrames = 0;

@@ -17,11 +17,13 @@ sim::SimState drawableState(const sim::Snapshot& snap) {
     s.path.resize(n);
     s.lastDialog.resize(n);
     s.lastDialogFrame.assign(n, -1);
+    s.knows.resize(n);
     for (size_t i = 0; i < n; ++i) {
         s.path[i].points = snap.path[i]; // the remaining waypoints: walking to the first
         if (const auto& m = snap.minds[i]) {
             s.lastDialog[i] = m->lastDialog;
             s.lastDialogFrame[i] = m->lastDialogFrame;
+            s.knows[i] = m->knows; // colour by "knows fact X"
         }
     }
     s.environmentText = snap.environmentText;

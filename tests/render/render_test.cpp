@@ -246,6 +246,57 @@ TEST_CASE("overlays and colour modes of the render scene") {
     CHECK(walking > 0);
     o.colorBy = ColorBy::Group;
     CHECK(buildRenderScene(*sc, s, o).agents.size() == byRole.agents.size());
+
+    // By personality: agents of one type share a colour, the legend lists each type present
+    // with its count, and the counts add up to the crowd.
+    o.colorBy = ColorBy::Mbti;
+    const RenderScene byType = buildRenderScene(*sc, s, o);
+    for (const auto& a : byType.agents)
+        for (const auto& b : byType.agents)
+            if (sc->agents[a.index].mbti == sc->agents[b.index].mbti) CHECK(a.color.r == b.color.r);
+    int listed = 0;
+    for (const LegendEntry& e : colorLegend(*sc, s, o)) {
+        const size_t open = e.label.find(" (");
+        if (open == 4 && sim::findMbti(e.label.substr(0, 4)) >= 0) listed += std::stoi(e.label.substr(open + 2));
+    }
+    CHECK(listed == int(sc->agents.size()));
+    // By knowledge of a fact (the club fair's secret, some staff know it from the start):
+    // green for those who know it, grey for the rest, counted.
+    {
+        auto fair = test::scene("club_fair.json");
+        auto fw = test::world(fair);
+        fw->setBrain(std::make_unique<sim::RuleBrain>(fair->params.seed));
+        for (int f = 0; f < 10; ++f) fw->step();
+        const sim::SimState& fs = fw->state();
+        REQUIRE(!fair->facts.empty());
+        SceneOptions k;
+        k.colorBy = ColorBy::Knows;
+        k.knowsFact = 0;
+        int knowers = 0;
+        for (size_t i = 0; i < fs.knows.size(); ++i)
+            knowers += fs.active[i] && std::binary_search(fs.knows[i].begin(), fs.knows[i].end(), 0);
+        CHECK(knowers > 0);
+        int green = 0;
+        for (const auto& a : buildRenderScene(*fair, fs, k).agents) green += a.color.g == doctest::Approx(0.80f);
+        CHECK(green == knowers);
+        const std::vector<LegendEntry> knowsLegend = colorLegend(*fair, fs, k);
+        REQUIRE(knowsLegend.size() >= 2);
+        CHECK(knowsLegend[0].label == "knows \"" + fair->facts[0].key + "\" (" + std::to_string(knowers) + ")");
+        k.knowsFact = 99; // no such fact: nobody
+        CHECK(colorLegend(*fair, fs, k)[0].label == "knows (no fact chosen) (0)");
+    }
+
+    // The selected agent: two rings at its feet (dark inside white) and a lighter body.
+    o = SceneOptions{};
+    o.locations = o.dialogGroups = o.idLabels = o.speechBubbles = false;
+    const size_t plain = buildRenderScene(*sc, s, o).lines.size();
+    o.selectedAgent = 3;
+    const RenderScene sel = buildRenderScene(*sc, s, o);
+    CHECK(sel.lines.size() == plain + 2);
+    for (size_t k = 0; k < sel.agents.size(); ++k)
+        if (sel.agents[k].index == 3) CHECK(sel.agents[k].color.b > byRole.agents[k].color.b);
+    const std::vector<LegendEntry> selLegend = colorLegend(*sc, s, o);
+    CHECK(std::any_of(selLegend.begin(), selLegend.end(), [](const LegendEntry& e) { return e.label == "selected agent"; }));
 }
 
 TEST_CASE("the ID attachment gives true occlusion: agents and walls hide what is behind them") {
