@@ -35,9 +35,11 @@ void put(std::vector<float>& v, Vec2 p, float h) {
 
 struct NavMesh::Impl {
     dtNavMesh* mesh = nullptr;
-    dtNavMeshQuery* query = nullptr;
+    dtNavMeshQuery* query = nullptr; // lane 0, also nearestPoint's
+    std::vector<dtNavMeshQuery*> lanes; // lanes 1.. (reserveLanes)
     dtQueryFilter filter;
     ~Impl() {
+        for (dtNavMeshQuery* q : lanes) dtFreeNavMeshQuery(q);
         dtFreeNavMeshQuery(query);
         dtFreeNavMesh(mesh);
     }
@@ -287,15 +289,29 @@ bool NavMesh::nearestPoint(Vec2 p, Vec2* out) const {
     return true;
 }
 
+bool NavMesh::reserveLanes(int n) {
+    while (lanes() < std::min(n, 64)) {
+        dtNavMeshQuery* q = dtAllocNavMeshQuery();
+        if (!q || dtStatusFailed(q->init(mImpl->mesh, 65535))) {
+            dtFreeNavMeshQuery(q);
+            return false;
+        }
+        mImpl->lanes.push_back(q);
+    }
+    return true;
+}
+
+int NavMesh::lanes() const { return 1 + int(mImpl->lanes.size()); }
+
 bool NavMesh::findPath(Vec2 start, Vec2 goal, std::vector<Vec2>& waypoints,
-                       const PathQuery& pq) const {
+                       const PathQuery& pq, int lane) const {
     waypoints.clear();
     const float ext[3] = {kSnapExtent, 2.0f, kSnapExtent};
     const float s[3] = {start.x, 0, start.y};
     const float g[3] = {goal.x, 0, goal.y};
     dtPolyRef sRef = 0, gRef = 0;
     float sp[3], gp[3];
-    dtNavMeshQuery* q = mImpl->query;
+    dtNavMeshQuery* q = lane > 0 && lane <= int(mImpl->lanes.size()) ? mImpl->lanes[size_t(lane - 1)] : mImpl->query;
     if (dtStatusFailed(q->findNearestPoly(s, ext, &mImpl->filter, &sRef, sp)) || !sRef)
         return false;
     if (dtStatusFailed(q->findNearestPoly(g, ext, &mImpl->filter, &gRef, gp)) || !gRef)

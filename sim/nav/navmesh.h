@@ -1,7 +1,8 @@
 // Navigation mesh: Recast builds it from the scenario's floor, walls and obstacles;
 // Detour answers A* (findPath) and string pulling (findStraightPath).
-// Thread rule: a NavMesh and its query belong to the sim thread (Detour queries keep
-// internal node pools and are not reentrant).
+// Thread rule: a NavMesh belongs to the sim thread. Its Detour queries keep node pools and
+// are not reentrant: findPath on lane k runs on one thread at a time; lanes beyond 0 are
+// made by reserveLanes (sim thread) for the threads that plan paths in parallel.
 #pragma once
 
 #include <memory>
@@ -48,8 +49,13 @@ public:
     /// Waypoints from `start` to `goal` (start excluded, goal or the reachable point
     /// nearest to it included). Returns false when either point is off every polygon
     /// by more than 2 m horizontally, or no path exists.
+    /// `lane`: which of the reserved queries to use [Limit: 0..lanes()-1].
     bool findPath(Vec2 start, Vec2 goal, std::vector<Vec2>& waypoints,
-                  const PathQuery& query = {}) const;
+                  const PathQuery& query = {}, int lane = 0) const;
+    /// Makes sure `n` query lanes exist, so n threads can plan at once [Limit: 1..64];
+    /// false when Detour cannot allocate one (the lanes made so far stay usable).
+    bool reserveLanes(int n);
+    int lanes() const;
 
     /// Nearest point on the mesh within 2 m; false if none.
     bool nearestPoint(Vec2 p, Vec2* out) const;

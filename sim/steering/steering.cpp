@@ -109,10 +109,13 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
     mMobile.resize(m);
     // Stable fill (ascending agent index within a cell) keeps scans in a fixed order.
     mFill.assign(mStart.begin(), mStart.end() - 1);
+    mSlotOf.resize(size_t(n));
     for (int i = 0; i < n; ++i) {
         const int c = mCellOf[i];
+        mSlotOf[size_t(i)] = -1;
         if (c < 0) continue;
         const int k = mFill[c]++;
+        mSlotOf[size_t(i)] = k;
         mAgent[k] = i;
         mX[k] = s.pos[i].x;
         mY[k] = s.pos[i].y;
@@ -509,9 +512,11 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         Vec2 fCoh = {0, 0}, meanVel = {0, 0};
         int nCoh = 0;
         for (int j : s.cohesion[i]) {
-            if (!s.active[j]) continue;
-            fCoh += clampLength(s.pos[j] - x, kCohesionReach);
-            meanVel += s.vel[j];
+            // From the grid's copy: j may be integrated already this frame.
+            const int k = s.active[j] ? grid.slotOf(j) : -1;
+            if (k < 0) continue;
+            fCoh += clampLength(Vec2{gx[k], gy[k]} - x, kCohesionReach);
+            meanVel += Vec2{gvx[k], gvy[k]};
             ++nCoh;
         }
         const Vec2 fAlign = nCoh ? (meanVel * (1.0f / float(nCoh)) - v) * (1.0f / kRelaxation) : Vec2{0, 0};

@@ -88,6 +88,10 @@ public:
     const float* vy() const { return mVy.data(); }
     const float* radius() const { return mRadius.data(); }
     const uint8_t* mobile() const { return mMobile.data(); }
+    /// Agent i's slot, -1 when it is not in the grid (inactive). The slots hold the state
+    /// of the frame's start, so forces read others from them while agents already
+    /// integrated move on (computeForces and integrate run block by block, fused).
+    int slotOf(int i) const { return mSlotOf[size_t(i)]; }
     /// True when the last build refined the grid (a crowd denser than any real one: more than
     /// kDenseCell agents in one kGridCell cell). Scans then shrink to about the kScanCap
     /// nearest slots (scanRange), so a packed room costs O(n), not O(n²).
@@ -104,7 +108,7 @@ private:
     bool mDense = false;
     void layout(const Scenario& sc, float cell);
     int countCells(const SimState& s); ///< Fills mStart and mCellOf; returns the fullest cell's count.
-    std::vector<int> mStart, mCellOf, mAgent, mFill;
+    std::vector<int> mStart, mCellOf, mAgent, mFill, mSlotOf;
     std::vector<float> mX, mY, mVx, mVy, mRadius;
     std::vector<uint8_t> mMobile;
 };

@@ -1,6 +1,6 @@
 // Measurement lines and areas of pedestrian studies (Scenario::measurementLines,
 // measurementAreas): crossings per frame and direction, density and mean speed per frame.
-// World members run in the Integrate and Metrics systems; a scene without any costs nothing.
+// World members run in the Operational and Metrics systems; a scene without any costs nothing.
 #include <algorithm>
 #include <cmath>
 

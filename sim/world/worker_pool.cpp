@@ -1,13 +1,47 @@
 #include "sim/world/worker_pool.h"
 
 #include <algorithm>
+#include <chrono>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 namespace crowd::sim {
+
+namespace {
+
+// How long a thread spins for the next job (a worker) or for the last worker (the caller)
+// before it sleeps. A frame's parallel jobs come a few microseconds to a millisecond
+// apart, and a futex wake-up costs tens of microseconds here: spinning that long keeps a
+// small job (integration: 0.3 ms for 10,000 agents) from being mostly wake-up. Bounded,
+// so an idle world's threads sleep.
+constexpr auto kSpin = std::chrono::microseconds(100);
+
+inline void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#else
+    std::this_thread::yield();
+#endif
+}
+
+/// Spins until done() or kSpin has passed; true when done().
+template <class Done> bool spinUntil(Done done) {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int k = 0;; ++k) {
+        if (done()) return true;
+        relax();
+        if ((k & 63) == 63 && std::chrono::steady_clock::now() > until) return false;
+    }
+}
+
+} // namespace
 
 WorkerPool::WorkerPool(int threads) {
     const int workers = std::clamp(threads, 1, 64) - 1;
     mWorkers.reserve(size_t(workers));
-    for (int k = 0; k < workers; ++k) mWorkers.emplace_back([this] { work(); });
+    for (int k = 0; k < workers; ++k) mWorkers.emplace_back([this, k] { work(k + 1); });
 }
 
 WorkerPool::~WorkerPool() {
@@ -19,11 +53,11 @@ WorkerPool::~WorkerPool() {
     for (auto& t : mWorkers) t.join();
 }
 
-void WorkerPool::drain() {
+void WorkerPool::drain(int index) {
     for (;;) {
         const int b = mNext.fetch_add(mBlock, std::memory_order_relaxed);
         if (b >= mN) return;
-        mTask(mContext, b, std::min(mN, b + mBlock));
+        mTask(mContext, b, std::min(mN, b + mBlock), index);
     }
 }
 
@@ -36,30 +70,34 @@ void WorkerPool::dispatch(int n, int block, Task task, void* context) {
         mN = n;
         mBlock = std::max(1, block);
         mNext.store(0, std::memory_order_relaxed);
-        mBusy = int(mWorkers.size());
-        ++mJob;
+        mBusy.store(int(mWorkers.size()));
+        mJob.fetch_add(1);
     }
     mWake.notify_all();
-    drain();
+    drain(0);
     // The job's state must outlive every worker's last block: wait until all have left it.
+    if (spinUntil([this] { return mBusy.load() == 0; })) return;
     std::unique_lock<std::mutex> lock(mMutex);
-    mDone.wait(lock, [this] { return mBusy == 0; });
+    mDone.wait(lock, [this] { return mBusy.load() == 0; });
 }
 
-void WorkerPool::work() {
+void WorkerPool::work(int index) {
     uint64_t seen = 0;
     for (;;) {
+        spinUntil([&] { return mJob.load() != seen; });
         {
             std::unique_lock<std::mutex> lock(mMutex);
-            mWake.wait(lock, [&] { return mStop || mJob != seen; });
+            mWake.wait(lock, [&] { return mStop || mJob.load() != seen; });
             if (mStop) return;
-            seen = mJob;
+            seen = mJob.load();
         }
-        drain();
+        drain(index);
         bool last;
         {
+            // Under the mutex, so the caller cannot test mBusy, find it non-zero and sleep
+            // between this decrement and the notify.
             std::lock_guard<std::mutex> lock(mMutex);
-            last = --mBusy == 0;
+            last = mBusy.fetch_sub(1) == 1;
         }
         if (last) mDone.notify_one();
     }

@@ -29,20 +29,28 @@ public:
     /// Calls f(b, e) for blocks [b, e) covering [0, n) in steps of `block`, spread over the
     /// pool's threads and the caller's; returns when every block is done.
     template <class F> void run(int n, int block, F& f) {
-        dispatch(n, block, [](void* c, int b, int e) { (*static_cast<F*>(c))(b, e); }, &f);
+        dispatch(n, block, [](void* c, int b, int e, int) { (*static_cast<F*>(c))(b, e); }, &f);
+    }
+    /// As run(), calling f(b, e, thread) with the index of the thread doing the block: 0 the
+    /// caller, 1..threads()-1 the workers (for per-thread scratch, such as query lanes).
+    template <class F> void runIndexed(int n, int block, F& f) {
+        dispatch(n, block, [](void* c, int b, int e, int t) { (*static_cast<F*>(c))(b, e, t); }, &f);
     }
 
 private:
-    using Task = void (*)(void*, int, int);
+    using Task = void (*)(void*, int, int, int);
     void dispatch(int n, int block, Task task, void* context);
-    void work(); // a worker's loop
-    void drain(); // takes blocks of the current job until none is left
+    void work(int index); // a worker's loop
+    void drain(int index); // takes blocks of the current job until none is left
 
     std::vector<std::thread> mWorkers;
     std::mutex mMutex;
     std::condition_variable mWake, mDone;
-    uint64_t mJob = 0;  ///< Generation of the current job (under mMutex).
-    int mBusy = 0;      ///< Workers still inside the current job (under mMutex).
+    // Written under mMutex, also read without it by the short spins that bridge the gaps
+    // between a frame's jobs (a sleeping thread takes tens of microseconds to wake here,
+    // as long as a small job's whole share).
+    std::atomic<uint64_t> mJob{0}; ///< Generation of the current job.
+    std::atomic<int> mBusy{0};     ///< Workers still inside the current job.
     bool mStop = false; ///< Under mMutex.
     // The current job: written by the caller before it wakes the workers (under mMutex).
     Task mTask = nullptr;

@@ -41,8 +41,7 @@ bool reaches(Vec2 end, const Location& goal) {
 } // namespace
 
 const char* SystemTimes::name(int system) {
-    static const char* names[Count] = {"commands",    "events",    "decisions", "tactical",
-                                       "operational", "integrate", "metrics"};
+    static const char* names[Count] = {"commands", "events", "decisions", "tactical", "operational", "metrics"};
     return system >= 0 && system < Count ? names[system] : "?";
 }
 
@@ -308,6 +307,7 @@ void World::tactical() {
     const PathQuery pathQuery{PathQuery{}.cornerMargin + mNav->info().clearanceSlack()};
     int budget = sc.params.pathBudget;
     size_t head = 0;
+    mPlanAgents.clear();
     for (; head < s.pathQueue.size() && budget > 0; ++head) {
         const int i = s.pathQueue[head];
         s.needPath[i] = 0;
@@ -319,16 +319,39 @@ void World::tactical() {
         p.next = 0;
         p.goal = g;
         ++s.counters.replans;
-        if (!mNav->findPath(s.pos[i], sc.locations[g].position, p.points, pathQuery)) {
+        mPlanAgents.push_back(i);
+    }
+    s.pathQueue.erase(s.pathQueue.begin(), s.pathQueue.begin() + long(head));
+    // The plans themselves (A* and string pulling, most of this system's time in a big
+    // crowd) each write only their agent's path, so they are spread over the threads, each
+    // with its own Detour query; which thread plans a path does not change it.
+    const int plans = int(mPlanAgents.size());
+    mPlanFound.assign(size_t(plans), 0);
+    auto plan = [&](int b, int e, int lane) {
+        for (int k = b; k < e; ++k) {
+            const int i = mPlanAgents[size_t(k)];
+            mPlanFound[size_t(k)] = mNav->findPath(s.pos[i], sc.locations[s.goal[i]].position, s.path[i].points, pathQuery, lane);
+        }
+    };
+    // A few plans are shorter than waking a thread.
+    if (mOptions.threads > 1 && plans >= 16 && mNav->reserveLanes(mOptions.threads)) {
+        if (!mPool) mPool = std::make_unique<WorkerPool>(mOptions.threads);
+        mPool->runIndexed(plans, 4, plan);
+    } else {
+        plan(0, plans, 0);
+    }
+    for (int k = 0; k < plans; ++k) {
+        const int i = mPlanAgents[size_t(k)];
+        const Location& L = sc.locations[size_t(s.goal[i])];
+        if (!mPlanFound[size_t(k)]) {
             // No path: walk straight at the goal; the wall constraint keeps bodies out
             // of walls, and the stuck detector will report it.
             ++s.counters.pathFailures;
-            p.points.assign(1, sc.locations[g].position);
-        } else if (!reaches(p.points.back(), sc.locations[g])) {
+            s.path[i].points.assign(1, L.position);
+        } else if (!reaches(s.path[i].points.back(), L)) {
             ++s.counters.unreachableGoals;
         }
     }
-    s.pathQueue.erase(s.pathQueue.begin(), s.pathQueue.begin() + long(head));
 }
 
 void World::metrics() {
@@ -429,16 +452,20 @@ World::StepResult World::tryStep() {
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Operational};
+        measureBefore();
         mGrid.build(sc, mState);
         // In agent order: computing neighbours one after another (the grid's slot order) was
         // measured 13% slower at 100,000 agents, as each agent's own state is then read at
         // random, and no faster at 10,000.
-        parallelFor([&](int b, int e) { computeForces(sc, mWalls, mGrid, mState, b, e); });
-    }
-    {
-        ScopedTimer t{mTimes, SystemTimes::Integrate};
-        measureBefore();
-        parallelFor([&](int b, int e) { integrate(sc, mWalls, mState, b, e); });
+        // Each block is integrated right after its forces, while its agents' state is in
+        // this core's cache: forces read other agents only from the grid's copy of the
+        // frame's start, so an agent moved already changes nothing (compute-then-commit
+        // holds). A second pass over all agents cost 0.34 ms of 5 at 10,000 agents and
+        // barely split over two threads.
+        parallelFor([&](int b, int e) {
+            computeForces(sc, mWalls, mGrid, mState, b, e);
+            integrate(sc, mWalls, mState, b, e);
+        });
     }
     {
         ScopedTimer t{mTimes, SystemTimes::Metrics};

@@ -48,7 +48,8 @@ struct EditReport {
 
 /// Wall-clock time of each system [ms]: of the last frame and summed over all frames.
 struct SystemTimes {
-    enum System { Commands, Events, Decisions, Tactical, Operational, Integrate, Metrics, Count };
+    /// Operational covers steering forces and integration (run block by block together).
+    enum System { Commands, Events, Decisions, Tactical, Operational, Metrics, Count };
     static const char* name(int system);
     double last[Count] = {};
     double total[Count] = {};
@@ -182,6 +183,8 @@ private:
     /// f(b, e) over the agents [0, n) in blocks, on the pool's threads (see WorkerPool).
     template <class F> void parallelFor(F&& f);
     std::unique_ptr<WorkerPool> mPool; ///< Started at the first parallel frame with threads > 1.
+    std::vector<int> mPlanAgents;      ///< tactical(): the agents planned this frame, in queue order.
+    std::vector<uint8_t> mPlanFound;   ///< tactical(): whether each of their plans found a path.
 
     std::shared_ptr<const Scenario> mScenario;
     std::unique_ptr<NavMesh> mNav;
