@@ -29,6 +29,7 @@ set_target_properties(glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(crowd_render STATIC
   camera.cpp
+  orbit.cpp
   composite.cpp
   framebuffer.cpp
   gl_program.cpp

@@ -16,8 +16,17 @@ glm::mat4 viewProj(const Camera& c, float aspect) {
     const glm::mat4 view = glm::lookAt(glm::vec3(c.eye[0], c.eye[1], c.eye[2]),
                                        glm::vec3(c.target[0], c.target[1], c.target[2]),
                                        glm::vec3(c.up[0], c.up[1], c.up[2]));
-    const float fov = std::clamp(c.fovYDeg, 1.0f, 170.0f) * kPi / 180.0f;
-    return glm::perspective(fov, aspect, c.nearZ, c.farZ) * view;
+    glm::mat4 proj;
+    if (c.orthoHeight > 0) {
+        const float hh = c.orthoHeight * 0.5f, hw = hh * aspect;
+        proj = glm::ortho(-hw, hw, -hh, hh, c.nearZ, c.farZ);
+    } else {
+        const float fov = std::clamp(c.fovYDeg, 1.0f, 170.0f) * kPi / 180.0f;
+        proj = glm::perspective(fov, aspect, c.nearZ, c.farZ);
+    }
+    // A translation of clip space by shift * w: the picture moves by `shift` in NDC.
+    if (c.shift[0] != 0 || c.shift[1] != 0) proj = glm::translate(glm::mat4(1), glm::vec3(c.shift[0], c.shift[1], 0)) * proj;
+    return proj * view;
 }
 
 Camera overviewCamera(const sim::Rect& b, float aspect, float elevationDeg, float fillHeight) {

@@ -82,6 +82,8 @@ struct Renderer::Impl {
         // Pixels per metre at distance 1 along the view axis.
         const float fov = std::clamp(camera.fovYDeg, 1.0f, 170.0f) * kPi / 180.0f;
         const float focal = float(h) * 0.5f / std::tan(fov * 0.5f);
+        // An orthographic view draws every agent at the same size: pixels per metre.
+        const float orthoScale = camera.orthoHeight > 0 ? float(h) / camera.orthoHeight : 0;
         const glm::vec3 eye(camera.eye[0], camera.eye[1], camera.eye[2]);
         const glm::vec3 forward = glm::normalize(glm::vec3(camera.target[0], camera.target[1], camera.target[2]) - eye);
         constexpr float kHeight = 1.7f; // agent mesh height [m]
@@ -98,7 +100,8 @@ struct Renderer::Impl {
                 }
             if (!inside) continue;
             const float depth = glm::dot(c - eye, forward);
-            const bool far = farPixels > 0 && depth > 0 && kHeight * focal < farPixels * depth;
+            const bool far = farPixels > 0 && (orthoScale > 0 ? kHeight * orthoScale < farPixels
+                                                               : depth > 0 && kHeight * focal < farPixels * depth);
             (far ? farInst : nearInst).push_back(in);
         }
     }

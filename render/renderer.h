@@ -13,7 +13,7 @@
 
 namespace crowd::render {
 
-/// A perspective camera, z up [m].
+/// A perspective or orthographic camera, z up [m].
 struct Camera {
     float eye[3] = {0, -10, 10};
     float target[3] = {0, 0, 0};
@@ -21,6 +21,13 @@ struct Camera {
     float fovYDeg = 45;  ///< Vertical field of view [degrees]. [Limit: 1..170]
     float nearZ = 0.05f; ///< [m]
     float farZ = 500;    ///< [m]
+    /// More than 0: orthographic, seeing this much of the world from bottom to top [m];
+    /// fovYDeg is then unused.
+    float orthoHeight = 0;
+    /// Where the target appears, as an offset from the picture's centre in normalised
+    /// device units (-1..1 spans the picture): a view whose free part is off-centre (panels
+    /// on one side) looks at its target in the middle of that part.
+    float shift[2] = {0, 0};
 };
 
 /// A camera that frames `bounds` from the south, looking down at `elevationDeg` above the
