@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -473,6 +474,32 @@ std::vector<int> generateAgents(Scenario& sc, const GenerateSpec& spec, std::str
         if (int(added.size()) < count) *message += " (no free walkable spot left in the area)";
     }
     return added;
+}
+
+Vec2 snapToGrid(Vec2 p, float step) {
+    if (!(step > 0)) return p;
+    return {std::round(p.x / step) * step, std::round(p.y / step) * step};
+}
+
+Vec2 clampToRect(Vec2 p, const Rect& r) {
+    return {std::clamp(p.x, r.min.x, r.max.x), std::clamp(p.y, r.min.y, r.max.y)};
+}
+
+std::string wallPointProblem(const Scenario& sc, const std::vector<Vec2>& draft, Vec2 p) {
+    char text[160];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "the point is not a number";
+    const Rect& b = sc.bounds;
+    if (p.x < b.min.x || p.y < b.min.y || p.x > b.max.x || p.y > b.max.y) {
+        std::snprintf(text, sizeof text, "(%.2f, %.2f) is outside the bounds (%.2f, %.2f)-(%.2f, %.2f)", p.x, p.y,
+                      b.min.x, b.min.y, b.max.x, b.max.y);
+        return text;
+    }
+    // A centimetre: what the editor shows (two decimals) cannot tell nearer points apart.
+    if (!draft.empty() && length(p - draft.back()) < 0.01f) {
+        std::snprintf(text, sizeof text, "(%.2f, %.2f) is where the previous point is", p.x, p.y);
+        return text;
+    }
+    return {};
 }
 
 int addLocation(Scenario& sc, Vec2 position) {

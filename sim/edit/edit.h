@@ -148,6 +148,16 @@ bool freeSpot(const Scenario& sc, Vec2 p, float radius);
 /// steps out to `within` [m]; `p` itself when none is found.
 Vec2 nearestFreeSpot(const Scenario& sc, Vec2 p, float radius, float within = 10.0f);
 
+/// `p` on the nearest node of a square grid of `step` [m] laid from the origin (unchanged
+/// when step <= 0): the editor's snapping.
+Vec2 snapToGrid(Vec2 p, float step);
+/// The point of `r` nearest to `p` (p itself when inside).
+Vec2 clampToRect(Vec2 p, const Rect& r);
+/// Why `p` cannot be the next point of a wall whose points so far are `draft`: empty when it
+/// can; else one sentence (outside the bounds, not a number, or where the previous point is,
+/// which would make a segment of no length).
+std::string wallPointProblem(const Scenario& sc, const std::vector<Vec2>& draft, Vec2 p);
+
 /// Adds a location at `position` named "location N" (the first free N); returns its index.
 int addLocation(Scenario& sc, Vec2 position);
 /// Removes a location: goals on it become none, facts stop referring to it, and the

@@ -653,4 +653,53 @@ TEST_CASE("an edit that switches an agent to the nearest exit chooses it at once
     CHECK(w->state().counters.exited == 1);
 }
 
+TEST_CASE("snapping puts a point on the grid; clamping brings it into the bounds") {
+    const sim::Vec2 a = sim::edit::snapToGrid({20.15f, 3.26f}, 0.5f);
+    CHECK(a.x == doctest::Approx(20.0f));
+    CHECK(a.y == doctest::Approx(3.5f));
+    const sim::Vec2 b = sim::edit::snapToGrid({-1.04f, 7.96f}, 0.1f);
+    CHECK(b.x == doctest::Approx(-1.0f));
+    CHECK(b.y == doctest::Approx(8.0f));
+    const sim::Vec2 c = sim::edit::snapToGrid({2.49f, -2.51f}, 1.0f);
+    CHECK(c.x == doctest::Approx(2.0f));
+    CHECK(c.y == doctest::Approx(-3.0f));
+    const sim::Vec2 off = sim::edit::snapToGrid({1.234f, 5.678f}, 0);
+    CHECK(off.x == 1.234f);
+    CHECK(off.y == 5.678f);
+    const sim::Rect r{{0, 0}, {20, 10}};
+    const sim::Vec2 in = sim::edit::clampToRect({20.15f, 4}, r);
+    CHECK(in.x == 20.0f);
+    CHECK(in.y == 4.0f);
+    const sim::Vec2 corner = sim::edit::clampToRect({-3, 11}, r);
+    CHECK(corner.x == 0.0f);
+    CHECK(corner.y == 10.0f);
+    const sim::Vec2 inside = sim::edit::clampToRect({5, 5}, r);
+    CHECK(inside.x == 5.0f);
+    CHECK(inside.y == 5.0f);
+}
+
+TEST_CASE("a wall point is refused with one reason when it would make the scene invalid") {
+    sim::Scenario sc = sim::edit::blankScenario();
+    sc.bounds = {{0, 0}, {20, 10}};
+    std::vector<sim::Vec2> draft;
+    CHECK(sim::edit::wallPointProblem(sc, draft, {20, 4}).empty());
+    // x = 20.15 on a 20 m floor: what once invalidated the whole scene.
+    const std::string out = sim::edit::wallPointProblem(sc, draft, {20.15f, 4});
+    CHECK(out == "(20.15, 4.00) is outside the bounds (0.00, 0.00)-(20.00, 10.00)");
+    draft.push_back({20, 4});
+    CHECK(sim::edit::wallPointProblem(sc, draft, {19.996f, 4}) == "(20.00, 4.00) is where the previous point is");
+    CHECK(sim::edit::wallPointProblem(sc, draft, {15, 4}).empty());
+    CHECK(!sim::edit::wallPointProblem(sc, draft, {std::nanf(""), 4}).empty());
+    // A wall of accepted points is valid.
+    draft.push_back({15, 4});
+    sim::ScenarioDocument d(sc, "");
+    d.apply("draw wall", [&](sim::Scenario& s) {
+        sim::Wall w;
+        w.points = draft;
+        s.walls.push_back(w);
+    });
+    CHECK(d.errors().empty());
+    CHECK(d.valid());
+}
+
 } // TEST_SUITE
