@@ -53,9 +53,9 @@ void glfwError(int code, const char* text) { std::fprintf(stderr, "crowdsim gui:
 
 // The key names of app/gui/keys.h are what the GLFW backend writes io.KeysDown at.
 static_assert(key::kSpace == GLFW_KEY_SPACE && key::kPeriod == GLFW_KEY_PERIOD && key::kEscape == GLFW_KEY_ESCAPE &&
-              key::kEnter == GLFW_KEY_ENTER && key::kTab == GLFW_KEY_TAB);
+              key::kEnter == GLFW_KEY_ENTER && key::kTab == GLFW_KEY_TAB && key::kHome == GLFW_KEY_HOME);
 static_assert(key::kA == GLFW_KEY_A && key::kF == GLFW_KEY_F && key::kS == GLFW_KEY_S && key::kT == GLFW_KEY_T &&
-              key::kY == GLFW_KEY_Y && key::kZ == GLFW_KEY_Z);
+              key::kP == GLFW_KEY_P && key::kY == GLFW_KEY_Y && key::kZ == GLFW_KEY_Z);
 
 // Opens the window (or runs headless without one), sets up Dear ImGui on its context, runs
 // the App in it, closes it.

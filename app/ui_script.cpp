@@ -21,14 +21,18 @@ namespace {
 constexpr int kItemPatience = 180; // UI frames to wait for a widget to appear (menus open, windows fade in)
 
 // The keys a script presses (io.KeysDown indices, app/gui/keys.h); ctrl+ sets io.KeyCtrl too.
-constexpr int kKeys[] = {key::kEnter, key::kEscape, key::kTab, key::kA, key::kS, key::kZ, key::kY};
+constexpr int kKeys[] = {key::kEnter, key::kEscape, key::kTab, key::kHome, key::kT, key::kP, key::kF,
+                         key::kA,     key::kS,      key::kZ,   key::kY};
 
 // The keys only the fuzzer presses: the viewport's shortcuts and the editor's.
-constexpr int kFuzzKeys[] = {key::kSpace, key::kPeriod, key::kT, key::kF, 'O'};
+constexpr int kFuzzKeys[] = {key::kSpace, key::kPeriod, key::kT, key::kF, key::kP, key::kHome, 'O'};
 constexpr int kGestureFrames = 4; // a click: hover, press, release, one frame for what it opened
+
+constexpr int kDragMoves = 8; // mouse moves a scripted drag takes
 
 int keyOf(const std::string& k) {
     return k == "enter" ? key::kEnter : k == "escape" ? key::kEscape : k == "tab" ? key::kTab
+         : k == "home" ? key::kHome : k == "t" ? key::kT : k == "p" ? key::kP : k == "f" ? key::kF
          : k == "ctrl+a" ? key::kA : k == "ctrl+s" ? key::kS : k == "ctrl+z" ? key::kZ : key::kY;
 }
 } // namespace
@@ -57,8 +61,20 @@ bool UiScript::load(const std::string& path, std::string* error) {
         };
         if (a.verb == "click" || a.verb == "type" || a.verb == "screenshot") {
             if (a.arg.empty()) return bad(a.verb + " needs an argument");
-        } else if (a.verb == "click-world") {
-            if (std::sscanf(a.arg.c_str(), "%f %f", &a.x, &a.y) != 2) return bad("click-world expects X Y in metres");
+        } else if (a.verb == "click-world" || a.verb == "double-click-world" || a.verb == "move-world" ||
+                   a.verb == "probe-world") {
+            if (std::sscanf(a.arg.c_str(), "%f %f", &a.x, &a.y) != 2) return bad(a.verb + " expects X Y in metres");
+        } else if (a.verb == "probe") {
+            if (std::sscanf(a.arg.c_str(), "%f %f", &a.x, &a.y) != 2) return bad("probe expects X Y in window units");
+        } else if (a.verb == "drag") {
+            char how[16] = {};
+            const int n = std::sscanf(a.arg.c_str(), "%f %f %f %f %15s", &a.x, &a.y, &a.x1, &a.y1, how);
+            const std::string h = how;
+            if (n < 4 || (n == 5 && h != "shift" && h != "middle" && h != "right"))
+                return bad("drag expects X0 Y0 X1 Y1 in window units, then shift, middle or right");
+            a.shift = h == "shift", a.button = h == "middle" ? 2 : h == "right" ? 1 : 0;
+        } else if (a.verb == "wheel") {
+            if (std::sscanf(a.arg.c_str(), "%f %f %f", &a.x, &a.y, &a.x1) != 3) return bad("wheel expects X Y NOTCHES");
         } else if (a.verb == "fuzz") {
             unsigned long long seed = 0;
             if (std::sscanf(a.arg.c_str(), "%d %llu", &a.n, &seed) != 2 || a.n < 0) return bad("fuzz expects STEPS SEED");
@@ -66,12 +82,13 @@ bool UiScript::load(const std::string& path, std::string* error) {
         } else if (a.verb == "wait" || a.verb == "wait-sim" || a.verb == "wait-agents") {
             if (std::sscanf(a.arg.c_str(), "%d", &a.n) != 1 || a.n < 0) return bad(a.verb + " expects a count >= 0");
         } else if (a.verb == "key") {
-            static const char* keys[] = {"enter", "escape", "tab", "ctrl+a", "ctrl+s", "ctrl+z", "ctrl+y"};
+            static const char* keys[] = {"enter", "escape", "tab", "home", "t", "p", "f", "ctrl+a", "ctrl+s", "ctrl+z", "ctrl+y"};
             bool known = false;
             for (const char* k : keys) known = known || a.arg == k;
-            if (!known) return bad("key expects enter, escape, tab, ctrl+a, ctrl+s, ctrl+z or ctrl+y");
-        } else if (a.verb != "quit" && a.verb != "crash") {
-            return bad("unknown action '" + a.verb + "' (click, click-world, type, key, wait, wait-sim, wait-agents, screenshot, fuzz, quit, crash)");
+            if (!known) return bad("key expects enter, escape, tab, home, t, p, f, ctrl+a, ctrl+s, ctrl+z or ctrl+y");
+        } else if (a.verb != "quit" && a.verb != "crash" && a.verb != "camera") {
+            return bad("unknown action '" + a.verb + "' (click, click-world, double-click-world, move-world, drag, wheel, "
+                       "type, key, wait, wait-sim, wait-agents, probe, probe-world, camera, screenshot, fuzz, quit, crash)");
         }
         mActions.push_back(std::move(a));
     }
@@ -91,8 +108,7 @@ std::string UiScript::takeScreenshot() {
     return s;
 }
 
-void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items,
-                    const std::function<bool(float, float, float*, float*)>& project, long long simFrame,
+void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items, const ScriptView& view, long long simFrame,
                     long long runAgents) {
     if (!active()) return;
     // The script owns the mouse: the real pointer (or its absence under Xvfb) is ignored.
@@ -101,6 +117,7 @@ void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items,
     for (int k : kKeys) io.KeysDown[k] = false;
     for (int k : kFuzzKeys) io.KeysDown[k] = false;
     io.KeyCtrl = false;
+    io.KeyShift = false;
     if (mNext >= mActions.size()) {
         mDone = true;
         return;
@@ -122,7 +139,7 @@ void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items,
                     return;
                 }
                 x = it->second.first, y = it->second.second;
-            } else if (!project(a.x, a.y, &x, &y)) {
+            } else if (!view.project(a.x, a.y, &x, &y)) {
                 fail(a, "the floor point is not in the view");
                 return;
             }
@@ -135,6 +152,53 @@ void UiScript::feed(ImGuiIO& io, const ui::ItemRects& items,
         } else if (++mPhase > 3) {
             next();
         }
+    } else if (a.verb == "double-click-world") {
+        // Move, press, release, press, release. ImGui tells a double-click by the time
+        // between the presses: stretched for the second one, so a slow frame cannot split it.
+        if (mPhase == 0) {
+            float x = 0, y = 0;
+            if (!view.project(a.x, a.y, &x, &y)) return fail(a, "the floor point is not in the view");
+            mMouseX = x, mMouseY = y;
+            io.MousePos = ImVec2(x, y);
+            mDoubleClickTime = io.MouseDoubleClickTime;
+        }
+        if (mPhase == 3) io.MouseDoubleClickTime = 1e9f;
+        if (mPhase == 4) io.MouseDoubleClickTime = mDoubleClickTime;
+        io.MouseDown[0] = mPhase == 1 || mPhase == 3;
+        if (++mPhase > 5) next();
+    } else if (a.verb == "move-world") {
+        float x = 0, y = 0;
+        if (!view.project(a.x, a.y, &x, &y)) return fail(a, "the floor point is not in the view");
+        mMouseX = x, mMouseY = y;
+        io.MousePos = ImVec2(x, y);
+        if (++mPhase > 2) next();
+    } else if (a.verb == "drag") {
+        // Frame 0: move to the start; 1: press; 2..kDragMoves+1: move; then release.
+        const float t = std::clamp(float(mPhase - 1) / kDragMoves, 0.0f, 1.0f);
+        mMouseX = a.x + (a.x1 - a.x) * t, mMouseY = a.y + (a.y1 - a.y) * t;
+        io.MousePos = ImVec2(mMouseX, mMouseY);
+        io.MouseDown[a.button] = mPhase >= 1 && mPhase <= kDragMoves + 1;
+        io.KeyShift = a.shift;
+        if (++mPhase > kDragMoves + 3) next();
+    } else if (a.verb == "wheel") {
+        mMouseX = a.x, mMouseY = a.y;
+        io.MousePos = ImVec2(a.x, a.y);
+        if (mPhase == 1) io.MouseWheel += a.x1;
+        if (++mPhase > 2) next();
+    } else if (a.verb == "probe" || a.verb == "probe-world") {
+        // A window point to the floor, or a floor point to the window.
+        const bool toFloor = a.verb == "probe";
+        float u = 0, v = 0;
+        const bool ok = toFloor ? view.unproject(a.x, a.y, &u, &v) : view.project(a.x, a.y, &u, &v);
+        std::printf("crowdsim gui: %s %.2f %.2f: ", a.verb.c_str(), a.x, a.y);
+        if (ok) std::printf("%s %.3f %.3f\n", toFloor ? "floor" : "window", u, v);
+        else std::printf("%s\n", toFloor ? "no floor" : "off screen");
+        std::fflush(stdout);
+        next();
+    } else if (a.verb == "camera") {
+        std::printf("crowdsim gui: camera: %s\n", view.describe().c_str());
+        std::fflush(stdout);
+        next();
     } else if (a.verb == "type") {
         io.AddInputCharactersUTF8(a.arg.c_str());
         next();
@@ -225,7 +289,7 @@ UiScript::Gesture UiScript::randomGesture(const ui::ItemRects& items, const ImGu
         g.kind = Gesture::Type, g.text = texts[r() % (sizeof texts / sizeof *texts)];
     } else {
         static const char* keys[] = {"enter", "escape", "tab", "ctrl+a", "ctrl+s", "ctrl+z", "ctrl+y", "ctrl+z",
-                                     "space", "period", "t", "f", "ctrl+o"};
+                                     "space", "period", "t", "f", "p", "home", "ctrl+o"};
         g.kind = Gesture::Key, g.text = keys[r() % (sizeof keys / sizeof *keys)];
     }
     return g;
@@ -283,7 +347,7 @@ bool UiScript::fuzz(ImGuiIO& io, const ui::ItemRects& items, const Action& a) {
             const std::string k = ctrl ? g.text.substr(5) : g.text;
             io.KeyCtrl = ctrl;
             const int code = k == "enter" ? key::kEnter : k == "escape" ? key::kEscape : k == "tab" ? key::kTab
-                           : k == "space" ? key::kSpace : k == "period" ? key::kPeriod
+                           : k == "space" ? key::kSpace : k == "period" ? key::kPeriod : k == "home" ? key::kHome
                            : std::toupper((unsigned char)k[0]);
             io.KeysDown[code] = true;
         }

@@ -4,8 +4,18 @@
 //
 //   click NAME          click the widget recorded under NAME (ui::ItemRects)
 //   click-world X Y     click the floor point (X, Y) [m] in the 3D view
+//   double-click-world X Y  double-click it
+//   move-world X Y      move the mouse over it (no button)
+//   drag X0 Y0 X1 Y1 [shift|middle|right]
+//                       drag with the left button (or the middle or right one, or with
+//                       shift held) from window point (X0, Y0) to (X1, Y1) [window units]
+//                       in 8 mouse moves
+//   wheel X Y N         turn the wheel N notches (positive: away, zooms in) over (X, Y)
+//   probe X Y           print the floor point under window point (X, Y)
+//   probe-world X Y     print where the floor point (X, Y) [m] is in the window
+//   camera              print the camera (mode, target, distance) and the free part of the window
 //   type TEXT           type TEXT into the focused widget
-//   key KEY             press enter, escape, tab, ctrl+a, ctrl+s, ctrl+z or ctrl+y
+//   key KEY             press enter, escape, tab, home, t, p, f, ctrl+a, ctrl+s, ctrl+z or ctrl+y
 //   wait N              let N UI frames pass
 //   wait-sim N          wait until the simulation reaches frame N
 //   wait-agents N       wait until the shown run has N agents (an edit or a new scene reached it)
@@ -40,16 +50,24 @@ struct ItemRects;
 
 namespace crowd::app {
 
+/// What a script asks of the viewport's camera, as of this UI frame.
+struct ScriptView {
+    /// A floor point [m] to window units; false when it is off screen.
+    std::function<bool(float, float, float*, float*)> project;
+    /// A window point to the floor point under it [m]; false when it misses the floor.
+    std::function<bool(float, float, float*, float*)> unproject;
+    /// The camera and the free part of the window, on one line.
+    std::function<std::string()> describe;
+};
+
 class UiScript {
 public:
     /// Reads the script; false with `error` naming the file, line and problem.
     bool load(const std::string& path, std::string* error);
     bool active() const { return mLoaded && !mDone; }
     /// Feeds this UI frame's input; call after the platform backend's NewFrame and before
-    /// ImGui::NewFrame. `project` maps a floor point [m] to window pixels (false: off screen).
-    void feed(ImGuiIO& io, const ui::ItemRects& items,
-              const std::function<bool(float, float, float*, float*)>& project, long long simFrame,
-              long long runAgents);
+    /// ImGui::NewFrame.
+    void feed(ImGuiIO& io, const ui::ItemRects& items, const ScriptView& view, long long simFrame, long long runAgents);
     /// A screenshot the script asks for now (empty: none); cleared by the call.
     std::string takeScreenshot();
     bool quit() const { return mQuit; }
@@ -62,6 +80,9 @@ private:
     struct Action {
         std::string verb, arg;
         float x = 0, y = 0;
+        float x1 = 0, y1 = 0; ///< drag: where it ends.
+        int button = 0;       ///< drag: ImGuiMouseButton.
+        bool shift = false;   ///< drag: with shift held.
         int n = 0;
         int line = 0;
         uint64_t seed = 0; ///< fuzz: its random sequence.
@@ -86,6 +107,7 @@ private:
     int mPhase = 0;
     int mWaited = 0;
     float mMouseX = -1, mMouseY = -1;
+    float mDoubleClickTime = 0.3f; ///< ImGui's, while a double-click stretches it [s].
     bool mLoaded = false, mDone = false, mQuit = false;
     std::string mScreenshot, mError;
 };

@@ -160,6 +160,7 @@ void toolButtons(EditorState& ed) {
         {Tool::AddObstacle, "+Obstacle", "tool/obstacle", "click to place a 1 m box"},
         {Tool::AddObject, "+Object", "tool/object", "click near a wall to hang an object on it"},
         {Tool::DrawWall, "Wall", "tool/wall", "click points; Enter or right-click ends, Esc cancels"},
+        {Tool::Measure, "Measure", "tool/measure", "click two floor points: their distance, in the status line"},
     };
     const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
     const ImGuiStyle& style = ImGui::GetStyle();
@@ -167,7 +168,7 @@ void toolButtons(EditorState& ed) {
         const T& t = tools[k];
         const bool on = ed.tool == t.tool;
         if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.2f, 0.5f, 0.8f, 1));
-        if (ImGui::SmallButton(t.label)) ed.tool = t.tool, ed.wallDraft.clear();
+        if (ImGui::SmallButton(t.label)) ed.tool = t.tool, ed.wallDraft.clear(), ed.measure.clear();
         ed.items.note(t.name);
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", t.help);
         if (on) ImGui::PopStyleColor();
@@ -176,6 +177,23 @@ void toolButtons(EditorState& ed) {
             const float next = ImGui::CalcTextSize(tools[k + 1].label).x + style.FramePadding.x * 2;
             if (ImGui::GetItemRectMax().x + style.ItemSpacing.x + next < right) ImGui::SameLine();
         }
+    }
+    // Snapping of the tools' points.
+    struct S {
+        float step;
+        const char* label;
+        const char* name;
+    };
+    static const S snaps[] = {{0, "off", "snap/off"}, {0.1f, "0.1", "snap/0.1"}, {0.5f, "0.5", "snap/0.5"}, {1, "1 m", "snap/1"}};
+    ImGui::TextUnformatted("snap:");
+    for (const S& sn : snaps) {
+        ImGui::SameLine();
+        const bool on = ed.snap == sn.step;
+        if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.2f, 0.5f, 0.8f, 1));
+        if (ImGui::SmallButton(sn.label)) ed.snap = sn.step;
+        ed.items.note(sn.name);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("the tools' points snap to a %s grid", sn.step > 0 ? sn.label : "no");
+        if (on) ImGui::PopStyleColor();
     }
 }
 
@@ -592,6 +610,11 @@ void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* 
 bool editorViewport(EditorState& ed, UiState& ui, Vec2 g, int hoveredAgent, bool pressed, bool down, bool released) {
     const std::shared_ptr<const Scenario> held = ed.doc.currentShared(); // an edit below may replace it
     const Scenario& sc = *held;
+    g = sim::edit::snapToGrid(g, ed.snap);
+    // What the tools place stays inside the bounds: a point just past the edge would make the
+    // whole scene invalid (the run would then get no edit at all until it is fixed).
+    if (ed.tool != Tool::Select && ed.tool != Tool::Measure) g = sim::edit::clampToRect(g, sc.bounds);
+    ed.cursor = g, ed.cursorOnFloor = true;
     switch (ed.tool) {
     case Tool::Select:
         return false;
@@ -694,8 +717,28 @@ bool editorViewport(EditorState& ed, UiState& ui, Vec2 g, int hoveredAgent, bool
             ed.wallDraft.clear();
             return true;
         }
-        if (pressed) ed.wallDraft.push_back(g);
+        if (pressed) {
+            // Refused at the click, with one message, rather than stored and flagged later.
+            if (const std::string why = sim::edit::wallPointProblem(sc, ed.wallDraft, g); !why.empty())
+                ui.message(1, "wall point not added: " + why);
+            else
+                ed.wallDraft.push_back(g);
+        }
         return pressed || !ed.wallDraft.empty();
+    }
+    case Tool::Measure: {
+        if (!pressed) return false;
+        if (ed.measure.size() != 1) {
+            ed.measure.assign(1, g);
+            return true;
+        }
+        ed.measure.push_back(g);
+        const Vec2 d = ed.measure[1] - ed.measure[0];
+        char text[160];
+        std::snprintf(text, sizeof text, "measured %.2f m from (%.2f, %.2f) to (%.2f, %.2f): dx %.2f m, dy %.2f m",
+                      sim::length(d), ed.measure[0].x, ed.measure[0].y, ed.measure[1].x, ed.measure[1].y, d.x, d.y);
+        ui.message(0, text);
+        return true;
     }
     }
     return false;

@@ -22,8 +22,9 @@ namespace crowd::ui {
 struct UiState;
 
 /// What a click in the viewport does. Select: the camera and agent picking as when watching;
-/// Move: drag agents, locations, obstacles, objects and wall points.
-enum class Tool : uint8_t { Select, Move, AddAgent, AddLocation, AddObstacle, AddObject, DrawWall };
+/// Move: drag agents, locations, obstacles, objects and wall points; Measure: the distance
+/// between two clicked floor points.
+enum class Tool : uint8_t { Select, Move, AddAgent, AddLocation, AddObstacle, AddObject, DrawWall, Measure };
 
 /// What the editor has selected (besides agents, which UiState::selected holds).
 enum class Pick : uint8_t { None, Location, Obstacle, Object, Wall };
@@ -50,6 +51,14 @@ struct EditorState {
     Pick pick = Pick::None;
     int pickIndex = -1;
     std::vector<sim::Vec2> wallDraft; ///< Points of the wall being drawn [m].
+    /// The grid the viewport tools' points snap to [m]: 0 (off), 0.1, 0.5 or 1.
+    float snap = 0;
+    /// The floor point under the mouse this UI frame as the tool would take it (snapped, and
+    /// clamped to the bounds for the tools that place things) [m]; valid when cursorOnFloor.
+    sim::Vec2 cursor;
+    bool cursorOnFloor = false;
+    /// The measure tool's points [m]: none, the first (measuring to the cursor), or both.
+    std::vector<sim::Vec2> measure;
     bool dragging = false;      ///< A viewport drag moves the picked thing.
     uint64_t dragKey = 0;       ///< Merge key of the current drag (one undo step).
 

@@ -104,7 +104,9 @@ struct UiState {
     int hovered = -1;
     int focusGroupAgent = -1;       ///< Set by Conversations: the viewport frames this agent.
     bool follow = false;            ///< Camera follows the selected agent.
-    bool topDown = false;
+    bool topDown = false;           ///< The camera looks straight down, north up (perspective).
+    bool planView = false;          ///< The 2D editing view: orthographic, straight down, north up, with a metric grid.
+    bool frameRequested = false;    ///< Home or View > Frame the scene: the camera frames the whole scene.
     Overlays overlays;
     int colorBy = 0;                ///< 0 role, 1 state, 2 group.
     int conversationFilter = -1;    ///< Agent index, -1 all.

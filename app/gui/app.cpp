@@ -128,7 +128,6 @@ bool App::frame() {
         mPlayback ? mPlayback->at(int64_t(mUi->playback.frame)) : mRunner->snapshot();
     const Snapshot& snap = *snapPtr;
     ui::followEdits(snap, *mUi); // before anything reads an agent index
-    mCamera->keepFramed(snap.scenario->bounds);
     mMinds->update(*mRunner, *snap.scenario, *mUi);
     mAutomation->select(snap, mClock->frames(), *mUi);
     const WindowSize size = windowSize();
@@ -136,6 +135,9 @@ bool App::frame() {
         glfwWaitEvents();
         return true;
     }
+    // The camera centres its picture on the part of the window the panels leave free.
+    mCamera->setView(mPanels->viewArea(float(size.width), float(size.height)));
+    mCamera->keepFramed(snap.scenario->bounds);
     std::unique_lock<std::mutex> gl(mGlLock);
     beginImGuiFrame(snap, size);
     const Pointer pointer = mInput->mouse(size, *mCamera, *mEditor, *mUi);
@@ -177,8 +179,8 @@ void App::beginImGuiFrame(const Snapshot& snap, const WindowSize& size) {
 // The 3D view at this frame's resolution (`scale`), and the tooltip of what the mouse is
 // over; false (with the status set) when its framebuffer cannot be made.
 bool App::drawView(const Snapshot& snap, const WindowSize& size, float* scale) {
-    const render::Camera camera = mCamera->camera(float(size.fbWidth) / float(size.fbHeight));
-    const render::RenderScene scene = mScene->build(snap, *mUi, *mEditor, camera.target[0], camera.target[1]);
+    const render::Camera camera = mCamera->camera();
+    const render::RenderScene scene = mScene->build(snap, *mUi, *mEditor, *mCamera);
     if (mOptions.smokePng.empty()) mViewScale->adapt(mClock->frameMs(), mClock->frames());
     *scale = mViewScale->scale();
     const int rw = std::max(1, int(std::lround(size.fbWidth * *scale)));
@@ -201,6 +203,7 @@ void App::drawPanels(const Snapshot& snap, const WindowSize& size) {
     mPanels->menuBar(*snap.scenario, *mEditor, *mUi, *mViewScale);
     if (!mPlayback) ViewportInput::shortcuts(snap, *mRunner, *mUi);
     mPanels->windows(snap, *mRunner, *mUi, *mEditor, float(size.width), float(size.height));
+    mPanels->viewReadout(*mEditor, *mUi, render::freeRect(mCamera->area()));
     ImGui::Render();
     mClock->lap(FrameClock::kPanels);
 }
@@ -342,6 +345,11 @@ void App::printExitReport() const {
     }
     const std::shared_ptr<const Snapshot> last = mRunner ? mRunner->snapshot() : nullptr;
     mClock->report(last ? last->agentCount() : size_t(0), last ? (long long)last->frame : 0LL, mViewScale->scale());
+    std::printf("crowdsim gui: camera: %s\n", mCamera->describe().c_str());
+    // The status line's latest messages, oldest first (what a user saw last).
+    const auto& messages = mUi->messages;
+    for (size_t i = messages.size() > 5 ? messages.size() - 5 : 0; i < messages.size(); ++i)
+        std::printf("crowdsim gui: message: %s\n", messages[i].second.c_str());
     const ui::EditorState& ed = *mEditor;
     std::printf("crowdsim gui: scene %s: %zu agents, %s\n", ed.doc.path().empty() ? "untitled" : ed.doc.path().c_str(),
                 ed.doc.current().agents.size(), ed.doc.dirty() ? "unsaved changes" : "saved");

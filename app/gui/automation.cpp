@@ -56,11 +56,20 @@ void Automation::select(const sim::Snapshot& snap, int uiFrame, ui::UiState& ui)
 void Automation::feed(const CameraControl& camera, const WindowSize& size, long long simFrame, long long runAgents,
                       ui::ItemRects& items) {
     if (!mScript.active()) return;
-    const render::Camera cam = camera.camera(float(size.fbWidth) / float(size.fbHeight));
-    mScript.feed(ImGui::GetIO(), items, [&](float x, float y, float* wx, float* wy) {
+    const render::Camera cam = camera.camera();
+    ScriptView view;
+    view.project = [&](float x, float y, float* wx, float* wy) {
         const float p[3] = {x, y, 0};
         return render::projectToWindow(cam, size.width, size.height, p, wx, wy);
-    }, simFrame, runAgents);
+    };
+    view.unproject = [&](float x, float y, float* wx, float* wy) {
+        sim::Vec2 g;
+        if (!render::floorUnderPixel(cam, size.width, size.height, x, y, &g)) return false;
+        *wx = g.x, *wy = g.y;
+        return true;
+    };
+    view.describe = [&] { return camera.describe(); };
+    mScript.feed(ImGui::GetIO(), items, view, simFrame, runAgents);
     items.centre.clear(); // recorded afresh by this frame's widgets
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "render/renderer.h"
 #include "sim/world/snapshot.h"
@@ -12,68 +13,92 @@
 namespace crowd::app {
 
 namespace {
-constexpr float kPi = 3.14159265358979f;
+// A press that moves less than this is a click, not a drag [window units].
+constexpr double kClickSlop = 3;
+// Zoom per wheel notch (10% nearer).
+constexpr float kWheelStep = 0.9f;
+// How near a double-click or a focused group brings the camera at most [m].
+constexpr float kFocusDistance = 15;
+} // namespace
+
+std::string CameraControl::describe() const {
+    const render::WindowRect f = render::freeRect(mArea);
+    const char* mode = mOrbit.mode == render::ViewMode::Plan ? "plan" : mOrbit.mode == render::ViewMode::TopDown ? "top-down" : "orbit";
+    char text[256];
+    std::snprintf(text, sizeof text, "%s view, target %.2f %.2f m, distance %.2f m, yaw %.1f, pitch %.1f; free part %.0f %.0f %.0f %.0f of %.0f x %.0f",
+                  mode, mOrbit.target.x, mOrbit.target.y, mOrbit.distance, mOrbit.yawDeg, mOrbit.pitchDeg, f.x, f.y, f.w, f.h,
+                  mArea.width, mArea.height);
+    return text;
 }
 
-render::Camera CameraControl::camera(float aspect) const {
-    render::Camera c;
-    const float p = mPitch * kPi / 180, y = mYaw * kPi / 180;
-    c.target[0] = mTx, c.target[1] = mTy, c.target[2] = 0;
-    c.eye[0] = mTx + mDistance * std::cos(p) * std::cos(y);
-    c.eye[1] = mTy + mDistance * std::cos(p) * std::sin(y);
-    c.eye[2] = mDistance * std::sin(p);
-    if (mPitch > 89.0f) c.up[0] = -std::sin(y), c.up[1] = std::cos(y), c.up[2] = 0; // top-down: north up
-    (void)aspect;
-    c.fovYDeg = 45;
-    c.farZ = std::max(500.0f, mDistance * 4);
-    return c;
+void CameraControl::setView(const render::ViewArea& area) {
+    mArea = area;
+    if (mFramePending) render::frameBounds(mOrbit, mArea, mFramed), mFramePending = false;
 }
 
 void CameraControl::frame(const sim::Rect& b) {
-    mTx = (b.min.x + b.max.x) / 2, mTy = (b.min.y + b.max.y) / 2;
-    mDistance = std::max(b.max.x - b.min.x, b.max.y - b.min.y) * 1.25f;
-    mFramed[0] = b.min.x, mFramed[1] = b.min.y, mFramed[2] = b.max.x, mFramed[3] = b.max.y;
+    mFramed = b;
+    mFramePending = true;
+    if (mArea.width > 1 && mArea.height > 1) setView(mArea);
 }
 
 void CameraControl::keepFramed(const sim::Rect& b) {
-    if (b.min.x != mFramed[0] || b.min.y != mFramed[1] || b.max.x != mFramed[2] || b.max.y != mFramed[3]) frame(b);
+    if (b.min.x != mFramed.min.x || b.min.y != mFramed.min.y || b.max.x != mFramed.max.x || b.max.y != mFramed.max.y)
+        frame(b);
 }
 
 bool CameraControl::mouse(double mx, double my, bool editorUsed, ui::UiState& ui) {
     const ImGuiIO& io = ImGui::GetIO();
     if (editorUsed) mDragging = false;
+    const float x = float(mx), y = float(my);
     if (!io.WantCaptureMouse && !editorUsed) {
-        if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) mDragging = true, mDragMoved = false, mDragX = mx, mDragY = my;
-        if (io.MouseWheel != 0) mDistance = std::clamp(mDistance * std::pow(0.9f, io.MouseWheel), 2.0f, 800.0f);
+        for (int b : {ImGuiMouseButton_Left, ImGuiMouseButton_Middle, ImGuiMouseButton_Right})
+            if (!mDragging && ImGui::IsMouseClicked(b)) {
+                mDragging = true, mDragMoved = false, mButton = b;
+                mDragX = mPressX = mx, mDragY = mPressY = my;
+                // Pans: shift, the middle or right button, or any drag in a straight-down view
+                // (which has no orbit).
+                mPanning = io.KeyShift || b != ImGuiMouseButton_Left || ui.topDown || ui.planView;
+            }
+        if (io.MouseWheel != 0) render::zoomAt(mOrbit, mArea, x, y, std::pow(kWheelStep, io.MouseWheel));
+        if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+            sim::Vec2 g;
+            if (render::floorUnderPixel(camera(), int(std::lround(mArea.width)), int(std::lround(mArea.height)), x, y, &g)) {
+                mOrbit.target = g;
+                mOrbit.distance = std::min(mOrbit.distance, kFocusDistance);
+                ui.follow = false;
+            }
+        }
     }
     if (!mDragging) return false;
-    const float dx = float(mx - mDragX), dy = float(my - mDragY);
-    if (std::abs(dx) + std::abs(dy) > 3) mDragMoved = true;
-    if (mDragMoved) {
-        if (io.KeyShift || ImGui::IsMouseDown(ImGuiMouseButton_Middle)) { // pan
-            const float k = mDistance * 0.0015f, y = mYaw * kPi / 180;
-            mTx += k * (dx * std::sin(y) + dy * std::cos(y));
-            mTy += k * (-dx * std::cos(y) + dy * std::sin(y));
+    if (std::abs(mx - mPressX) + std::abs(my - mPressY) > kClickSlop) mDragMoved = true;
+    if (mDragMoved && (mx != mDragX || my != mDragY)) {
+        if (mPanning) {
+            render::panUnderCursor(mOrbit, mArea, float(mDragX), float(mDragY), x, y);
             ui.follow = false;
-        } else if (!ui.topDown) { // orbit
-            mYaw -= dx * 0.3f;
-            mPitch = std::clamp(mPitch + dy * 0.3f, 5.0f, 89.0f);
+        } else {
+            mOrbit.yawDeg -= float(mx - mDragX) * 0.3f;
+            mOrbit.pitchDeg = std::clamp(mOrbit.pitchDeg + float(my - mDragY) * 0.3f, 5.0f, 89.0f);
         }
         mDragX = mx, mDragY = my;
     }
-    if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) return false;
+    if (ImGui::IsMouseDown(mButton)) return false;
     mDragging = false;
-    return !mDragMoved;
+    return !mDragMoved && mButton == ImGuiMouseButton_Left;
 }
 
 void CameraControl::track(const sim::Snapshot& snap, ui::UiState& ui) {
-    if (ui.topDown) mPitch = 89.9f;
-    else if (mPitch > 89.0f) mPitch = 60;
+    mOrbit.mode = ui.planView ? render::ViewMode::Plan : ui.topDown ? render::ViewMode::TopDown : render::ViewMode::Orbit;
+    if (ui.frameRequested) {
+        render::frameBounds(mOrbit, mArea, snap.scenario->bounds);
+        ui.frameRequested = false;
+        ui.follow = false;
+    }
     if (ui.follow && ui.selected >= 0 && ui.selected < int(snap.agentCount()))
-        mTx = snap.pos[ui.selected].x, mTy = snap.pos[ui.selected].y;
+        mOrbit.target = {snap.pos[ui.selected].x, snap.pos[ui.selected].y};
     if (ui.focusGroupAgent >= 0 && ui.focusGroupAgent < int(snap.agentCount())) {
-        mTx = snap.pos[ui.focusGroupAgent].x, mTy = snap.pos[ui.focusGroupAgent].y;
-        mDistance = std::min(mDistance, 15.0f);
+        mOrbit.target = {snap.pos[ui.focusGroupAgent].x, snap.pos[ui.focusGroupAgent].y};
+        mOrbit.distance = std::min(mOrbit.distance, kFocusDistance);
         ui.focusGroupAgent = -1;
     }
 }

@@ -19,9 +19,10 @@ Pointer ViewportInput::mouse(const WindowSize& size, CameraControl& camera, ui::
     p.x = known ? double(io.MousePos.x) : -1, p.y = known ? double(io.MousePos.y) : -1;
     p.px = int(p.x * size.scaleX()), p.py = size.fbHeight - 1 - int(p.y * size.scaleY());
     // The editor's viewport tools come first; what they use, the camera ignores.
+    ed.cursorOnFloor = false; // until the editor's tools see the floor under the mouse
     if (!io.WantCaptureMouse || ed.dragging) {
         sim::Vec2 ground;
-        const render::Camera cam = camera.camera(float(size.fbWidth) / float(size.fbHeight));
+        const render::Camera cam = camera.camera();
         if (known && render::floorUnderPixel(cam, size.width, size.height, float(p.x), float(p.y), &ground))
             p.editorUsed = ui::editorViewport(ed, ui, ground, ui.hovered, ImGui::IsMouseClicked(ImGuiMouseButton_Left),
                                               ImGui::IsMouseDown(ImGuiMouseButton_Left),
@@ -34,7 +35,9 @@ Pointer ViewportInput::mouse(const WindowSize& size, CameraControl& camera, ui::
 void ViewportInput::shortcuts(const sim::Snapshot& snap, sim::SimRunner& runner, ui::UiState& ui) {
     if (ImGui::GetIO().WantCaptureKeyboard) return;
     if (ImGui::IsKeyPressed(key::kSpace)) snap.status.playing ? runner.pause() : runner.play();
-    if (ImGui::IsKeyPressed(key::kT)) ui.topDown = !ui.topDown;
+    if (ImGui::IsKeyPressed(key::kT)) ui.topDown = !ui.topDown, ui.planView = false;
+    if (ImGui::IsKeyPressed(key::kP)) ui.planView = !ui.planView, ui.topDown = false;
+    if (ImGui::IsKeyPressed(key::kHome)) ui.frameRequested = true;
     if (ImGui::IsKeyPressed(key::kF)) ui.follow = !ui.follow;
     if (ImGui::IsKeyPressed(key::kPeriod)) runner.stepFrames(1);
 }

@@ -1,8 +1,9 @@
 // What the user's mouse and keys do outside the panels: on the viewport the editor's tools
 // have the mouse first, then the camera; a click picks the agent under the mouse from the
-// 3D view's ID attachment, and hovering shows it; Space, T, F and "." are the run's and the
-// camera's shortcuts. ImGui's input, not GLFW's: a UI script drives both the panels and the
-// viewport. Thread rule: main thread only.
+// 3D view's ID attachment, and hovering shows it; Space, T (top-down), P (plan view), F
+// (follow), Home (frame the scene) and "." are the run's and the camera's shortcuts.
+// ImGui's input, not GLFW's: a UI script drives both the panels and the viewport. Thread
+// rule: main thread only.
 #pragma once
 
 #include "app/gui/window_size.h"

@@ -14,9 +14,10 @@ namespace crowd::app::key {
 inline constexpr int kSpace = 32;   ///< GLFW_KEY_SPACE
 inline constexpr int kPeriod = 46;  ///< GLFW_KEY_PERIOD
 // GLFW codes a letter key by its upper-case ASCII code.
-inline constexpr int kA = 'A', kF = 'F', kS = 'S', kT = 'T', kY = 'Y', kZ = 'Z';
+inline constexpr int kA = 'A', kF = 'F', kP = 'P', kS = 'S', kT = 'T', kY = 'Y', kZ = 'Z';
 inline constexpr int kEscape = 256; ///< GLFW_KEY_ESCAPE
 inline constexpr int kEnter = 257;  ///< GLFW_KEY_ENTER
 inline constexpr int kTab = 258;    ///< GLFW_KEY_TAB
+inline constexpr int kHome = 268;   ///< GLFW_KEY_HOME
 
 } // namespace crowd::app::key

@@ -13,6 +13,10 @@ namespace crowd::app {
 
 using namespace crowd::sim;
 
+namespace {
+constexpr float kStatusHeight = 28; // the status line's [window units]
+}
+
 void PanelsHost::tooltip(const Snapshot& snap, const ui::UiState& ui) const {
     if (ImGui::GetIO().WantCaptureMouse || ui.hovered < 0 || ui.hovered >= int(snap.agentCount())) return;
     // What the mouse was over in the last picked frame.
@@ -25,10 +29,11 @@ void PanelsHost::tooltip(const Snapshot& snap, const ui::UiState& ui) const {
 
 void PanelsHost::menuBar(const Scenario& sc, ui::EditorState& ed, ui::UiState& ui, ViewScale& scale) {
     if (!ImGui::BeginMainMenuBar()) return;
+    mMenuHeight = ImGui::GetWindowSize().y;
     ui::editorMenus(ed, ui);
     editorMenu(ed);
     windowsMenu(ed);
-    viewMenu(ui, scale);
+    viewMenu(ui, scale, ed.items);
     ImGui::TextDisabled("   %s: %s", sc.name.c_str(), sc.description.c_str());
     ImGui::EndMainMenuBar();
 }
@@ -68,9 +73,23 @@ void PanelsHost::windowsMenu(ui::EditorState& ed) {
     ImGui::EndMenu();
 }
 
-void PanelsHost::viewMenu(ui::UiState& ui, ViewScale& scale) {
-    if (!ImGui::BeginMenu("View")) return;
-    ImGui::MenuItem("top-down", "T", &ui.topDown);
+render::ViewArea PanelsHost::viewArea(float W, float H) const {
+    render::ViewArea a;
+    a.width = W, a.height = H;
+    a.free = {0, mMenuHeight, W, std::max(1.0f, H - mMenuHeight - kStatusHeight)};
+    return a;
+}
+
+void PanelsHost::viewMenu(ui::UiState& ui, ViewScale& scale, ui::ItemRects& items) {
+    const bool open = ImGui::BeginMenu("View");
+    items.note("menu/view");
+    if (!open) return;
+    if (ImGui::MenuItem("frame the whole scene", "Home")) ui.frameRequested = true;
+    items.note("view/frame");
+    if (ImGui::MenuItem("top-down", "T", &ui.topDown)) ui.planView = false;
+    items.note("view/top-down");
+    if (ImGui::MenuItem("plan view (2D, metric grid)", "P", &ui.planView)) ui.topDown = false;
+    items.note("view/plan");
     ImGui::MenuItem("follow selected agent", "F", &ui.follow);
     ImGui::Separator();
     ImGui::MenuItem("paths", nullptr, &ui.overlays.paths);
@@ -151,9 +170,29 @@ void PanelsHost::editorWindows(const Snapshot& snap, SimRunner& runner, ui::UiSt
     if (ed.showEvents) ui::eventsPanel(ed, snap, runner, ui, &ed.showEvents);
 }
 
+void PanelsHost::viewReadout(const ui::EditorState& ed, const ui::UiState& ui, const render::WindowRect& free) {
+    if (!ui.planView && ed.tool == ui::Tool::Select) return;
+    ImGui::SetNextWindowPos(ImVec2(free.x + free.w - 8, free.y + free.h - 8), ImGuiCond_Always, ImVec2(1, 1));
+    ImGui::SetNextWindowBgAlpha(0.85f);
+    ImGui::Begin("##readout", nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_AlwaysAutoResize |
+                     ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+    if (ed.cursorOnFloor) ImGui::Text("x %7.2f m   y %7.2f m", ed.cursor.x, ed.cursor.y);
+    else ImGui::TextDisabled("x -   y -");
+    ImGui::SameLine();
+    if (ed.snap > 0) ImGui::TextDisabled("   snap %.1f m", ed.snap);
+    else ImGui::TextDisabled("   no snap");
+    if (ed.tool == ui::Tool::Measure && !ed.measure.empty()) {
+        const sim::Vec2 b = ed.measure.size() > 1 ? ed.measure[1] : ed.cursorOnFloor ? ed.cursor : ed.measure[0];
+        const sim::Vec2 d = b - ed.measure[0];
+        ImGui::Text("measure %.2f m  (dx %.2f, dy %.2f)", sim::length(d), d.x, d.y);
+    }
+    ImGui::End();
+}
+
 void PanelsHost::statusLine(const Snapshot& snap, ui::UiState& ui, float W, float H) {
-    ImGui::SetNextWindowPos(ImVec2(0, H - 28));
-    ImGui::SetNextWindowSize(ImVec2(W, 28));
+    ImGui::SetNextWindowPos(ImVec2(0, H - kStatusHeight));
+    ImGui::SetNextWindowSize(ImVec2(W, kStatusHeight));
     ImGui::Begin("##status", nullptr,
                  ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                      ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);

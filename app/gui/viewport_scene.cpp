@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
+#include "app/gui/camera_control.h"
 #include "render/snapshot_scene.h"
+#include "sim/edit/edit.h"
 #include "ui/editor.h"
 #include "ui/panels.h"
 
@@ -39,7 +42,42 @@ void addRing(Vec2 c, float r, render::RenderScene& scene) {
     scene.lines.push_back(std::move(l));
 }
 
-// The editor's marks: the wall being drawn and the picked thing.
+// The plan view's metric grid over the part of the floor in view: fine lines every
+// render::gridStep, bold ones at the next coarser step, each a constant width on screen.
+void addGrid(const CameraControl& camera, const Scenario& sc, render::RenderScene& scene) {
+    const render::ViewArea& area = camera.area();
+    const render::WindowRect f = render::freeRect(area);
+    const render::Camera cam = camera.camera();
+    Rect seen{{1e30f, 1e30f}, {-1e30f, -1e30f}};
+    for (float x : {f.x, f.x + f.w})
+        for (float y : {f.y, f.y + f.h}) {
+            Vec2 g;
+            if (!render::floorUnderPixel(cam, int(std::lround(area.width)), int(std::lround(area.height)), x, y, &g)) return;
+            seen.min.x = std::min(seen.min.x, g.x), seen.min.y = std::min(seen.min.y, g.y);
+            seen.max.x = std::max(seen.max.x, g.x), seen.max.y = std::max(seen.max.y, g.y);
+        }
+    // The grid covers the scene's bounds and a margin of 5 m around them, where in view.
+    const Rect& b = sc.bounds;
+    const Rect r{{std::max(seen.min.x, b.min.x - 5), std::max(seen.min.y, b.min.y - 5)},
+                 {std::min(seen.max.x, b.max.x + 5), std::min(seen.max.y, b.max.y + 5)}};
+    if (r.min.x >= r.max.x || r.min.y >= r.max.y) return;
+    const float unit = render::metresPerUnit(camera.orbit(), area);
+    const float step = render::gridStep(unit), major = render::gridStep(unit, step / unit * 1.01f); // the next coarser step
+    auto line = [&](Vec2 a, Vec2 c, bool bold) {
+        render::SceneLine l;
+        l.points = {a, c};
+        l.width = unit * (bold ? 2.0f : 1.0f);
+        l.z = 0.01f;
+        l.color = bold ? render::Color{0.15f, 0.2f, 0.3f, 0.55f} : render::Color{0.2f, 0.25f, 0.35f, 0.3f};
+        scene.lines.push_back(std::move(l));
+    };
+    auto isMajor = [&](float v) { return std::abs(v / major - std::round(v / major)) < 1e-3f; };
+    for (float x = std::ceil(r.min.x / step) * step; x <= r.max.x; x += step) line({x, r.min.y}, {x, r.max.y}, isMajor(x));
+    for (float y = std::ceil(r.min.y / step) * step; y <= r.max.y; y += step) line({r.min.x, y}, {r.max.x, y}, isMajor(y));
+}
+
+// The editor's marks: the wall being drawn with its segment to the cursor, where the
+// placing tools would put a point, the measure tool's line, and the picked thing.
 void addEditorMarks(const ui::EditorState& ed, render::RenderScene& scene) {
     if (!ed.wallDraft.empty()) {
         render::SceneLine l;
@@ -48,6 +86,33 @@ void addEditorMarks(const ui::EditorState& ed, render::RenderScene& scene) {
         l.z = 0.05f;
         l.color = kEditorMark;
         scene.lines.push_back(std::move(l));
+        if (ed.cursorOnFloor && ed.tool == ui::Tool::DrawWall) {
+            render::SceneLine next;
+            next.points = {ed.wallDraft.back(), ed.cursor};
+            next.width = 0.06f;
+            next.z = 0.05f;
+            next.color = {1.0f, 0.95f, 0.6f, 0.8f};
+            scene.lines.push_back(std::move(next));
+        }
+    }
+    const bool placing = ed.tool != ui::Tool::Select && ed.tool != ui::Tool::Move;
+    if (placing && ed.cursorOnFloor) addRing(ed.cursor, 0.15f, scene);
+    if (!ed.measure.empty() && ed.tool == ui::Tool::Measure) {
+        const Vec2 a = ed.measure[0];
+        const Vec2 b = ed.measure.size() > 1 ? ed.measure[1] : ed.cursorOnFloor ? ed.cursor : a;
+        render::SceneLine l;
+        l.points = {a, b};
+        l.width = 0.05f;
+        l.z = 0.07f;
+        l.color = {0.2f, 0.9f, 1.0f, 0.95f};
+        scene.lines.push_back(std::move(l));
+        render::SceneText t;
+        t.x = (a.x + b.x) / 2, t.y = (a.y + b.y) / 2, t.z = 0.1f;
+        char text[32];
+        std::snprintf(text, sizeof text, "%.2f m", sim::length(b - a));
+        t.text = text;
+        t.emphasis = true;
+        scene.texts.push_back(std::move(t));
     }
     if (ed.pick == ui::Pick::None) return;
     const Scenario& doc = ed.doc.current();
@@ -92,7 +157,7 @@ ViewportScene::ViewportScene() : mTrails(std::make_unique<render::Trails>(150)) 
 ViewportScene::~ViewportScene() = default;
 
 render::RenderScene ViewportScene::build(const Snapshot& snap, const ui::UiState& ui, const ui::EditorState& ed,
-                                         float targetX, float targetY) {
+                                         const CameraControl& camera) {
     const Scenario& sc = *snap.scenario;
     // A rebuilt run (reset, new scene) starts its trails afresh; a point every 10 frames.
     // An edit that renumbers agents: their trails would be drawn behind others.
@@ -118,8 +183,9 @@ render::RenderScene ViewportScene::build(const Snapshot& snap, const ui::UiState
     so.env = sc.envMesh;
     render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
     if (ui.overlays.navmesh && snap.navPolygons) addNavmesh(snap, scene);
+    if (ui.planView) addGrid(camera, sc, scene);
     addEditorMarks(ed, scene);
-    render::orderTextsForDeclutter(scene, targetX, targetY);
+    render::orderTextsForDeclutter(scene, camera.orbit().target.x, camera.orbit().target.y);
     return scene;
 }
 

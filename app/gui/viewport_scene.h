@@ -1,5 +1,6 @@
 // What the 3D view shows each UI frame: the snapshot's crowd with the overlays the View
-// menu (or --show) turns on, the navmesh, the editor's wall being drawn and the thing it
+// menu (or --show) turns on, the navmesh, the plan view's metric grid, the editor's wall
+// being drawn (with its segment to the cursor), the measure tool's line and the thing it
 // picked, and the texts in the order the renderer's decluttering keeps them. Thread rule:
 // main thread only.
 #pragma once
@@ -23,6 +24,8 @@ struct UiState;
 
 namespace crowd::app {
 
+class CameraControl;
+
 /// Turns on the overlays `show` names (--show: comma-separated, "none": none; empty: the
 /// defaults stay); an unknown name is a warning in the status line.
 void showOverlays(const std::string& show, ui::UiState& ui);
@@ -31,10 +34,9 @@ class ViewportScene {
 public:
     ViewportScene();
     ~ViewportScene();
-    /// The render scene of `snap`; texts nearest the camera's target (`targetX`, `targetY`
-    /// [m]) come first.
+    /// The render scene of `snap` seen by `camera`; texts nearest its target come first.
     render::RenderScene build(const sim::Snapshot& snap, const ui::UiState& ui, const ui::EditorState& ed,
-                              float targetX, float targetY);
+                              const CameraControl& camera);
 
 private:
     std::unique_ptr<render::Trails> mTrails;

@@ -20,6 +20,7 @@
 #include "sim/scenario/scenario.h"
 #include "tests/llm/fake_server.h"
 
+#include "tests/app/xvfb.h"
 #include "tests/shell.h"
 namespace fs = std::filesystem;
 
@@ -68,16 +69,6 @@ Run scripted(const fs::path& dir, const std::string& scene, const std::string& s
                  std::string(CROWD_SOURCE_DIR) + "/scenarios/" + scene + " --size 1600x900 --script " +
                  file.string() + " " + flags);
 }
-
-// Closes the watching panels that stand over the hall, so floor clicks reach the viewport.
-const char* kClearView = R"(wait 10
-click menu/windows
-click windows/conversations
-click menu/windows
-click windows/metrics
-click menu/windows
-click windows/agent
-)";
 
 // The museum run headless for 1200 frames (past the painting's fall at 799) into dir/rec.
 fs::path recordMuseum(const fs::path& dir) {
@@ -199,7 +190,7 @@ TEST_CASE("under Xvfb: the LLM window's settings start a mind on the running sce
     opt.requireKey = key;
     crowd::test::FakeLlmServer server(opt);
     const fs::path dir = tempDir("llm-settings");
-    const std::string script = std::string(kClearView) + "click menu/windows\nclick windows/llm\nwait 5\nclick llm/settings\nwait 5\n"
+    const std::string script = std::string(crowd::test::kClearView) + "click menu/windows\nclick windows/llm\nwait 5\nclick llm/settings\nwait 5\n"
                                "click llm/endpoints\nkey ctrl+a\ntype " + server.baseUrl() + "\n"
                                "click llm/dialog-model\nkey ctrl+a\ntype fake-model\n"
                                "click llm/movement-model\nkey ctrl+a\ntype fake-model\n"
@@ -274,7 +265,7 @@ TEST_CASE("without a display the app says so and runs the scene headless") {
 TEST_CASE("under Xvfb: the editor places an agent, edits a friendship, saves and reloads") {
     const fs::path dir = tempDir("editor");
     const fs::path saved = dir / "edited fair.json";
-    const std::string script = std::string(kClearView) + R"(click menu/editor
+    const std::string script = std::string(crowd::test::kClearView) + R"(click menu/editor
 click editor/people
 click tool/agent
 click-world 18 9
@@ -335,7 +326,7 @@ quit
 // then plays to frame 150 and the session ends long before the scheduled fall at 799.
 TEST_CASE("under Xvfb: the museum's painting falls when injected from the events panel, before its frame") {
     const fs::path dir = tempDir("inject");
-    const std::string script = std::string(kClearView) + R"(click menu/editor
+    const std::string script = std::string(crowd::test::kClearView) + R"(click menu/editor
 click editor/events
 wait 5
 click events/marker 0
@@ -358,7 +349,7 @@ quit
 TEST_CASE("under Xvfb: a run in the app, with an injected event, is recorded and replays identically") {
     const fs::path dir = tempDir("record");
     const fs::path out = dir / "run";
-    const std::string script = std::string(kClearView) + R"(wait-sim 120
+    const std::string script = std::string(crowd::test::kClearView) + R"(wait-sim 120
 click menu/editor
 click editor/events
 wait 5

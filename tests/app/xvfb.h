@@ -15,6 +15,17 @@
 
 namespace crowd::test {
 
+/// A UI script's first lines: the watching panels that stand over the hall at start are
+/// closed, so floor clicks and gestures reach the viewport.
+inline constexpr const char* kClearView = R"(wait 10
+click menu/windows
+click windows/conversations
+click menu/windows
+click windows/metrics
+click menu/windows
+click windows/agent
+)";
+
 /// A fresh folder for one test.
 inline std::filesystem::path guiDir(const std::string& name) {
     namespace fs = std::filesystem;
