@@ -26,7 +26,7 @@ crowd_warnings(crowd_tests)
 target_compile_options(crowd_tests PRIVATE -Wno-restrict)
 
 # Each doctest test suite is its own ctest entry, so ctest's summary names what failed.
-set(CROWD_SUITES scenario scenarios edit navmesh steering world world_threads determinism validation app export perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui llm_protocol llm_untrusted llm_transport llm_replay llm_threads llm_engine install report ui_fuzz camera)
+set(CROWD_SUITES scenario scenarios edit navmesh steering world world_threads determinism validation app export perception grouping mind minds_system rule_brain paper_scenes runner render gltf assets gui llm_protocol llm_untrusted llm_transport llm_replay llm_threads llm_engine install report ui_fuzz camera layout)
 foreach(suite ${CROWD_SUITES})
   add_test(NAME ${suite} COMMAND crowd_tests --test-suite=${suite} --no-intro=true)
   set_tests_properties(${suite} PROPERTIES WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
