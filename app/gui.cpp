@@ -23,6 +23,7 @@
 #include "app/gui/keys.h"
 #include "app/gui/options.h"
 #include "sim/scenario/scenario.h"
+#include "ui/layout.h"
 #include "ui/panels.h"
 
 namespace crowd::app {
@@ -72,6 +73,10 @@ int runInWindow(GuiOptions o, std::shared_ptr<const Scenario> scenario) {
     // composite of the 3D view; it needs a lone colour buffer).
     glfwWindowHint(GLFW_DEPTH_BITS, 0);
     glfwWindowHint(GLFW_STENCIL_BITS, 0);
+    if (!o.sizeGiven && o.smokePng.empty() && o.script.empty()) { // the size the window had when the app last closed
+        const ui::Layout last = ui::loadLayout();
+        o.width = last.windowWidth, o.height = last.windowHeight;
+    }
     GLFWwindow* window = glfwCreateWindow(o.width, o.height, ("crowdsim - " + scenario->name).c_str(), nullptr, nullptr);
     if (!window) {
         glfwTerminate();

@@ -206,7 +206,7 @@ std::string at(const char* base, int i, const char* field = nullptr) {
 } // namespace
 
 void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* open) {
-    if (!ImGui::Begin("Environment", open)) {
+    if (!ImGui::Begin("Environment", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -416,7 +416,7 @@ void environmentPanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, b
 }
 
 void peoplePanel(EditorState& ed, const sim::Snapshot& snap, UiState& ui, bool* open) {
-    if (!ImGui::Begin("People", open)) {
+    if (!ImGui::Begin("People", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }

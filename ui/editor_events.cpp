@@ -446,7 +446,7 @@ void eventList(EditorState& ed, const sim::Scenario& sc, const sim::Snapshot& sn
 } // namespace
 
 void eventsPanel(EditorState& ed, const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, bool* open) {
-    if (!ImGui::Begin("Events", open)) {
+    if (!ImGui::Begin("Events", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }

@@ -302,7 +302,7 @@ void graphView(EditorState& ed, UiState& ui, const sim::Scenario& sc, const std:
 } // namespace
 
 void relationsPanel(EditorState& ed, UiState& ui, bool* open) {
-    if (!ImGui::Begin("Friendships", open)) {
+    if (!ImGui::Begin("Friendships", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -365,8 +365,8 @@ void relationsPanel(EditorState& ed, UiState& ui, bool* open) {
 // ---------------------------------------------------------------------------------------
 // Facts
 
-void factsPanel(EditorState& ed, UiState&, bool* open) {
-    if (!ImGui::Begin("Facts", open)) {
+void factsPanel(EditorState& ed, UiState& ui, bool* open) {
+    if (!ImGui::Begin("Facts", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }

@@ -149,7 +149,7 @@ void LogIndex::update(const sim::Snapshot& snap) {
 }
 
 void runControls(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open) {
-    if (!ImGui::Begin("Run", open)) {
+    if (!ImGui::Begin("Run", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -254,7 +254,7 @@ void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, 
         ImGui::EndPopup();
     }
     if (!pb.active) return;
-    if (!ImGui::Begin("Playback", open)) {
+    if (!ImGui::Begin("Playback", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -307,7 +307,7 @@ void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, 
 }
 
 void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open) {
-    if (!ImGui::Begin("Agent", open)) {
+    if (!ImGui::Begin("Agent", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -526,7 +526,7 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
 }
 
 void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
-    if (!ImGui::Begin("Conversations", open)) {
+    if (!ImGui::Begin("Conversations", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -576,8 +576,8 @@ void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
     ImGui::End();
 }
 
-void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
-    if (!ImGui::Begin("Metrics", open)) {
+void metricsPanel(const sim::Snapshot& snap, UiState& ui, bool* open) {
+    if (!ImGui::Begin("Metrics", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -638,7 +638,7 @@ void metricsPanel(const sim::Snapshot& snap, UiState&, bool* open) {
 }
 
 void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open) {
-    if (!ImGui::Begin("LLM", open)) {
+    if (!ImGui::Begin("LLM", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
@@ -675,8 +675,9 @@ void llmPanel(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* op
     ImGui::Separator();
     const bool settings = ImGui::CollapsingHeader("Settings");
     items.note("llm/settings");
-    if (settings && !ui.llmForm.shown) {
-        // Just opened: make room for the whole form, once (the user may shrink it again).
+    if (settings && !ui.llmForm.shown && !(ui.panelWindowFlags & ImGuiWindowFlags_NoResize)) {
+        // Just opened: make room for the whole form, once (the user may shrink it again; in a
+        // bar the bar sets its size).
         const ImVec2 size = ImGui::GetWindowSize();
         ImGui::SetWindowSize(ImVec2(std::max(size.x, 520.0f), std::max(size.y, 620.0f)));
     }

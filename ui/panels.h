@@ -107,6 +107,9 @@ struct UiState {
     bool topDown = false;           ///< The camera looks straight down, north up (perspective).
     bool planView = false;          ///< The 2D editing view: orthographic, straight down, north up, with a metric grid.
     bool frameRequested = false;    ///< Home or View > Frame the scene: the camera frames the whole scene.
+    /// ImGuiWindowFlags of the panel drawn next: a panel in one of the app's bars neither
+    /// moves nor resizes (the bar places it). Set by the app around each panel.
+    int panelWindowFlags = 0;
     Overlays overlays;
     int colorBy = 0;                ///< 0 role, 1 state, 2 group.
     int conversationFilter = -1;    ///< Agent index, -1 all.

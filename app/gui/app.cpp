@@ -96,7 +96,8 @@ void App::start(std::shared_ptr<const Scenario> scenario) {
     mImages = std::make_unique<InspectorImages>(mWindow, mGlLock, *mUi);
     mViewScale = std::make_unique<ViewScale>(mOptions.renderScale);
     mInput = std::make_unique<ViewportInput>();
-    mPanels = std::make_unique<PanelsHost>(mOptions.brain != "rule" && mOptions.brain != "none", !mOptions.smokePng.empty());
+    mPanels = std::make_unique<PanelsHost>(mOptions.brain != "rule" && mOptions.brain != "none", !mOptions.smokePng.empty(),
+                                           !mOptions.smokePng.empty() || !mOptions.script.empty());
     mClock = std::make_unique<FrameClock>();
     mClock->start();
     if (!mOptions.play.empty()) mUi->playback.openRequest = mOptions.play;
@@ -107,6 +108,11 @@ int App::run() {
         if (!frame()) break;
     printExitReport();
     mAutosave->discard(); // a clean exit: nothing to recover
+    if (mStatus == 0) { // the window's size and layout, for the next start
+        int w = 0, h = 0;
+        glfwGetWindowSize(mWindow, &w, &h);
+        mPanels->saveLayout(w, h, *mEditor);
+    }
     // Ending the run writes its folder's summary.json (the minds' views still run: the
     // runner goes first, as in the destructor).
     mRunner.reset();
@@ -136,7 +142,7 @@ bool App::frame() {
         return true;
     }
     // The camera centres its picture on the part of the window the panels leave free.
-    mCamera->setView(mPanels->viewArea(float(size.width), float(size.height)));
+    mCamera->setView(mPanels->viewArea(float(size.width), float(size.height), *mUi, *mEditor));
     mCamera->keepFramed(snap.scenario->bounds);
     std::unique_lock<std::mutex> gl(mGlLock);
     beginImGuiFrame(snap, size);

@@ -30,7 +30,7 @@ const CommandHelp& guiHelp() {
         "Opens the desktop app on a scene (default scenarios/club_fair.json) with its simulation running;\n"
         "without a display it runs the scene headless, like crowdsim run SCENARIO --frames 6000.",
         {{nullptr,
-          {{"--size WxH", "window size (320x240 .. 8192x8192)"},
+          {{"--size WxH", "window size (320x240 .. 8192x8192; default: its size when the app last closed, else 1600x900)"},
            {"--paused", "start paused"},
            {"--brain rule|none|llm|replay:RUN_DIR", "the agents' minds (default rule)"},
            {"--schedule lockstep|realtime", "wait for every answer at its tick, or walk on while requests are in flight"},
@@ -59,6 +59,7 @@ bool parseGuiOptions(int argc, char** argv, GuiOptions* out) {
         else if (args.flag("--quit-after")) o.quitAfter = double(args.integer("--quit-after", 1, 86400));
         else if (args.flag("--size")) {
             const std::string v = args.value("--size");
+            o.sizeGiven = true;
             if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
                 o.width > 8192 || o.height > 8192)
                 args.fail("--size expects WxH (320x240 .. 8192x8192), got '" + v + "'");

@@ -18,7 +18,8 @@ struct GuiOptions {
     int64_t smokeFrames = 200; ///< Scripted run: frames before the screenshot.
     int smokeAgent = -1;       ///< Agent id to select at start (smoke run: -1 selects the first mobile one).
     double quitAfter = 0;      ///< Scripted run: seconds of UI after which to quit (0: never).
-    int width = 1600, height = 900;
+    int width = 1600, height = 900;  ///< The window [window units].
+    bool sizeGiven = false;          ///< --size was given; else the window opens at its size of the last exit.
     double speed = 1.0;
     bool paused = false;
     std::string script;         ///< UI script to play (GUI tests).

@@ -2,7 +2,10 @@
 
 #include <imgui.h>
 
+#include <imgui_internal.h> // a panel's window by name: whether the user folded it
+
 #include <algorithm>
+#include <cstdio>
 
 #include "app/gui/timing.h"
 #include "sim/world/runner.h"
@@ -15,6 +18,24 @@ using namespace crowd::sim;
 
 namespace {
 constexpr float kStatusHeight = 28; // the status line's [window units]
+constexpr float kHandle = 14;       // a bar's handle strip [window units]
+// A panel in a bar stays where the bar puts it.
+constexpr int kBarPanel = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize;
+constexpr int kHandleWindow = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                              ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav;
+} // namespace
+
+PanelsHost::PanelsHost(bool showLlm, bool smoke, bool fixedLayout)
+    : mLayout(fixedLayout ? ui::Layout{} : ui::loadLayout()), mSmoke(smoke), mFixedLayout(fixedLayout) {
+    mLayout.llm = mLayout.llm || showLlm;
+}
+
+void PanelsHost::saveLayout(int width, int height, const ui::EditorState& ed) {
+    if (mFixedLayout) return;
+    mLayout.windowWidth = std::clamp(width, 320, 8192), mLayout.windowHeight = std::clamp(height, 240, 8192);
+    mLayout.environment = ed.showEnvironment, mLayout.people = ed.showPeople, mLayout.relations = ed.showRelations;
+    mLayout.facts = ed.showFacts, mLayout.events = ed.showEvents;
+    if (!ui::saveLayout(mLayout)) std::fprintf(stderr, "crowdsim gui: cannot write the window layout to %s\n", ui::layoutFile().c_str());
 }
 
 void PanelsHost::tooltip(const Snapshot& snap, const ui::UiState& ui) const {
@@ -33,7 +54,7 @@ void PanelsHost::menuBar(const Scenario& sc, ui::EditorState& ed, ui::UiState& u
     ui::editorMenus(ed, ui);
     editorMenu(ed);
     windowsMenu(ed);
-    viewMenu(ui, scale, ed.items);
+    viewMenu(ui, ed, scale, ed.items);
     ImGui::TextDisabled("   %s: %s", sc.name.c_str(), sc.description.c_str());
     ImGui::EndMainMenuBar();
 }
@@ -60,27 +81,35 @@ void PanelsHost::windowsMenu(ui::EditorState& ed) {
     const bool open = ImGui::BeginMenu("Windows");
     ed.items.note("menu/windows");
     if (!open) return;
-    ImGui::MenuItem("Run", nullptr, &mShowRun);
+    ImGui::MenuItem("Run", nullptr, &mLayout.run);
     ed.items.note("windows/run");
-    ImGui::MenuItem("Agent", nullptr, &mShowAgent);
+    ImGui::MenuItem("Agent (while one is selected)", nullptr, &mLayout.agent);
     ed.items.note("windows/agent");
-    ImGui::MenuItem("Conversations", nullptr, &mShowConversations);
+    ImGui::MenuItem("Conversations", nullptr, &mLayout.conversations);
     ed.items.note("windows/conversations");
-    ImGui::MenuItem("Metrics", nullptr, &mShowMetrics);
+    ImGui::MenuItem("Metrics", nullptr, &mLayout.metrics);
     ed.items.note("windows/metrics");
-    ImGui::MenuItem("LLM", nullptr, &mShowLlm);
+    ImGui::MenuItem("LLM", nullptr, &mLayout.llm);
     ed.items.note("windows/llm");
     ImGui::EndMenu();
 }
 
-render::ViewArea PanelsHost::viewArea(float W, float H) const {
+ui::Arrangement PanelsHost::arrangement(float W, float H, const ui::UiState& ui, const ui::EditorState& ed) const {
+    const bool left = ui.playback.active || mLayout.run || ed.showEnvironment || ed.showFacts;
+    const bool right = (mLayout.agent && ui.selected >= 0) || ed.showPeople || mLayout.llm;
+    const bool bottom = mLayout.conversations || mLayout.metrics || ed.showEvents || ed.showRelations;
+    return ui::arrange(mLayout, W, H, mMenuHeight, kStatusHeight, left, right, bottom);
+}
+
+render::ViewArea PanelsHost::viewArea(float W, float H, const ui::UiState& ui, const ui::EditorState& ed) const {
+    const ui::Box v = arrangement(W, H, ui, ed).view;
     render::ViewArea a;
     a.width = W, a.height = H;
-    a.free = {0, mMenuHeight, W, std::max(1.0f, H - mMenuHeight - kStatusHeight)};
+    a.free = {v.x, v.y, v.w, v.h};
     return a;
 }
 
-void PanelsHost::viewMenu(ui::UiState& ui, ViewScale& scale, ui::ItemRects& items) {
+void PanelsHost::viewMenu(ui::UiState& ui, ui::EditorState& ed, ViewScale& scale, ui::ItemRects& items) {
     const bool open = ImGui::BeginMenu("View");
     items.note("menu/view");
     if (!open) return;
@@ -91,6 +120,18 @@ void PanelsHost::viewMenu(ui::UiState& ui, ViewScale& scale, ui::ItemRects& item
     if (ImGui::MenuItem("plan view (2D, metric grid)", "P", &ui.planView)) ui.topDown = false;
     items.note("view/plan");
     ImGui::MenuItem("follow selected agent", "F", &ui.follow);
+    ImGui::Separator();
+    // The bars fold from here too (and with the arrows at their edges).
+    bool shown[3] = {!mLayout.left.collapsed, !mLayout.right.collapsed, !mLayout.bottom.collapsed};
+    if (ImGui::MenuItem("left bar", nullptr, &shown[0])) mLayout.left.collapsed = !shown[0];
+    if (ImGui::MenuItem("right bar", nullptr, &shown[1])) mLayout.right.collapsed = !shown[1];
+    if (ImGui::MenuItem("bottom bar", nullptr, &shown[2])) mLayout.bottom.collapsed = !shown[2];
+    if (ImGui::MenuItem("reset layout")) {
+        mLayout = ui::Layout{};
+        ed.showEnvironment = ed.showPeople = ed.showRelations = ed.showFacts = ed.showEvents = false;
+        ui.frameRequested = true; // the free part changed: show the scene in it
+    }
+    items.note("view/reset-layout");
     ImGui::Separator();
     ImGui::MenuItem("paths", nullptr, &ui.overlays.paths);
     ImGui::MenuItem("goals", nullptr, &ui.overlays.goals);
@@ -113,61 +154,108 @@ void PanelsHost::viewMenu(ui::UiState& ui, ViewScale& scale, ui::ItemRects& item
 
 void PanelsHost::windows(const Snapshot& snap, SimRunner& runner, ui::UiState& ui, ui::EditorState& ed, float W,
                          float H) {
-    watchWindows(snap, runner, ui, ed, W, H);
-    editorWindows(snap, runner, ui, ed, W, H);
+    if (!mEditorShown) { // the editor panels open at the last exit open again
+        ed.showEnvironment = mLayout.environment, ed.showPeople = mLayout.people, ed.showRelations = mLayout.relations;
+        ed.showFacts = mLayout.facts, ed.showEvents = mLayout.events;
+        mEditorShown = true;
+    }
+    if (mSmoke && ui.selected >= 0) mLayout.agent = true;
+    ui::ItemRects& items = ed.items;
+    std::vector<Slot> left, right, bottom;
+    // A played-back run has the playback timeline where the live run has its controls.
+    if (ui.playback.active) {
+        left.push_back({"Playback", [&] {
+                            bool open = true;
+                            ui::playbackControls(snap, ui, items, &open);
+                            if (!open) ui.playback.closeRequested = true;
+                        }});
+    } else if (mLayout.run) {
+        left.push_back({"Run", [&] { ui::runControls(snap, runner, ui, items, &mLayout.run); }});
+    }
+    if (ed.showEnvironment) left.push_back({"Environment", [&] { ui::environmentPanel(ed, snap, ui, &ed.showEnvironment); }});
+    if (ed.showFacts) left.push_back({"Facts", [&] { ui::factsPanel(ed, ui, &ed.showFacts); }});
+    if (mLayout.agent && ui.selected >= 0)
+        right.push_back({"Agent", [&] { ui::agentInspector(snap, runner, ui, items, &mLayout.agent); }});
+    if (ed.showPeople) right.push_back({"People", [&] { ui::peoplePanel(ed, snap, ui, &ed.showPeople); }});
+    if (mLayout.llm) right.push_back({"LLM", [&] { ui::llmPanel(snap, ui, items, &mLayout.llm); }});
+    if (mLayout.conversations) bottom.push_back({"Conversations", [&] { ui::conversations(snap, ui, &mLayout.conversations); }});
+    if (mLayout.metrics) bottom.push_back({"Metrics", [&] { ui::metricsPanel(snap, ui, &mLayout.metrics); }});
+    if (ed.showEvents) bottom.push_back({"Events", [&] { ui::eventsPanel(ed, snap, runner, ui, &ed.showEvents); }});
+    if (ed.showRelations) bottom.push_back({"Friendships", [&] { ui::relationsPanel(ed, ui, &ed.showRelations); }});
+    const ui::Arrangement a = arrangement(W, H, ui, ed);
+    bar(Side::Left, a.left, left, W, H, ui, items);
+    bar(Side::Right, a.right, right, W, H, ui, items);
+    bar(Side::Bottom, a.bottom, bottom, W, H, ui, items);
+    if (!ui.playback.active) ui::playbackControls(snap, ui, items, nullptr); // the Open run dialog only
     ui::editorDialogs(ed, ui);
     ui::editorSync(ed, runner);
     statusLine(snap, ui, W, H);
 }
 
-void PanelsHost::watchWindows(const Snapshot& snap, SimRunner& runner, ui::UiState& ui, ui::EditorState& ed, float W,
-                              float H) {
-    ImGui::SetNextWindowPos(ImVec2(8, 30), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(430, 250), ImGuiCond_FirstUseEver);
-    // A played-back run has the playback timeline where the live run has its controls.
-    if (ui.playback.active) {
-        bool open = true;
-        ui::playbackControls(snap, ui, ed.items, &open);
-        if (!open) ui.playback.closeRequested = true;
-    } else {
-        ui::playbackControls(snap, ui, ed.items, nullptr); // the Open run dialog only
-        if (mShowRun) ui::runControls(snap, runner, ui, ed.items, &mShowRun);
+void PanelsHost::bar(Side side, const ui::Box& box, const std::vector<Slot>& slots, float W, float H, ui::UiState& ui,
+                     ui::ItemRects& items) {
+    if (slots.empty()) return;
+    ui::Bar& b = side == Side::Left ? mLayout.left : side == Side::Right ? mLayout.right : mLayout.bottom;
+    const bool open = box.w > 0 && box.h > 0;
+    // The handle: inside the bar along its inner edge, or at the window's edge when folded.
+    ui::Box handle;
+    const float top = mMenuHeight, below = H - kStatusHeight;
+    if (side == Side::Left) handle = open ? ui::Box{box.x + box.w - kHandle, box.y, kHandle, box.h} : ui::Box{0, top, kHandle, 40};
+    else if (side == Side::Right) handle = open ? ui::Box{box.x, box.y, kHandle, box.h} : ui::Box{W - kHandle, top, kHandle, 40};
+    else handle = open ? ui::Box{box.x, box.y, box.w, kHandle} : ui::Box{W / 2 - 20, below - kHandle, 40, kHandle};
+    // The panels in what is left of the bar.
+    if (open) {
+        ui::Box p = box;
+        if (side == Side::Left) p.w -= kHandle;
+        else if (side == Side::Right) p.x += kHandle, p.w -= kHandle;
+        else p.y += kHandle, p.h -= kHandle;
+        std::vector<bool> folded;
+        for (const Slot& s : slots) {
+            const ImGuiWindow* w = ImGui::FindWindowByName(s.window);
+            folded.push_back(side != Side::Bottom && w && w->Collapsed);
+        }
+        const std::vector<float> sizes = ui::stack(side == Side::Bottom ? p.w : p.h, folded, ImGui::GetFrameHeight());
+        float at = side == Side::Bottom ? p.x : p.y;
+        for (size_t k = 0; k < slots.size(); ++k) {
+            if (side == Side::Bottom) ImGui::SetNextWindowPos(ImVec2(at, p.y)), ImGui::SetNextWindowSize(ImVec2(sizes[k], p.h));
+            else ImGui::SetNextWindowPos(ImVec2(p.x, at)), ImGui::SetNextWindowSize(ImVec2(p.w, sizes[k]));
+            at += sizes[k];
+            ui.panelWindowFlags = kBarPanel;
+            slots[k].draw();
+            ui.panelWindowFlags = 0;
+        }
     }
-    ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(440, H - 70), ImGuiCond_FirstUseEver);
-    if (mSmoke && ui.selected >= 0) mShowAgent = true;
-    if (mShowAgent) ui::agentInspector(snap, runner, ui, ed.items, &mShowAgent);
-    ImGui::SetNextWindowPos(ImVec2(8, H - 330), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(430, 290), ImGuiCond_FirstUseEver);
-    if (mShowConversations) ui::conversations(snap, ui, &mShowConversations);
-    ImGui::SetNextWindowPos(ImVec2(W - 800, H - 330), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(340, 290), ImGuiCond_FirstUseEver);
-    if (mShowMetrics) ui::metricsPanel(snap, ui, &mShowMetrics);
-    ImGui::SetNextWindowPos(ImVec2(440, 30), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(520, 260), ImGuiCond_FirstUseEver);
-    if (mShowLlm) ui::llmPanel(snap, ui, ed.items, &mShowLlm);
-}
-
-// Opened from the Editor menu. Their default places keep the middle of the hall free for
-// the viewport tools: the environment under Run on the left, people over the inspector's
-// place on the right.
-void PanelsHost::editorWindows(const Snapshot& snap, SimRunner& runner, ui::UiState& ui, ui::EditorState& ed, float W,
-                               float H) {
-    ImGui::SetNextWindowPos(ImVec2(8, 290), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(430, std::max(240.0f, H - 330)), ImGuiCond_FirstUseEver);
-    if (ed.showEnvironment) ui::environmentPanel(ed, snap, ui, &ed.showEnvironment);
-    ImGui::SetNextWindowPos(ImVec2(W - 448, 30), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(440, std::min(700.0f, H - 70)), ImGuiCond_FirstUseEver);
-    if (ed.showPeople) ui::peoplePanel(ed, snap, ui, &ed.showPeople);
-    ImGui::SetNextWindowPos(ImVec2(W / 2 - 330, 60), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(660, std::min(600.0f, H - 120)), ImGuiCond_FirstUseEver);
-    if (ed.showRelations) ui::relationsPanel(ed, ui, &ed.showRelations);
-    ImGui::SetNextWindowPos(ImVec2(W - 900, 30), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(440, 420), ImGuiCond_FirstUseEver);
-    if (ed.showFacts) ui::factsPanel(ed, ui, &ed.showFacts);
-    ImGui::SetNextWindowPos(ImVec2(W / 2 - 380, H - 360), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(760, 320), ImGuiCond_FirstUseEver);
-    if (ed.showEvents) ui::eventsPanel(ed, snap, runner, ui, &ed.showEvents);
+    const char* names[] = {"bar/left", "bar/right", "bar/bottom"};
+    const int which = int(side);
+    ImGui::SetNextWindowPos(ImVec2(handle.x, handle.y));
+    ImGui::SetNextWindowSize(ImVec2(handle.w, handle.h));
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowMinSize, ImVec2(1, 1));
+    ImGui::PushStyleVar(ImGuiStyleVar_FramePadding, ImVec2(0, 0));
+    const char* windows[] = {"##left bar", "##right bar", "##bottom bar"};
+    ImGui::Begin(windows[which], nullptr, kHandleWindow);
+    // The arrow points where the bar goes when it is clicked.
+    const ImGuiDir dir = side == Side::Left ? (open ? ImGuiDir_Left : ImGuiDir_Right)
+                       : side == Side::Right ? (open ? ImGuiDir_Right : ImGuiDir_Left)
+                                             : (open ? ImGuiDir_Down : ImGuiDir_Up);
+    if (ImGui::ArrowButton("fold", dir)) b.collapsed = !b.collapsed;
+    items.note(names[which]);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip(open ? "fold this bar away" : "show this bar");
+    if (open) {
+        // The rest of the strip drags the bar's size.
+        if (side == Side::Bottom) ImGui::SameLine();
+        const ImVec2 room = ImGui::GetContentRegionAvail();
+        ImGui::InvisibleButton("size", ImVec2(std::max(room.x, 1.0f), std::max(room.y, 1.0f)));
+        if (ImGui::IsItemHovered() || ImGui::IsItemActive())
+            ImGui::SetMouseCursor(side == Side::Bottom ? ImGuiMouseCursor_ResizeNS : ImGuiMouseCursor_ResizeEW);
+        if (ImGui::IsItemActive()) {
+            const ImVec2 d = ImGui::GetIO().MouseDelta;
+            b.size = std::clamp(b.size + (side == Side::Left ? d.x : side == Side::Right ? -d.x : -d.y), ui::kMinBar,
+                                side == Side::Bottom ? H : W);
+        }
+    }
+    ImGui::End();
+    ImGui::PopStyleVar(3);
 }
 
 void PanelsHost::viewReadout(const ui::EditorState& ed, const ui::UiState& ui, const render::WindowRect& free) {

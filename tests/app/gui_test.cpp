@@ -104,17 +104,18 @@ TEST_CASE("under Xvfb: club fair, select an agent, inspector, screenshot, clean 
     REQUIRE_MESSAGE(crowd::render::readPng(png.string(), img, &error), error);
     REQUIRE(img.width == 1280);
     REQUIRE(img.height == 720);
-    // The inspector stands at the right (its default place): ImGui's dark window body.
-    const double panel = share(img, 1280 - 430, 60, 1280 - 20, 400, [](int r, int g, int b) {
+    // The inspector stands in the right bar: ImGui's dark window body.
+    const double panel = share(img, 1280 - 400, 60, 1280 - 20, 400, [](int r, int g, int b) {
         return r < 60 && g < 60 && b < 70 && std::abs(r - g) < 12;
     });
-    // The scene fills the middle: the hall floor, agents and labels, many colours.
-    const double floor = share(img, 420, 200, 800, 560, [](int r, int g, int b) {
+    // The scene fills the part the bars leave (the middle third, above the bottom bar): the
+    // hall floor, agents and labels, many colours.
+    const double floor = share(img, 480, 90, 800, 370, [](int r, int g, int b) {
         return r > 120 && g > 110 && r < 235 && r > b + 8; // beige, not the bluish sky
     });
     std::set<int> colours;
-    for (int y = 200; y < 560; y += 3)
-        for (int x = 420; x < 800; x += 3) {
+    for (int y = 90; y < 370; y += 3)
+        for (int x = 480; x < 800; x += 3) {
             const uint8_t* p = &img.data[(size_t(y) * img.width + x) * img.channels];
             colours.insert((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3));
         }
@@ -154,7 +155,8 @@ TEST_CASE("under Xvfb: the club fair with an LLM that sees: deciding agents' ren
     // tall window, so the inspector's LLM section is on screen).
     const fs::path file = dir / "script.txt";
     {
-        std::ofstream(file) << "wait-sim 230\nclick agent/llm-exchanges\nwait 3\nclick agent/exchange\nwait 3\n"
+        // The LLM window closed: the inspector then has the right bar to itself.
+        std::ofstream(file) << "wait 5\nclick menu/windows\nclick windows/llm\nwait-sim 230\nclick agent/llm-exchanges\nwait 3\nclick agent/exchange\nwait 3\n"
                                "click agent/image-sent\nwait 10\nscreenshot " + (dir / "shot.png").string() + "\nquit\n";
     }
     const Run r = shell("cd " + dir.string() + " && OPENAI_BASE_URL=" + server.baseUrl() +
@@ -274,6 +276,8 @@ click menu/editor
 click editor/relations
 click relations/filter
 type 1
+wait 3
+drag 800 589 800 150
 wait 3
 click relations/cell 51 1
 wait 3

@@ -7,7 +7,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -43,6 +45,34 @@ inline std::filesystem::path copyScene(const std::filesystem::path& dir, const s
     const fs::path to = dir / "scenarios" / fs::path(relative).filename();
     fs::copy_file(fs::path(CROWD_SOURCE_DIR) / "scenarios" / relative, to, fs::copy_options::overwrite_existing);
     return to;
+}
+
+/// A "camera:" line of the app's output (CameraControl::describe), as numbers.
+struct CameraLine {
+    std::string mode;
+    float tx = 0, ty = 0, distance = 0;   ///< Target and distance [m].
+    float fx = 0, fy = 0, fw = 0, fh = 0; ///< The free part of the window [window units].
+    float width = 0, height = 0;          ///< The window [window units].
+};
+
+/// Every camera line of `out`, in order.
+inline std::vector<CameraLine> cameraLines(const std::string& out) {
+    std::vector<CameraLine> found;
+    std::istringstream in(out);
+    for (std::string line; std::getline(in, line);) {
+        const size_t at = line.find("camera: ");
+        if (at == std::string::npos) continue;
+        CameraLine c;
+        char mode[16] = {};
+        float yaw = 0, pitch = 0;
+        if (std::sscanf(line.c_str() + at,
+                        "camera: %15s view, target %f %f m, distance %f m, yaw %f, pitch %f; free part %f %f %f %f of %f x %f",
+                        mode, &c.tx, &c.ty, &c.distance, &yaw, &pitch, &c.fx, &c.fy, &c.fw, &c.fh, &c.width, &c.height) == 12) {
+            c.mode = mode;
+            found.push_back(c);
+        }
+    }
+    return found;
 }
 
 /// Runs `crowdsim gui SCENE --script` (the script's text) in `dir` under Xvfb at 1600x900.

@@ -30,30 +30,6 @@ std::vector<std::pair<float, float>> pairsAfter(const std::string& out, const st
     return found;
 }
 
-struct CameraLine {
-    std::string mode;
-    float tx = 0, ty = 0, distance = 0;
-    float fx = 0, fy = 0, fw = 0, fh = 0; // the free part [window units]
-};
-
-std::vector<CameraLine> cameraLines(const std::string& out) {
-    std::vector<CameraLine> found;
-    std::istringstream in(out);
-    for (std::string line; std::getline(in, line);) {
-        const size_t at = line.find("camera: ");
-        if (at == std::string::npos) continue;
-        CameraLine c;
-        char mode[16] = {};
-        float yaw, pitch, w, h;
-        if (std::sscanf(line.c_str() + at, "camera: %15s view, target %f %f m, distance %f m, yaw %f, pitch %f; free part %f %f %f %f of %f x %f",
-                        mode, &c.tx, &c.ty, &c.distance, &yaw, &pitch, &c.fx, &c.fy, &c.fw, &c.fh, &w, &h) == 12) {
-            c.mode = mode;
-            found.push_back(c);
-        }
-    }
-    return found;
-}
-
 } // namespace
 
 TEST_SUITE("gui") {
@@ -132,12 +108,12 @@ quit
     // The pans moved the view: the same window point shows another floor point.
     CHECK(std::abs(floor[4].first - floor[2].first) > 1);
     // Home frames the whole 40 x 24 m hall inside the part the panels leave free.
-    std::vector<CameraLine> cams = cameraLines(r.out);
+    std::vector<crowd::test::CameraLine> cams = crowd::test::cameraLines(r.out);
     REQUIRE(cams.size() >= 6);
     // Four notches: 0.9^4 of the distance the scene was framed at.
     CHECK(cams[0].distance == doctest::Approx(cams[1].distance * 0.6561f).epsilon(0.01));
     cams.erase(cams.begin());
-    const CameraLine& home = cams[0];
+    const crowd::test::CameraLine& home = cams[0];
     CHECK(home.mode == "orbit");
     CHECK(home.tx == doctest::Approx(20));
     CHECK(home.ty == doctest::Approx(12));
@@ -149,8 +125,8 @@ quit
         CHECK(at[k].second <= home.fy + home.fh);
     }
     // A double-click looks at the clicked point; View > frame the whole scene goes back.
-    CHECK(std::abs(cams[1].tx - 12) < 0.05f);
-    CHECK(std::abs(cams[1].ty - 6) < 0.05f);
+    CHECK(std::abs(cams[1].tx - 12) < 0.1f); // a pixel at that distance
+    CHECK(std::abs(cams[1].ty - 6) < 0.1f);
     CHECK(cams[1].distance <= 15.01f);
     CHECK(cams[2].tx == doctest::Approx(20));
     CHECK(cams[2].ty == doctest::Approx(12));
