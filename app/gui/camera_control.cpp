@@ -33,12 +33,17 @@ std::string CameraControl::describe() const {
 
 void CameraControl::setView(const render::ViewArea& area) {
     mArea = area;
-    if (mFramePending) render::frameBounds(mOrbit, mArea, mFramed), mFramePending = false;
+    const render::WindowRect f = render::freeRect(area);
+    const bool changed = f.x != mFramedIn.x || f.y != mFramedIn.y || f.w != mFramedIn.w || f.h != mFramedIn.h;
+    if (mFramePending || (!mMoved && changed)) {
+        render::frameBounds(mOrbit, mArea, mFramed);
+        mFramePending = false, mFramedIn = f;
+    }
 }
 
 void CameraControl::frame(const sim::Rect& b) {
     mFramed = b;
-    mFramePending = true;
+    mFramePending = true, mMoved = false;
     if (mArea.width > 1 && mArea.height > 1) setView(mArea);
 }
 
@@ -60,13 +65,13 @@ bool CameraControl::mouse(double mx, double my, bool editorUsed, ui::UiState& ui
                 // (which has no orbit).
                 mPanning = io.KeyShift || b != ImGuiMouseButton_Left || ui.topDown || ui.planView;
             }
-        if (io.MouseWheel != 0) render::zoomAt(mOrbit, mArea, x, y, std::pow(kWheelStep, io.MouseWheel));
+        if (io.MouseWheel != 0) render::zoomAt(mOrbit, mArea, x, y, std::pow(kWheelStep, io.MouseWheel)), mMoved = true;
         if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
             sim::Vec2 g;
             if (render::floorUnderPixel(camera(), int(std::lround(mArea.width)), int(std::lround(mArea.height)), x, y, &g)) {
                 mOrbit.target = g;
                 mOrbit.distance = std::min(mOrbit.distance, kFocusDistance);
-                ui.follow = false;
+                ui.follow = false, mMoved = true;
             }
         }
     }
@@ -81,6 +86,7 @@ bool CameraControl::mouse(double mx, double my, bool editorUsed, ui::UiState& ui
             mOrbit.pitchDeg = std::clamp(mOrbit.pitchDeg + float(my - mDragY) * 0.3f, 5.0f, 89.0f);
         }
         mDragX = mx, mDragY = my;
+        mMoved = true;
     }
     if (ImGui::IsMouseDown(mButton)) return false;
     mDragging = false;
@@ -90,13 +96,16 @@ bool CameraControl::mouse(double mx, double my, bool editorUsed, ui::UiState& ui
 void CameraControl::track(const sim::Snapshot& snap, ui::UiState& ui) {
     mOrbit.mode = ui.planView ? render::ViewMode::Plan : ui.topDown ? render::ViewMode::TopDown : render::ViewMode::Orbit;
     if (ui.frameRequested) {
-        render::frameBounds(mOrbit, mArea, snap.scenario->bounds);
+        mFramed = snap.scenario->bounds;
+        render::frameBounds(mOrbit, mArea, mFramed);
+        mFramedIn = render::freeRect(mArea), mMoved = false;
         ui.frameRequested = false;
         ui.follow = false;
     }
     if (ui.follow && ui.selected >= 0 && ui.selected < int(snap.agentCount()))
-        mOrbit.target = {snap.pos[ui.selected].x, snap.pos[ui.selected].y};
+        mOrbit.target = {snap.pos[ui.selected].x, snap.pos[ui.selected].y}, mMoved = true;
     if (ui.focusGroupAgent >= 0 && ui.focusGroupAgent < int(snap.agentCount())) {
+        mMoved = true;
         mOrbit.target = {snap.pos[ui.focusGroupAgent].x, snap.pos[ui.focusGroupAgent].y};
         mOrbit.distance = std::min(mOrbit.distance, kFocusDistance);
         ui.focusGroupAgent = -1;

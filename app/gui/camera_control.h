@@ -22,7 +22,8 @@ namespace crowd::app {
 class CameraControl {
 public:
     /// This UI frame's window and its free part; first in the frame (a pending framing is
-    /// done here, once the free part is known).
+    /// done here, once the free part is known; a framing the user has not moved from since
+    /// follows a free part that changed).
     void setView(const render::ViewArea& area);
     const render::ViewArea& area() const { return mArea; }
     const render::Orbit& orbit() const { return mOrbit; }
@@ -48,6 +49,10 @@ private:
     render::ViewArea mArea;
     sim::Rect mFramed{{0, 0}, {0, 0}}; // bounds last framed [m]
     bool mFramePending = false;
+    // The free part the scene was last framed in, and whether the user has moved the camera
+    // since: until then the framing follows the free part as bars open, close and fold.
+    render::WindowRect mFramedIn;
+    bool mMoved = false;
     bool mDragging = false, mDragMoved = false, mPanning = false;
     int mButton = 0;                 // the button that started the drag (ImGuiMouseButton)
     double mDragX = 0, mDragY = 0;   // where the drag was last seen [window units]

@@ -55,10 +55,14 @@ quit
     // The selection brings the Agent panel in a 440-wide right bar.
     CHECK(f[1].fx == 430);
     CHECK(f[1].fw == 1600 - 430 - 440);
+    // Until the user moves the camera, the scene stays framed in what the bars leave: farther
+    // in the narrower part, nearer when a bar folds.
+    CHECK(f[1].distance > f[0].distance * 1.1f);
     // Folded: the left bar, then the bottom one, give their room to the view.
     CHECK(f[2].fx == 0);
     CHECK(f[2].fw == 1600 - 440);
     CHECK(f[3].fy + f[3].fh == doctest::Approx(900 - 28));
+    CHECK(f[2].distance < f[1].distance);
     // Reset: the defaults again.
     CHECK(f[4].fx == f[1].fx);
     CHECK(f[4].fw == f[1].fw);
