@@ -20,6 +20,7 @@
 #include "sim/scenario/scenario.h"
 #include "tests/llm/fake_server.h"
 
+#include "tests/app/xvfb.h"
 #include "tests/shell.h"
 namespace fs = std::filesystem;
 
@@ -69,16 +70,6 @@ Run scripted(const fs::path& dir, const std::string& scene, const std::string& s
                  file.string() + " " + flags);
 }
 
-// Closes the watching panels that stand over the hall, so floor clicks reach the viewport.
-const char* kClearView = R"(wait 10
-click menu/windows
-click windows/conversations
-click menu/windows
-click windows/metrics
-click menu/windows
-click windows/agent
-)";
-
 // The museum run headless for 1200 frames (past the painting's fall at 799) into dir/rec.
 fs::path recordMuseum(const fs::path& dir) {
     const fs::path rec = dir / "rec";
@@ -113,17 +104,18 @@ TEST_CASE("under Xvfb: club fair, select an agent, inspector, screenshot, clean 
     REQUIRE_MESSAGE(crowd::render::readPng(png.string(), img, &error), error);
     REQUIRE(img.width == 1280);
     REQUIRE(img.height == 720);
-    // The inspector stands at the right (its default place): ImGui's dark window body.
-    const double panel = share(img, 1280 - 430, 60, 1280 - 20, 400, [](int r, int g, int b) {
+    // The inspector stands in the right bar: ImGui's dark window body.
+    const double panel = share(img, 1280 - 400, 60, 1280 - 20, 400, [](int r, int g, int b) {
         return r < 60 && g < 60 && b < 70 && std::abs(r - g) < 12;
     });
-    // The scene fills the middle: the hall floor, agents and labels, many colours.
-    const double floor = share(img, 420, 200, 800, 560, [](int r, int g, int b) {
+    // The scene fills the part the bars leave (the middle third, above the bottom bar): the
+    // hall floor, agents and labels, many colours.
+    const double floor = share(img, 480, 90, 800, 370, [](int r, int g, int b) {
         return r > 120 && g > 110 && r < 235 && r > b + 8; // beige, not the bluish sky
     });
     std::set<int> colours;
-    for (int y = 200; y < 560; y += 3)
-        for (int x = 420; x < 800; x += 3) {
+    for (int y = 90; y < 370; y += 3)
+        for (int x = 480; x < 800; x += 3) {
             const uint8_t* p = &img.data[(size_t(y) * img.width + x) * img.channels];
             colours.insert((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3));
         }
@@ -163,7 +155,8 @@ TEST_CASE("under Xvfb: the club fair with an LLM that sees: deciding agents' ren
     // tall window, so the inspector's LLM section is on screen).
     const fs::path file = dir / "script.txt";
     {
-        std::ofstream(file) << "wait-sim 230\nclick agent/llm-exchanges\nwait 3\nclick agent/exchange\nwait 3\n"
+        // The LLM window closed: the inspector then has the right bar to itself.
+        std::ofstream(file) << "wait 5\nclick menu/windows\nclick windows/llm\nwait-sim 230\nclick agent/llm-exchanges\nwait 3\nclick agent/exchange\nwait 3\n"
                                "click agent/image-sent\nwait 10\nscreenshot " + (dir / "shot.png").string() + "\nquit\n";
     }
     const Run r = shell("cd " + dir.string() + " && OPENAI_BASE_URL=" + server.baseUrl() +
@@ -199,7 +192,7 @@ TEST_CASE("under Xvfb: the LLM window's settings start a mind on the running sce
     opt.requireKey = key;
     crowd::test::FakeLlmServer server(opt);
     const fs::path dir = tempDir("llm-settings");
-    const std::string script = std::string(kClearView) + "click menu/windows\nclick windows/llm\nwait 5\nclick llm/settings\nwait 5\n"
+    const std::string script = std::string(crowd::test::kClearView) + "click menu/windows\nclick windows/llm\nwait 5\nclick llm/settings\nwait 5\n"
                                "click llm/endpoints\nkey ctrl+a\ntype " + server.baseUrl() + "\n"
                                "click llm/dialog-model\nkey ctrl+a\ntype fake-model\n"
                                "click llm/movement-model\nkey ctrl+a\ntype fake-model\n"
@@ -274,7 +267,7 @@ TEST_CASE("without a display the app says so and runs the scene headless") {
 TEST_CASE("under Xvfb: the editor places an agent, edits a friendship, saves and reloads") {
     const fs::path dir = tempDir("editor");
     const fs::path saved = dir / "edited fair.json";
-    const std::string script = std::string(kClearView) + R"(click menu/editor
+    const std::string script = std::string(crowd::test::kClearView) + R"(click menu/editor
 click editor/people
 click tool/agent
 click-world 18 9
@@ -283,6 +276,8 @@ click menu/editor
 click editor/relations
 click relations/filter
 type 1
+wait 3
+drag 800 589 800 150
 wait 3
 click relations/cell 51 1
 wait 3
@@ -335,7 +330,7 @@ quit
 // then plays to frame 150 and the session ends long before the scheduled fall at 799.
 TEST_CASE("under Xvfb: the museum's painting falls when injected from the events panel, before its frame") {
     const fs::path dir = tempDir("inject");
-    const std::string script = std::string(kClearView) + R"(click menu/editor
+    const std::string script = std::string(crowd::test::kClearView) + R"(click menu/editor
 click editor/events
 wait 5
 click events/marker 0
@@ -358,7 +353,7 @@ quit
 TEST_CASE("under Xvfb: a run in the app, with an injected event, is recorded and replays identically") {
     const fs::path dir = tempDir("record");
     const fs::path out = dir / "run";
-    const std::string script = std::string(kClearView) + R"(wait-sim 120
+    const std::string script = std::string(crowd::test::kClearView) + R"(wait-sim 120
 click menu/editor
 click editor/events
 wait 5
