@@ -26,6 +26,7 @@ struct ItemRects; // ui/editor.h
 struct Overlays {
     bool paths = false, goals = true, cohesionLinks = true, dialogGroups = true, trails = false;
     bool idLabels = true, speechBubbles = true, navmesh = false, locations = true;
+    bool legend = true; ///< What the colours and rings mean, at the view's bottom-left.
 };
 
 /// One dialog, indexed from the run's events once.
@@ -111,7 +112,8 @@ struct UiState {
     /// moves nor resizes (the bar places it). Set by the app around each panel.
     int panelWindowFlags = 0;
     Overlays overlays;
-    int colorBy = 0;                ///< 0 role, 1 state, 2 group.
+    int colorBy = 0;                ///< render::ColorBy: 0 role, 1 state, 2 group, 3 MBTI, 4 knows a fact.
+    int knowsFact = 0;              ///< The fact "colour by who knows" shows (scenario fact index).
     int conversationFilter = -1;    ///< Agent index, -1 all.
     /// The run (generation and scenario) the agent indices above are into; followEdits keeps
     /// them on the same agents when an edit renumbers them.

@@ -26,6 +26,7 @@
 #include "app/gui/timing.h"
 #include "app/gui/viewport.h"
 #include "app/gui/viewport_scene.h"
+#include "render/render_scene.h"
 #include "render/renderer.h"
 #include "sim/world/runner.h"
 #include "ui/editor.h"
@@ -210,6 +211,7 @@ void App::drawPanels(const Snapshot& snap, const WindowSize& size) {
     if (!mPlayback) ViewportInput::shortcuts(snap, *mRunner, *mUi);
     mPanels->windows(snap, *mRunner, *mUi, *mEditor, float(size.width), float(size.height));
     mPanels->viewReadout(*mEditor, *mUi, render::freeRect(mCamera->area()));
+    mPanels->viewLegend(snap, *mUi, render::freeRect(mCamera->area()));
     ImGui::Render();
     mClock->lap(FrameClock::kPanels);
 }
@@ -374,6 +376,18 @@ void App::printExitReport() const {
                 last->status.schedule == Schedule::Realtime ? "realtime" : "lockstep",
                 selected >= 0 && selected < int(last->agentCount()) ? ui::agentLabel(*last->scenario, selected).c_str()
                                                                     : "none");
+    // What the view's legend said last, so scripts can check the colouring a user chose.
+    const render::SceneOptions so = viewSceneOptions(*mUi);
+    sim::SimState counted;
+    counted.active = last->active;
+    counted.locationOpen = last->locationOpen;
+    counted.knows.resize(last->agentCount());
+    for (size_t i = 0; i < last->agentCount(); ++i)
+        if (last->minds[i]) counted.knows[i] = last->minds[i]->knows;
+    std::string legend;
+    for (const render::LegendEntry& e : render::colorLegend(*last->scenario, counted, so))
+        if (!e.ring) legend += (legend.empty() ? "" : "; ") + e.label;
+    std::printf("crowdsim gui: colours: %s\n", legend.c_str());
 }
 
 } // namespace crowd::app

@@ -8,6 +8,8 @@
 #include <cstdio>
 
 #include "app/gui/timing.h"
+#include "app/gui/viewport_scene.h"
+#include "render/render_scene.h"
 #include "sim/world/runner.h"
 #include "ui/editor.h"
 #include "ui/panels.h"
@@ -54,7 +56,7 @@ void PanelsHost::menuBar(const Scenario& sc, ui::EditorState& ed, ui::UiState& u
     ui::editorMenus(ed, ui);
     editorMenu(ed);
     windowsMenu(ed);
-    viewMenu(ui, ed, scale, ed.items);
+    viewMenu(sc, ui, ed, scale, ed.items);
     ImGui::TextDisabled("   %s: %s", sc.name.c_str(), sc.description.c_str());
     ImGui::EndMainMenuBar();
 }
@@ -109,7 +111,7 @@ render::ViewArea PanelsHost::viewArea(float W, float H, const ui::UiState& ui, c
     return a;
 }
 
-void PanelsHost::viewMenu(ui::UiState& ui, ui::EditorState& ed, ViewScale& scale, ui::ItemRects& items) {
+void PanelsHost::viewMenu(const Scenario& sc, ui::UiState& ui, ui::EditorState& ed, ViewScale& scale, ui::ItemRects& items) {
     const bool open = ImGui::BeginMenu("View");
     items.note("menu/view");
     if (!open) return;
@@ -146,9 +148,23 @@ void PanelsHost::viewMenu(ui::UiState& ui, ui::EditorState& ed, ViewScale& scale
     ImGui::MenuItem("adapt 3D resolution to keep 30 FPS", nullptr, &scale.adapting());
     ImGui::TextDisabled("3D view at %.0f%% of the window", scale.scale() * 100);
     ImGui::Separator();
-    const char* colours[] = {"colour by role", "colour by state", "colour by group"};
-    for (int c = 0; c < 3; ++c)
+    const char* colours[] = {"colour by role", "colour by state", "colour by group", "colour by MBTI type"};
+    for (int c = 0; c < 4; ++c) {
         if (ImGui::MenuItem(colours[c], nullptr, ui.colorBy == c)) ui.colorBy = c;
+        items.note(std::string("view/") + colours[c]);
+    }
+    // Who knows a fact: one item per fact of the scene.
+    const bool knowsOpen = ImGui::BeginMenu("colour by who knows", !sc.facts.empty());
+    items.note("view/colour by who knows");
+    if (knowsOpen) {
+        for (size_t f = 0; f < sc.facts.size(); ++f) {
+            if (ImGui::MenuItem(sc.facts[f].key.c_str(), nullptr, ui.colorBy == 4 && ui.knowsFact == int(f)))
+                ui.colorBy = 4, ui.knowsFact = int(f);
+            items.note("view/knows " + sc.facts[f].key);
+        }
+        ImGui::EndMenu();
+    }
+    ImGui::MenuItem("legend", nullptr, &ui.overlays.legend);
     ImGui::EndMenu();
 }
 
@@ -274,6 +290,42 @@ void PanelsHost::viewReadout(const ui::EditorState& ed, const ui::UiState& ui, c
         const sim::Vec2 b = ed.measure.size() > 1 ? ed.measure[1] : ed.cursorOnFloor ? ed.cursor : ed.measure[0];
         const sim::Vec2 d = b - ed.measure[0];
         ImGui::Text("measure %.2f m  (dx %.2f, dy %.2f)", sim::length(d), d.x, d.y);
+    }
+    ImGui::End();
+}
+
+void PanelsHost::viewLegend(const Snapshot& snap, const ui::UiState& ui, const render::WindowRect& free) {
+    if (!ui.overlays.legend || !snap.scenario) return;
+    // The legend of what the view draws, from the same options (render::colorLegend is
+    // written beside the colouring). Only what it counts is copied from the snapshot.
+    const render::SceneOptions so = viewSceneOptions(ui);
+    SimState s;
+    s.active = snap.active;
+    s.locationOpen = snap.locationOpen;
+    if (so.colorBy == render::ColorBy::Knows) {
+        s.knows.resize(snap.agentCount());
+        for (size_t i = 0; i < snap.agentCount(); ++i)
+            if (snap.minds[i]) s.knows[i] = snap.minds[i]->knows;
+    }
+    const std::vector<render::LegendEntry> entries = render::colorLegend(*snap.scenario, s, so);
+    if (entries.empty()) return;
+    ImGui::SetNextWindowPos(ImVec2(free.x + 8, free.y + free.h - 8), ImGuiCond_Always, ImVec2(0, 1));
+    ImGui::SetNextWindowBgAlpha(0.75f);
+    ImGui::Begin("##legend", nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_AlwaysAutoResize |
+                     ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const float h = ImGui::GetTextLineHeight();
+    for (const render::LegendEntry& e : entries) {
+        const ImVec2 p = ImGui::GetCursorScreenPos();
+        const ImU32 col = ImGui::ColorConvertFloat4ToU32(ImVec4(e.color.r, e.color.g, e.color.b, e.ring ? std::max(e.color.a, 0.6f) : 1.0f));
+        if (e.color.a > 0) {
+            if (e.ring) dl->AddCircle(ImVec2(p.x + h * 0.5f, p.y + h * 0.5f), h * 0.4f, col, 0, 2.0f);
+            else dl->AddRectFilled(ImVec2(p.x + 1, p.y + 1), ImVec2(p.x + h - 1, p.y + h - 1), col);
+        }
+        ImGui::Dummy(ImVec2(h, h));
+        ImGui::SameLine();
+        ImGui::TextUnformatted(e.label.c_str());
     }
     ImGui::End();
 }

@@ -50,6 +50,9 @@ public:
     /// the mouse as the editor's tools take it, the snapping, and the measured distance
     /// (in the plan view, or while a tool other than View is on).
     static void viewReadout(const ui::EditorState& ed, const ui::UiState& ui, const render::WindowRect& free);
+    /// Over the 3D view, at the bottom-left of `free`: what the agents' colours and the
+    /// rings mean (View > legend).
+    static void viewLegend(const sim::Snapshot& snap, const ui::UiState& ui, const render::WindowRect& free);
     /// The open windows, then the editor's dialogs and its edits sent to the run, then
     /// the status line. `width`, `height`: the window's size [window units].
     void windows(const sim::Snapshot& snap, sim::SimRunner& runner, ui::UiState& ui, ui::EditorState& ed, float width,
@@ -64,7 +67,7 @@ private:
     enum class Side { Left, Right, Bottom };
     void editorMenu(ui::EditorState& ed);
     void windowsMenu(ui::EditorState& ed);
-    void viewMenu(ui::UiState& ui, ui::EditorState& ed, ViewScale& scale, ui::ItemRects& items);
+    void viewMenu(const sim::Scenario& sc, ui::UiState& ui, ui::EditorState& ed, ViewScale& scale, ui::ItemRects& items);
     ui::Arrangement arrangement(float width, float height, const ui::UiState& ui, const ui::EditorState& ed) const;
     /// The bar's panels in `box` (none when it is collapsed) and its handle: an arrow that
     /// folds and unfolds it, and a strip along its inner edge that drags its size.

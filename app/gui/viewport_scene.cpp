@@ -136,6 +136,21 @@ void addEditorMarks(const ui::EditorState& ed, render::RenderScene& scene) {
 
 } // namespace
 
+render::SceneOptions viewSceneOptions(const ui::UiState& ui) {
+    render::SceneOptions so;
+    so.colorBy = render::ColorBy(std::clamp(ui.colorBy, 0, 4));
+    so.knowsFact = ui.knowsFact;
+    so.selectedAgent = ui.selected;
+    so.paths = ui.overlays.paths;
+    so.goals = ui.overlays.goals;
+    so.locations = ui.overlays.locations;
+    so.cohesionLinks = ui.overlays.cohesionLinks;
+    so.dialogGroups = ui.overlays.dialogGroups;
+    so.speechBubbles = ui.overlays.speechBubbles;
+    so.idLabels = ui.overlays.idLabels;
+    return so;
+}
+
 void showOverlays(const std::string& show, ui::UiState& ui) {
     if (!show.empty()) ui.overlays = ui::Overlays{false, false, false, false, false, false, false, false, false};
     for (size_t at = 0; at < show.size() && show != "none";) {
@@ -170,15 +185,7 @@ render::RenderScene ViewportScene::build(const Snapshot& snap, const ui::UiState
     }
     const SimState drawable = render::drawableState(snap);
     if (snap.frame / 10 != mTrailFrame) mTrails->record(drawable), mTrailFrame = snap.frame / 10;
-    render::SceneOptions so;
-    so.colorBy = render::ColorBy(std::clamp(ui.colorBy, 0, 2));
-    so.paths = ui.overlays.paths;
-    so.goals = ui.overlays.goals;
-    so.locations = ui.overlays.locations;
-    so.cohesionLinks = ui.overlays.cohesionLinks;
-    so.dialogGroups = ui.overlays.dialogGroups;
-    so.speechBubbles = ui.overlays.speechBubbles;
-    so.idLabels = ui.overlays.idLabels;
+    render::SceneOptions so = viewSceneOptions(ui);
     so.trails = ui.overlays.trails ? mTrails.get() : nullptr;
     so.env = sc.envMesh;
     render::RenderScene scene = render::buildRenderScene(sc, drawable, so);

@@ -12,6 +12,7 @@
 
 namespace crowd::render {
 struct RenderScene;
+struct SceneOptions;
 class Trails;
 } // namespace crowd::render
 namespace crowd::sim {
@@ -29,6 +30,9 @@ class CameraControl;
 /// Turns on the overlays `show` names (--show: comma-separated, "none": none; empty: the
 /// defaults stay); an unknown name is a warning in the status line.
 void showOverlays(const std::string& show, ui::UiState& ui);
+/// The render options the View menu sets (colouring, the selected agent, overlays), for
+/// the view and its legend alike; trails and the environment are the caller's.
+render::SceneOptions viewSceneOptions(const ui::UiState& ui);
 
 class ViewportScene {
 public:

@@ -453,3 +453,36 @@ quit
 }
 
 } // TEST_SUITE
+
+TEST_SUITE("gui") {
+
+// View > colour by: MBTI types and who knows a fact, each with its legend (the exit report
+// prints the legend's colour lines).
+TEST_CASE("under Xvfb: the view colours agents by who knows a fact, then by MBTI type, with a legend") {
+    const fs::path dir = tempDir("colours");
+    Run r = scripted(dir, "club_fair.json", R"(wait 5
+click menu/view
+click view/colour by who knows
+click view/knows free_tshirts
+wait 3
+quit
+)", "--paused");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    // Seven staff know the secret at the start.
+    CHECK(r.out.find("colours: knows \"free_tshirts\" (7); does not (43)") != std::string::npos);
+    r = scripted(dir, "club_fair.json", "wait 5\nclick menu/view\nclick view/colour by MBTI type\nwait 3\nquit\n", "--paused --select 3");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const size_t at = r.out.find("colours: ");
+    REQUIRE(at != std::string::npos);
+    const std::string legend = r.out.substr(at, r.out.find('\n', at) - at);
+    // Every type present with its count; the counts add up to the 50 agents.
+    int total = 0;
+    for (size_t p = legend.find(" ("); p != std::string::npos; p = legend.find(" (", p + 1)) total += std::stoi(legend.substr(p + 2));
+    CHECK(total == 50);
+    CHECK(legend.find("ISTP (") != std::string::npos);
+    fs::remove_all(dir);
+}
+
+} // TEST_SUITE
