@@ -377,15 +377,8 @@ void App::printExitReport() const {
                 selected >= 0 && selected < int(last->agentCount()) ? ui::agentLabel(*last->scenario, selected).c_str()
                                                                     : "none");
     // What the view's legend said last, so scripts can check the colouring a user chose.
-    const render::SceneOptions so = viewSceneOptions(*mUi);
-    sim::SimState counted;
-    counted.active = last->active;
-    counted.locationOpen = last->locationOpen;
-    counted.knows.resize(last->agentCount());
-    for (size_t i = 0; i < last->agentCount(); ++i)
-        if (last->minds[i]) counted.knows[i] = last->minds[i]->knows;
     std::string legend;
-    for (const render::LegendEntry& e : render::colorLegend(*last->scenario, counted, so))
+    for (const render::LegendEntry& e : viewLegendEntries(*last, *mUi))
         if (!e.ring) legend += (legend.empty() ? "" : "; ") + e.label;
     std::printf("crowdsim gui: colours: %s\n", legend.c_str());
 }

@@ -296,18 +296,9 @@ void PanelsHost::viewReadout(const ui::EditorState& ed, const ui::UiState& ui, c
 
 void PanelsHost::viewLegend(const Snapshot& snap, const ui::UiState& ui, const render::WindowRect& free) {
     if (!ui.overlays.legend || !snap.scenario) return;
-    // The legend of what the view draws, from the same options (render::colorLegend is
-    // written beside the colouring). Only what it counts is copied from the snapshot.
-    const render::SceneOptions so = viewSceneOptions(ui);
-    SimState s;
-    s.active = snap.active;
-    s.locationOpen = snap.locationOpen;
-    if (so.colorBy == render::ColorBy::Knows) {
-        s.knows.resize(snap.agentCount());
-        for (size_t i = 0; i < snap.agentCount(); ++i)
-            if (snap.minds[i]) s.knows[i] = snap.minds[i]->knows;
-    }
-    const std::vector<render::LegendEntry> entries = render::colorLegend(*snap.scenario, s, so);
+    // From the same options the view draws with (render::colorLegend is written beside the
+    // colouring).
+    const std::vector<render::LegendEntry> entries = viewLegendEntries(snap, ui);
     if (entries.empty()) return;
     ImGui::SetNextWindowPos(ImVec2(free.x + 8, free.y + free.h - 8), ImGuiCond_Always, ImVec2(0, 1));
     ImGui::SetNextWindowBgAlpha(0.75f);

@@ -136,6 +136,17 @@ void addEditorMarks(const ui::EditorState& ed, render::RenderScene& scene) {
 
 } // namespace
 
+std::vector<render::LegendEntry> viewLegendEntries(const Snapshot& snap, const ui::UiState& ui) {
+    // Only what colorLegend counts is copied from the snapshot (not a whole drawable state).
+    SimState s;
+    s.active = snap.active;
+    s.locationOpen = snap.locationOpen;
+    s.knows.resize(snap.agentCount());
+    for (size_t i = 0; i < snap.agentCount(); ++i)
+        if (snap.minds[i]) s.knows[i] = snap.minds[i]->knows;
+    return render::colorLegend(*snap.scenario, s, viewSceneOptions(ui));
+}
+
 render::SceneOptions viewSceneOptions(const ui::UiState& ui) {
     render::SceneOptions so;
     so.colorBy = render::ColorBy(std::clamp(ui.colorBy, 0, 4));

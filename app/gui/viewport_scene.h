@@ -13,6 +13,7 @@
 namespace crowd::render {
 struct RenderScene;
 struct SceneOptions;
+struct LegendEntry;
 class Trails;
 } // namespace crowd::render
 namespace crowd::sim {
@@ -33,6 +34,8 @@ void showOverlays(const std::string& show, ui::UiState& ui);
 /// The render options the View menu sets (colouring, the selected agent, overlays), for
 /// the view and its legend alike; trails and the environment are the caller's.
 render::SceneOptions viewSceneOptions(const ui::UiState& ui);
+/// The legend of what the view draws for `snap` with the View menu's options.
+std::vector<render::LegendEntry> viewLegendEntries(const sim::Snapshot& snap, const ui::UiState& ui);
 
 class ViewportScene {
 public:
