@@ -57,6 +57,7 @@ void PanelsHost::menuBar(const Scenario& sc, ui::EditorState& ed, ui::UiState& u
     editorMenu(ed);
     windowsMenu(ed);
     viewMenu(sc, ui, ed, scale, ed.items);
+    helpMenu(ed.items);
     ImGui::TextDisabled("   %s: %s", sc.name.c_str(), sc.description.c_str());
     ImGui::EndMainMenuBar();
 }
@@ -77,6 +78,86 @@ void PanelsHost::editorMenu(ui::EditorState& ed) {
     ImGui::MenuItem("Events", nullptr, &ed.showEvents);
     ed.items.note("editor/events");
     ImGui::EndMenu();
+}
+
+void PanelsHost::helpMenu(ui::ItemRects& items) {
+    const bool open = ImGui::BeginMenu("Help");
+    items.note("menu/help");
+    if (!open) return;
+    ImGui::MenuItem("getting started", nullptr, &mShowStart);
+    items.note("help/getting started");
+    ImGui::MenuItem("keyboard and mouse", nullptr, &mShowKeys);
+    items.note("help/keyboard and mouse");
+    ImGui::EndMenu();
+}
+
+void PanelsHost::helpWindows(float W, float H) {
+    // Floating over the view in its middle: read, then closed.
+    // A fixed first size: wrapped text in an auto-sized window grows it without end.
+    auto begin = [&](const char* title, bool* open, float x, float w, float h) {
+        ImGui::SetNextWindowPos(ImVec2(W * x, H * 0.45f), ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+        ImGui::SetNextWindowSize(ImVec2(std::min(W - 40, w), std::min(H - 80, h)), ImGuiCond_Appearing);
+        return ImGui::Begin(title, open, ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoCollapse);
+    };
+    if (mShowStart) {
+        if (begin("Getting started", &mShowStart, 0.32f, 600, 470)) {
+            const char* steps[] = {
+                "Open a scene: File > Open (scenarios/club_fair.json and museum.json are the paper's two), or "
+                "start crowdsim SCENARIO.json. The Run panel (left) plays, pauses, steps a frame or to the next "
+                "decision tick, and sets the speed, the seed and the brain.",
+                "Play: space, or Play in the Run panel. At each decision tick (every k frames, the Run panel "
+                "shows the next) the agents standing together talk (Conversations, bottom) and each decides its "
+                "goal and steering weights.",
+                "Select an agent: click it in the view, or pick it in the Agent panel (right). It shows its "
+                "profile, what it knows, its state, its live steering weights, its first-person view, its "
+                "latest dialog and reasoning, and its 50-event memory.",
+                "Inject an event: Editor > Events, pick the event (the museum's falling painting), Inject now. "
+                "It fires at the next frame, is recorded with the run, and replays.",
+                "Edit: Editor > People, Environment, Facts, Friendships. Tools (left) place agents, draw walls "
+                "and obstacles, snap to a grid and measure; every edit is one undo step (Ctrl+Z) and reaches "
+                "the running world at the next frame. File > Save writes the scene.",
+                "Watch the crowd: View > colour by MBTI type, by who knows a fact, by state or by walking "
+                "group, with the legend at the view's bottom-left; View > paths, goals, trails."};
+            for (size_t k = 0; k < std::size(steps); ++k) {
+                ImGui::Text("%zu.", k + 1);
+                ImGui::SameLine();
+                ImGui::TextWrapped("%s", steps[k]);
+            }
+        }
+        ImGui::End();
+    }
+    if (mShowKeys) {
+        if (begin("Keyboard and mouse", &mShowKeys, 0.70f, 560, 400)) {
+            const char* rows[][2] = {
+                {"drag", "orbit (pan in the straight-down views)"},
+                {"shift-, middle- or right-drag", "pan: the floor point under the cursor stays under it"},
+                {"wheel", "zoom toward the cursor"},
+                {"double-click", "look at the floor point clicked"},
+                {"click an agent", "select it (hover: its tooltip)"},
+                {"Home", "frame the whole scene in the part the panels leave"},
+                {"T", "top-down view, north up"},
+                {"P", "plan view: orthographic, north up, metric grid"},
+                {"F", "follow the selected agent"},
+                {"space", "play / pause"},
+                {".", "one frame"},
+                {"Ctrl+Z, Ctrl+Y (Ctrl+Shift+Z)", "undo, redo an edit"},
+                {"Ctrl+S, Ctrl+O, Ctrl+N", "save, open, new scene"},
+                {"Enter or right-click", "finish the wall being drawn"},
+                {"Escape", "drop the wall being drawn; close a dialog"}};
+            if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
+                for (const auto& r : rows) {
+                    ImGui::TableNextRow();
+                    ImGui::TableNextColumn();
+                    ImGui::TextUnformatted(r[0]);
+                    ImGui::TableNextColumn();
+                    ImGui::TextWrapped("%s", r[1]);
+                }
+                ImGui::EndTable();
+            }
+            ImGui::TextDisabled("The editor's tools say what they do when hovered.");
+        }
+        ImGui::End();
+    }
 }
 
 void PanelsHost::windowsMenu(ui::EditorState& ed) {
@@ -205,6 +286,7 @@ void PanelsHost::windows(const Snapshot& snap, SimRunner& runner, ui::UiState& u
     if (!ui.playback.active) ui::playbackControls(snap, ui, items, nullptr); // the Open run dialog only
     ui::editorDialogs(ed, ui);
     ui::editorSync(ed, runner);
+    helpWindows(W, H);
     statusLine(snap, ui, W, H);
 }
 

@@ -67,6 +67,9 @@ private:
     enum class Side { Left, Right, Bottom };
     void editorMenu(ui::EditorState& ed);
     void windowsMenu(ui::EditorState& ed);
+    void helpMenu(ui::ItemRects& items);
+    /// The Help menu's windows, when open, in the middle of the window (W x H).
+    void helpWindows(float W, float H);
     void viewMenu(const sim::Scenario& sc, ui::UiState& ui, ui::EditorState& ed, ViewScale& scale, ui::ItemRects& items);
     ui::Arrangement arrangement(float width, float height, const ui::UiState& ui, const ui::EditorState& ed) const;
     /// The bar's panels in `box` (none when it is collapsed) and its handle: an arrow that
@@ -78,6 +81,7 @@ private:
     ui::Layout mLayout;
     bool mSmoke, mFixedLayout;
     bool mEditorShown = false; ///< The layout's editor panels were handed to the editor.
+    bool mShowStart = false, mShowKeys = false; ///< Help > getting started, keyboard and mouse.
     float mMenuHeight = 19; ///< The main menu bar's, when last drawn [window units].
 };
 

@@ -482,6 +482,11 @@ quit
     for (size_t p = legend.find(" ("); p != std::string::npos; p = legend.find(" (", p + 1)) total += std::stoi(legend.substr(p + 2));
     CHECK(total == 50);
     CHECK(legend.find("ISTP (") != std::string::npos);
+    // Help: both windows open from the menu (a script click on a missing item fails the run).
+    r = scripted(dir, "club_fair.json", "wait 5\nclick menu/help\nclick help/getting started\nwait 2\nclick menu/help\n"
+                                        "click help/keyboard and mouse\nwait 2\nquit\n", "--paused");
+    INFO(r.out);
+    CHECK(r.code == 0);
     fs::remove_all(dir);
 }
 
