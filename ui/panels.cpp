@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <functional>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <unordered_map>
@@ -48,6 +50,79 @@ std::string agentLabel(const sim::Scenario& sc, int agent) {
 }
 
 namespace {
+
+std::string lower(std::string t) {
+    for (char& c : t) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return t;
+}
+
+/// The query's words, lower-cased.
+std::vector<std::string> words(const std::string& query) {
+    std::vector<std::string> out;
+    std::string w;
+    for (char c : lower(query) + " ") {
+        if (std::isspace(static_cast<unsigned char>(c))) {
+            if (!w.empty()) out.push_back(w), w.clear();
+        } else {
+            w += c;
+        }
+    }
+    return out;
+}
+
+bool allIn(const std::vector<std::string>& ws, const std::string& haystack) {
+    for (const std::string& w : ws)
+        if (haystack.find(w) == std::string::npos) return false;
+    return true;
+}
+
+} // namespace
+
+bool agentMatches(const sim::Scenario& sc, int agent, const std::string& query) {
+    if (agent < 0 || agent >= int(sc.agents.size())) return false;
+    const sim::AgentDef& a = sc.agents[size_t(agent)];
+    std::string hay = agentLabel(sc, agent);
+    hay.append(" ").append(a.role).append(" ").append(sim::kMbtiTypes[size_t(a.mbti) % 16]);
+    return allIn(words(query), lower(hay));
+}
+
+bool dialogMatches(const sim::Scenario& sc, const DialogEntry& d, const std::string& query) {
+    const std::vector<std::string> ws = words(query);
+    if (ws.empty()) return true;
+    std::string hay;
+    for (int a : d.agents) hay.append(agentLabel(sc, a)).append("\n");
+    for (const auto& [speaker, text] : d.lines) hay.append(text).append("\n");
+    for (const std::string& f : d.factsTold) hay.append(f).append("\n");
+    return allIn(ws, lower(hay));
+}
+
+namespace {
+
+/// A combo of agents with a search field at its top (focused when it opens): typing
+/// narrows the list (agentMatches). `everyone`: a first entry meaning all. Returns the
+/// agent picked, -1 for "everyone", -2 when nothing was picked this frame. `allowed`
+/// leaves agents out (null: none).
+int agentCombo(const char* label, const std::string& preview, const sim::Scenario& sc, int current, bool everyone,
+               const std::function<bool(int)>& allowed = nullptr) {
+    static std::unordered_map<ImGuiID, std::string> queries; // each picker's search text
+    int picked = -2;
+    if (ImGui::BeginCombo(label, preview.c_str(), ImGuiComboFlags_HeightLarge)) {
+        std::string& q = queries[ImGui::GetID(label)];
+        if (ImGui::IsWindowAppearing()) q.clear(), ImGui::SetKeyboardFocusHere();
+        ImGui::SetNextItemWidth(-1);
+        ImGui::InputTextWithHint("##search", "search: name, id, role or MBTI", &q);
+        if (everyone && q.empty() && ImGui::Selectable("everyone", current < 0)) picked = -1;
+        int shown = 0;
+        for (int i = 0; i < int(sc.agents.size()); ++i) {
+            if ((allowed && !allowed(i)) || !agentMatches(sc, i, q)) continue;
+            ++shown;
+            if (ImGui::Selectable(agentLabel(sc, i).c_str(), i == current)) picked = i;
+        }
+        if (!shown) ImGui::TextDisabled("no agent matches");
+        ImGui::EndCombo();
+    }
+    return picked;
+}
 
 /// An agent's parameter set by hand, as the intervention the run records.
 sim::Intervention byHand(sim::Intervention::Kind kind, const char* what, const sim::Scenario& sc, int agent) {
@@ -314,13 +389,9 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
     const sim::Scenario& sc = *snap.scenario;
     if (ui.selected >= 0 && ui.selectedGeneration != snap.status.generation) ui.selected = -1;
     // Picker, so an agent can be chosen without the viewport.
-    if (ImGui::BeginCombo("agent", agentLabel(sc, ui.selected).c_str())) {
-        for (int i = 0; i < int(sc.agents.size()); ++i)
-            if (ImGui::Selectable(agentLabel(sc, i).c_str(), i == ui.selected)) {
-                ui.selected = i;
-                ui.selectedGeneration = snap.status.generation;
-            }
-        ImGui::EndCombo();
+    if (const int picked = agentCombo("agent", agentLabel(sc, ui.selected), sc, ui.selected, false); picked >= 0) {
+        ui.selected = picked;
+        ui.selectedGeneration = snap.status.generation;
     }
     const int i = ui.selected;
     if (i < 0 || i >= int(snap.agentCount())) {
@@ -394,15 +465,10 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
             if (ImGui::SmallButton((agentLabel(sc, coh[k]) + " x##coh" + std::to_string(k)).c_str())) remove = int(k);
         }
         if (coh.empty()) ImGui::SameLine(), ImGui::TextDisabled("(none)");
-        int add = -1;
         ImGui::SetNextItemWidth(200);
-        if (ImGui::BeginCombo("add neighbour", "pick")) {
-            for (int j = 0; j < int(sc.agents.size()); ++j)
-                if (j != i && std::find(coh.begin(), coh.end(), j) == coh.end() &&
-                    ImGui::Selectable(agentLabel(sc, j).c_str()))
-                    add = j;
-            ImGui::EndCombo();
-        }
+        const int add = std::max(-1, agentCombo("add neighbour", "pick", sc, -1, false, [&](int j) {
+            return j != i && std::find(coh.begin(), coh.end(), j) == coh.end();
+        }));
         if (remove >= 0 || add >= 0) {
             if (remove >= 0) coh.erase(coh.begin() + remove);
             if (add >= 0) coh.push_back(add);
@@ -531,19 +597,21 @@ void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& 
     ImGui::End();
 }
 
-void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
+void conversations(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open) {
     if (!ImGui::Begin("Conversations", open, ui.panelWindowFlags)) {
         ImGui::End();
         return;
     }
     const sim::Scenario& sc = *snap.scenario;
     ui.log.update(snap);
-    if (ImGui::BeginCombo("filter", ui.conversationFilter < 0 ? "everyone" : agentLabel(sc, ui.conversationFilter).c_str())) {
-        if (ImGui::Selectable("everyone", ui.conversationFilter < 0)) ui.conversationFilter = -1;
-        for (int i = 0; i < int(sc.agents.size()); ++i)
-            if (ImGui::Selectable(agentLabel(sc, i).c_str(), i == ui.conversationFilter)) ui.conversationFilter = i;
-        ImGui::EndCombo();
-    }
+    ImGui::SetNextItemWidth(std::min(260.0f, ImGui::GetContentRegionAvail().x * 0.4f));
+    const int who = agentCombo("filter", ui.conversationFilter < 0 ? "everyone" : agentLabel(sc, ui.conversationFilter),
+                               sc, ui.conversationFilter, true);
+    if (who >= -1) ui.conversationFilter = who;
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(std::min(260.0f, ImGui::GetContentRegionAvail().x * 0.6f));
+    ImGui::InputTextWithHint("##dialog search", "search the dialogs", &ui.conversationSearch);
+    items.note("conversations/search");
     ImGui::SameLine();
     ImGui::TextDisabled("%zu dialogs", ui.log.dialogs.size());
     ImGui::BeginChild("dialogs");
@@ -554,6 +622,7 @@ void conversations(const sim::Snapshot& snap, UiState& ui, bool* open) {
         if (ui.conversationFilter >= 0 &&
             std::find(d.agents.begin(), d.agents.end(), ui.conversationFilter) == d.agents.end())
             continue;
+        if (!dialogMatches(sc, d, ui.conversationSearch)) continue;
         ++shown;
         // Scrolled out of view: keep its place with its last measured height instead of
         // wrapping all its lines again (hundreds of dialogs cost milliseconds a frame).

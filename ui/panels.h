@@ -115,6 +115,7 @@ struct UiState {
     int colorBy = 0;                ///< render::ColorBy: 0 role, 1 state, 2 group, 3 MBTI, 4 knows a fact.
     int knowsFact = 0;              ///< The fact "colour by who knows" shows (scenario fact index).
     int conversationFilter = -1;    ///< Agent index, -1 all.
+    std::string conversationSearch; ///< Words the shown dialogs must contain (dialogMatches).
     /// The run (generation and scenario) the agent indices above are into; followEdits keeps
     /// them on the same agents when an edit renumbers them.
     std::shared_ptr<const sim::Scenario> seenScenario;
@@ -172,7 +173,7 @@ void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, 
 void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open);
 
 /// Every dialog (frame, participants, lines), filtered by agent; a click focuses the group.
-void conversations(const sim::Snapshot& snap, UiState& ui, bool* open);
+void conversations(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open);
 
 /// Live plots: knowledge of each fact, walking groups, occupancy of locations, mean speed.
 void metricsPanel(const sim::Snapshot& snap, UiState& ui, bool* open);
@@ -201,5 +202,11 @@ std::string steeringTooltip(const sim::SteeringLimit& l);
 
 /// A name for agent i: "#id name".
 std::string agentLabel(const sim::Scenario& sc, int agent);
+/// Whether agent `agent` matches a picker's search text: every word of `query` (case
+/// ignored) is in its label (#id name), its role or its MBTI type. An empty query matches.
+bool agentMatches(const sim::Scenario& sc, int agent, const std::string& query);
+/// Whether a dialog matches the Conversations search: every word of `query` (case
+/// ignored) is in one of its lines, its speakers' labels or the facts told.
+bool dialogMatches(const sim::Scenario& sc, const DialogEntry& d, const std::string& query);
 
 } // namespace crowd::ui

@@ -275,7 +275,7 @@ void PanelsHost::windows(const Snapshot& snap, SimRunner& runner, ui::UiState& u
         right.push_back({"Agent", [&] { ui::agentInspector(snap, runner, ui, items, &mLayout.agent); }});
     if (ed.showPeople) right.push_back({"People", [&] { ui::peoplePanel(ed, snap, ui, &ed.showPeople); }});
     if (mLayout.llm) right.push_back({"LLM", [&] { ui::llmPanel(snap, ui, items, &mLayout.llm); }});
-    if (mLayout.conversations) bottom.push_back({"Conversations", [&] { ui::conversations(snap, ui, &mLayout.conversations); }});
+    if (mLayout.conversations) bottom.push_back({"Conversations", [&] { ui::conversations(snap, ui, items, &mLayout.conversations); }});
     if (mLayout.metrics) bottom.push_back({"Metrics", [&] { ui::metricsPanel(snap, ui, &mLayout.metrics); }});
     if (ed.showEvents) bottom.push_back({"Events", [&] { ui::eventsPanel(ed, snap, runner, ui, &ed.showEvents); }});
     if (ed.showRelations) bottom.push_back({"Friendships", [&] { ui::relationsPanel(ed, ui, &ed.showRelations); }});

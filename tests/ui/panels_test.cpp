@@ -44,3 +44,37 @@ TEST_CASE("an edit that removes and adds agents keeps the UI's selection, hover 
 }
 
 } // TEST_SUITE
+
+TEST_SUITE("gui") {
+
+TEST_CASE("pickers find agents by any words of their name, id, role or MBTI; dialogs by their words") {
+    auto sc = crowd::test::scene("club_fair.json");
+    int staff = 0, intp = 0;
+    for (int i = 0; i < int(sc->agents.size()); ++i) {
+        CHECK(crowd::ui::agentMatches(*sc, i, ""));
+        CHECK(crowd::ui::agentMatches(*sc, i, "#" + std::to_string(sc->agents[size_t(i)].id)));
+        staff += crowd::ui::agentMatches(*sc, i, "STAFF");
+        intp += crowd::ui::agentMatches(*sc, i, "intp");
+        // Every word must match: a role word and a type together narrow further.
+        if (crowd::ui::agentMatches(*sc, i, "staff intp")) {
+            CHECK(sc->agents[size_t(i)].role.find("staff") != std::string::npos);
+            CHECK(std::string(crowd::sim::kMbtiTypes[size_t(sc->agents[size_t(i)].mbti)]) == "INTP");
+        }
+    }
+    CHECK(staff == 20);
+    CHECK(intp > 0);
+    CHECK_FALSE(crowd::ui::agentMatches(*sc, 0, "no such word"));
+    CHECK_FALSE(crowd::ui::agentMatches(*sc, -1, ""));
+
+    crowd::ui::DialogEntry d;
+    d.agents = {0, 1};
+    d.lines = {{0, "Have you heard about the free T-shirts?"}, {1, "No, where?"}};
+    d.factsTold = {"free_tshirts: #1 -> #2"};
+    CHECK(crowd::ui::dialogMatches(*sc, d, ""));
+    CHECK(crowd::ui::dialogMatches(*sc, d, "t-shirts WHERE"));
+    CHECK(crowd::ui::dialogMatches(*sc, d, crowd::ui::agentLabel(*sc, 1)));
+    CHECK(crowd::ui::dialogMatches(*sc, d, "free_tshirts"));
+    CHECK_FALSE(crowd::ui::dialogMatches(*sc, d, "t-shirts painting"));
+}
+
+} // TEST_SUITE
