@@ -1,6 +1,7 @@
 // The editor's Friendships and Facts windows (DESIGN §10). Both edit the document only (one
 // ScenarioDocument::apply per user action); the app hands valid versions to the run.
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -400,11 +401,17 @@ void factsPanel(EditorState& ed, UiState& ui, bool* open) {
         const bool bad = !ed.doc.errorsAt("/facts/" + std::to_string(f)).empty();
         if (bad) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.4f, 1));
         ImGui::PushID(f);
-        if (ImGui::Selectable((fact.key + ": " + fact.text).c_str(), f == fi)) fi = f;
+        // The text is clipped short of the count beside it (a long fact ran under it).
+        char count[32];
+        std::snprintf(count, sizeof count, "%zu know it", fact.knowers.size());
+        const float countWidth = ImGui::CalcTextSize(count).x + ImGui::GetStyle().ItemSpacing.x * 2;
+        const float textWidth = std::max(40.0f, ImGui::GetContentRegionAvail().x - countWidth);
+        if (ImGui::Selectable((fact.key + ": " + fact.text).c_str(), f == fi, 0, ImVec2(textWidth, 0))) fi = f;
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", fact.key.c_str(), fact.text.c_str());
         ImGui::PopID();
         if (bad) ImGui::PopStyleColor();
-        ImGui::SameLine(ImGui::GetContentRegionMax().x - ImGui::GetFontSize() * 5);
-        ImGui::TextDisabled("%zu know it", fact.knowers.size());
+        ImGui::SameLine();
+        ImGui::TextDisabled("%s", count);
     }
     if (!nf) ImGui::TextDisabled("no facts yet");
     ImGui::EndChild();
