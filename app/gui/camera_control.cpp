@@ -1,4 +1,5 @@
 #include "app/gui/camera_control.h"
+#include "app/gui/input.h"
 
 #include <imgui.h>
 
@@ -56,7 +57,7 @@ bool CameraControl::mouse(double mx, double my, bool editorUsed, ui::UiState& ui
     const ImGuiIO& io = ImGui::GetIO();
     if (editorUsed) mDragging = false;
     const float x = float(mx), y = float(my);
-    if (!io.WantCaptureMouse && !editorUsed) {
+    if (!uiHasMouse() && !editorUsed) {
         for (int b : {ImGuiMouseButton_Left, ImGuiMouseButton_Middle, ImGuiMouseButton_Right})
             if (!mDragging && ImGui::IsMouseClicked(b)) {
                 mDragging = true, mDragMoved = false, mButton = b;

@@ -12,6 +12,15 @@
 
 namespace crowd::app {
 
+bool uiHasMouse() {
+    const ImGuiIO& io = ImGui::GetIO();
+    if (!io.WantCaptureMouse) return false;
+    // Dear ImGui claims every click while a popup is open, also the one on the empty view
+    // that closes it; that click was swallowed.
+    return ImGui::IsWindowHovered(ImGuiHoveredFlags_AnyWindow | ImGuiHoveredFlags_AllowWhenBlockedByPopup) ||
+           ImGui::IsAnyItemActive();
+}
+
 Pointer ViewportInput::mouse(const WindowSize& size, CameraControl& camera, ui::EditorState& ed, ui::UiState& ui) {
     const ImGuiIO& io = ImGui::GetIO();
     const bool known = io.MousePos.x > -1e30f && io.MousePos.y > -1e30f;
@@ -20,7 +29,7 @@ Pointer ViewportInput::mouse(const WindowSize& size, CameraControl& camera, ui::
     p.px = int(p.x * size.scaleX()), p.py = size.fbHeight - 1 - int(p.y * size.scaleY());
     // The editor's viewport tools come first; what they use, the camera ignores.
     ed.cursorOnFloor = false; // until the editor's tools see the floor under the mouse
-    if (!io.WantCaptureMouse || ed.dragging) {
+    if (!uiHasMouse() || ed.dragging) {
         sim::Vec2 ground;
         const render::Camera cam = camera.camera();
         if (known && render::floorUnderPixel(cam, size.width, size.height, float(p.x), float(p.y), &ground))
@@ -47,7 +56,7 @@ void ViewportInput::pick(const Pointer& p, const Viewport& view, float scale, in
     const int qx = int(float(p.px) * scale), qy = int(float(p.py) * scale);
     const bool look = p.click || p.x != mLastX || p.y != mLastY || uiFrame % 6 == 0;
     mLastX = p.x, mLastY = p.y;
-    if (ImGui::GetIO().WantCaptureMouse) {
+    if (uiHasMouse()) {
         ui.hovered = -1;
     } else if (look && qx >= 0 && qy >= 0 && qx < view.width() && qy < view.height()) {
         const uint32_t id = view.idAt(qx, qy);

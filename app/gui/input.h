@@ -23,6 +23,12 @@ class CameraControl;
 class Viewport;
 
 /// The mouse over the viewport in one UI frame.
+/// Whether the mouse belongs to the panels this frame: over one of their windows, or
+/// working one of their widgets (a slider dragged over the view). Unlike
+/// io.WantCaptureMouse it is false for a click on the 3D view that closes an open popup
+/// (a combo, a menu), so that click also does what it does in the view.
+bool uiHasMouse();
+
 struct Pointer {
     double x = -1, y = -1;   ///< [window units]; -1 when ImGui does not know where it is.
     int px = 0, py = 0;      ///< Its framebuffer pixel, y up.

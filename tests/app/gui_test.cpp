@@ -228,19 +228,22 @@ TEST_CASE("under Xvfb: a click on an agent in the viewport selects it") {
     REQUIRE_MESSAGE(shell("command -v xvfb-run").code == 0, "xvfb-run is missing: install xvfb (tools/setup.sh does)");
     const fs::path dir = tempDir("pick");
     // Paused at frame 0: visitor #21 (Aiden) stands at its spawn point (1.2, 7.5), in view
-    // once the panels over the hall's west side are closed.
-    const Run r = scripted(dir, "club_fair.json", R"(wait 10
-click menu/windows
-click windows/conversations
-click menu/windows
-click windows/metrics
-click-world 1.2 7.5
-wait 10
-quit
-)", "--paused");
-    INFO(r.out);
-    REQUIRE(r.code == 0);
-    CHECK(r.out.find("selected #21 Aiden") != std::string::npos);
+    // once the panels over the hall's west side are closed. `before`: what is done just
+    // before the click.
+    auto clickAiden = [&](const std::string& before) {
+        return scripted(dir, "club_fair.json", "wait 10\nclick menu/windows\nclick windows/conversations\n"
+                                               "click menu/windows\nclick windows/metrics\n" + before +
+                                               "click-world 1.2 7.5\nwait 10\nquit\n", "--paused");
+    };
+    for (const char* before : {"", "click menu/view\n"}) {
+        // The second: a click on the view that closes an open menu still selects (it was
+        // swallowed).
+        const Run r = clickAiden(before);
+        INFO(before);
+        INFO(r.out);
+        REQUIRE(r.code == 0);
+        CHECK(r.out.find("selected #21 Aiden") != std::string::npos);
+    }
     fs::remove_all(dir);
 }
 
