@@ -138,13 +138,17 @@ void addEditorMarks(const ui::EditorState& ed, render::RenderScene& scene) {
 
 std::vector<render::LegendEntry> viewLegendEntries(const Snapshot& snap, const ui::UiState& ui) {
     // Only what colorLegend counts is copied from the snapshot (not a whole drawable state).
+    // It runs every UI frame: what each agent knows only when the colours show it.
+    const render::SceneOptions so = viewSceneOptions(ui);
     SimState s;
     s.active = snap.active;
     s.locationOpen = snap.locationOpen;
-    s.knows.resize(snap.agentCount());
-    for (size_t i = 0; i < snap.agentCount(); ++i)
-        if (snap.minds[i]) s.knows[i] = snap.minds[i]->knows;
-    return render::colorLegend(*snap.scenario, s, viewSceneOptions(ui));
+    if (so.colorBy == render::ColorBy::Knows) {
+        s.knows.resize(snap.agentCount());
+        for (size_t i = 0; i < snap.agentCount(); ++i)
+            if (snap.minds[i]) s.knows[i] = snap.minds[i]->knows;
+    }
+    return render::colorLegend(*snap.scenario, s, so);
 }
 
 render::SceneOptions viewSceneOptions(const ui::UiState& ui) {

@@ -56,11 +56,13 @@ struct BottleneckRun {
 // The bottleneck scene with its door `width` [m] clear (walls are capsules: their ends
 // reach half the thickness beyond their points).
 BottleneckRun bottleneck(float width, int threads = 1, int seed = 0) {
-    auto base = test::scene("tests/bottleneck.json");
+    std::shared_ptr<const sim::Scenario> base;
     if (seed) { // the same room, its 60 agents placed by another seed
         nlohmann::json j = nlohmann::json::parse(test::readAll(std::string(CROWD_SOURCE_DIR) + "/scenarios/tests/bottleneck.json"));
         j["parameters"]["seed"] = seed;
         base = test::inlineScene(j.dump());
+    } else {
+        base = test::scene("tests/bottleneck.json");
     }
     auto sc = std::make_shared<sim::Scenario>(*base);
     REQUIRE(sc->walls.size() == 2);
