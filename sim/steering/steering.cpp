@@ -1,11 +1,34 @@
 #include "sim/steering/steering.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace crowd::sim {
 
 namespace {
+
+// Bit k set where slot k is a threat (t[k] != 0) or nearer than √near2 (d2[k] < near2), for
+// k < m ≤ 64. The sparse pass walks the set bits: a test and branch per slot cost as much
+// as the dense pass that fills t and d2.
+uint64_t keptBits(const float* t, const float* d2, float near2, int m) {
+    uint64_t bits = 0;
+    int k = 0;
+#if defined(__SSE2__)
+    const __m128 zero = _mm_setzero_ps(), n2 = _mm_set1_ps(near2);
+    for (; k + 4 <= m; k += 4) {
+        const __m128 kept = _mm_or_ps(_mm_cmpneq_ps(_mm_loadu_ps(t + k), zero),
+                                      _mm_cmplt_ps(_mm_loadu_ps(d2 + k), n2));
+        bits |= uint64_t(_mm_movemask_ps(kept)) << k;
+    }
+#endif
+    for (; k < m; ++k) bits |= uint64_t(t[k] != 0.0f || d2[k] < near2) << k;
+    return bits;
+}
 
 struct Threat {
     float t;      // time to collision [s]
@@ -375,9 +398,10 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                     tc[k] = hit;
                     d2s[k] = d2;
                 }
-                // Sparse pass: the few slots that are threats or close enough to separate.
-                for (int k = 0; k < m; ++k) {
-                    if (tc[k] == 0.0f && d2s[k] >= scanReach2) continue;
+                // Sparse pass: the few slots that are threats or close enough to separate
+                // (about 3 of the 80 scanned in the bench's crowd), in ascending order.
+                for (uint64_t bits = keptBits(tc, d2s, scanReach2, m); bits; bits &= bits - 1) {
+                    const int k = std::countr_zero(bits);
                     const int j = ag[b + k];
                     if (j == i) continue;
                     const Vec2 xj = {gx[b + k], gy[b + k]};
