@@ -365,7 +365,13 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                     *gr = grid.radius();
         const uint8_t* gm = grid.mobile();
         float tc[64], d2s[64]; // per slot: 1 if a threat; squared distance
-        grid.forEachRun(x, range, [&](int b0, int e0) {
+        // A walker's threats lie inside its field of view, and all it separates from or
+        // follows within scanReach, so the cells wholly behind both are not visited (the
+        // same slots are kept, in the same order). Those who do not evade need only scanReach.
+        const float behindCut = std::max(scanReach, -kPamFovCos * range) + 0.05f; // 5 cm for rounding
+        const bool clipBehind = hasHeading && horizon > 0.0f;
+        const float scanned = horizon > 0.0f ? range : scanReach;
+        grid.forEachRunAhead(x, scanned, clipBehind ? heading : Vec2{0, 0}, behindCut, [&](int b0, int e0) {
             for (int b = b0; b < e0; b += 64) {
                 const int m = std::min(64, e0 - b);
                 // Dense pass, branch-free (chained float selects, which GCC if-converts) so it

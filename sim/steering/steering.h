@@ -67,14 +67,32 @@ public:
     /// radius `range` around p (the caller filters by exact distance). Rows are clipped to
     /// the disc, so a scan touches about the disc's area, not its bounding square.
     template <class F> void forEachRun(Vec2 p, float range, F&& f) const {
+        forEachRunAhead(p, range, Vec2{0, 0}, 0.0f, f);
+    }
+    /// As forEachRun, without the cells that lie wholly more than `back` [m] behind p along
+    /// the unit direction `dir` (every point q of them has (q − p)·dir < −back): what a
+    /// scan for bodies in front of a walker, or near it, need not visit. dir = 0: the disc.
+    template <class F> void forEachRunAhead(Vec2 p, float range, Vec2 dir, float back, F&& f) const {
         const int y0 = cellY(p.y - range), y1 = cellY(p.y + range);
         const float cell = 1.0f / mInvCell;
+        const bool clip = dir.x != 0.0f || dir.y != 0.0f;
         for (int cy = y0; cy <= y1; ++cy) {
             // Distance from p to the nearest edge of this row of cells.
             const float rowLo = mOrigin.y + float(cy) * cell, rowHi = rowLo + cell;
             const float dy = p.y < rowLo ? rowLo - p.y : (p.y > rowHi ? p.y - rowHi : 0.0f);
             const float half = std::sqrt(std::max(range * range - dy * dy, 0.0f));
-            const int x0 = cellX(p.x - half), x1 = cellX(p.x + half);
+            float lo = p.x - half, hi = p.x + half;
+            if (clip) {
+                // The row's points reach dir.x (qx − px) + the most dir.y (qy − py) gets in
+                // the row; that must be at least −back.
+                const float most = dir.y * ((dir.y > 0 ? rowHi : rowLo) - p.y);
+                const float need = -back - most; // dir.x (qx − px) ≥ need
+                if (dir.x > 0) lo = std::max(lo, p.x + need / dir.x);
+                else if (dir.x < 0) hi = std::min(hi, p.x + need / dir.x);
+                else if (need > 0) continue;
+                if (lo > hi) continue;
+            }
+            const int x0 = cellX(lo), x1 = cellX(hi);
             const int row = cy * mNx;
             const int b = mStart[row + x0], e = mStart[row + x1 + 1];
             if (b < e) f(b, e);
