@@ -102,6 +102,22 @@ float AgentGrid::scanRange(Vec2 p, float range) const {
     return range;
 }
 
+void AgentGrid::prefetch(Vec2 p, float range) const {
+    const int y0 = cellY(p.y - range), y1 = cellY(p.y + range);
+    const int x0 = cellX(p.x - range), x1 = cellX(p.x + range);
+    for (int cy = y0; cy <= y1; ++cy) {
+        const int row = cy * mNx;
+        const int b = mStart[row + x0], e = mStart[row + x1 + 1];
+        if (b >= e) continue;
+        for (const float* a : {mX.data(), mY.data(), mVx.data(), mVy.data(), mRadius.data()}) {
+            __builtin_prefetch(a + b);
+            __builtin_prefetch(a + e - 1);
+        }
+        __builtin_prefetch(mAgent.data() + b);
+        __builtin_prefetch(mAgent.data() + e - 1);
+    }
+}
+
 void AgentGrid::build(const Scenario& sc, const SimState& s) {
     using namespace steer;
     layout(sc, kGridCell);
@@ -243,6 +259,15 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
     using namespace steer;
     const float dt = 1.0f / float(sc.params.fps);
     for (int i = begin; i < end; ++i) {
+        if (i + 2 < end) {
+            // What the agent after next reads at random: its neighbours' slots and its next
+            // waypoint (one agent's work is shorter than a trip to memory). At 100,000
+            // agents these misses were a quarter of the time; at 10,000 they cost nothing.
+            const int n = i + 2;
+            if (s.active[n] && !grid.dense()) grid.prefetch(s.pos[n], kPamRange); // dense: cells of 0.1 m
+            const AgentPath& pn = s.path[size_t(n)];
+            if (size_t(pn.next) < pn.points.size()) __builtin_prefetch(pn.points.data() + pn.next);
+        }
         s.force[i] = {0, 0};
         s.overlap[i] = 0;
         s.overlapPairs[i] = 0;

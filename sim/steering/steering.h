@@ -116,6 +116,11 @@ public:
     bool dense() const { return mDense; }
     /// The range [m] up to `range` whose disc around p meets about kScanCap slots at most.
     float scanRange(Vec2 p, float range) const;
+    /// Asks the cache for the slots a scan of the disc around p reads (each run's first
+    /// and last cache line of positions, velocities, radii and agents). Changes no result:
+    /// when the slot arrays outgrow a core's cache (100,000 agents: 2.5 MB), a scan issued
+    /// for the agent after next no longer waits on memory.
+    void prefetch(Vec2 p, float range) const;
 
 private:
     int cellX(float x) const;
