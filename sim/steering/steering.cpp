@@ -38,10 +38,12 @@ struct Threat {
 };
 
 // j is one of i's cohesion neighbours or i one of j's (the lists are short; minds change
-// them only between frames, so reading another agent's list here is safe).
-bool partners(const SimState& s, int i, int j) {
+// them only between frames, so reading another agent's list here is safe). jGrouped: j's
+// list is not empty (from the grid), so an empty one is not fetched from memory.
+bool partners(const SimState& s, int i, int j, bool jGrouped) {
     for (int k : s.cohesion[size_t(i)])
         if (k == j) return true;
+    if (!jGrouped) return false;
     for (int k : s.cohesion[size_t(j)])
         if (k == i) return true;
     return false;
@@ -146,6 +148,7 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
     mAgent.resize(m);
     for (auto* v : {&mX, &mY, &mVx, &mVy, &mRadius}) v->resize(m);
     mMobile.resize(m);
+    mGrouped.resize(m);
     // Stable fill (ascending agent index within a cell) keeps scans in a fixed order.
     mFill.assign(mStart.begin(), mStart.end() - 1);
     mSlotOf.resize(size_t(n));
@@ -162,6 +165,7 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
         mVy[k] = s.vel[i].y;
         mRadius[k] = sc.agents[i].body.radius;
         mMobile[k] = sc.agents[i].mobile ? 1 : 0;
+        mGrouped[k] = s.cohesion[size_t(i)].empty() ? 0 : 1;
     }
 }
 
@@ -389,6 +393,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         const float *gx = grid.x(), *gy = grid.y(), *gvx = grid.vx(), *gvy = grid.vy(),
                     *gr = grid.radius();
         const uint8_t* gm = grid.mobile();
+        const uint8_t* gg = grid.grouped();
         float tc[64], d2s[64]; // per slot: 1 if a threat; squared distance
         // A walker's threats lie inside its field of view, and all it separates from or
         // follows within scanReach, so the cells wholly behind both are not visited (the
@@ -449,7 +454,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                         // Cohesion partners (either way) walk as one group: one pulled in
                         // front of the other must not stop it.
                         const float ahead = dot(u, goalDir);
-                        if (ahead > kHeadwayCone && toward > allowed && !partners(s, i, j))
+                        if (ahead > kHeadwayCone && toward > allowed && !partners(s, i, j, gg[b + k] != 0))
                             vTarget = vTarget - u * (toward - allowed);
                         // Pressed against a body in front or beside (up to about 105° off the
                         // way): the way is occupied.

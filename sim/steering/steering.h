@@ -106,6 +106,9 @@ public:
     const float* vy() const { return mVy.data(); }
     const float* radius() const { return mRadius.data(); }
     const uint8_t* mobile() const { return mMobile.data(); }
+    /// 1 when the slot's agent lists cohesion neighbours (so a scan reads a neighbour's list
+    /// only when there is one: the lists lie at random in memory).
+    const uint8_t* grouped() const { return mGrouped.data(); }
     /// Agent i's slot, -1 when it is not in the grid (inactive). The slots hold the state
     /// of the frame's start, so forces read others from them while agents already
     /// integrated move on (computeForces and integrate run block by block, fused).
@@ -133,7 +136,7 @@ private:
     int countCells(const SimState& s); ///< Fills mStart and mCellOf; returns the fullest cell's count.
     std::vector<int> mStart, mCellOf, mAgent, mFill, mSlotOf;
     std::vector<float> mX, mY, mVx, mVy, mRadius;
-    std::vector<uint8_t> mMobile;
+    std::vector<uint8_t> mMobile, mGrouped;
 };
 
 /// Static collision geometry: wall centre lines (with half thickness), obstacle and bounds
