@@ -49,4 +49,14 @@ inline Vec2 closestPointOnSegment(Vec2 p, Vec2 a, Vec2 b) {
 /// Squared distance from p to segment ab [m²].
 inline float pointSegmentDist2(Vec2 p, Vec2 a, Vec2 b) { return dist2(p, closestPointOnSegment(p, a, b)); }
 
+/// Squared distance between segments ab and cd [m²]: 0 when they cross, else the nearest
+/// of an end point to the other segment.
+inline float segmentSegmentDist2(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+    const float s1 = cross(b - a, c - a), s2 = cross(b - a, d - a);
+    const float s3 = cross(d - c, a - c), s4 = cross(d - c, b - c);
+    if (((s1 > 0 && s2 < 0) || (s1 < 0 && s2 > 0)) && ((s3 > 0 && s4 < 0) || (s3 < 0 && s4 > 0))) return 0.0f;
+    return std::min(std::min(pointSegmentDist2(a, c, d), pointSegmentDist2(b, c, d)),
+                    std::min(pointSegmentDist2(c, a, b), pointSegmentDist2(d, a, b)));
+}
+
 } // namespace crowd::sim

@@ -248,6 +248,17 @@ void WallSet::build(const Scenario& sc) {
     mStart[cells.size()] = int(mItems.size());
 }
 
+bool WallSet::blocks(Vec2 a, Vec2 b) const {
+    int n = 0;
+    const int* items = near(a, &n);
+    for (int k = 0; k < n; ++k) {
+        const Segment& sg = mSegments[size_t(items[k])];
+        const float h = std::max(sg.halfThickness, 1e-3f); // obstacle edges: a line
+        if (segmentSegmentDist2(a, b, sg.a, sg.b) < h * h) return true;
+    }
+    return false;
+}
+
 const int* WallSet::near(Vec2 p, int* count) const {
     const int x = std::clamp(int((p.x - mOrigin.x) / mCell), 0, mNx - 1);
     const int y = std::clamp(int((p.y - mOrigin.y) / mCell), 0, mNy - 1);
@@ -289,6 +300,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         Vec2 goalDir = {0, 0}; // unit direction to the current waypoint, if any
         bool hasGoalDir = false;
         float wantSpeed = 0;   // desired speed before the headway rule [m/s]
+        Vec2 aim = x, planFrom = x; // the waypoint walked at; where its plan began
         const int g = s.goal[i];
         if (def.mobile && g >= 0 && s.frame >= def.startFrame) { // premovement: stands until then
             const Location& L = sc.locations[g];
@@ -318,6 +330,8 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                     goalDir = e * (1.0f / dist);
                     hasGoalDir = true;
                 }
+                aim = target;
+                planFrom = p.goal == g ? p.from : Vec2{1e9f, 1e9f}; // no plan: far from any
                 float speed = std::min(def.body.preferredSpeed, d.maxSpeed);
                 if (final && !L.exit) speed *= std::min(1.0f, dist / std::max(1.0f, L.radius));
                 if (dist > 1e-4f) vPref = e * (speed / dist);
@@ -349,9 +363,11 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         Vec2 fWall = {0, 0};
         Vec2 sideQ[2] = {{0, 0}, {0, 0}}; // nearest wall point left, right of the way
         float sideGap[2] = {kNarrowReach, kNarrowReach}, sideHalf[2] = {0, 0};
+        float wallGap = kWallRange; // to the nearest wall, up to kWallRange [m]
         walls.forEachNear(x, [&](const WallSet::Segment& sg, Vec2 q, Vec2 dv, float dl) {
             if (dl < 1e-6f) return;
             const float gap = dl - sg.halfThickness - ri;
+            wallGap = std::min(wallGap, gap);
             if (gap < kWallRange) fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
             const float centreGap = dl - sg.halfThickness;
             if (headway && centreGap < kNarrowReach && dot(dv, goalDir) < 0.2f * dl) {
@@ -365,6 +381,14 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         // hard wall constraint in integrate() keeps bodies out of walls on its own.
         if (hasGoalDir) {
             fWall = withoutBackward(fWall, goalDir);
+            // Pressed against a wall that stands between it and its waypoint (a crowd pushed
+            // it back past the corner it had rounded, or beside a door on a straight plan):
+            // plan again from here, around the wall. Only once it is kReplanMove from where
+            // its plan began: a plan that cannot do better is not made every frame, and the
+            // bodies pressed beside a door do not all replan into it at once (at a 0.5 m
+            // door, replanning each half second cut the flow by a third).
+            if (wallGap < kWallTouch && dist2(x, planFrom) > kReplanMove * kReplanMove && walls.blocks(x, aim))
+                s.strayed[i] = 1;
         }
         // In a narrow passage people close up: the time gap they accept shrinks (and the
         // door's flow exceeds what the open corridor's fundamental diagram would give, as

@@ -32,6 +32,8 @@ inline constexpr float kWallRange = 0.3f;       ///< Gap to a wall at which its 
 inline constexpr float kCohesionReach = 3.0f;   ///< Each neighbour's pull saturates beyond this [m].
 inline constexpr float kWaypointReach = 0.4f;   ///< A waypoint this close counts as reached [m].
 inline constexpr float kStrayDistance = 1.5f;   ///< Farther than this from the path: replan [m].
+inline constexpr float kWallTouch = 0.02f;      ///< A body this close to a wall touches it [m].
+inline constexpr float kReplanMove = 0.3f;      ///< A way blocked by a wall replans once the body is this far from where its plan began [m].
 inline constexpr float kOverlapReport = 0.05f;  ///< Overlaps deeper than this are counted [m].
 inline constexpr float kGridCell = 5.0f;        ///< Neighbour grid cell size [m].
 inline constexpr int kDenseCell = 256;          ///< More agents than this in one kGridCell cell (> 10 P/m²): the grid refines.
@@ -163,6 +165,11 @@ public:
         }
     }
     const std::vector<Segment>& segments() const { return mSegments; }
+    /// True when the straight way from a to b runs through the body of a wall or obstacle
+    /// near a (as near(a): within about 1 m of a's cell): its centre line comes closer to
+    /// the way than its half thickness. What a body pressed against a wall asks before it
+    /// walks at a point beyond it.
+    bool blocks(Vec2 a, Vec2 b) const;
 
 private:
     std::vector<Segment> mSegments;

@@ -144,10 +144,11 @@ TEST_CASE("Bottleneck: flow grows linearly with the door width, 1.6-2.2 P/(m s) 
                             << " m/s; heading change p95 " << r.turn95 << " deg/frame; "
                             << r.waiting << " waiting and " << r.stuck << " stuck episodes");
             INFO("door " << b << " m, seed " << seed);
-            // A queue is waiting, not being stuck. A few agents pressed against the wall
-            // beside the door, with no body in front of them, still count as stuck: up to 7
-            // episodes in the 66-94 s a 0.5 m door takes (9 before the narrow-passage rule).
-            CHECK(r.stuck <= 8);
+            // A queue is waiting, not being stuck. A body the crowd pressed against the wall
+            // beside the door plans again around it once it has moved 0.3 m from where its
+            // plan began; a few still count as stuck before that: up to 3 episodes (up to 7
+            // before those replans).
+            CHECK(r.stuck <= 3);
             if (b <= 0.8f) CHECK(r.waiting > 0);
             CHECK(r.through == 60);
             CHECK(r.maxOverlap <= 0.05f);

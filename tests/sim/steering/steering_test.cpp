@@ -249,4 +249,44 @@ TEST_CASE("a packed room steps without numeric faults, inside its walls, the sam
     }
 }
 
+TEST_CASE("segmentSegmentDist2: crossing, parallel, touching and apart") {
+    using sim::segmentSegmentDist2;
+    CHECK(segmentSegmentDist2({0, 0}, {2, 2}, {0, 2}, {2, 0}) == 0.0f);               // an X
+    CHECK(segmentSegmentDist2({0, 0}, {4, 0}, {0, 1}, {4, 1}) == doctest::Approx(1.0f)); // parallel
+    CHECK(segmentSegmentDist2({0, 0}, {4, 0}, {2, 0}, {2, 3}) == 0.0f);               // a T
+    CHECK(segmentSegmentDist2({0, 0}, {1, 0}, {3, -1}, {3, 1}) == doctest::Approx(4.0f)); // apart
+    CHECK(segmentSegmentDist2({0, 0}, {0, 0}, {1, -1}, {1, 1}) == doctest::Approx(1.0f)); // a point
+}
+
+TEST_CASE("WallSet::blocks: a way through a wall's body, not one that passes its end") {
+    Rig r(kTwo); // wall x = 20 from y 5 to 25, 0.2 m thick
+    CHECK(r.walls.blocks({19.6f, 15}, {28, 15}));
+    CHECK(r.walls.blocks({19.6f, 24.8f}, {21, 25.15f})); // grazes the rounded end within 0.1 m
+    CHECK_FALSE(r.walls.blocks({19.6f, 24.6f}, {20.4f, 26.6f})); // passes the end 0.2 m clear
+    CHECK_FALSE(r.walls.blocks({19.6f, 15}, {19.6f, 26})); // along it
+    CHECK_FALSE(r.walls.blocks({5, 15}, {10, 15}));
+}
+
+TEST_CASE("a body pressed against a wall that stands between it and its waypoint plans again") {
+    // Agent 1 touches the wall's west side; its plan is a straight line east through the wall,
+    // the way a crowd leaves one it pushed beside a door.
+    auto pressed = [](Vec2 at, Vec2 planFrom, Vec2 waypoint) {
+        Rig r(kTwo);
+        r.s.active[1] = 0;
+        r.s.goal[0] = 0;
+        r.s.pos[0] = at;
+        r.s.path[0] = {{waypoint}, 0, planFrom, 0};
+        r.forces();
+        return r.s.strayed[0] != 0;
+    };
+    const float touching = 20.0f - 0.1f - 0.25f; // wall face minus the body radius
+    CHECK(pressed({touching, 15}, {5, 15}, {28, 15}));
+    // A plan made where it stands is not made again every frame.
+    CHECK_FALSE(pressed({touching, 15}, {touching, 15.1f}, {28, 15}));
+    // Not touching the wall: it walks on (the corridor check decides when it strays).
+    CHECK_FALSE(pressed({touching - 0.5f, 15}, {5, 15}, {28, 15}));
+    // Touching, but the waypoint is in sight along the wall.
+    CHECK_FALSE(pressed({touching, 15}, {touching, 5}, {touching, 26}));
+}
+
 } // TEST_SUITE
