@@ -146,7 +146,7 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
     for (int c = 0; c < cells; ++c) mStart[c + 1] += mStart[c];
     const int m = mStart[cells];
     mAgent.resize(m);
-    for (auto* v : {&mX, &mY, &mVx, &mVy, &mRadius}) v->resize(m);
+    for (auto* v : {&mX, &mY, &mVx, &mVy, &mRadius, &mFree}) v->resize(m);
     mMobile.resize(m);
     mGrouped.resize(m);
     // Stable fill (ascending agent index within a cell) keeps scans in a fixed order.
@@ -164,6 +164,7 @@ void AgentGrid::build(const Scenario& sc, const SimState& s) {
         mVx[k] = s.vel[i].x;
         mVy[k] = s.vel[i].y;
         mRadius[k] = sc.agents[i].body.radius;
+        mFree[k] = std::min(sc.agents[i].body.preferredSpeed, s.steer[i].maxSpeed);
         mMobile[k] = sc.agents[i].mobile ? 1 : 0;
         mGrouped[k] = s.cohesion[size_t(i)].empty() ? 0 : 1;
     }
@@ -402,6 +403,11 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         const float headReach2 = headReach * headReach;
         Vec2 vTarget = vPref; // desired velocity after the headway rule [m/s]
         bool pressed = false; // a body in front is (nearly) touching
+        // Overtaking: the body ahead that caps the speed most (its slot, its cap) and whether
+        // a body walks beside the way on the left (0) or the right (1), where one would pass.
+        int leader = -1;
+        float leaderCap = 0;
+        bool sideBusy[2] = {false, false};
         // On a refined grid (a crowd packed beyond any real density) everything shrinks to
         // about the kScanCap nearest slots: there the nearest bodies are all that matter,
         // as with RVO2's and ORCA's K nearest neighbours.
@@ -478,8 +484,14 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                         // Cohesion partners (either way) walk as one group: one pulled in
                         // front of the other must not stop it.
                         const float ahead = dot(u, goalDir);
-                        if (ahead > kHeadwayCone && toward > allowed && !partners(s, i, j, gg[b + k] != 0))
+                        if (ahead > kHeadwayCone && toward > allowed && !partners(s, i, j, gg[b + k] != 0)) {
                             vTarget = vTarget - u * (toward - allowed);
+                            if (leader < 0 || allowed < leaderCap) leader = b + k, leaderCap = allowed;
+                        }
+                        const Vec2 dj = xj - x;
+                        const float lon = dot(dj, goalDir), lat = goalDir.x * dj.y - goalDir.y * dj.x;
+                        if (lon > -kPassBehind && std::fabs(lat) > kPassClear && std::fabs(lat) < kPassWidth)
+                            sideBusy[lat > 0 ? 0 : 1] = true;
                         // Pressed against a body in front or beside (up to about 105° off the
                         // way): the way is occupied.
                         if (ahead > -0.25f && dist - rr < kWaitingContact) pressed = true;
@@ -539,6 +551,25 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
         // Density-aware speed (after Tordeux et al. 2016's collision-free speed model): the
         // approach to each body ahead is capped at (s − g0)/T, s the gap between surfaces.
         Vec2 fGoal = fGoal0;
+        // Held behind someone who walks slower by nature (its free speed lower than this
+        // agent's by kOvertakeMargin, the same way), with room beside it: step out and pass,
+        // on the left if both sides are free (the mirror of keeping right), on the side away
+        // from it if it walks off the line. Not in a narrow passage, not beside a wall, not
+        // behind someone as fast (a queue), where passing gains nothing.
+        if (headway && leader >= 0 && !narrow) {
+            const Vec2 vj = {gvx[leader], gvy[leader]};
+            if (grid.freeSpeed()[leader] + kOvertakeMargin < wantSpeed && dot(vj, goalDir) > 0) {
+                const Vec2 dj = Vec2{gx[leader], gy[leader]} - x;
+                const float lat = goalDir.x * dj.y - goalDir.y * dj.x; // > 0: it is left of the way
+                int side = lat > kPassClear ? 1 : 0;                   // 0 left, 1 right
+                auto open = [&](int sd) { return !sideBusy[sd] && sideGap[sd] > kPassWall; };
+                if (!open(side)) side = 1 - side;
+                if (open(side)) {
+                    const Vec2 left = {-goalDir.y, goalDir.x};
+                    vTarget += left * (side == 0 ? kOvertakeSpeed : -kOvertakeSpeed);
+                }
+            }
+        }
         if (headway) {
             fGoal = (vTarget - v) * (d.pathFollowing / kRelaxation);
             if (pressed || dot(vTarget, goalDir) < kWaitingShare * wantSpeed) s.waiting[i] = 1;

@@ -48,6 +48,12 @@ inline constexpr float kHeadwayCone = 0.5f;    ///< Bodies within acos(this) of 
 inline constexpr float kNarrowHeadwayTime = 0.25f; ///< T in a narrow passage (a door, a gap between obstacles) [s].
 inline constexpr float kNarrowWidth = 3.0f;    ///< An opening narrower than this between walls on both sides is a narrow passage [m].
 inline constexpr float kNarrowReach = 1.0f;    ///< Walls on both sides within this gap of the agent's centre, not behind it, frame the opening [m].
+inline constexpr float kOvertakeMargin = 0.1f;  ///< Pass one whose free speed is at least this much below one's own [m/s].
+inline constexpr float kOvertakeSpeed = 0.4f;   ///< Sideways speed of stepping out to pass [m/s].
+inline constexpr float kPassWidth = 1.0f;       ///< Bodies up to this far beside the way occupy the lane one would pass in [m].
+inline constexpr float kPassClear = 0.25f;      ///< Nearer the line than this, a body is in the way, not beside it [m].
+inline constexpr float kPassBehind = 0.5f;      ///< Bodies beside and up to this far behind count too [m].
+inline constexpr float kPassWall = 0.8f;        ///< A wall nearer the centre than this on a side leaves no room to pass there [m].
 inline constexpr float kPushShare = 0.5f;      ///< Share of an overlap with a mobile body each resolves per frame.
 inline constexpr float kPushSkin = 0.02f;      ///< Bodies are pushed apart to this gap, a margin for squeezes from several sides [m].
 inline constexpr float kWaitingShare = 0.5f;   ///< Held below this share of the desired speed by the body ahead: waiting.
@@ -108,6 +114,8 @@ public:
     const float* vy() const { return mVy.data(); }
     const float* radius() const { return mRadius.data(); }
     const uint8_t* mobile() const { return mMobile.data(); }
+    /// The slot's free walking speed, min(preferred speed, v_max) [m/s] (whom to overtake).
+    const float* freeSpeed() const { return mFree.data(); }
     /// 1 when the slot's agent lists cohesion neighbours (so a scan reads a neighbour's list
     /// only when there is one: the lists lie at random in memory).
     const uint8_t* grouped() const { return mGrouped.data(); }
@@ -137,7 +145,7 @@ private:
     void layout(const Scenario& sc, float cell);
     int countCells(const SimState& s); ///< Fills mStart and mCellOf; returns the fullest cell's count.
     std::vector<int> mStart, mCellOf, mAgent, mFill, mSlotOf;
-    std::vector<float> mX, mY, mVx, mVy, mRadius;
+    std::vector<float> mX, mY, mVx, mVy, mRadius, mFree;
     std::vector<uint8_t> mMobile, mGrouped;
 };
 

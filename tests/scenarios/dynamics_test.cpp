@@ -351,6 +351,70 @@ TEST_CASE("A symmetric 90-degree crossing is broken within 2 s") {
     CHECK(w->state().counters.maxOverlap <= 0.05f);
 }
 
+// One walker at 0.6 m/s 4 m ahead of one at 1.5 m/s on the same line, both to the east exit;
+// walls along y = 10 ± half (none when half is 0). Gives the frames each took to leave
+// (-1: still in), the motion statistics and the deepest overlaps.
+struct FollowRun {
+    int left[2] = {-1, -1};
+    float maxOverlap = 0, wallOverlap = 0, turn95 = 0;
+};
+FollowRun follow(float half) {
+    std::string walls;
+    if (half > 0) {
+        const std::string lo = std::to_string(10 - half - 0.1f), hi = std::to_string(10 + half + 0.1f);
+        walls = R"(, "walls": [{"points": [[0, )" + lo + R"(], [60, )" + lo + R"(]], "thickness": 0.2},
+                              {"points": [[0, )" + hi + R"(], [60, )" + hi + R"(]], "thickness": 0.2}])";
+    }
+    auto sc = test::inlineScene(R"({"version": 1, "name": "follow",
+      "environment": {"bounds": {"min": [0, 0], "max": [60, 20]})" + walls + R"(,
+        "locations": [{"name": "east", "position": [58, 10], "radius": 0.5, "exit": true}]},
+      "agents": [{"id": 1, "position": [6, 10], "goal": "east", "body": {"preferred_speed": 0.6}},
+                 {"id": 2, "position": [2, 10], "goal": "east", "body": {"preferred_speed": 1.5}}]})");
+    auto w = test::world(sc);
+    test::MotionStats motion;
+    FollowRun r;
+    for (int f = 0; f < 120 * 50 && w->state().counters.exited < 2; ++f) {
+        w->step();
+        motion.sample(w->state());
+        r.wallOverlap = std::max(r.wallOverlap, deepestWallOverlap(*w));
+        for (int i = 0; i < 2; ++i)
+            if (r.left[i] < 0 && !w->state().active[i]) r.left[i] = f;
+    }
+    r.maxOverlap = w->state().counters.maxOverlap;
+    r.turn95 = motion.turnQuantile(0.95);
+    return r;
+}
+
+TEST_CASE("A fast walker passes a slower one ahead where there is room, and follows where there is none") {
+    // Open floor: it steps out to the left, passes, and loses little against its free walk
+    // (55.5 m at 1.5 m/s: 37 s plus starting up).
+    const FollowRun open = follow(0);
+    MESSAGE("open floor: the slow walker left after " << open.left[0] / 50.0 << " s, the fast one after "
+                                                      << open.left[1] / 50.0 << " s; heading change p95 "
+                                                      << open.turn95 << " deg/frame");
+    REQUIRE(open.left[0] >= 0);
+    REQUIRE(open.left[1] >= 0);
+    CHECK(open.left[1] < open.left[0]);
+    CHECK(open.left[1] <= (37 + 2) * 50);
+    CHECK(open.maxOverlap <= 0.05f);
+    CHECK(open.turn95 <= 15.0f);
+    // A 2.5 m corridor leaves room to pass; a 0.8 m one does not: there it follows, at the
+    // slow walker's pace, without pressing into it or the walls.
+    const FollowRun wide = follow(1.25f);
+    CHECK(wide.left[1] >= 0);
+    CHECK(wide.left[1] < wide.left[0]);
+    CHECK(wide.wallOverlap <= 1e-3f);
+    const FollowRun narrow = follow(0.4f);
+    MESSAGE("0.8 m corridor: the slow walker left after " << narrow.left[0] / 50.0 << " s, the fast one after "
+                                                          << narrow.left[1] / 50.0 << " s");
+    REQUIRE(narrow.left[0] >= 0);
+    REQUIRE(narrow.left[1] >= 0);
+    CHECK(narrow.left[1] > narrow.left[0]);
+    CHECK(narrow.maxOverlap <= 0.05f);
+    CHECK(narrow.wallOverlap <= 1e-3f);
+    CHECK(narrow.turn95 <= 15.0f);
+}
+
 TEST_CASE("A goal inside an obstacle is said at the start, counted, and its seeker is stuck, not waiting") {
     const char* scene = R"({"version": 1, "name": "walled goal",
       "environment": {"bounds": {"min": [0, 0], "max": [20, 10]},
