@@ -372,7 +372,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
             if (gap < kWallRange) fWall += dv * (kWallForce * (1.0f - gap / kWallRange) / dl);
             const float centreGap = dl - sg.halfThickness;
             if (headway && centreGap < kNarrowReach && dot(dv, goalDir) < 0.2f * dl) {
-                const int side = goalDir.x * dv.y - goalDir.y * dv.x > 0 ? 1 : 0; // wall on our right: 1
+                const int side = cross(goalDir, dv) > 0 ? 1 : 0; // wall on our right: 1
                 if (centreGap < sideGap[side]) sideGap[side] = centreGap, sideQ[side] = q, sideHalf[side] = sg.halfThickness;
             }
         });
@@ -489,7 +489,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
                             if (leader < 0 || allowed < leaderCap) leader = b + k, leaderCap = allowed;
                         }
                         const Vec2 dj = xj - x;
-                        const float lon = dot(dj, goalDir), lat = goalDir.x * dj.y - goalDir.y * dj.x;
+                        const float lon = dot(dj, goalDir), lat = cross(goalDir, dj);
                         if (lon > -kPassBehind && std::fabs(lat) > kPassClear && std::fabs(lat) < kPassWidth)
                             sideBusy[lat > 0 ? 0 : 1] = true;
                         // Pressed against a body in front or beside (up to about 105° off the
@@ -560,7 +560,7 @@ void computeForces(const Scenario& sc, const WallSet& walls, const AgentGrid& gr
             const Vec2 vj = {gvx[leader], gvy[leader]};
             if (grid.freeSpeed()[leader] + kOvertakeMargin < wantSpeed && dot(vj, goalDir) > 0) {
                 const Vec2 dj = Vec2{gx[leader], gy[leader]} - x;
-                const float lat = goalDir.x * dj.y - goalDir.y * dj.x; // > 0: it is left of the way
+                const float lat = cross(goalDir, dj); // > 0: it is left of the way
                 int side = lat > kPassClear ? 1 : 0;                   // 0 left, 1 right
                 auto open = [&](int sd) { return !sideBusy[sd] && sideGap[sd] > kPassWall; };
                 if (!open(side)) side = 1 - side;

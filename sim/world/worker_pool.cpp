@@ -14,8 +14,8 @@ namespace {
 // How long a thread spins for the next job (a worker) or for the last worker (the caller)
 // before it sleeps. A frame's parallel jobs come a few microseconds to a millisecond
 // apart, and a futex wake-up costs tens of microseconds here: spinning that long keeps a
-// small job (integration: 0.3 ms for 10,000 agents) from being mostly wake-up. Bounded,
-// so an idle world's threads sleep.
+// small job (a frame's path plans: a fraction of a millisecond) from being mostly
+// wake-up. Bounded, so an idle world's threads sleep.
 constexpr auto kSpin = std::chrono::microseconds(100);
 
 inline void relax() {

@@ -30,10 +30,9 @@ struct ScopedTimer {
     }
 };
 
-// A plan that ends this close to its goal reaches it: inside its radius, or within the
-// navmesh's erosion and corner margins of a goal point that sits next to a wall.
-// The path's end must lie where a walker arrives (a goal whose centre is under an
-// obstacle, with the nearest walkable point beyond half its radius, is never reached).
+// A plan reaches its goal when it ends where a walker arrives (arrivalRadius): a goal whose
+// centre is under an obstacle, its nearest walkable point beyond half its radius, is never
+// reached, and is counted as unreachable.
 bool reaches(Vec2 end, const Location& goal) {
     return length(end - goal.position) < arrivalRadius(goal);
 }
@@ -233,6 +232,11 @@ void permuteAgents(SimState& s, const std::vector<int>& src) {
 
 World::~World() = default;
 
+WorkerPool& World::pool() {
+    if (!mPool) mPool = std::make_unique<WorkerPool>(mOptions.threads);
+    return *mPool;
+}
+
 template <class F> void World::parallelFor(F&& f) {
     const int n = int(mState.size());
     // Below 512 agents a frame's share of work is shorter than waking a thread.
@@ -240,10 +244,9 @@ template <class F> void World::parallelFor(F&& f) {
         f(0, n);
         return;
     }
-    if (!mPool) mPool = std::make_unique<WorkerPool>(mOptions.threads);
     // Blocks of 128 agents: a few dozen per thread at 10,000 agents, so the threads finish
     // together, at one atomic increment per block.
-    mPool->run(n, 128, f);
+    pool().run(n, 128, f);
 }
 
 void World::setGoal(int agent, int location) {
@@ -335,8 +338,7 @@ void World::tactical() {
     };
     // A few plans are shorter than waking a thread.
     if (mOptions.threads > 1 && plans >= 16 && mNav->reserveLanes(mOptions.threads)) {
-        if (!mPool) mPool = std::make_unique<WorkerPool>(mOptions.threads);
-        mPool->runIndexed(plans, 4, plan);
+        pool().runIndexed(plans, 4, plan);
     } else {
         plan(0, plans, 0);
     }

@@ -183,6 +183,7 @@ private:
     /// f(b, e) over the agents [0, n) in blocks, on the pool's threads (see WorkerPool).
     template <class F> void parallelFor(F&& f);
     std::unique_ptr<WorkerPool> mPool; ///< Started at the first parallel frame with threads > 1.
+    WorkerPool& pool();                ///< mPool, started on first use.
     std::vector<int> mPlanAgents;      ///< tactical(): the agents planned this frame, in queue order.
     std::vector<uint8_t> mPlanFound;   ///< tactical(): whether each of their plans found a path.
 
