@@ -266,7 +266,7 @@ class Loader {
         // An environment without a triangle would load as an empty world, and the error
         // would surface later as "no walkable area", far from its cause.
         if (mOut.primitives.empty())
-            return "its scene draws no triangles (no node of it has a mesh)";
+            return "its scene draws no triangles (no mesh of its nodes has a triangle primitive)";
         return {};
     }
 

@@ -2,7 +2,7 @@
 
 namespace crowd::render {
 
-sim::SimState drawableState(const sim::Snapshot& snap) {
+sim::SimState drawableState(const sim::Snapshot& snap, bool knows) {
     sim::SimState s;
     const size_t n = snap.agentCount();
     s.frame = snap.frame;
@@ -23,7 +23,7 @@ sim::SimState drawableState(const sim::Snapshot& snap) {
         if (const auto& m = snap.minds[i]) {
             s.lastDialog[i] = m->lastDialog;
             s.lastDialogFrame[i] = m->lastDialogFrame;
-            s.knows[i] = m->knows; // colour by "knows fact X"
+            if (knows) s.knows[i] = m->knows;
         }
     }
     s.environmentText = snap.environmentText;
@@ -34,7 +34,7 @@ sim::SimState drawableState(const sim::Snapshot& snap) {
 }
 
 RenderScene buildRenderScene(const sim::Snapshot& snap, const SceneOptions& options) {
-    return buildRenderScene(*snap.scenario, drawableState(snap), options);
+    return buildRenderScene(*snap.scenario, drawableState(snap, options.colorBy == ColorBy::Knows), options);
 }
 
 } // namespace crowd::render

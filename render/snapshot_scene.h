@@ -8,8 +8,10 @@ namespace crowd::render {
 
 /// The parts of a SimState the render-scene builder and Trails read, filled from a
 /// snapshot (positions, velocities, goals, flags, remaining paths, cohesion, latest
-/// dialogs, objects, open locations). Not a state to step.
-sim::SimState drawableState(const sim::Snapshot& snap);
+/// dialogs, objects, open locations; what each agent knows only with `knows`, for
+/// ColorBy::Knows: copying every agent's facts each frame is waste otherwise). Not a state
+/// to step.
+sim::SimState drawableState(const sim::Snapshot& snap, bool knows = false);
 
 /// buildRenderScene() of a snapshot.
 RenderScene buildRenderScene(const sim::Snapshot& snap, const SceneOptions& options = {});

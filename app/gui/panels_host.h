@@ -1,5 +1,5 @@
 // Which panels the app draws each UI frame, and where: the main menu bar (the editor's File
-// and Edit menus, Editor, Windows, View), the panels in a left, a right and a bottom bar
+// and Edit menus, Editor, Windows, View, Help), the panels in a left, a right and a bottom bar
 // around the 3D view (ui/layout.h: each bar collapses to its edge with its arrow and is
 // dragged wider by its edge strip; the layout is kept from one start to the next), the
 // editor's dialogs, the status line and the viewport's hover tooltip. Left: Run (or

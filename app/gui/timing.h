@@ -36,7 +36,7 @@ public:
 
     /// The session's clocks start (wall and CPU).
     void start();
-    /// A UI frame begins; updates `fps`, the smoothed frames per second.
+    /// A UI frame begins; updates `fps`, the frames of the last second (recentFps).
     void beginFrame(double& fps);
     Clock::time_point frameStart() const { return mLast; }
     /// Wall seconds from start() to this frame's beginning.

@@ -198,9 +198,9 @@ render::RenderScene ViewportScene::build(const Snapshot& snap, const ui::UiState
         mTrailGeneration = snap.status.generation;
         mTrailIds = std::move(ids);
     }
-    const SimState drawable = render::drawableState(snap);
-    if (snap.frame / 10 != mTrailFrame) mTrails->record(drawable), mTrailFrame = snap.frame / 10;
     render::SceneOptions so = viewSceneOptions(ui);
+    const SimState drawable = render::drawableState(snap, so.colorBy == render::ColorBy::Knows);
+    if (snap.frame / 10 != mTrailFrame) mTrails->record(drawable), mTrailFrame = snap.frame / 10;
     so.trails = ui.overlays.trails ? mTrails.get() : nullptr;
     so.env = sc.envMesh;
     render::RenderScene scene = render::buildRenderScene(sc, drawable, so);
