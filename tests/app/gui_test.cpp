@@ -455,10 +455,6 @@ quit
     fs::remove_all(dir);
 }
 
-} // TEST_SUITE
-
-TEST_SUITE("gui") {
-
 // View > colour by: MBTI types and who knows a fact, each with its legend (the exit report
 // prints the legend's colour lines).
 TEST_CASE("under Xvfb: the view colours agents by who knows a fact, then by MBTI type, with a legend") {

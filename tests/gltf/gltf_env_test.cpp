@@ -775,8 +775,8 @@ TEST_CASE("huge, negative and inconsistent lengths are errors, never reads out o
     int refused = 0;
     for (const auto& [what, edit] : cases) {
         const gltf::GltfLoad r = gltf::loadGltfEnv(writeQuad(dir, edit), "env.gltf");
-        CHECK(r.ok == (readAsAbsent.count(what) == 1));
         INFO(what);
+        CHECK(r.ok == (readAsAbsent.count(what) == 1));
         INFO(r.error);
         if (r.ok) {
             // Loaded: then every index is within the vertices and every position finite.

@@ -81,7 +81,9 @@ TEST_CASE("the view worker renders in its context while another context draws, p
         // next agent's view, pick up what is done. It ends on views taken, not on time.
         std::vector<std::shared_ptr<const sim::Snapshot>> asked(sc->agents.size());
         int next = 0, uiFrames = 0;
-        while (taken.size() < 12) {
+        // Bounded, so a worker that stalls fails the test instead of hanging it.
+        for (int steps = 0; taken.size() < 12; ++steps) {
+            REQUIRE(steps < 20000);
             w->step();
             auto snap = snaps.build(*w, sim::RunStatus{}, {});
             {

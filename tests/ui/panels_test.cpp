@@ -49,7 +49,7 @@ TEST_SUITE("gui") {
 
 TEST_CASE("pickers find agents by any words of their name, id, role or MBTI; dialogs by their words") {
     auto sc = crowd::test::scene("club_fair.json");
-    int staff = 0, intp = 0;
+    int staff = 0, intp = 0, staffIntp = 0;
     for (int i = 0; i < int(sc->agents.size()); ++i) {
         CHECK(crowd::ui::agentMatches(*sc, i, ""));
         CHECK(crowd::ui::agentMatches(*sc, i, "#" + std::to_string(sc->agents[size_t(i)].id)));
@@ -57,12 +57,15 @@ TEST_CASE("pickers find agents by any words of their name, id, role or MBTI; dia
         intp += crowd::ui::agentMatches(*sc, i, "intp");
         // Every word must match: a role word and a type together narrow further.
         if (crowd::ui::agentMatches(*sc, i, "staff intp")) {
+            ++staffIntp;
             CHECK(sc->agents[size_t(i)].role.find("staff") != std::string::npos);
             CHECK(std::string(crowd::sim::kMbtiTypes[size_t(sc->agents[size_t(i)].mbti)]) == "INTP");
         }
     }
     CHECK(staff == 20);
     CHECK(intp > 0);
+    CHECK(staffIntp > 0); // the narrowing above checked someone
+    CHECK(staffIntp < intp);
     CHECK_FALSE(crowd::ui::agentMatches(*sc, 0, "no such word"));
     CHECK_FALSE(crowd::ui::agentMatches(*sc, -1, ""));
 
