@@ -172,7 +172,8 @@ void playbackControls(const sim::Snapshot& snap, UiState& ui, ItemRects& items, 
 /// agent/image-sent: the newest exchange of the agent).
 void agentInspector(const sim::Snapshot& snap, sim::SimRunner& runner, UiState& ui, ItemRects& items, bool* open);
 
-/// Every dialog (frame, participants, lines), filtered by agent; a click focuses the group.
+/// Every dialog (frame, participants, lines), filtered by agent and by a search of its words
+/// (dialogMatches); a click focuses the group.
 void conversations(const sim::Snapshot& snap, UiState& ui, ItemRects& items, bool* open);
 
 /// Live plots: knowledge of each fact, walking groups, occupancy of locations, mean speed.
